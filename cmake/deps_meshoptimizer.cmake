@@ -1,0 +1,15 @@
+# meshoptimizer (libmeshoptimizer-dev), for EXT_meshopt_compression.
+if(TARGET quadparam_meshopt)
+  return()
+endif()
+find_package(meshoptimizer CONFIG QUIET)
+if(TARGET meshoptimizer::meshoptimizer)
+  add_library(quadparam_meshopt INTERFACE IMPORTED)
+  set_target_properties(quadparam_meshopt PROPERTIES INTERFACE_LINK_LIBRARIES meshoptimizer::meshoptimizer)
+else()
+  find_path(MESHOPT_INCLUDE_DIR meshoptimizer.h REQUIRED)
+  find_library(MESHOPT_LIBRARY meshoptimizer REQUIRED)
+  add_library(quadparam_meshopt INTERFACE IMPORTED)
+  set_target_properties(quadparam_meshopt PROPERTIES
+    INTERFACE_INCLUDE_DIRECTORIES "${MESHOPT_INCLUDE_DIR}" INTERFACE_LINK_LIBRARIES "${MESHOPT_LIBRARY}")
+endif()

@@ -1,0 +1,29 @@
+# libquadparam: the library (quadparam::quadparam). One stage per header/source pair; each phase
+# lists its files in src/<phase>/sources.cmake. Private adapters (src/internal) keep OpenSubdiv and
+# Embree out of the public headers.
+foreach(phase mesh segment domain hierarchy metrics internal)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/src/${phase}/sources.cmake)
+endforeach()
+
+add_library(quadparam SHARED
+  ${QP_MESH_SOURCES} ${QP_SEGMENT_SOURCES} ${QP_DOMAIN_SOURCES}
+  ${QP_HIERARCHY_SOURCES} ${QP_METRICS_SOURCES} ${QP_INTERNAL_SOURCES})
+add_library(quadparam::quadparam ALIAS quadparam)
+set_target_properties(quadparam PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
+  EXPORT_NAME quadparam)
+target_include_directories(quadparam
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(quadparam
+  PUBLIC Eigen3::Eigen
+  PRIVATE TBB::tbb OpenMeshCore OpenMeshTools quadparam_opensubdiv embree quadparam_oiio quadparam_tinygltf)
+quadparam_target_defaults(quadparam)
+
+install(TARGETS quadparam EXPORT quadparamTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+foreach(h ${QP_MESH_HEADERS} ${QP_SEGMENT_HEADERS} ${QP_DOMAIN_HEADERS} ${QP_HIERARCHY_HEADERS} ${QP_METRICS_HEADERS})
+  get_filename_component(dir ${h} DIRECTORY)
+  string(REPLACE "include/" "" dir ${dir})
+  install(FILES ${h} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/${dir})
+endforeach()

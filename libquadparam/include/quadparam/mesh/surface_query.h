@@ -1,0 +1,64 @@
+#pragma once
+//! \file surface_query.h
+//! \brief Ray casts and closest-point queries against a triangle mesh (the input scan). Built once
+//! per input and shared by projection (§4.2), the metrics (§6) and baking. Thread-safe for queries.
+
+#include "quadparam/mesh/triangle_mesh.h"
+
+#include <limits>
+#include <memory>
+#include <span>
+
+namespace quadparam {
+
+//! Result of a ray cast. u, v are the barycentric weights of the triangle's second and third vertex.
+struct RayHit {
+  int triangle = -1;   //!< -1: no hit
+  double t = 0;        //!< distance along the (unit) direction
+  double u = 0, v = 0; //!< barycentrics of vertices 1 and 2
+  bool hit() const { return triangle >= 0; }
+};
+
+//! A ray for batched casts. dir need not be unit; t is measured in units of |dir|.
+struct Ray {
+  Vec3 origin = Vec3::Zero();
+  Vec3 dir = Vec3::UnitZ();
+  double tnear = 0;
+  double tfar = std::numeric_limits<double>::infinity();
+};
+
+//! Result of a closest-point query.
+struct ClosestPoint {
+  int triangle = -1;    //!< -1: nothing within the radius
+  Vec3 point = Vec3::Zero();
+  double u = 0, v = 0;  //!< barycentrics of vertices 1 and 2 of triangle
+  double distance = std::numeric_limits<double>::infinity();
+  bool found() const { return triangle >= 0; }
+};
+
+//! Acceleration structure over a triangle mesh. The mesh is copied (single precision inside; query
+//! results are refined in double precision against the stored triangles).
+class SurfaceQuery {
+public:
+  explicit SurfaceQuery(const TriangleMesh& mesh);
+  ~SurfaceQuery();
+  SurfaceQuery(SurfaceQuery&&) noexcept;
+  SurfaceQuery& operator=(SurfaceQuery&&) noexcept;
+  SurfaceQuery(const SurfaceQuery&) = delete;
+  SurfaceQuery& operator=(const SurfaceQuery&) = delete;
+
+  //! Nearest hit of the ray origin + t dir, t in [tnear, tfar].
+  RayHit intersect(const Vec3& origin, const Vec3& dir, double tnear = 0,
+                   double tfar = std::numeric_limits<double>::infinity()) const;
+  //! Casts many rays (in parallel when the batch is large). hits.size() must equal rays.size().
+  void intersect(std::span<const Ray> rays, std::span<RayHit> hits) const;
+  //! Closest point on the surface within max_distance of p.
+  ClosestPoint closest_point(const Vec3& p,
+                             double max_distance = std::numeric_limits<double>::infinity()) const;
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+} // namespace quadparam

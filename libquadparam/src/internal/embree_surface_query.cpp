@@ -1,0 +1,211 @@
+// Embree adapter: the only file that includes Embree. Implements SurfaceQuery (ray casts and closest
+// points against the input scan) used by projection (§4.2), the metrics (§6) and baking (§6).
+//
+// The scene stores the mesh in single precision, translated to its bounding-box centre so that scans
+// far from the origin keep their precision; every result is refined in double precision against the
+// original triangles. Ties (equal distances) are broken by the smaller triangle index so results do
+// not depend on the BVH or thread count.
+#include "quadparam/mesh/surface_query.h"
+
+#include <embree3/rtcore.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace quadparam {
+
+namespace {
+
+// Closest point on triangle (a, b, c) to p (Ericson, Real-Time Collision Detection 5.1.5); returns
+// the point and the barycentrics of b and c.
+Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, double& u, double& v) {
+  const Vec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) { u = 0; v = 0; return a; }
+  const Vec3 bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) { u = 1; v = 0; return b; }
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+    const double w = d1 / (d1 - d3);
+    u = w; v = 0; return a + w * ab;
+  }
+  const Vec3 cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) { u = 0; v = 1; return c; }
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+    const double w = d2 / (d2 - d6);
+    u = 0; v = w; return a + w * ac;
+  }
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    u = 1 - w; v = w; return b + w * (c - b);
+  }
+  const double denom = 1.0 / (va + vb + vc);
+  u = vb * denom;
+  v = vc * denom;
+  return a + ab * u + ac * v;
+}
+
+struct QueryState {
+  const std::vector<Vec3>* positions;
+  const std::vector<std::array<int, 3>>* triangles;
+  Vec3 p;       // query point in mesh coordinates
+  Vec3 centre;  // scene translation
+  ClosestPoint best;
+};
+
+bool point_query_callback(RTCPointQueryFunctionArguments* args) {
+  auto* st = static_cast<QueryState*>(args->userPtr);
+  const int t = static_cast<int>(args->primID);
+  const auto& tri = (*st->triangles)[t];
+  double u, v;
+  const Vec3 q = closest_on_triangle(st->p, (*st->positions)[tri[0]], (*st->positions)[tri[1]],
+                                     (*st->positions)[tri[2]], u, v);
+  const double d = (q - st->p).norm();
+  if (d < st->best.distance || (d == st->best.distance && t < st->best.triangle)) {
+    st->best = {t, q, u, v, d};
+    // Embree compares in float: keep a tiny margin so ties remain reachable.
+    const float r = static_cast<float>(d) * (1.0f + 1e-6f) + 1e-30f;
+    if (r < args->query->radius) {
+      args->query->radius = r;
+      return true;
+    }
+  }
+  return false;
+}
+
+} // namespace
+
+struct SurfaceQuery::Impl {
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  std::vector<Vec3> positions;
+  std::vector<std::array<int, 3>> triangles;
+  Vec3 centre = Vec3::Zero();
+
+  ~Impl() {
+    if (scene) rtcReleaseScene(scene);
+    if (device) rtcReleaseDevice(device);
+  }
+
+  RayHit refine(int t, const Vec3& o, const Vec3& d) const {
+    // Moller-Trumbore in double precision on the hit triangle.
+    const auto& tri = triangles[t];
+    const Vec3 &a = positions[tri[0]], &b = positions[tri[1]], &c = positions[tri[2]];
+    const Vec3 e1 = b - a, e2 = c - a;
+    const Vec3 pv = d.cross(e2);
+    const double det = e1.dot(pv);
+    RayHit h;
+    h.triangle = t;
+    if (std::abs(det) < 1e-300) return h;
+    const Vec3 tv = o - a;
+    const Vec3 qv = tv.cross(e1);
+    h.u = std::clamp(tv.dot(pv) / det, 0.0, 1.0);
+    h.v = std::clamp(d.dot(qv) / det, 0.0, 1.0 - h.u);
+    h.t = e2.dot(qv) / det;
+    return h;
+  }
+
+  RayHit cast(const Vec3& origin, const Vec3& dir, double tnear, double tfar) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    RTCRayHit rh;
+    const Vec3 o = origin - centre;
+    rh.ray.org_x = static_cast<float>(o.x());
+    rh.ray.org_y = static_cast<float>(o.y());
+    rh.ray.org_z = static_cast<float>(o.z());
+    rh.ray.dir_x = static_cast<float>(dir.x());
+    rh.ray.dir_y = static_cast<float>(dir.y());
+    rh.ray.dir_z = static_cast<float>(dir.z());
+    rh.ray.tnear = static_cast<float>(std::max(0.0, tnear));
+    rh.ray.tfar = std::isfinite(tfar) ? static_cast<float>(tfar) : std::numeric_limits<float>::infinity();
+    rh.ray.time = 0;
+    rh.ray.mask = 0xFFFFFFFFu;
+    rh.ray.id = 0;
+    rh.ray.flags = 0;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(scene, &ctx, &rh);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return {};
+    return refine(static_cast<int>(rh.hit.primID), origin, dir);
+  }
+};
+
+SurfaceQuery::SurfaceQuery(const TriangleMesh& mesh) : impl_(std::make_unique<Impl>()) {
+  Impl& im = *impl_;
+  im.positions = mesh.positions;
+  im.triangles = mesh.triangles;
+  const auto box = bounding_box(mesh.positions);
+  im.centre = 0.5 * (box[0] + box[1]);
+  im.device = rtcNewDevice("verbose=0");
+  if (!im.device) throw ProcessingError("Embree: cannot create a device");
+  im.scene = rtcNewScene(im.device);
+  rtcSetSceneBuildQuality(im.scene, RTC_BUILD_QUALITY_HIGH);
+  rtcSetSceneFlags(im.scene, RTC_SCENE_FLAG_ROBUST);
+  RTCGeometry geom = rtcNewGeometry(im.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                         3 * sizeof(float), std::max<std::size_t>(1, mesh.positions.size())));
+  auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                            3 * sizeof(unsigned), std::max<std::size_t>(1, mesh.triangles.size())));
+  if (!vb || !ib) {
+    rtcReleaseGeometry(geom);
+    throw ProcessingError("Embree: cannot allocate geometry buffers");
+  }
+  for (std::size_t i = 0; i < mesh.positions.size(); ++i)
+    for (int k = 0; k < 3; ++k) vb[3 * i + k] = static_cast<float>(mesh.positions[i][k] - im.centre[k]);
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) ib[3 * t + k] = static_cast<unsigned>(mesh.triangles[t][k]);
+  if (mesh.triangles.empty()) { // a single degenerate triangle keeps Embree happy; never reported
+    vb[0] = vb[1] = vb[2] = 0;
+    ib[0] = ib[1] = ib[2] = 0;
+  }
+  rtcCommitGeometry(geom);
+  rtcAttachGeometry(im.scene, geom);
+  rtcReleaseGeometry(geom);
+  rtcCommitScene(im.scene);
+}
+
+SurfaceQuery::~SurfaceQuery() = default;
+SurfaceQuery::SurfaceQuery(SurfaceQuery&&) noexcept = default;
+SurfaceQuery& SurfaceQuery::operator=(SurfaceQuery&&) noexcept = default;
+
+RayHit SurfaceQuery::intersect(const Vec3& origin, const Vec3& dir, double tnear, double tfar) const {
+  if (impl_->triangles.empty()) return {};
+  return impl_->cast(origin, dir, tnear, tfar);
+}
+
+void SurfaceQuery::intersect(std::span<const Ray> rays, std::span<RayHit> hits) const {
+  if (impl_->triangles.empty()) {
+    std::fill(hits.begin(), hits.end(), RayHit{});
+    return;
+  }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rays.size(), 256), [&](const auto& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i)
+      hits[i] = impl_->cast(rays[i].origin, rays[i].dir, rays[i].tnear, rays[i].tfar);
+  });
+}
+
+ClosestPoint SurfaceQuery::closest_point(const Vec3& p, double max_distance) const {
+  if (impl_->triangles.empty()) return {};
+  QueryState st{&impl_->positions, &impl_->triangles, p, impl_->centre, {}};
+  RTCPointQuery q;
+  const Vec3 o = p - impl_->centre;
+  q.x = static_cast<float>(o.x());
+  q.y = static_cast<float>(o.y());
+  q.z = static_cast<float>(o.z());
+  q.time = 0;
+  q.radius = std::isfinite(max_distance) ? static_cast<float>(max_distance) * (1.0f + 1e-6f)
+                                         : std::numeric_limits<float>::infinity();
+  RTCPointQueryContext ctx;
+  rtcInitPointQueryContext(&ctx);
+  rtcPointQuery(impl_->scene, &q, &ctx, point_query_callback, &st);
+  if (st.best.found() && st.best.distance > max_distance) return {};
+  return st.best;
+}
+
+} // namespace quadparam

@@ -1,0 +1,1 @@
+# Numbered sample programs using the library API (added as they are written).

@@ -1,0 +1,1 @@
+# Benchmarks (not run by ctest): time the pipeline on ../shared/data (see tests/bench/README.md).

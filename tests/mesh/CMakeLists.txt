@@ -1,0 +1,2 @@
+quadparam_add_test(test_mesh_core triangle_mesh.cpp topology.cpp)
+quadparam_add_test(test_surface_query surface_query.cpp)

@@ -1,0 +1,9 @@
+# The quadparam command line: a thin main over the pipeline (settings -> run -> status).
+add_executable(quadparam_cli main.cpp info_command.cpp)
+set_target_properties(quadparam_cli PROPERTIES OUTPUT_NAME quadparam RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+target_link_libraries(quadparam_cli PRIVATE quadparam CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
+if(TARGET quadparam_export)
+  target_link_libraries(quadparam_cli PRIVATE quadparam_export)
+endif()
+quadparam_target_defaults(quadparam_cli)
+install(TARGETS quadparam_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
