@@ -27,6 +27,8 @@ function(quadparam_add_test name)
   cmake_parse_arguments(T "PRIVATE_INCLUDES" "" "LIBS" ${ARGN})
   add_executable(${name} ${T_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE quadparam_test_common ${T_LIBS})
+  target_compile_definitions(${name} PRIVATE QUADPARAM_NODE_DIR="${PROJECT_BINARY_DIR}/node"
+    QUADPARAM_EVAL_DIR="${QUADPARAM_SHARED_DATA_DIR}/../eval")
   if(T_PRIVATE_INCLUDES)
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/libquadparam/src)
     target_link_libraries(${name} PRIVATE TBB::tbb quadparam_opensubdiv embree)
