@@ -10,6 +10,7 @@ if(EXISTS "${QUADPARAM_SHARED_DATA_DIR}/README.md")
 else()
   set(QUADPARAM_HAVE_SHARED_DATA OFF)
 endif()
+set(QUADPARAM_NODE_DIR "${PROJECT_SOURCE_DIR}/build/node" CACHE PATH "npm readers installed by tools/setup.sh")
 message(STATUS "quadparam tests: shared data ${QUADPARAM_SHARED_DATA_DIR} present: ${QUADPARAM_HAVE_SHARED_DATA}")
 
 add_library(quadparam_test_common STATIC common/test_common.cpp common/catch_main.cpp)
@@ -27,7 +28,7 @@ function(quadparam_add_test name)
   cmake_parse_arguments(T "PRIVATE_INCLUDES" "" "LIBS" ${ARGN})
   add_executable(${name} ${T_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE quadparam_test_common ${T_LIBS})
-  target_compile_definitions(${name} PRIVATE QUADPARAM_NODE_DIR="${PROJECT_BINARY_DIR}/node"
+  target_compile_definitions(${name} PRIVATE QUADPARAM_NODE_DIR="${QUADPARAM_NODE_DIR}"
     QUADPARAM_EVAL_DIR="${QUADPARAM_SHARED_DATA_DIR}/../eval")
   if(T_PRIVATE_INCLUDES)
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/libquadparam/src)
