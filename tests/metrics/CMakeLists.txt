@@ -1,0 +1,5 @@
+foreach(stage quad_quality surface_distance)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}.cpp)
+    quadparam_add_test(test_${stage} ${stage}.cpp)
+  endif()
+endforeach()
