@@ -2,6 +2,8 @@
 set(QP_MESH_SOURCES
   src/mesh/triangle_mesh.cpp
   src/mesh/topology.cpp
+  src/mesh/write_mesh.cpp
+  src/mesh/read_features.cpp
   src/mesh/load.cpp
 )
 set(QP_MESH_HEADERS
@@ -9,6 +11,9 @@ set(QP_MESH_HEADERS
   include/quadparam/mesh/triangle_mesh.h
   include/quadparam/mesh/poly_mesh.h
   include/quadparam/mesh/topology.h
+  include/quadparam/mesh/write_mesh.h
+  include/quadparam/mesh/read_features.h
   include/quadparam/mesh/surface_query.h
   include/quadparam/mesh/load.h
+  include/quadparam/mesh/image_io.h
 )

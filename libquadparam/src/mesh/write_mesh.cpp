@@ -1,0 +1,100 @@
+// OBJ / PLY writers for the domain and hierarchy outputs. Deterministic formatting (%.9g).
+#include "quadparam/mesh/write_mesh.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <stdexcept>
+
+namespace quadparam {
+
+namespace {
+
+struct FileCloser {
+  void operator()(std::FILE* f) const {
+    if (f) std::fclose(f);
+  }
+};
+using File = std::unique_ptr<std::FILE, FileCloser>;
+
+File open_for_write(const std::string& path) {
+  File f(std::fopen(path.c_str(), "wb"));
+  if (!f) throw std::runtime_error(path + ": cannot open for writing: " + std::strerror(errno));
+  return f;
+}
+
+void close_checked(File& f, const std::string& path) {
+  std::FILE* raw = f.release();
+  if (std::ferror(raw) || std::fclose(raw) != 0)
+    throw std::runtime_error(path + ": write failed: " + std::strerror(errno));
+}
+
+} // namespace
+
+void write_obj(const std::string& path, const PolyMesh& mesh, const std::string& header_comment) {
+  File f = open_for_write(path);
+  std::vector<char> buffer(1 << 20);
+  std::setvbuf(f.get(), buffer.data(), _IOFBF, buffer.size());
+  if (!header_comment.empty()) std::fprintf(f.get(), "# %s\n", header_comment.c_str());
+  for (const Vec3& p : mesh.positions) std::fprintf(f.get(), "v %.9g %.9g %.9g\n", p.x(), p.y(), p.z());
+  for (int fi = 0; fi < mesh.n_faces(); ++fi) {
+    std::fputc('f', f.get());
+    for (int v : mesh.face(fi)) std::fprintf(f.get(), " %d", v + 1);
+    std::fputc('\n', f.get());
+  }
+  close_checked(f, path);
+}
+
+void write_ply_face_colors(const std::string& path, const TriangleMesh& mesh,
+                           const std::vector<std::array<std::uint8_t, 3>>& face_colors) {
+  if (face_colors.size() != mesh.triangles.size())
+    throw std::invalid_argument("write_ply_face_colors: one colour per triangle required");
+  File f = open_for_write(path);
+  std::fprintf(f.get(),
+               "ply\nformat binary_little_endian 1.0\ncomment quadparam regions\nelement vertex %zu\n"
+               "property float x\nproperty float y\nproperty float z\nelement face %zu\n"
+               "property list uchar int vertex_indices\nproperty uchar red\nproperty uchar green\n"
+               "property uchar blue\nend_header\n",
+               mesh.positions.size(), mesh.triangles.size());
+  std::vector<unsigned char> out;
+  out.reserve(mesh.positions.size() * 12 + mesh.triangles.size() * 16);
+  auto put = [&](const void* data, std::size_t n) {
+    const auto* b = static_cast<const unsigned char*>(data);
+    out.insert(out.end(), b, b + n); // little-endian host (x86_64 / aarch64)
+  };
+  for (const Vec3& p : mesh.positions) {
+    const float xyz[3] = {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())};
+    put(xyz, sizeof xyz);
+  }
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const unsigned char n = 3;
+    put(&n, 1);
+    const std::int32_t idx[3] = {mesh.triangles[t][0], mesh.triangles[t][1], mesh.triangles[t][2]};
+    put(idx, sizeof idx);
+    put(face_colors[t].data(), 3);
+  }
+  std::fwrite(out.data(), 1, out.size(), f.get());
+  close_checked(f, path);
+}
+
+std::array<std::uint8_t, 3> label_color(int i) {
+  // HSV with golden-angle hue steps, alternating saturation/value bands.
+  const double h = std::fmod(i * 137.50776405, 360.0) / 60.0;
+  const double s = (i % 3 == 0) ? 0.65 : 0.85;
+  const double v = (i % 2 == 0) ? 0.95 : 0.75;
+  const double c = v * s, x = c * (1 - std::abs(std::fmod(h, 2.0) - 1)), m = v - c;
+  double r = 0, g = 0, b = 0;
+  switch (static_cast<int>(h)) {
+  case 0: r = c; g = x; break;
+  case 1: r = x; g = c; break;
+  case 2: g = c; b = x; break;
+  case 3: g = x; b = c; break;
+  case 4: r = x; b = c; break;
+  default: r = c; b = x; break;
+  }
+  auto q = [&](double u) { return static_cast<std::uint8_t>(std::lround(255.0 * (u + m))); };
+  return {q(r), q(g), q(b)};
+}
+
+} // namespace quadparam
