@@ -1,10 +1,17 @@
-// OpenSubdiv adapter (Far::TopologyDescriptor + Far::PrimvarRefiner), as in OpenSubdiv's
-// far_tutorial_1_1. Implements §4.1's single Catmull-Clark step and §4.2's subdivideOnce.
+// OpenSubdiv adapter (Far::TopologyDescriptor + Far::StencilTableFactoryReal<double>), as in
+// OpenSubdiv's far_tutorial_1_1 / far_tutorial_2_1. Implements §4.1's single Catmull-Clark step and
+// §4.2's subdivideOnce. The step is stored as a double-precision sparse matrix (one stencil per
+// refined vertex) so that apply() and its transpose are exact linear maps evaluated row by row
+// (deterministic at any thread count).
 #include "internal/subdivision.h"
 
-#include <opensubdiv/far/primvarRefiner.h>
+#include <opensubdiv/far/stencilTable.h>
+#include <opensubdiv/far/stencilTableFactory.h>
 #include <opensubdiv/far/topologyDescriptor.h>
 #include <opensubdiv/far/topologyRefinerFactory.h>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <string>
 
@@ -14,11 +21,20 @@ namespace {
 
 using namespace OpenSubdiv;
 
-struct Point {
-  Vec3 p = Vec3::Zero();
-  void Clear(void* = nullptr) { p.setZero(); }
-  void AddWithWeight(const Point& src, float w) { p += static_cast<double>(w) * src.p; }
-};
+// Row-wise sparse product out[i] = sum_k w[k] * in[idx[k]] (per-row writes: deterministic).
+std::vector<Vec3> sparse_apply(const std::vector<int>& offsets, const std::vector<int>& indices,
+                               const std::vector<double>& weights, std::span<const Vec3> in) {
+  const std::size_t rows = offsets.size() - 1;
+  std::vector<Vec3> out(rows);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rows, 2048), [&](const auto& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      Vec3 s = Vec3::Zero();
+      for (int k = offsets[i]; k < offsets[i + 1]; ++k) s += weights[k] * in[indices[k]];
+      out[i] = s;
+    }
+  });
+  return out;
+}
 
 } // namespace
 
@@ -28,6 +44,9 @@ struct CatmullClarkStep::Impl {
   std::vector<int> face_parent;
   std::vector<std::array<int, 2>> vertex_origin;
   std::vector<std::array<int, 2>> coarse_edges;
+  Stencils stencils;
+  Stencils transposed; // coarse vertex -> (refined vertex, weight), rows in ascending order
+  int n_coarse = 0;
 };
 
 CatmullClarkStep::CatmullClarkStep(const PolyMesh& coarse) : impl_(std::make_unique<Impl>()) {
@@ -105,6 +124,40 @@ CatmullClarkStep::CatmullClarkStep(const PolyMesh& coarse) : impl_(std::make_uni
     const int c = base.GetVertexChildVertex(v);
     if (c >= 0) out.sharp_vertices.push_back(c);
   }
+  // The step as a sparse matrix, double precision.
+  {
+    using StencilFactory = Far::StencilTableFactoryReal<double>;
+    StencilFactory::Options so;
+    so.interpolationMode = StencilFactory::INTERPOLATE_VERTEX;
+    so.generateOffsets = true;
+    so.generateControlVerts = false;
+    so.generateIntermediateLevels = false;
+    so.maxLevel = 1;
+    std::unique_ptr<const Far::StencilTableReal<double>> table(StencilFactory::Create(*impl_->refiner, so));
+    if (!table || table->GetNumStencils() != fine.GetNumVertices())
+      throw ProcessingError("subdivision: OpenSubdiv could not build the refinement stencils");
+    Stencils& s = impl_->stencils;
+    const auto& sizes = table->GetSizes();
+    s.offsets.assign(1, 0);
+    s.offsets.reserve(sizes.size() + 1);
+    for (int n : sizes) s.offsets.push_back(s.offsets.back() + n);
+    s.indices.assign(table->GetControlIndices().begin(), table->GetControlIndices().end());
+    s.weights.assign(table->GetWeights().begin(), table->GetWeights().end());
+    impl_->n_coarse = coarse.n_vertices();
+    Stencils& t = impl_->transposed;
+    t.offsets.assign(impl_->n_coarse + 1, 0);
+    for (int j : s.indices) ++t.offsets[j + 1];
+    for (int j = 0; j < impl_->n_coarse; ++j) t.offsets[j + 1] += t.offsets[j];
+    t.indices.resize(s.indices.size());
+    t.weights.resize(s.weights.size());
+    std::vector<int> fill(t.offsets.begin(), t.offsets.end() - 1);
+    for (std::size_t i = 0; i + 1 < s.offsets.size(); ++i)
+      for (int k = s.offsets[i]; k < s.offsets[i + 1]; ++k) {
+        const int slot = fill[s.indices[k]]++;
+        t.indices[slot] = static_cast<int>(i);
+        t.weights[slot] = s.weights[k];
+      }
+  }
   out.positions = apply(coarse.positions);
 }
 
@@ -117,18 +170,20 @@ const std::vector<int>& CatmullClarkStep::face_parent() const { return impl_->fa
 const std::vector<std::array<int, 2>>& CatmullClarkStep::vertex_origin() const { return impl_->vertex_origin; }
 const std::vector<std::array<int, 2>>& CatmullClarkStep::coarse_edges() const { return impl_->coarse_edges; }
 
+const CatmullClarkStep::Stencils& CatmullClarkStep::stencils() const { return impl_->stencils; }
+
 std::vector<Vec3> CatmullClarkStep::apply(std::span<const Vec3> coarse_positions) const {
-  const Far::TopologyRefiner& r = *impl_->refiner;
-  if (static_cast<int>(coarse_positions.size()) != r.GetLevel(0).GetNumVertices())
+  if (static_cast<int>(coarse_positions.size()) != impl_->n_coarse)
     throw std::invalid_argument("subdivision: position count does not match the control mesh");
-  std::vector<Point> src(coarse_positions.size()), dst(r.GetLevel(1).GetNumVertices());
-  for (std::size_t i = 0; i < src.size(); ++i) src[i].p = coarse_positions[i];
-  Point* s_ptr = src.data();
-  Point* d_ptr = dst.data();
-  Far::PrimvarRefiner(r).Interpolate(1, s_ptr, d_ptr);
-  std::vector<Vec3> out(dst.size());
-  for (std::size_t i = 0; i < dst.size(); ++i) out[i] = dst[i].p;
-  return out;
+  const Stencils& s = impl_->stencils;
+  return sparse_apply(s.offsets, s.indices, s.weights, coarse_positions);
+}
+
+std::vector<Vec3> CatmullClarkStep::apply_transpose(std::span<const Vec3> fine_values) const {
+  if (fine_values.size() + 1 != impl_->stencils.offsets.size())
+    throw std::invalid_argument("subdivision: value count does not match the refined mesh");
+  const Stencils& t = impl_->transposed;
+  return sparse_apply(t.offsets, t.indices, t.weights, fine_values);
 }
 
 } // namespace quadparam::internal

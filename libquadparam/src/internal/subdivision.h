@@ -31,6 +31,18 @@ public:
   const std::vector<std::array<int, 2>>& coarse_edges() const;
   //! Subdivides a set of coarse positions (one per coarse vertex) with the same rules.
   std::vector<Vec3> apply(std::span<const Vec3> coarse_positions) const;
+  //! The transpose of apply(): accumulates fine values into the coarse vertices with the stencil
+  //! weights (used by the least-squares restriction of §4.3). fine.size() must be refined vertices.
+  std::vector<Vec3> apply_transpose(std::span<const Vec3> fine_values) const;
+
+  //! The refinement as a sparse matrix S (double precision stencils, OpenSubdiv order): refined
+  //! vertex i = sum over k in [offsets[i], offsets[i+1]) of weights[k] * coarse vertex indices[k].
+  struct Stencils {
+    std::vector<int> offsets{0};
+    std::vector<int> indices;
+    std::vector<double> weights;
+  };
+  const Stencils& stencils() const;
 
 private:
   struct Impl;
