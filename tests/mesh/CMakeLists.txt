@@ -1,2 +1,3 @@
 quadparam_add_test(test_mesh_core triangle_mesh.cpp topology.cpp)
 quadparam_add_test(test_surface_query surface_query.cpp)
+quadparam_add_test(test_image_io image_io.cpp)

@@ -2,4 +2,5 @@
 set(QP_INTERNAL_SOURCES
   src/internal/embree_surface_query.cpp
   src/internal/subdivision.cpp
+  src/internal/oiio_image.cpp
 )

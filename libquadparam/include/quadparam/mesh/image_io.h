@@ -1,0 +1,72 @@
+#pragma once
+//! \file image_io.h
+//! \brief Reading, decoding, writing and encoding 8-bit RGBA images (the library's only image I/O).
+//!
+//! Every image enters the library as an Image: RGBA, 8 bits per channel, sRGB-encoded colour, row 0
+//! at the top. Any format OpenImageIO reads is accepted; grey and grey+alpha images are expanded,
+//! RGB gets an opaque alpha, extra channels are dropped, high-bit-depth integer data is rescaled
+//! and floating-point (linear) data is encoded to sRGB. The implementation is the only file that
+//! includes OpenImageIO (src/internal/oiio_image.cpp).
+//!
+//! Untrusted input: the size an image header claims is checked against ImageReadOptions before
+//! anything is allocated for the pixels.
+//!
+//! Error tiers: unreadable or invalid image data throws InputError (naming the file, or the `what`
+//! label for in-memory data); a failure to write or encode throws ProcessingError.
+
+#include "quadparam/mesh/triangle_mesh.h"
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace quadparam {
+
+//! Bounds applied before decoding an image.
+struct ImageReadOptions {
+  //! Largest accepted width or height, texels.
+  int max_dimension = 16384;
+  //! Largest accepted width * height (16384^2 = 1 GiB of RGBA8).
+  long long max_pixels = 16384LL * 16384LL;
+};
+
+//! Options of write_image() and encode_image().
+struct ImageWriteOptions {
+  //! zlib level for PNG, 0 (store) .. 9 (smallest); 1 is fast with most of the gain.
+  int png_compression = 1;
+  //! JPEG quality 1 .. 100.
+  int jpeg_quality = 92;
+};
+
+//! Reads an image file of any format OpenImageIO supports and converts it to RGBA8 sRGB.
+//! \param path file to read; Image::source is set to it.
+//! \param options size bounds checked before the pixels are allocated.
+//! \throw InputError "<path>: <problem>" when the file is missing, unreadable, not an image or
+//!        larger than the bounds.
+Image read_image(const std::string& path, const ImageReadOptions& options = {});
+
+//! Decodes an image held in memory (e.g. embedded in a GLB or a base64 data URI). The format is
+//! recognised from the leading bytes (PNG, JPEG, WebP, BMP, GIF, TIFF, OpenEXR, TGA fallback).
+//! \param bytes encoded image file content.
+//! \param what label for messages and Image::source, e.g. "scene.glb: image 2".
+//! \param options size bounds checked before the pixels are allocated.
+//! \throw InputError "<what>: <problem>" when the data is not a decodable image or too large.
+Image decode_image(std::span<const std::uint8_t> bytes, const std::string& what,
+                   const ImageReadOptions& options = {});
+
+//! Writes an image; the format follows the extension: .png, or .jpg / .jpeg (alpha dropped).
+//! \pre image is not empty and image.rgba.size() == width * height * 4.
+//! \throw std::invalid_argument when the precondition fails or the extension is neither.
+//! \throw ProcessingError when the file cannot be written.
+void write_image(const std::string& path, const Image& image, const ImageWriteOptions& options = {});
+
+//! Encodes an image to the bytes of a file in memory.
+//! \param format "png" or "jpg" ("jpeg" accepted).
+//! \pre image is not empty and image.rgba.size() == width * height * 4.
+//! \throw std::invalid_argument when the precondition fails or the format is neither.
+//! \throw ProcessingError when encoding fails.
+std::vector<std::uint8_t> encode_image(const Image& image, const std::string& format,
+                                       const ImageWriteOptions& options = {});
+
+} // namespace quadparam

@@ -1,0 +1,130 @@
+// Tests for the image reader/writer adapter (quadparam/mesh/image_io.h).
+#include "quadparam/mesh/image_io.h"
+#include "test_common.h"
+
+#include <catch2/catch.hpp>
+
+#include <cstdlib>
+#include <fstream>
+
+using namespace quadparam;
+namespace fs = std::filesystem;
+
+namespace {
+Image gradient(int w, int h) {
+  Image im;
+  im.width = w;
+  im.height = h;
+  im.rgba.resize(static_cast<std::size_t>(w) * h * 4);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      std::uint8_t* p = &im.rgba[(static_cast<std::size_t>(y) * w + x) * 4];
+      p[0] = static_cast<std::uint8_t>(x * 255 / std::max(1, w - 1));
+      p[1] = static_cast<std::uint8_t>(y * 255 / std::max(1, h - 1));
+      p[2] = static_cast<std::uint8_t>((x * 7 + y * 13) & 0xFF);
+      p[3] = static_cast<std::uint8_t>(x % 2 ? 128 : 255);
+    }
+  return im;
+}
+void write_bytes(const fs::path& p, const std::string& s) {
+  std::ofstream f(p, std::ios::binary);
+  f << s;
+}
+} // namespace
+
+TEST_CASE("png round trip through a file and memory is lossless, alpha unassociated", "[mesh][image]") {
+  const fs::path dir = qptest::temp_dir("image_io");
+  const Image im = gradient(37, 21);
+  write_image((dir / "a.png").string(), im);
+  const Image back = read_image((dir / "a.png").string());
+  REQUIRE(back.width == 37);
+  REQUIRE(back.height == 21);
+  CHECK(back.rgba == im.rgba);
+  CHECK(back.source == (dir / "a.png").string());
+
+  const std::vector<std::uint8_t> bytes = encode_image(im, "png");
+  REQUIRE(bytes.size() > 8);
+  CHECK(bytes[1] == 'P');
+  const Image dec = decode_image(bytes, "memory png");
+  CHECK(dec.rgba == im.rgba);
+  CHECK(dec.source == "memory png");
+  // The encoded bytes are deterministic.
+  CHECK(encode_image(im, "png") == bytes);
+}
+
+TEST_CASE("jpeg round trip is close and opaque", "[mesh][image]") {
+  Image im = gradient(64, 48);
+  for (std::size_t i = 3; i < im.rgba.size(); i += 4) im.rgba[i] = 255;
+  const std::vector<std::uint8_t> bytes = encode_image(im, "jpg", {.png_compression = 1, .jpeg_quality = 95});
+  REQUIRE(bytes.size() > 3);
+  CHECK(bytes[0] == 0xFF);
+  CHECK(bytes[1] == 0xD8);
+  const Image dec = decode_image(bytes, "memory jpg");
+  REQUIRE(dec.width == 64);
+  REQUIRE(dec.height == 48);
+  double err = 0;
+  for (std::size_t i = 0; i < im.rgba.size(); ++i) {
+    if (i % 4 == 3) {
+      CHECK(dec.rgba[i] == 255);
+      continue;
+    }
+    err += std::abs(int(dec.rgba[i]) - int(im.rgba[i]));
+  }
+  CHECK(err / (64.0 * 48 * 3) < 6.0);
+  const fs::path dir = qptest::temp_dir("image_io");
+  write_image((dir / "b.jpeg").string(), im);
+  CHECK(read_image((dir / "b.jpeg").string()).width == 64);
+}
+
+TEST_CASE("bad images throw InputError naming the source", "[mesh][image]") {
+  const fs::path dir = qptest::temp_dir("image_io_bad");
+  auto fails = [](auto&& f, const std::string& name) {
+    try {
+      f();
+    } catch (const InputError& e) {
+      CHECK(std::string(e.what()).find(name) != std::string::npos);
+      CHECK(std::string(e.what()).find('\n') == std::string::npos);
+      return true;
+    }
+    return false;
+  };
+  CHECK(fails([&] { read_image((dir / "missing.png").string()); }, "missing.png"));
+  CHECK(fails([&] { read_image(dir.string()); }, dir.string()));
+  write_bytes(dir / "empty.png", "");
+  CHECK(fails([&] { read_image((dir / "empty.png").string()); }, "empty.png"));
+  write_bytes(dir / "garbage.png", "\x89PNG\r\n\x1a\nthis is not a png at all");
+  CHECK(fails([&] { read_image((dir / "garbage.png").string()); }, "garbage.png"));
+  const std::vector<std::uint8_t> junk{1, 2, 3, 4, 5, 6, 7, 8, 9};
+  CHECK(fails([&] { decode_image(junk, "junk bytes"); }, "junk bytes"));
+  CHECK(fails([&] { decode_image({}, "no bytes"); }, "no bytes"));
+  // Truncated PNG.
+  std::vector<std::uint8_t> png = encode_image(gradient(40, 40), "png");
+  png.resize(png.size() / 2);
+  CHECK(fails([&] { decode_image(png, "half png"); }, "half png"));
+}
+
+TEST_CASE("an image header claiming a huge size is rejected before decoding", "[mesh][image]") {
+  // A PNG of 4 x 4 pixels, read with limits that make it "too large"; then a forged IHDR.
+  const std::vector<std::uint8_t> png = encode_image(gradient(4, 4), "png");
+  CHECK_THROWS_AS(decode_image(png, "small", {.max_dimension = 3, .max_pixels = 1000}), InputError);
+  CHECK_THROWS_AS(decode_image(png, "small", {.max_dimension = 100, .max_pixels = 15}), InputError);
+  std::vector<std::uint8_t> forged = png;
+  // IHDR width/height at bytes 16..23 (big endian): claim 100000 x 100000.
+  const std::uint32_t big = 100000;
+  for (int k = 0; k < 2; ++k)
+    for (int b = 0; b < 4; ++b) forged[16 + 4 * k + b] = static_cast<std::uint8_t>(big >> (24 - 8 * b));
+  CHECK_THROWS_AS(decode_image(forged, "forged"), InputError);
+}
+
+TEST_CASE("caller mistakes throw invalid_argument", "[mesh][image]") {
+  CHECK_THROWS_AS(encode_image(Image{}, "png"), std::invalid_argument);
+  CHECK_THROWS_AS(encode_image(gradient(2, 2), "bmp"), std::invalid_argument);
+  CHECK_THROWS_AS(write_image("/tmp/x.tga", gradient(2, 2)), std::invalid_argument);
+}
+
+TEST_CASE("shared textures decode", "[mesh][image][shared]") {
+  const Image spot = read_image(qptest::shared_data("spot_textured/spot_texture.png").string());
+  CHECK(spot.width == 1024);
+  CHECK(spot.height == 1024);
+  CHECK(spot.rgba.size() == 1024u * 1024u * 4u);
+}
