@@ -1,5 +1,13 @@
 # The quadparam command line: a thin main over the pipeline (settings -> run -> status).
-add_executable(quadparam_cli main.cpp info_command.cpp)
+set(QP_TOOL_SOURCES
+  main.cpp
+  info_command.cpp
+  input_report.cpp
+  pipeline.cpp
+  output_dir.cpp
+  progress.cpp
+)
+add_executable(quadparam_cli ${QP_TOOL_SOURCES})
 set_target_properties(quadparam_cli PROPERTIES OUTPUT_NAME quadparam RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_link_libraries(quadparam_cli PRIVATE quadparam CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
 if(TARGET quadparam_export)

@@ -1,0 +1,3 @@
+# End-to-end tests: run the real quadparam executable and read its files back.
+quadparam_add_test(test_e2e_cli cli_contract.cpp)
+add_dependencies(test_e2e_cli quadparam_cli)

@@ -1,0 +1,42 @@
+#pragma once
+// Settings of the `domain` and `convert` commands: one field per option of DESIGN.md's command-line
+// contract, with its default.
+#include <string>
+#include <vector>
+
+namespace qp_tool {
+
+struct RunSettings {
+  std::string mesh;   //!< input file
+  std::string outdir; //!< -o OUTDIR
+  bool convert = false; //!< false: `domain` (domain outputs only)
+
+  // domain options
+  int target_patches = 0;       //!< 0 = automatic (§3.2)
+  double feature_angle = 0;     //!< degrees; 0 = off
+  std::string features_file;    //!< "i j" vertex pairs of the file as read, one per line
+  long long extract_faces = -1; //!< -1 = automatic, 0 = never, N = decimate to about N faces
+
+  // convert options
+  int levels = 4;
+  int atlas_size = 2048;
+  int gutter = 2;
+  double texel_density = 0; //!< texels per model unit; 0 = from atlas_size
+  std::vector<std::string> formats{"glb", "usdz"};
+  std::string texture_format = "png";
+  bool compress = false;
+  double roughness = 1.0;
+  std::string up_axis = "Y";
+  double unit_scale = 1.0;
+
+  // common options
+  unsigned long long seed = 0;
+  int threads = 0; //!< 0 = all cores
+  bool force = false;
+  bool quiet = false;
+};
+
+//! Runs `domain` or `convert`; returns the exit code (0, 2 invalid input, 3 processing failure).
+int run_pipeline(const RunSettings& settings);
+
+} // namespace qp_tool
