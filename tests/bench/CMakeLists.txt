@@ -1,1 +1,10 @@
-# Benchmarks (not run by ctest): time the pipeline on ../shared/data (see tests/bench/README.md).
+# Benchmarks (not run by ctest). `cmake --build build --target bench` runs tests/bench/run_bench.sh:
+# `quadparam convert` on the scans in ../shared/data and a 1M-face copy of igea_large.ply, with
+# per-stage timings from report.json and peak RSS from /usr/bin/time -v.
+add_executable(bench_make_dense make_dense.cpp)
+target_link_libraries(bench_make_dense PRIVATE quadparam)
+quadparam_target_defaults(bench_make_dense)
+add_custom_target(bench
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_bench.sh ${PROJECT_BINARY_DIR}
+  DEPENDS quadparam_cli bench_make_dense
+  USES_TERMINAL)
