@@ -1,0 +1,91 @@
+#pragma once
+//! \file asset.h
+//! \brief What the asset writers ship: the hierarchy levels as renderable meshes, the quad base
+//! domain, the encoded atlas textures, the material parameters and the unit / up-axis conversion.
+//! Shared by the glTF writer (gltf_writer.h) and the USD writer (usd_writer.h).
+//!
+//! Frames: every position, normal and tangent in an AssetContent is in the INPUT frame and units.
+//! The writers convert: glTF gets Y-up metres (rotated when the input is Z-up, scaled by
+//! unit_scale); USD gets Y-up points in input units with `metersPerUnit = unit_scale`.
+//!
+//! File names inside an output folder follow DESIGN.md ("Command-line contract").
+
+#include "quadparam/export/level_mesh.h"
+#include "quadparam/mesh/poly_mesh.h"
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace quadparam {
+
+//! Up axis of the input model.
+enum class UpAxis { y, z };
+
+//! An encoded image file held in memory.
+struct EncodedImage {
+  std::vector<std::uint8_t> bytes; //!< complete PNG or JPEG file content
+  std::string mime_type;           //!< "image/png" or "image/jpeg"
+};
+
+//! Everything an asset writer needs. Level k = 0 is the coarsest; level L-1 the finest.
+struct AssetContent {
+  //! Triangulated levels, index = hierarchy level (levels[k].level == k), L >= 1.
+  std::vector<LevelMesh> levels;
+  //! The quad base domain M_H0 after restriction (= level 0's control mesh), with sharp edges and
+  //! corners; the USD writer ships it as a catmullClark surface. May be empty (no faces): the USD
+  //! base prim then falls back to level 0's triangles.
+  PolyMesh base;
+  //! Face-varying atlas UVs of `base`, one per entry of base.face_vertices, glTF convention (v down).
+  //! Empty: derived from levels[0] with face_varying_uvs().
+  std::vector<Vec2f> base_uvs;
+  //! The colour atlas (sRGB): "image/png" or "image/jpeg".
+  EncodedImage color;
+  //! One tangent-space normal map per level (PNG), baked against levels[k], glTF convention.
+  std::vector<EncodedImage> normal_maps;
+  //! PBR roughness in [0, 1]; metallic is 0.
+  float roughness = 1.0f;
+  //! Up axis of the input; outputs are Y-up.
+  UpAxis up_axis = UpAxis::y;
+  //! Metres per input unit (> 0).
+  double unit_scale = 1.0;
+};
+
+//! Rotates a vector of the input frame into the Y-up output frame: identity for UpAxis::y,
+//! (x, y, z) -> (x, z, -y) for UpAxis::z (a proper rotation, -90 degrees about +X, so handedness and
+//! winding are kept).
+inline Vec3f to_y_up(const Vec3f& v, UpAxis up) {
+  return up == UpAxis::z ? Vec3f(v.x(), v.z(), -v.y()) : v;
+}
+inline Vec3 to_y_up(const Vec3& v, UpAxis up) {
+  return up == UpAxis::z ? Vec3(v.x(), v.z(), -v.y()) : v;
+}
+
+//! Face-varying UVs of a control mesh taken from its triangulated level: for every corner of every
+//! face of `control`, the UV of the level vertex that triangle_face / vertex_source map to it.
+//! \param control the level's control mesh (e.g. the base domain for level 0).
+//! \param level the triangulated level whose triangle_face refer to control's faces.
+//! \return one UV per entry of control.face_vertices (corners no triangle reaches get (0,0)).
+//! \throw std::invalid_argument when triangle_face / vertex_source are missing or out of range.
+std::vector<Vec2f> face_varying_uvs(const PolyMesh& control, const LevelMesh& level);
+
+//! File name of the colour atlas for a MIME type: "atlas_color.png" or "atlas_color.jpg".
+//! \throw std::invalid_argument for another MIME type.
+std::string color_texture_name(const std::string& mime_type);
+//! File name of level k's normal map: "atlas_normal_level{k}.png".
+std::string normal_texture_name(int level);
+
+//! Checks an AssetContent before writing: at least one level, consistent attribute sizes, indices
+//! in range, one normal map per level, known MIME types, unit_scale > 0, roughness in [0, 1].
+//! \throw std::invalid_argument naming the first problem.
+void validate_asset_content(const AssetContent& content);
+
+//! Writes the atlas textures under their DESIGN.md names into `directory` (created if needed):
+//! atlas_color.{png,jpg} and atlas_normal_level{k}.png.
+//! \return the files written, relative to `directory`, in writing order.
+//! \throw ProcessingError when a file cannot be written.
+std::vector<std::string> write_texture_files(const AssetContent& content,
+                                             const std::filesystem::path& directory);
+
+} // namespace quadparam

@@ -1,0 +1,75 @@
+#pragma once
+//! \file gltf_writer.h
+//! \brief glTF 2.0 assets with a LOD chain: asset.glb (MSFT_lod), lod/level{k}.glb and
+//! asset.gltf + asset.bin, optionally compressed with EXT_meshopt_compression + KHR_mesh_quantization.
+//!
+//! Layout of every asset: one mesh per level named `level{k}` (k = 0 coarsest) with POSITION
+//! (min/max), NORMAL, TANGENT, TEXCOORD_0 and indices; one PBR metallic-roughness material per
+//! level (named `level{k}`) sharing the colour atlas texture (sRGB base colour), normalTexture =
+//! `atlas_normal_level{k}`, metallic 0, roughness from the content. In asset.glb / asset.gltf the
+//! finest level's node is the scene's only root node and lists the coarser levels' nodes in its
+//! MSFT_lod extension (finest -> coarsest) with MSFT_screencoverage in its extras; MSFT_lod is used,
+//! not required, so viewers without it show the finest level. Positions are Y-up metres.
+//!
+//! Compression (GltfOptions::compress): vertex attributes are quantized (KHR_mesh_quantization:
+//! POSITION uint16 with the dequantization in the node transform, NORMAL / TANGENT int16
+//! normalized, TEXCOORD_0 uint16 normalized) and every vertex / index bufferView is encoded with
+//! meshoptimizer (EXT_meshopt_compression, modes ATTRIBUTES / TRIANGLES). The parent bufferViews
+//! point into a data-less fallback buffer (index 1, tagged `fallback`), so both extensions are in
+//! extensionsRequired. Textures are never recompressed.
+//!
+//! Output bytes depend only on the content and options (no time stamps, no thread-order effects).
+
+#include "quadparam/export/asset.h"
+#include "quadparam/mesh/types.h"
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace quadparam {
+
+//! Which glTF files write_gltf_assets() writes, and how.
+struct GltfOptions {
+  bool write_glb = true;        //!< asset.glb: all levels, MSFT_lod chain, textures embedded
+  bool write_lod_files = true;  //!< lod/level{k}.glb: each level as a standalone asset
+  bool write_gltf = false;      //!< asset.gltf + asset.bin, textures referenced as files beside it
+  //! With write_gltf: also write the texture files asset.gltf references (atlas_color.*,
+  //! atlas_normal_level{k}.png). Turn off when the caller writes them itself.
+  bool write_texture_files = true;
+  //! EXT_meshopt_compression + KHR_mesh_quantization (needs a build with meshoptimizer).
+  bool compress = false;
+  LogCallback log; //!< optional progress / diagnostic messages
+};
+
+//! Files written by an asset writer.
+struct AssetFiles {
+  std::vector<std::string> files; //!< relative to the output directory, in writing order
+};
+
+//! Which glTF asset make_glb() builds.
+struct GlbSelection {
+  //! -1: every level with the MSFT_lod chain (asset.glb); k >= 0: level k alone (lod/level{k}.glb).
+  int level = -1;
+  bool compress = false; //!< as GltfOptions::compress
+};
+
+//! Writes the glTF files selected by `options` into `directory` (created if needed).
+//! \param content levels, textures and conversion; see AssetContent.
+//! \param directory output folder; existing files with the same names are replaced.
+//! \return the files written, relative to `directory`.
+//! \throw std::invalid_argument when the content is inconsistent (validate_asset_content) or
+//!        compression is asked for in a build without meshoptimizer.
+//! \throw ProcessingError when a file cannot be written.
+AssetFiles write_gltf_assets(const AssetContent& content, const std::filesystem::path& directory,
+                             const GltfOptions& options = {});
+
+//! Builds one GLB file in memory (the bytes write_gltf_assets() writes).
+//! \throw std::invalid_argument as write_gltf_assets().
+std::vector<std::uint8_t> make_glb(const AssetContent& content, const GlbSelection& selection = {});
+
+//! Whether this build can write EXT_meshopt_compression.
+bool gltf_compression_available();
+
+} // namespace quadparam

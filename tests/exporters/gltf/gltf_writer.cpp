@@ -1,0 +1,453 @@
+// Tests of the glTF writer: Khronos validator on every output, the MSFT_lod chain read back with
+// tinygltf, external textures of asset.gltf, meshopt-compressed buffers decoded and compared with
+// the uncompressed asset, determinism, bad input.
+#include "quadparam/export/gltf_writer.h"
+
+#include "asset_fixture.h"
+#include "test_common.h"
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+#include <tiny_gltf.h>
+
+#ifdef QUADPARAM_HAS_MESHOPT
+#include <meshoptimizer.h>
+#endif
+
+#include <cmath>
+#include <cstring>
+#include <set>
+#include <sstream>
+
+using namespace quadparam;
+using Json = nlohmann::json;
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// Validator result lines, one JSON object per file.
+std::vector<Json> validate(const std::vector<fs::path>& files) {
+  std::string args;
+  for (const auto& f : files) args += " " + f.string();
+  std::istringstream lines(qptest::run_node_script("validate_gltf.mjs", args));
+  std::vector<Json> reports;
+  for (std::string line; std::getline(lines, line);)
+    if (!line.empty()) reports.push_back(Json::parse(line));
+  REQUIRE(reports.size() == files.size());
+  return reports;
+}
+
+void require_clean(const std::vector<Json>& reports) {
+  for (const Json& r : reports) {
+    INFO(r.dump(1));
+    CHECK(r["errors"].get<int>() == 0);
+    CHECK(r["warnings"].get<int>() == 0);
+  }
+}
+
+tinygltf::Model load_glb(const std::vector<std::uint8_t>& glb) {
+  tinygltf::TinyGLTF loader;
+  loader.SetImageLoader(
+      [](tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) {
+        return true; // images are compared as bytes, not decoded
+      },
+      nullptr);
+  tinygltf::Model model;
+  std::string err, warn;
+  const bool ok = loader.LoadBinaryFromMemory(&model, &err, &warn, glb.data(), static_cast<unsigned>(glb.size()));
+  INFO(err << warn);
+  REQUIRE(ok);
+  return model;
+}
+
+// Float values of an accessor (float components only).
+std::vector<float> read_floats(const tinygltf::Model& m, int accessor_index) {
+  const auto& a = m.accessors[accessor_index];
+  REQUIRE(a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT);
+  const auto& v = m.bufferViews[a.bufferView];
+  const int comps = tinygltf::GetNumComponentsInType(a.type);
+  std::vector<float> out(a.count * comps);
+  std::memcpy(out.data(), m.buffers[v.buffer].data.data() + v.byteOffset + a.byteOffset, out.size() * 4);
+  return out;
+}
+
+std::vector<std::uint32_t> read_indices(const tinygltf::Model& m, int accessor_index) {
+  const auto& a = m.accessors[accessor_index];
+  const auto& v = m.bufferViews[a.bufferView];
+  const std::uint8_t* p = m.buffers[v.buffer].data.data() + v.byteOffset + a.byteOffset;
+  std::vector<std::uint32_t> out(a.count);
+  for (std::size_t i = 0; i < a.count; ++i) {
+    if (a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT) {
+      std::uint16_t s;
+      std::memcpy(&s, p + 2 * i, 2);
+      out[i] = s;
+    } else {
+      REQUIRE(a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT);
+      std::memcpy(&out[i], p + 4 * i, 4);
+    }
+  }
+  return out;
+}
+
+std::vector<std::uint8_t> image_bytes(const tinygltf::Model& m, int image_index) {
+  const auto& img = m.images[image_index];
+  REQUIRE(img.bufferView >= 0);
+  const auto& v = m.bufferViews[img.bufferView];
+  const auto* p = m.buffers[v.buffer].data.data() + v.byteOffset;
+  return std::vector<std::uint8_t>(p, p + v.byteLength);
+}
+
+Vec3f expected_position(const AssetContent& c, int level, std::size_t i) {
+  return to_y_up(c.levels[level].positions[i], c.up_axis) * static_cast<float>(c.unit_scale);
+}
+
+} // namespace
+
+TEST_CASE("glTF writer writes the DESIGN.md files and the validator reports no errors or warnings", "[gltf]") {
+  for (const bool compress : {false, true}) {
+    if (compress && !gltf_compression_available()) continue;
+    DYNAMIC_SECTION("compress " << compress) {
+      qptest::TestAssetOptions o;
+      o.levels = 3;
+      o.up_axis = UpAxis::z;
+      o.unit_scale = 0.001;
+      o.jpeg_color = compress; // both colour formats
+      const AssetContent content = qptest::make_test_asset(o);
+      const fs::path dir = qptest::temp_dir("gltf_files");
+      GltfOptions options;
+      options.write_gltf = true;
+      options.compress = compress;
+      const AssetFiles written = write_gltf_assets(content, dir, options);
+      const std::string color = compress ? "atlas_color.jpg" : "atlas_color.png";
+      const std::vector<std::string> expected = {"asset.glb", "lod/level0.glb", "lod/level1.glb", "lod/level2.glb",
+                                                 "asset.bin", "asset.gltf", color, "atlas_normal_level0.png",
+                                                 "atlas_normal_level1.png", "atlas_normal_level2.png"};
+      CHECK(written.files == expected);
+      std::vector<fs::path> to_validate;
+      for (const auto& f : written.files) {
+        REQUIRE(fs::exists(dir / f));
+        if (f.ends_with(".glb") || f.ends_with(".gltf")) to_validate.push_back(dir / f);
+      }
+      REQUIRE(to_validate.size() == 5);
+      const auto reports = validate(to_validate);
+      require_clean(reports);
+      for (const Json& r : reports) {
+        // MSFT_lod / EXT_meshopt_compression are only noted as unsupported (infos), never errors.
+        for (const auto& m : r["messages"]) CHECK(m.get<std::string>().rfind("error", 0) != 0);
+      }
+    }
+  }
+}
+
+TEST_CASE("asset.glb: finest node in the scene, coarser levels through MSFT_lod", "[gltf]") {
+  qptest::TestAssetOptions o;
+  o.levels = 4;
+  o.up_axis = UpAxis::z;
+  o.unit_scale = 0.01;
+  const AssetContent content = qptest::make_test_asset(o);
+  const int L = o.levels;
+  const auto glb = make_glb(content);
+  const tinygltf::Model m = load_glb(glb);
+
+  // Extensions: MSFT_lod used, not required.
+  CHECK(std::count(m.extensionsUsed.begin(), m.extensionsUsed.end(), "MSFT_lod") == 1);
+  CHECK(m.extensionsRequired.empty());
+  REQUIRE(m.scenes.size() == 1);
+  REQUIRE(m.scenes[0].nodes.size() == 1);
+  const tinygltf::Node& root = m.nodes[m.scenes[0].nodes[0]];
+  REQUIRE(root.mesh >= 0);
+  CHECK(root.name == "level" + std::to_string(L - 1));
+  CHECK(m.meshes[root.mesh].name == "level" + std::to_string(L - 1));
+  REQUIRE(root.extensions.count("MSFT_lod") == 1);
+  const tinygltf::Value& ids = root.extensions.at("MSFT_lod").Get("ids");
+  REQUIRE(ids.IsArray());
+  REQUIRE(ids.ArrayLen() == static_cast<std::size_t>(L - 1));
+  std::set<int> lod_nodes;
+  for (std::size_t i = 0; i < ids.ArrayLen(); ++i) {
+    const int node = ids.Get(static_cast<int>(i)).GetNumberAsInt();
+    REQUIRE(node >= 0);
+    REQUIRE(node < static_cast<int>(m.nodes.size()));
+    CHECK(node != m.scenes[0].nodes[0]);
+    lod_nodes.insert(node);
+    // finest -> coarsest: ids[i] is level L-2-i
+    const int level = L - 2 - static_cast<int>(i);
+    CHECK(m.nodes[node].mesh >= 0);
+    CHECK(m.meshes[m.nodes[node].mesh].name == "level" + std::to_string(level));
+    CHECK(m.nodes[node].extensions.empty());
+  }
+  CHECK(lod_nodes.size() == static_cast<std::size_t>(L - 1));
+  // Screen coverage: one decreasing value per LOD.
+  REQUIRE(root.extras.Has("MSFT_screencoverage"));
+  const tinygltf::Value& cov = root.extras.Get("MSFT_screencoverage");
+  REQUIRE(cov.ArrayLen() == static_cast<std::size_t>(L));
+  for (int i = 1; i < L; ++i) CHECK(cov.Get(i).GetNumberAsDouble() < cov.Get(i - 1).GetNumberAsDouble());
+
+  // One mesh per level with the level's geometry, converted to Y-up metres.
+  REQUIRE(m.meshes.size() == static_cast<std::size_t>(L));
+  REQUIRE(m.materials.size() == static_cast<std::size_t>(L));
+  for (int k = 0; k < L; ++k) {
+    const auto mesh_it = std::find_if(m.meshes.begin(), m.meshes.end(),
+                                      [&](const tinygltf::Mesh& x) { return x.name == "level" + std::to_string(k); });
+    REQUIRE(mesh_it != m.meshes.end());
+    REQUIRE(mesh_it->primitives.size() == 1);
+    const tinygltf::Primitive& p = mesh_it->primitives[0];
+    for (const char* a : {"POSITION", "NORMAL", "TANGENT", "TEXCOORD_0"}) REQUIRE(p.attributes.count(a) == 1);
+    const LevelMesh& lm = content.levels[k];
+    const auto pos = read_floats(m, p.attributes.at("POSITION"));
+    REQUIRE(pos.size() == 3 * lm.n_vertices());
+    for (std::size_t i = 0; i < lm.n_vertices(); i += 7) {
+      const Vec3f e = expected_position(content, k, i);
+      for (int c = 0; c < 3; ++c) CHECK(pos[3 * i + c] == Approx(e[c]).margin(1e-7));
+    }
+    const auto& pa = m.accessors[p.attributes.at("POSITION")];
+    REQUIRE(pa.minValues.size() == 3);
+    REQUIRE(pa.maxValues.size() == 3);
+    const auto uv = read_floats(m, p.attributes.at("TEXCOORD_0"));
+    for (std::size_t i = 0; i < lm.n_vertices(); ++i) {
+      CHECK(uv[2 * i] == lm.uvs[i].x());
+      CHECK(uv[2 * i + 1] == lm.uvs[i].y());
+    }
+    const auto tan = read_floats(m, p.attributes.at("TANGENT"));
+    for (std::size_t i = 0; i < lm.n_vertices(); ++i) CHECK(std::abs(tan[4 * i + 3]) == 1.0f);
+    CHECK(read_indices(m, p.indices) == lm.indices);
+    // Material: shared colour texture, level k's normal map, metallic 0, roughness from content.
+    const tinygltf::Material& mat = m.materials[p.material];
+    CHECK(mat.name == "level" + std::to_string(k));
+    CHECK(mat.pbrMetallicRoughness.metallicFactor == 0.0);
+    CHECK(mat.pbrMetallicRoughness.roughnessFactor == Approx(content.roughness));
+    const int color_tex = mat.pbrMetallicRoughness.baseColorTexture.index;
+    REQUIRE(color_tex >= 0);
+    CHECK(m.images[m.textures[color_tex].source].name == "atlas_color");
+    CHECK(image_bytes(m, m.textures[color_tex].source) == content.color.bytes);
+    REQUIRE(mat.normalTexture.index >= 0);
+    const int normal_image = m.textures[mat.normalTexture.index].source;
+    CHECK(m.images[normal_image].name == "atlas_normal_level" + std::to_string(k));
+    CHECK(image_bytes(m, normal_image) == content.normal_maps[k].bytes);
+  }
+  // The colour image is stored once.
+  int color_images = 0;
+  for (const auto& img : m.images) color_images += img.name == "atlas_color";
+  CHECK(color_images == 1);
+  CHECK(m.images.size() == static_cast<std::size_t>(L + 1));
+}
+
+TEST_CASE("lod/level{k}.glb are standalone single-level assets", "[gltf]") {
+  const AssetContent content = qptest::make_test_asset({});
+  for (int k = 0; k < 3; ++k) {
+    const tinygltf::Model m = load_glb(make_glb(content, {k, false}));
+    REQUIRE(m.meshes.size() == 1);
+    CHECK(m.meshes[0].name == "level" + std::to_string(k));
+    REQUIRE(m.nodes.size() == 1);
+    CHECK(m.nodes[0].extensions.empty());
+    CHECK(m.extensionsUsed.empty());
+    REQUIRE(m.images.size() == 2);
+    CHECK(m.accessors[m.meshes[0].primitives[0].attributes.at("POSITION")].count == content.levels[k].n_vertices());
+    CHECK(image_bytes(m, 1) == content.normal_maps[k].bytes);
+  }
+}
+
+TEST_CASE("asset.gltf references the texture files once and asset.bin holds the buffer", "[gltf]") {
+  const AssetContent content = qptest::make_test_asset({});
+  const fs::path dir = qptest::temp_dir("gltf_text");
+  GltfOptions options;
+  options.write_glb = false;
+  options.write_lod_files = false;
+  options.write_gltf = true;
+  write_gltf_assets(content, dir, options);
+  CHECK_FALSE(fs::exists(dir / "asset.glb"));
+  const auto text = qptest::read_file_bytes(dir / "asset.gltf");
+  const Json doc = Json::parse(text.begin(), text.end());
+  REQUIRE(doc["buffers"].size() == 1);
+  CHECK(doc["buffers"][0]["uri"] == "asset.bin");
+  CHECK(doc["buffers"][0]["byteLength"].get<std::size_t>() == fs::file_size(dir / "asset.bin"));
+  std::multiset<std::string> uris;
+  for (const auto& img : doc["images"]) {
+    REQUIRE(img.contains("uri"));
+    CHECK_FALSE(img.contains("bufferView"));
+    uris.insert(img["uri"].get<std::string>());
+  }
+  CHECK(uris == std::multiset<std::string>{"atlas_color.png", "atlas_normal_level0.png", "atlas_normal_level1.png",
+                                           "atlas_normal_level2.png"});
+  CHECK(qptest::read_file_bytes(dir / "atlas_color.png") == content.color.bytes);
+  CHECK(qptest::read_file_bytes(dir / "atlas_normal_level1.png") == content.normal_maps[1].bytes);
+  // No image bytes inside asset.bin: it only holds geometry.
+  std::size_t geometry = 0;
+  for (const auto& v : doc["bufferViews"]) geometry += v["byteLength"].get<std::size_t>();
+  CHECK(fs::file_size(dir / "asset.bin") < geometry + 4 * doc["bufferViews"].size());
+}
+
+#ifdef QUADPARAM_HAS_MESHOPT
+TEST_CASE("compressed asset: meshopt buffers decode to the uncompressed geometry", "[gltf]") {
+  qptest::TestAssetOptions o;
+  o.levels = 4;
+  o.up_axis = UpAxis::z;
+  o.unit_scale = 0.5;
+  const AssetContent content = qptest::make_test_asset(o);
+  const auto plain_glb = make_glb(content);
+  const auto packed_glb = make_glb(content, {-1, true});
+  CHECK(packed_glb.size() < plain_glb.size());
+  const tinygltf::Model plain = load_glb(plain_glb);
+  const qptest::GlbChunks chunks = qptest::split_glb(packed_glb);
+  const Json doc = Json::parse(chunks.json);
+
+  // Extension declarations (EXT_meshopt_compression spec "Fallback buffers"; KHR_mesh_quantization).
+  std::set<std::string> used(doc["extensionsUsed"].begin(), doc["extensionsUsed"].end());
+  std::set<std::string> required(doc["extensionsRequired"].begin(), doc["extensionsRequired"].end());
+  CHECK(used == std::set<std::string>{"EXT_meshopt_compression", "KHR_mesh_quantization", "MSFT_lod"});
+  CHECK(required == std::set<std::string>{"EXT_meshopt_compression", "KHR_mesh_quantization"});
+  REQUIRE(doc["buffers"].size() == 2);
+  CHECK_FALSE(doc["buffers"][0].contains("uri"));
+  CHECK(doc["buffers"][0]["byteLength"].get<std::size_t>() <= chunks.bin.size());
+  const Json& fallback = doc["buffers"][1];
+  CHECK_FALSE(fallback.contains("uri"));
+  CHECK(fallback["extensions"]["EXT_meshopt_compression"]["fallback"] == true);
+  const std::size_t fallback_length = fallback["byteLength"].get<std::size_t>();
+
+  // Decode every compressed view.
+  std::vector<std::vector<std::uint8_t>> decoded(doc["bufferViews"].size());
+  int compressed_views = 0;
+  for (std::size_t i = 0; i < doc["bufferViews"].size(); ++i) {
+    const Json& v = doc["bufferViews"][i];
+    if (!v.contains("extensions")) {
+      CHECK(v["buffer"] == 0); // images stay plain in the GLB chunk
+      continue;
+    }
+    ++compressed_views;
+    CHECK(v["buffer"] == 1);
+    CHECK(v["byteOffset"].get<std::size_t>() + v["byteLength"].get<std::size_t>() <= fallback_length);
+    const Json& e = v["extensions"]["EXT_meshopt_compression"];
+    CHECK(e["buffer"] == 0);
+    const std::size_t count = e["count"], stride = e["byteStride"], offset = e["byteOffset"], length = e["byteLength"];
+    CHECK(v["byteLength"].get<std::size_t>() == count * stride);
+    REQUIRE(offset + length <= chunks.bin.size());
+    decoded[i].resize(count * stride);
+    int rc = -1;
+    if (e["mode"] == "ATTRIBUTES") {
+      CHECK(stride % 4 == 0);
+      CHECK(v["byteStride"].get<std::size_t>() == stride);
+      rc = meshopt_decodeVertexBuffer(decoded[i].data(), count, stride, chunks.bin.data() + offset, length);
+    } else {
+      CHECK(e["mode"] == "TRIANGLES");
+      CHECK(count % 3 == 0);
+      CHECK_FALSE(v.contains("byteStride"));
+      rc = meshopt_decodeIndexBuffer(decoded[i].data(), count, stride, chunks.bin.data() + offset, length);
+    }
+    REQUIRE(rc == 0);
+  }
+  CHECK(compressed_views == 5 * o.levels);
+
+  // Node transform dequantizes positions; all nodes share it.
+  const Json& node0 = doc["nodes"][0];
+  REQUIRE(node0.contains("translation"));
+  REQUIRE(node0.contains("scale"));
+  for (const auto& n : doc["nodes"]) {
+    CHECK(n["translation"] == node0["translation"]);
+    CHECK(n["scale"] == node0["scale"]);
+  }
+  const double step = node0["scale"][0];
+  const Json& lod = node0["extensions"]["MSFT_lod"]["ids"];
+  CHECK(lod.size() == static_cast<std::size_t>(o.levels - 1));
+
+  auto component = [&](const Json& accessor, std::size_t i, int c) -> double {
+    const auto& data = decoded[accessor["bufferView"].get<std::size_t>()];
+    const std::size_t stride = doc["bufferViews"][accessor["bufferView"].get<std::size_t>()]["byteStride"];
+    const int type = accessor["componentType"];
+    const std::uint8_t* p = data.data() + i * stride;
+    if (type == 5123) {
+      std::uint16_t s;
+      std::memcpy(&s, p + 2 * c, 2);
+      return accessor.value("normalized", false) ? s / 65535.0 : double(s);
+    }
+    REQUIRE(type == 5122);
+    std::int16_t s;
+    std::memcpy(&s, p + 2 * c, 2);
+    return std::max(s / 32767.0, -1.0);
+  };
+
+  for (std::size_t mi = 0; mi < doc["meshes"].size(); ++mi) {
+    const Json& mesh = doc["meshes"][mi];
+    const std::string name = mesh["name"];
+    const auto pm = std::find_if(plain.meshes.begin(), plain.meshes.end(),
+                                 [&](const tinygltf::Mesh& x) { return x.name == name; });
+    REQUIRE(pm != plain.meshes.end());
+    const Json& prim = mesh["primitives"][0];
+    const auto& pprim = pm->primitives[0];
+    const Json& pos_acc = doc["accessors"][prim["attributes"]["POSITION"].get<std::size_t>()];
+    const std::size_t n = pos_acc["count"];
+    const auto ppos = read_floats(plain, pprim.attributes.at("POSITION"));
+    const auto pnrm = read_floats(plain, pprim.attributes.at("NORMAL"));
+    const auto ptan = read_floats(plain, pprim.attributes.at("TANGENT"));
+    const auto puv = read_floats(plain, pprim.attributes.at("TEXCOORD_0"));
+    REQUIRE(ppos.size() == 3 * n);
+    const Json& nrm_acc = doc["accessors"][prim["attributes"]["NORMAL"].get<std::size_t>()];
+    const Json& tan_acc = doc["accessors"][prim["attributes"]["TANGENT"].get<std::size_t>()];
+    const Json& uv_acc = doc["accessors"][prim["attributes"]["TEXCOORD_0"].get<std::size_t>()];
+    double max_pos = 0, max_nrm = 0, max_uv = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      for (int c = 0; c < 3; ++c) {
+        const double p = node0["translation"][c].get<double>() + step * component(pos_acc, i, c);
+        max_pos = std::max(max_pos, std::abs(p - ppos[3 * i + c]));
+        max_nrm = std::max(max_nrm, std::abs(component(nrm_acc, i, c) - pnrm[3 * i + c]));
+      }
+      for (int c = 0; c < 4; ++c) max_nrm = std::max(max_nrm, std::abs(component(tan_acc, i, c) - ptan[4 * i + c]));
+      for (int c = 0; c < 2; ++c) max_uv = std::max(max_uv, std::abs(component(uv_acc, i, c) - puv[2 * i + c]));
+    }
+    CHECK(max_pos <= 0.51 * step + 1e-7);
+    CHECK(max_nrm <= 0.6 / 32767.0);
+    CHECK(max_uv <= 0.6 / 65535.0);
+    // Indices decode to the same triangles.
+    const Json& idx_acc = doc["accessors"][prim["indices"].get<std::size_t>()];
+    const auto& idata = decoded[idx_acc["bufferView"].get<std::size_t>()];
+    const auto pidx = read_indices(plain, pprim.indices);
+    REQUIRE(idx_acc["count"].get<std::size_t>() == pidx.size());
+    std::vector<std::uint32_t> didx(pidx.size());
+    for (std::size_t i = 0; i < pidx.size(); ++i) {
+      if (idx_acc["componentType"] == 5123) {
+        std::uint16_t s;
+        std::memcpy(&s, idata.data() + 2 * i, 2);
+        didx[i] = s;
+      } else {
+        std::memcpy(&didx[i], idata.data() + 4 * i, 4);
+      }
+    }
+    // The triangle codec keeps the triangle order and winding but may rotate a triangle's corners.
+    for (std::size_t t = 0; t < pidx.size(); t += 3) {
+      bool same = false;
+      for (int r = 0; r < 3; ++r)
+        same = same || (didx[t] == pidx[t + r] && didx[t + 1] == pidx[t + (r + 1) % 3] &&
+                        didx[t + 2] == pidx[t + (r + 2) % 3]);
+      REQUIRE(same);
+    }
+  }
+}
+#endif
+
+TEST_CASE("glTF output bytes are deterministic", "[gltf]") {
+  const AssetContent content = qptest::make_test_asset({});
+  CHECK(make_glb(content) == make_glb(content));
+  CHECK(make_glb(content, {1, false}) == make_glb(content, {1, false}));
+  if (gltf_compression_available()) CHECK(make_glb(content, {-1, true}) == make_glb(content, {-1, true}));
+}
+
+TEST_CASE("glTF writer rejects inconsistent content", "[gltf]") {
+  AssetContent c = qptest::make_test_asset({});
+  SECTION("missing normal map") {
+    c.normal_maps.pop_back();
+    CHECK_THROWS_AS(make_glb(c), std::invalid_argument);
+  }
+  SECTION("index out of range") {
+    c.levels[1].indices[5] = static_cast<std::uint32_t>(c.levels[1].n_vertices());
+    CHECK_THROWS_AS(make_glb(c), std::invalid_argument);
+  }
+  SECTION("bad MIME type") {
+    c.color.mime_type = "image/webp";
+    CHECK_THROWS_AS(make_glb(c), std::invalid_argument);
+  }
+  SECTION("no levels") {
+    c.levels.clear();
+    c.normal_maps.clear();
+    CHECK_THROWS_AS(make_glb(c), std::invalid_argument);
+  }
+  SECTION("level out of range") { CHECK_THROWS_AS(make_glb(c, {7, false}), std::invalid_argument); }
+}
