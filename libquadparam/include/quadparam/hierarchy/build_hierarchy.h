@@ -1,0 +1,64 @@
+#pragma once
+//! \file build_hierarchy.h
+//! \brief Fits the Catmull-Clark hierarchy M_H0 .. M_H(L-1) to the input: progressive resampling
+//! (Alg. 3, §4.2), constraint curves resampled by arc length (§5), then multiresolution analysis
+//! (§4.3). \cite boier-martin-2004
+
+#include "quadparam/domain/domain.h"
+#include "quadparam/hierarchy/hierarchy.h"
+#include "quadparam/mesh/surface_query.h"
+#include "quadparam/mesh/triangle_mesh.h"
+
+namespace quadparam {
+
+//! Options of build_hierarchy().
+struct HierarchyOptions {
+  int levels = 4;                 //!< number of levels L (M_H0 .. M_H(L-1)), 1 .. 10
+  int regularize_steps = 3;       //!< tangential Laplacian steps after each projection (regularize())
+  double regularize_weight = 0.5; //!< Laplacian step size in (0, 1]
+  //! Ray hits farther than this many local edge lengths (mean length of the vertex's edges at the
+  //! current level) are ignored; the vertex then falls back to its closest point on the input.
+  double projection_bound = 2.0;
+  LogCallback log;                //!< progress and per-level counts (may be empty)
+};
+
+//! Per-level counts of the resampling, for logging and tests.
+struct ResamplingLevelStats {
+  int ray_hits = 0;        //!< vertices placed by normal shooting
+  int closest_points = 0;  //!< vertices placed at their closest input point (fallback)
+  int kept = 0;            //!< vertices left where they were (no input point found)
+  int untangled = 0;       //!< moves of vertices of flipped faces to their neighbours' projected centroid
+  int flipped_left = 0;    //!< faces still pointing against the input normal after the projection
+  int on_curves = 0;       //!< vertices resampled from constraint curves by arc length
+};
+
+//! Builds the hierarchy over domain.base and fits it to the input surface.
+//!
+//! Alg. 3: project / regularize M_H0, then per level subdivideOnce (OpenSubdiv, boundaries
+//! interpolated, constraint edges infinitely sharp), project (normal shooting both ways, nearest hit
+//! within the bound whose input normal faces the same way, else the closest point; the vertices
+//! of faces that then point against the input normal move to the projected centroid of their
+//! neighbours), regularize (tangential Laplacian, constraint vertices fixed); a final projection puts the
+//! finest control points on the input. Vertices on constraint edges are resampled from
+//! domain.base_curves by arc length. The analysis then restricts from the finest level down (least
+//! squares: S P(l-1) ~ P(l)) and stores details in the local frames of the subdivided coarser level;
+//! the returned levels are the synthesis of levels[0] + details (so a hierarchy reloaded from a
+//! .qph file is bit-identical). Deterministic at any thread count.
+//!
+//! \param input   the input mesh M_I (the one surface was built from)
+//! \param surface ray / closest-point queries on input (built once per input, shared)
+//! \param domain  domain.base = M_H0: polygons (normally quads) with vertices on the input;
+//!                base.sharp_edges are the constraint edges (input boundaries included),
+//!                base_curves their input polylines (a sharp edge without a curve is projected)
+//! \param options see HierarchyOptions
+//! \param stats   optional per-level resampling counts (resized to options.levels)
+//! \pre options.levels in [1, 10], regularize_steps >= 0, regularize_weight in (0, 1],
+//!      projection_bound > 0; every index of domain.base and base_curves in range; each curve's
+//!      ends are a sharp edge of base
+//! \throw std::invalid_argument on a violated precondition
+//! \throw ProcessingError if the base mesh is empty or OpenSubdiv rejects its topology
+Hierarchy build_hierarchy(const TriangleMesh& input, const SurfaceQuery& surface, const Domain& domain,
+                          const HierarchyOptions& options = {},
+                          std::vector<ResamplingLevelStats>* stats = nullptr);
+
+} // namespace quadparam

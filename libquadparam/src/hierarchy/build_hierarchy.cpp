@@ -1,0 +1,447 @@
+// Progressive resampling, Alg. 3 (§4.2), with constrained resampling of feature and boundary curves
+// by arc length (§5), followed by the multiresolution analysis of §4.3 (multires.cpp).
+// Boier-Martin, Rushmeier & Jin, SGP 2004. project() is the normal-shooting / closest-point scheme
+// of [31] (rays both ways, nearest consistent hit within a bound, closest point as fallback, no
+// move that flips a face); regularize() is tangential Laplacian smoothing [37] with constraint
+// vertices fixed.
+#include "quadparam/hierarchy/build_hierarchy.h"
+
+#include "quadparam/hierarchy/multires.h"
+
+#include "hierarchy/poly_adjacency.h"
+#include "internal/subdivision.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <unordered_map>
+
+namespace quadparam {
+
+namespace {
+
+using hierarchy_detail::PolyAdjacency;
+using hierarchy_detail::face_vector_area;
+using hierarchy_detail::vertex_area_normal;
+
+std::uint64_t edge_key(int a, int b) {
+  if (a > b) std::swap(a, b);
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+}
+
+// A constraint curve parameterized by normalized arc length.
+struct Curve {
+  std::vector<Vec3> points;
+  std::vector<double> cumulative; // arc length at each point / total
+  Vec3 at(double s) const {
+    if (points.size() == 1 || cumulative.back() <= 0) return points.front();
+    s = std::clamp(s, 0.0, 1.0);
+    const auto it = std::upper_bound(cumulative.begin(), cumulative.end(), s);
+    std::size_t i = static_cast<std::size_t>(it - cumulative.begin());
+    if (i == 0) return points.front();
+    if (i >= points.size()) return points.back();
+    const double s0 = cumulative[i - 1], s1 = cumulative[i];
+    const double w = s1 > s0 ? (s - s0) / (s1 - s0) : 0.0;
+    return (1 - w) * points[i - 1] + w * points[i];
+  }
+};
+
+// A constraint edge of the current level and the stretch of its curve it covers.
+struct CurveEdge {
+  int a = -1, b = -1;    // vertices of the current level
+  int curve = -1;        // -1: no curve (the edge point is projected)
+  double sa = 0, sb = 1; // curve parameter at a and b
+};
+
+enum class Placement : std::uint8_t { ray, closest, kept, curve, fixed_projected };
+
+class Resampler {
+public:
+  Resampler(const TriangleMesh& input, const SurfaceQuery& surface, const Domain& domain, const HierarchyOptions& o)
+      : input_(input), surface_(surface), domain_(domain), options_(o) {}
+
+  Hierarchy run(std::vector<ResamplingLevelStats>* stats);
+
+private:
+  void validate() const;
+  void setup_level0();
+  void setup_constraints(const PolyMesh& m);
+  void apply_curves(PolyMesh& m, ResamplingLevelStats& st);
+  void project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st);
+  void regularize(PolyMesh& m, const PolyAdjacency& adj);
+  void refine_curve_edges(const internal::CatmullClarkStep& step);
+  bool flips(const PolyMesh& m, const PolyAdjacency& adj, const std::vector<Vec3>& p, int v, const Vec3& c) const;
+
+  const TriangleMesh& input_;
+  const SurfaceQuery& surface_;
+  const Domain& domain_;
+  const HierarchyOptions& options_;
+  std::vector<Vec3> input_face_normals_;
+  std::vector<Vec3> input_vertex_normals_;
+  std::vector<Curve> curves_;
+  std::vector<CurveEdge> curve_edges_; // constraint edges of the current level
+  std::vector<char> fixed_;            // current level: constraint vertex (not smoothed)
+  std::vector<char> on_curve_;         // current level: position comes from a curve
+};
+
+void Resampler::validate() const {
+  const PolyMesh& b = domain_.base;
+  if (options_.levels < 1 || options_.levels > 10)
+    throw std::invalid_argument("build_hierarchy: levels must be in [1, 10]");
+  if (options_.regularize_steps < 0) throw std::invalid_argument("build_hierarchy: regularize_steps must be >= 0");
+  if (!(options_.regularize_weight > 0 && options_.regularize_weight <= 1))
+    throw std::invalid_argument("build_hierarchy: regularize_weight must be in (0, 1]");
+  if (!(options_.projection_bound > 0)) throw std::invalid_argument("build_hierarchy: projection_bound must be > 0");
+  if (b.n_faces() <= 0) throw ProcessingError("build_hierarchy: the base domain has no faces");
+  if (input_.triangles.empty()) throw std::invalid_argument("build_hierarchy: the input has no triangles");
+  if (b.face_offsets.empty() || b.face_offsets.front() != 0 ||
+      b.face_offsets.back() != static_cast<int>(b.face_vertices.size()))
+    throw std::invalid_argument("build_hierarchy: malformed base face offsets");
+  for (int f = 0; f < b.n_faces(); ++f)
+    if (b.face_size(f) < 3) throw std::invalid_argument("build_hierarchy: a base face has fewer than 3 vertices");
+  for (int v : b.face_vertices)
+    if (v < 0 || v >= b.n_vertices()) throw std::invalid_argument("build_hierarchy: base face index out of range");
+  for (const auto& e : b.sharp_edges)
+    if (e[0] < 0 || e[1] < 0 || e[0] >= b.n_vertices() || e[1] >= b.n_vertices() || e[0] == e[1])
+      throw std::invalid_argument("build_hierarchy: base sharp edge index out of range");
+  for (int v : b.sharp_vertices)
+    if (v < 0 || v >= b.n_vertices()) throw std::invalid_argument("build_hierarchy: base sharp vertex out of range");
+  for (const auto& c : domain_.base_curves) {
+    if (c.points.empty()) throw std::invalid_argument("build_hierarchy: a constraint curve has no points");
+    if (c.ends[0] < 0 || c.ends[1] < 0 || c.ends[0] >= b.n_vertices() || c.ends[1] >= b.n_vertices())
+      throw std::invalid_argument("build_hierarchy: constraint curve end out of range");
+  }
+}
+
+void Resampler::setup_level0() {
+  const PolyMesh& b = domain_.base;
+  std::unordered_map<std::uint64_t, int> sharp;
+  for (std::size_t i = 0; i < b.sharp_edges.size(); ++i) sharp.emplace(edge_key(b.sharp_edges[i][0], b.sharp_edges[i][1]), static_cast<int>(i));
+  curve_edges_.clear();
+  std::vector<int> edge_curve(b.sharp_edges.size(), -1);
+  for (const auto& c : domain_.base_curves) {
+    const auto it = sharp.find(edge_key(c.ends[0], c.ends[1]));
+    if (it == sharp.end())
+      throw std::invalid_argument("build_hierarchy: a constraint curve does not follow a sharp edge of the base");
+    Curve cv;
+    cv.points = c.points;
+    cv.cumulative.assign(cv.points.size(), 0.0);
+    for (std::size_t i = 1; i < cv.points.size(); ++i)
+      cv.cumulative[i] = cv.cumulative[i - 1] + (cv.points[i] - cv.points[i - 1]).norm();
+    const double total = cv.cumulative.back();
+    if (total > 0)
+      for (double& s : cv.cumulative) s /= total;
+    curves_.push_back(std::move(cv));
+    edge_curve[it->second] = static_cast<int>(curves_.size()) - 1;
+  }
+  for (std::size_t i = 0; i < b.sharp_edges.size(); ++i) {
+    CurveEdge ce;
+    ce.curve = edge_curve[i];
+    if (ce.curve >= 0) {
+      // orient the record along the curve
+      const auto& c = domain_.base_curves[ce.curve];
+      ce.a = c.ends[0];
+      ce.b = c.ends[1];
+    } else {
+      ce.a = b.sharp_edges[i][0];
+      ce.b = b.sharp_edges[i][1];
+    }
+    ce.sa = 0;
+    ce.sb = 1;
+    curve_edges_.push_back(ce);
+  }
+}
+
+void Resampler::setup_constraints(const PolyMesh& m) {
+  fixed_.assign(m.n_vertices(), 0);
+  on_curve_.assign(m.n_vertices(), 0);
+  for (const auto& e : m.sharp_edges) fixed_[e[0]] = fixed_[e[1]] = 1;
+  for (int v : m.sharp_vertices) fixed_[v] = 1;
+  for (const CurveEdge& ce : curve_edges_)
+    if (ce.curve >= 0) on_curve_[ce.a] = on_curve_[ce.b] = 1;
+}
+
+void Resampler::apply_curves(PolyMesh& m, ResamplingLevelStats& st) {
+  std::vector<char> done(m.n_vertices(), 0);
+  for (const CurveEdge& ce : curve_edges_) {
+    if (ce.curve < 0) continue;
+    const Curve& c = curves_[ce.curve];
+    if (!done[ce.a]) m.positions[ce.a] = c.at(ce.sa), done[ce.a] = 1;
+    if (!done[ce.b]) m.positions[ce.b] = c.at(ce.sb), done[ce.b] = 1;
+  }
+  st.on_curves = static_cast<int>(std::count(done.begin(), done.end(), 1));
+}
+
+void Resampler::refine_curve_edges(const internal::CatmullClarkStep& step) {
+  const auto& origin = step.vertex_origin();
+  const auto& cedges = step.coarse_edges();
+  std::vector<int> vertex_child, edge_child(cedges.size(), -1);
+  for (std::size_t v = 0; v < origin.size(); ++v) {
+    if (origin[v][0] == 2) {
+      if (static_cast<int>(vertex_child.size()) <= origin[v][1]) vertex_child.resize(origin[v][1] + 1, -1);
+      vertex_child[origin[v][1]] = static_cast<int>(v);
+    } else if (origin[v][0] == 1) {
+      edge_child[origin[v][1]] = static_cast<int>(v);
+    }
+  }
+  std::unordered_map<std::uint64_t, int> edge_index;
+  edge_index.reserve(curve_edges_.size() * 2);
+  std::vector<std::uint64_t> wanted;
+  for (const CurveEdge& ce : curve_edges_) edge_index.emplace(edge_key(ce.a, ce.b), -1);
+  for (std::size_t e = 0; e < cedges.size(); ++e) {
+    auto it = edge_index.find(edge_key(cedges[e][0], cedges[e][1]));
+    if (it != edge_index.end()) it->second = static_cast<int>(e);
+  }
+  std::vector<CurveEdge> next;
+  next.reserve(curve_edges_.size() * 2);
+  for (const CurveEdge& ce : curve_edges_) {
+    const int e = edge_index[edge_key(ce.a, ce.b)];
+    if (e < 0 || edge_child[e] < 0) continue; // not an edge of the mesh: dropped
+    const int a = vertex_child[ce.a], b = vertex_child[ce.b], mid = edge_child[e];
+    const double sm = 0.5 * (ce.sa + ce.sb);
+    next.push_back({a, mid, ce.curve, ce.sa, sm});
+    next.push_back({mid, b, ce.curve, sm, ce.sb});
+  }
+  curve_edges_ = std::move(next);
+}
+
+// Would moving vertex v of m (positions p) to c flip one of its faces (against its current normal)?
+bool Resampler::flips(const PolyMesh& m, const PolyAdjacency& adj, const std::vector<Vec3>& p, int v, const Vec3& c) const {
+  for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) {
+    const int f = adj.faces[k];
+    const auto fv = m.face(f);
+    const Vec3 before = face_vector_area(m, p, f);
+    // vector area with v at c, fan from the first vertex (generic polygon)
+    Vec3 after = Vec3::Zero();
+    auto pos = [&](int i) -> const Vec3& { return fv[i] == v ? c : p[fv[i]]; };
+    for (std::size_t i = 1; i + 1 < fv.size(); ++i) after += (pos(static_cast<int>(i)) - pos(0)).cross(pos(static_cast<int>(i) + 1) - pos(0));
+    if (!(after.dot(before) > 0)) return true;
+    // each corner triangle must keep its orientation too (no folded quads)
+    for (std::size_t i = 0; i < fv.size(); ++i) {
+      const int ip = static_cast<int>((i + fv.size() - 1) % fv.size()), in = static_cast<int>((i + 1) % fv.size());
+      const Vec3 corner = (pos(in) - pos(static_cast<int>(i))).cross(pos(ip) - pos(static_cast<int>(i)));
+      const Vec3 corner0 = (p[fv[in]] - p[fv[i]]).cross(p[fv[ip]] - p[fv[i]]);
+      if (corner0.dot(before) > 0 && !(corner.dot(before) > 0)) return true;
+    }
+  }
+  return false;
+}
+
+void Resampler::project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st) {
+  const int nv = m.n_vertices();
+  const std::vector<Vec3> p = m.positions;
+  std::vector<Vec3> out = p;
+  std::vector<Vec3> n_in(nv, Vec3::Zero()); // input normal at each vertex's new place
+  std::vector<Placement> how(nv, Placement::kept);
+  auto input_normal = [&](int t, double u, double w) {
+    const auto& tri = input_.triangles[t];
+    return Vec3((1 - u - w) * input_vertex_normals_[tri[0]] + u * input_vertex_normals_[tri[1]] +
+                w * input_vertex_normals_[tri[2]]);
+  };
+  tbb::parallel_for(tbb::blocked_range<int>(0, nv, 256), [&](const tbb::blocked_range<int>& r) {
+    for (int v = r.begin(); v != r.end(); ++v) {
+      if (on_curve_[v]) {
+        how[v] = Placement::curve;
+        continue;
+      }
+      Vec3 n = vertex_area_normal(m, adj, p, v);
+      double len = 0;
+      const int nb = adj.neighbour_offsets[v + 1] - adj.neighbour_offsets[v];
+      for (int k = adj.neighbour_offsets[v]; k < adj.neighbour_offsets[v + 1]; ++k) len += (p[adj.neighbours[k]] - p[v]).norm();
+      len = nb > 0 ? len / nb : 0.0;
+      const double nn = n.norm();
+      if (nn > 0 && len > 0 && !fixed_[v]) {
+        n /= nn;
+        const double bound = options_.projection_bound * len;
+        double best_t = std::numeric_limits<double>::infinity();
+        for (int dir = 0; dir < 2; ++dir) {
+          const Vec3 d = dir == 0 ? n : Vec3(-n);
+          double tnear = 0;
+          for (int attempt = 0; attempt < 4; ++attempt) {
+            const RayHit h = surface_.intersect(p[v], d, tnear, std::min(bound, best_t));
+            if (!h.hit() || h.t > bound || h.t >= best_t) break;
+            if (input_face_normals_[h.triangle].dot(n) > 0) { // the sheet faces the same way
+              best_t = h.t;
+              out[v] = p[v] + h.t * d;
+              n_in[v] = input_normal(h.triangle, h.u, h.v);
+              how[v] = Placement::ray;
+              break;
+            }
+            tnear = h.t + 1e-9 * len; // back-facing sheet (e.g. the other side of a thin part)
+          }
+        }
+      }
+      if (how[v] != Placement::ray) {
+        const ClosestPoint c = surface_.closest_point(p[v]);
+        if (c.found()) {
+          out[v] = c.point;
+          n_in[v] = input_normal(c.triangle, c.u, c.v);
+          how[v] = Placement::closest;
+        }
+      }
+    }
+  });
+  // Faces whose normal points against the input's: move their free vertices to the closest input
+  // point of their neighbours' centroid (Jacobi passes) until none is left.
+  auto flipped_faces = [&]() {
+    std::vector<int> flipped;
+    for (int f = 0; f < m.n_faces(); ++f) {
+      Vec3 ref = Vec3::Zero();
+      for (int v : m.face(f)) ref += how[v] == Placement::kept ? Vec3::Zero() : n_in[v];
+      if (ref.squaredNorm() == 0) ref = face_vector_area(m, p, f);
+      if (!(face_vector_area(m, out, f).dot(ref) > 0)) flipped.push_back(f);
+    }
+    return flipped;
+  };
+  std::vector<int> flipped = flipped_faces();
+  for (int pass = 0; pass < 20 && !flipped.empty(); ++pass) {
+    std::vector<int> movers;
+    for (int f : flipped)
+      for (int v : m.face(f)) {
+        if (fixed_[v] || on_curve_[v]) continue;
+        movers.push_back(v);
+        if (pass >= 5) // widen to the one-ring when the faces alone do not untangle
+          for (int k = adj.neighbour_offsets[v]; k < adj.neighbour_offsets[v + 1]; ++k)
+            if (!fixed_[adj.neighbours[k]] && !on_curve_[adj.neighbours[k]]) movers.push_back(adj.neighbours[k]);
+      }
+    std::sort(movers.begin(), movers.end());
+    movers.erase(std::unique(movers.begin(), movers.end()), movers.end());
+    if (movers.empty()) break;
+    const std::vector<Vec3> cur = out;
+    std::vector<ClosestPoint> moved(movers.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, movers.size(), 64), [&](const auto& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        const int v = movers[i];
+        Vec3 c = Vec3::Zero();
+        const int b = adj.neighbour_offsets[v], e = adj.neighbour_offsets[v + 1];
+        for (int k = b; k < e; ++k) c += cur[adj.neighbours[k]];
+        moved[i] = surface_.closest_point(e > b ? Vec3(c / (e - b)) : cur[v]);
+      }
+    });
+    for (std::size_t i = 0; i < movers.size(); ++i)
+      if (moved[i].found()) {
+        const int v = movers[i];
+        out[v] = moved[i].point;
+        n_in[v] = input_normal(moved[i].triangle, moved[i].u, moved[i].v);
+        how[v] = Placement::closest;
+        ++st.untangled;
+      }
+    flipped = flipped_faces();
+  }
+  st.flipped_left = static_cast<int>(flipped.size());
+  for (int v = 0; v < nv; ++v) {
+    switch (how[v]) {
+    case Placement::ray: ++st.ray_hits; break;
+    case Placement::closest: ++st.closest_points; break;
+    case Placement::kept: ++st.kept; break;
+    default: break;
+    }
+  }
+  m.positions = std::move(out);
+}
+
+void Resampler::regularize(PolyMesh& m, const PolyAdjacency& adj) {
+  const int nv = m.n_vertices();
+  const double w = options_.regularize_weight;
+  for (int step = 0; step < options_.regularize_steps; ++step) {
+    const std::vector<Vec3> p = m.positions;
+    tbb::parallel_for(tbb::blocked_range<int>(0, nv, 512), [&](const tbb::blocked_range<int>& r) {
+      for (int v = r.begin(); v != r.end(); ++v) {
+        if (fixed_[v] || on_curve_[v] || adj.boundary[v]) continue;
+        const int b = adj.neighbour_offsets[v], e = adj.neighbour_offsets[v + 1];
+        if (e == b) continue;
+        Vec3 c = Vec3::Zero();
+        for (int k = b; k < e; ++k) c += p[adj.neighbours[k]];
+        Vec3 lap = c / (e - b) - p[v];
+        Vec3 n = vertex_area_normal(m, adj, p, v);
+        const double nn = n.norm();
+        if (nn > 0) n /= nn;
+        lap -= lap.dot(n) * n;
+        const Vec3 target = p[v] + w * lap;
+        if (!flips(m, adj, p, v, target)) m.positions[v] = target;
+      }
+    });
+  }
+}
+
+Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
+  const auto t_start = std::chrono::steady_clock::now();
+  validate();
+  input_face_normals_ = face_normals(input_);
+  input_vertex_normals_ = vertex_normals(input_);
+  setup_level0();
+  const int L = options_.levels;
+  std::vector<ResamplingLevelStats> st(L);
+  std::vector<PolyMesh> levels;
+  levels.reserve(L);
+  levels.push_back(domain_.base);
+  // Alg. 3 steps 1-2 on M_H0.
+  {
+    PolyMesh& m = levels.back();
+    setup_constraints(m);
+    apply_curves(m, st[0]);
+    const PolyAdjacency adj(m);
+    for (int v = 0; v < m.n_vertices(); ++v)
+      if (adj.boundary[v]) fixed_[v] = 1;
+    project(m, adj, st[0]);
+    if (L > 1) regularize(m, adj);
+  }
+  for (int l = 0; l + 1 < L; ++l) {
+    const internal::CatmullClarkStep step(levels[l]); // subdivideOnce
+    refine_curve_edges(step);
+    levels.push_back(step.refined());
+    PolyMesh& m = levels.back();
+    setup_constraints(m);
+    apply_curves(m, st[l + 1]);
+    const PolyAdjacency adj(m);
+    for (int v = 0; v < m.n_vertices(); ++v)
+      if (adj.boundary[v]) fixed_[v] = 1;
+    project(m, adj, st[l + 1]);
+    if (l + 2 < L) {
+      regularize(m, adj);
+    } else {
+      // Alg. 3 step 7: regularize, then the final projection puts the finest level on the input.
+      regularize(m, adj);
+      ResamplingLevelStats final_stats;
+      project(m, adj, final_stats);
+      st[l + 1].ray_hits = final_stats.ray_hits;
+      st[l + 1].closest_points = final_stats.closest_points;
+      st[l + 1].kept = final_stats.kept;
+      st[l + 1].untangled += final_stats.untangled;
+      st[l + 1].flipped_left = final_stats.flipped_left;
+    }
+    log_message(options_.log, LogLevel::debug,
+                "hierarchy: level " + std::to_string(l + 1) + ": " + std::to_string(m.n_faces()) + " faces, " +
+                    std::to_string(std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count()) + " s, " +
+                    std::to_string(st[l + 1].ray_hits) + " ray hits, " + std::to_string(st[l + 1].closest_points) +
+                    " closest points, " + std::to_string(st[l + 1].kept) + " kept, " + std::to_string(st[l + 1].untangled) + " untangled, " +
+                    std::to_string(st[l + 1].flipped_left) + " flipped left, " +
+                    std::to_string(st[l + 1].on_curves) + " on curves");
+  }
+  // §4.3: analysis from the finest level down, then the synthesis the levels are stored as.
+  Hierarchy h = subdivide_hierarchy(levels[0], L);
+  for (int k = 0; k < L; ++k) h.levels[k].positions = std::move(levels[k].positions);
+  analyze(h);
+  log_message(options_.log, LogLevel::debug, "hierarchy: analysis done at " +
+              std::to_string(std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count()) + " s");
+  synthesize(h);
+  log_message(options_.log, LogLevel::debug, "hierarchy: synthesis done at " +
+              std::to_string(std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count()) + " s");
+  if (stats) *stats = std::move(st);
+  return h;
+}
+
+} // namespace
+
+Hierarchy build_hierarchy(const TriangleMesh& input, const SurfaceQuery& surface, const Domain& domain,
+                          const HierarchyOptions& options, std::vector<ResamplingLevelStats>* stats) {
+  Resampler r(input, surface, domain, options);
+  return r.run(stats);
+}
+
+} // namespace quadparam

@@ -1,0 +1,87 @@
+// bench_hierarchy MESH OUTDIR [--domain-vertices N] [--levels L] [--samples N]
+// Times build_hierarchy on a scan over a stand-in domain (decimated input + one Catmull-Clark step,
+// test_domains.h) unless the real domain stage is available, writes level{k}.obj and prints one
+// JSON line with faces per level, the metrics of level L-1 against the input and the times.
+#include "test_domains.h"
+
+#include "quadparam/hierarchy/build_hierarchy.h"
+#include "quadparam/hierarchy/hierarchy_io.h"
+#include "quadparam/mesh/load.h"
+#include "quadparam/metrics/surface_distance.h"
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+using namespace quadparam;
+namespace fs = std::filesystem;
+
+static double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+static void write_poly_obj(const fs::path& path, const PolyMesh& m) {
+  std::ofstream out(path);
+  out.precision(17);
+  for (const Vec3& p : m.positions) out << "v " << p.x() << ' ' << p.y() << ' ' << p.z() << '\n';
+  for (int f = 0; f < m.n_faces(); ++f) {
+    out << 'f';
+    for (int v : m.face(f)) out << ' ' << v + 1;
+    out << '\n';
+  }
+}
+
+int main(int argc, char** argv) {
+  if (argc < 3) {
+    std::fprintf(stderr, "usage: bench_hierarchy MESH OUTDIR [--domain-vertices N] [--levels L] [--samples N]\n");
+    return 1;
+  }
+  int domain_vertices = 250, levels = 4, samples = 200000;
+  for (int i = 3; i + 1 < argc; i += 2) {
+    const std::string a = argv[i];
+    if (a == "--domain-vertices") domain_vertices = std::atoi(argv[i + 1]);
+    else if (a == "--levels") levels = std::atoi(argv[i + 1]);
+    else if (a == "--samples") samples = std::atoi(argv[i + 1]);
+  }
+  const fs::path outdir = argv[2];
+  fs::create_directories(outdir);
+  auto t0 = std::chrono::steady_clock::now();
+  const TriangleMesh input = load_mesh(argv[1]).mesh;
+  const double t_load = seconds_since(t0);
+  t0 = std::chrono::steady_clock::now();
+  const Domain domain = qptest::decimated_domain(input, domain_vertices);
+  const double t_domain = seconds_since(t0);
+  t0 = std::chrono::steady_clock::now();
+  const SurfaceQuery query(input);
+  const double t_query = seconds_since(t0);
+  t0 = std::chrono::steady_clock::now();
+  HierarchyOptions ho;
+  ho.levels = levels;
+  if (std::getenv("QP_VERBOSE"))
+    ho.log = [](LogLevel, std::string_view m) { std::fprintf(stderr, "%.*s\n", int(m.size()), m.data()); };
+  std::vector<ResamplingLevelStats> st;
+  Hierarchy h = build_hierarchy(input, query, domain, ho, &st);
+  for (int rep = 1; rep < (std::getenv("QP_REPEAT") ? std::atoi(std::getenv("QP_REPEAT")) : 1); ++rep)
+    h = build_hierarchy(input, query, domain, ho, &st);
+  const double t_hier = seconds_since(t0);
+  t0 = std::chrono::steady_clock::now();
+  SurfaceDistanceOptions mo;
+  mo.samples = samples;
+  const SurfaceDistance d = measure_surface_distance(input, query, h.finest(), mo);
+  const double t_metrics = seconds_since(t0);
+  for (int k = 0; k < h.n_levels(); ++k) write_poly_obj(outdir / ("level" + std::to_string(k) + ".obj"), h.levels[k]);
+  write_hierarchy(outdir / "hierarchy.qph", h, &domain);
+  std::printf("{\"mesh\": \"%s\", \"input_faces\": %zu, \"faces_per_level\": [", argv[1], input.triangles.size());
+  for (int k = 0; k < h.n_levels(); ++k) std::printf("%s%d", k ? ", " : "", h.levels[k].n_faces());
+  std::printf("], \"hausdorff\": %.6g, \"in_to_mesh_max\": %.6g, \"mesh_to_in_max\": %.6g, \"rms\": %.6g, "
+              "\"rms_in_to_mesh\": %.6g, \"rms_mesh_to_in\": %.6g, \"mean\": %.6g, \"volume_ratio\": %.8g, "
+              "\"flipped\": %d, \"kept_last\": %d, \"closest_last\": %d, "
+              "\"t_load\": %.3f, \"t_domain\": %.3f, \"t_query\": %.3f, \"t_hierarchy\": %.3f, \"t_metrics\": %.3f}\n",
+              d.hausdorff, d.input_to_mesh.max, d.mesh_to_input.max, d.rms, d.input_to_mesh.rms, d.mesh_to_input.rms,
+              d.mean, d.volume_ratio, d.flipped_faces, st.back().kept, st.back().closest_points, t_load, t_domain,
+              t_query, t_hier, t_metrics);
+  return 0;
+}
