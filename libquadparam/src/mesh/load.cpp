@@ -1,48 +1,164 @@
-// Mesh loading entry point: dispatch on the extension. Minimal OBJ reader, to be replaced by the
-// bounded readers of the mesh phase.
+// Mesh loading (quadparam/mesh/load.h): file checks, dispatch on the extension to our bounded
+// readers (raw_mesh.h), fan triangulation of the stored polygons, then validation and repair
+// (validate.h). Not from the paper: it provides the input mesh that §3 starts from.
 #include "quadparam/mesh/load.h"
+
+#include "quadparam/mesh/validate.h"
+#include "raw_mesh.h"
 
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
+#include <new>
 
 namespace quadparam {
+namespace detail {
 
-LoadResult load_mesh(const std::string& path, const LoadOptions& options) {
-  namespace fs = std::filesystem;
+namespace fs = std::filesystem;
+
+std::string excerpt(std::string_view s) {
+  std::string out;
+  for (char c : s.substr(0, 60)) out += (static_cast<unsigned char>(c) < 32 || static_cast<unsigned char>(c) > 126) ? '?' : c;
+  if (s.size() > 60) out += "...";
+  return out;
+}
+
+bool is_contained_relative_path(std::string_view p) {
+  if (p.empty()) return false;
+  if (p[0] == '/' || p[0] == '\\') return false;
+  if (p.size() >= 2 && p[1] == ':') return false;       // drive letter
+  if (p.find("://") != std::string_view::npos) return false; // URI scheme
+  if (p.find(':') != std::string_view::npos && p.find(':') < p.find('/')) return false; // scheme:...
+  std::size_t start = 0;
+  while (start <= p.size()) {
+    std::size_t end = p.find_first_of("/\\", start);
+    if (end == std::string_view::npos) end = p.size();
+    if (p.substr(start, end - start) == "..") return false;
+    start = end + 1;
+  }
+  return true;
+}
+
+FileData read_file(const std::string& path, std::uint64_t max_bytes) {
   std::error_code ec;
-  if (!fs::exists(path, ec)) throw InputError(path, "no such file");
-  if (fs::is_directory(path, ec)) throw InputError(path, "is a directory, not a mesh file");
-  std::string ext = fs::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  if (ext != ".obj") throw InputError(path, "unsupported file extension '" + ext + "'");
-  std::ifstream in(path);
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st)) throw InputError(path, "no such file");
+  if (fs::is_directory(st)) throw InputError(path, "is a directory, not a mesh file");
+  if (!fs::is_regular_file(st)) throw InputError(path, "not a regular file");
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (ec) throw InputError(path, "cannot determine the file size");
+  if (size == 0) throw InputError(path, "empty file");
+  if (size > max_bytes) throw InputError(path, "file is larger than the limit of " + std::to_string(max_bytes) + " bytes");
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "cannot open for reading");
-  LoadResult r;
-  r.report.file = path;
-  r.report.format = "obj";
-  std::string line;
-  while (std::getline(in, line)) {
-    std::istringstream ls(line);
-    std::string tag;
-    ls >> tag;
-    if (tag == "v") {
-      Vec3 p;
-      ls >> p.x() >> p.y() >> p.z();
-      r.mesh.positions.push_back(p);
-    } else if (tag == "f") {
-      std::vector<int> idx;
-      std::string tok;
-      while (ls >> tok) idx.push_back(std::stoi(tok.substr(0, tok.find('/'))) - 1);
-      ++r.report.file_faces;
-      for (std::size_t i = 2; i < idx.size(); ++i) r.mesh.triangles.push_back({idx[0], idx[i - 1], idx[i]});
+  FileData data;
+  data.path = path;
+  data.bytes.resize(static_cast<std::size_t>(size));
+  in.read(data.bytes.data(), static_cast<std::streamsize>(size));
+  if (static_cast<std::uintmax_t>(in.gcount()) != size) throw InputError(path, "read error");
+  return data;
+}
+
+} // namespace detail
+
+namespace {
+
+std::string lower_extension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+//! Fan-triangulates the stored polygons into an unwelded TriangleMesh on the file vertices.
+TriangleMesh triangulate(detail::RawMesh& raw) {
+  TriangleMesh m;
+  m.positions = std::move(raw.positions);
+  m.colors = std::move(raw.colors);
+  const int nf = raw.n_faces();
+  std::size_t n_tri = 0;
+  for (int f = 0; f < nf; ++f) n_tri += static_cast<std::size_t>(raw.face_offsets[f + 1] - raw.face_offsets[f] - 2);
+  m.triangles.reserve(n_tri);
+  const bool uvs = !raw.corner_uv.empty();
+  const bool materials = !raw.face_material.empty();
+  if (uvs) m.corner_uvs.reserve(n_tri);
+  if (materials || uvs) m.triangle_texture.reserve(n_tri);
+  for (int f = 0; f < nf; ++f) {
+    const int b = raw.face_offsets[f], e = raw.face_offsets[f + 1];
+    const int material = materials ? raw.face_material[f] : (uvs ? -1 : -1);
+    for (int k = b + 1; k + 1 < e; ++k) {
+      m.triangles.push_back({raw.corner_vertex[b], raw.corner_vertex[k], raw.corner_vertex[k + 1]});
+      if (uvs) {
+        std::array<Vec2f, 3> t;
+        const int ids[3] = {b, k, k + 1};
+        for (int i = 0; i < 3; ++i) {
+          const int u = raw.corner_uv[ids[i]];
+          t[i] = u >= 0 ? raw.uvs[u] : Vec2f(0, 0);
+        }
+        m.corner_uvs.push_back(t);
+      }
+      if (materials || uvs) m.triangle_texture.push_back(material);
     }
   }
-  r.report.file_vertices = static_cast<long long>(r.mesh.positions.size());
-  r.report.file_triangles = static_cast<long long>(r.mesh.triangles.size());
-  for (std::size_t i = 0; i < r.mesh.positions.size(); ++i) r.mesh.file_vertex_to_vertex.push_back(static_cast<int>(i));
-  return r;
+  m.textures = std::move(raw.textures);
+  m.texture_fallback_color = std::move(raw.fallback_colors);
+  if (!materials && m.textures.empty()) m.triangle_texture.clear();
+  m.file_vertex_to_vertex.resize(m.positions.size());
+  for (std::size_t i = 0; i < m.positions.size(); ++i) m.file_vertex_to_vertex[i] = static_cast<int>(i);
+  return m;
+}
+
+} // namespace
+
+LoadResult load_mesh(const std::string& path, const LoadOptions& options) {
+  const std::string ext = lower_extension(path);
+  try {
+    std::string format;
+    if (ext == ".obj") format = "obj";
+    else if (ext == ".ply") format = "ply";
+    else if (ext == ".off") format = "off";
+    else if (ext == ".stl") format = "stl";
+    else if (ext == ".gltf") format = "gltf";
+    else if (ext == ".glb") format = "glb";
+    // The file must exist and be a file before the extension matters (clearer messages).
+    const detail::FileData file = detail::read_file(path, options.max_file_bytes);
+    if (format.empty())
+      throw InputError(path, "unsupported file extension '" + ext + "' (obj, ply, off, stl, gltf, glb)");
+
+    detail::RawMesh raw;
+    if (format == "obj") raw = detail::read_obj(file, options);
+    else if (format == "ply") raw = detail::read_ply(file, options);
+    else if (format == "off") raw = detail::read_off(file, options);
+    else if (format == "stl") raw = detail::read_stl(file, options);
+    else raw = detail::read_gltf(file, options, format == "glb");
+
+    LoadResult r;
+    r.report.file = path;
+    r.report.format = format;
+    r.report.file_vertices = static_cast<long long>(raw.positions.size());
+    r.report.file_faces = raw.stored_faces;
+    r.report.repairs = std::move(raw.repairs);
+    if (raw.n_faces() == 0) {
+      if (raw.stored_faces > 0) throw InputError(path, "no faces with 3 or more vertices");
+      throw InputError(path, "no faces");
+    }
+    TriangleMesh tri = triangulate(raw);
+    r.report.file_triangles = static_cast<long long>(tri.triangles.size());
+
+    ValidateOptions vo;
+    vo.weld_tolerance = options.weld_tolerance;
+    vo.tiny_component_fraction = options.tiny_component_fraction;
+    vo.min_component_triangles = options.min_component_triangles;
+    vo.log = options.log;
+    ValidateResult v = validate_mesh(std::move(tri), path, vo);
+    r.mesh = std::move(v.mesh);
+    r.report.repairs.insert(r.report.repairs.end(), v.repairs.begin(), v.repairs.end());
+    for (const std::string& line : r.report.repairs) log_message(options.log, LogLevel::info, path + ": " + line);
+    return r;
+  } catch (const std::bad_alloc&) {
+    throw InputError(path, "out of memory while reading (the file is too large for this machine)");
+  } catch (const std::length_error&) {
+    throw InputError(path, "out of memory while reading (the file is too large for this machine)");
+  }
 }
 
 } // namespace quadparam

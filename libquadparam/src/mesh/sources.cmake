@@ -5,6 +5,12 @@ set(QP_MESH_SOURCES
   src/mesh/write_mesh.cpp
   src/mesh/read_features.cpp
   src/mesh/load.cpp
+  src/mesh/validate.cpp
+  src/mesh/read_obj.cpp
+  src/mesh/read_ply.cpp
+  src/mesh/read_off.cpp
+  src/mesh/read_stl.cpp
+  src/mesh/read_gltf.cpp
 )
 set(QP_MESH_HEADERS
   include/quadparam/mesh/types.h
@@ -16,4 +22,5 @@ set(QP_MESH_HEADERS
   include/quadparam/mesh/surface_query.h
   include/quadparam/mesh/load.h
   include/quadparam/mesh/image_io.h
+  include/quadparam/mesh/validate.h
 )

@@ -23,6 +23,8 @@ struct LoadOptions {
   int min_component_triangles = 4;
   //! Decode textures (OBJ map_Kd, glTF baseColorTexture). Off: UVs are kept, images are not read.
   bool load_textures = true;
+  //! Files larger than this are rejected before reading (bytes).
+  unsigned long long max_file_bytes = 4ULL << 30;
   //! Receives warnings; the library never prints.
   LogCallback log;
 };
@@ -43,8 +45,14 @@ struct LoadResult {
   LoadReport report;
 };
 
-//! Reads and validates a mesh file; the format is chosen by the extension.
-//! \throw InputError when the file is missing, unreadable, malformed or invalid.
+//! Reads and validates a mesh file; the format is chosen by the extension (.obj, .ply, .off, .stl,
+//! .gltf, .glb, case-insensitive). Polygons are triangulated as fans; the mesh then goes through
+//! validate_mesh() (validate.h), whose repairs are listed in LoadReport::repairs after the reader's.
+//! Textures are read only from the input's folder: glTF URIs that leave it (absolute, "..") are
+//! rejected; OBJ/PLY texture names that leave it are looked up by their file name beside the input.
+//! A missing or undecodable texture file is a logged repair (the mesh keeps its UVs).
+//! \throw InputError when the file is missing, unreadable, malformed or invalid (one line:
+//!        "<path>: <problem>"), including when memory runs out while reading it.
 LoadResult load_mesh(const std::string& path, const LoadOptions& options = {});
 
 } // namespace quadparam
