@@ -17,6 +17,32 @@ struct DomainStats {
   int cleanup_splits = 0;      //!< regions split in cleanup (§3.3)
   int collapsed_edges = 0;     //!< short collinear edges collapsed (§3.4)
   int triangles_after_quadrangulation = 0; //!< triangles left by odd-sided faces (§4.1)
+  // Added by the domain stage (additive):
+  int input_faces = 0;          //!< triangles of the input
+  int extraction_faces = 0;     //!< triangles stages 1-6 ran on (< input_faces when decimated, §6)
+  int constraint_edges = 0;     //!< interior constraint edges (dihedral + explicit), boundaries aside
+  int boundary_edges = 0;       //!< input boundary edges (always constraints, §5)
+  int normal_iterations = 0;    //!< Alg. 1 passes of the normal clustering
+  int shape_test_passed = 0;    //!< normal regions passing R1-R3
+  int spatial_regions = 0;      //!< regions after spatial clustering (before cleanup)
+  int cleanup_rounds = 0;       //!< test-and-split rounds of the cleanup
+  int cleanup_normal_splits = 0;  //!< R3 failures split by normal clustering
+  int cleanup_spatial_splits = 0; //!< R1/R2 failures split by spatial clustering
+  int cleanup_merges = 0;       //!< tiny regions merged
+  int cleanup_forced_splits = 0;  //!< splits to reach R1 after the rounds
+  int accepted_failing = 0;     //!< final regions accepted though failing R2 or R3
+  int natural_corners = 0;      //!< corners where >= 3 regions meet (or curves end)
+  int inserted_corners = 0;     //!< corners added for valid polygons
+  int coarse_faces = 0;         //!< faces of M_B
+  int coarse_vertices = 0;      //!< vertices of M_B
+  int irregular_after_quadrangulation = 0; //!< irregular vertices of the quadrangulated M_B
+  //! the same with the valence preference off (shape number only): what the preference gains
+  int irregular_without_valence_preference = 0;
+  int triangles_without_valence_preference = 0;
+  int base_quads = 0;           //!< faces of M_H0
+  //! stage wall times in seconds (not part of determinism)
+  double seconds_normal = 0, seconds_refine = 0, seconds_cleanup = 0, seconds_coarse = 0, seconds_base = 0,
+         seconds_total = 0;
 };
 
 //! A constraint curve between two vertices of a PolyMesh, as a polyline on the input surface (§5).

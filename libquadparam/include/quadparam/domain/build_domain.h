@@ -1,0 +1,55 @@
+#pragma once
+//! \file build_domain.h
+//! \brief The quad parameterization domain, steps 1-5 of §2.2: normal clustering, shape test,
+//! region sampling and spatial clustering, cleanup, constraints, coarse mesh M_B, quadrangulation
+//! and the all-quad base domain M_H0.
+
+#include "quadparam/domain/base_mesh.h"
+#include "quadparam/domain/coarse_mesh.h"
+#include "quadparam/domain/domain.h"
+#include "quadparam/domain/quadrangulation.h"
+#include "quadparam/segment/cleanup.h"
+#include "quadparam/segment/constraints.h"
+#include "quadparam/segment/normal_clustering.h"
+#include "quadparam/segment/region_sampling.h"
+#include "quadparam/segment/shape_test.h"
+#include "quadparam/segment/spatial_clustering.h"
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace quadparam {
+
+//! Options of build_domain(): one struct per stage plus the CLI-level choices (DESIGN.md).
+struct DomainOptions {
+  NormalClusteringOptions normal;   //!< §3.1 smoothing and Alg. 1 on normals
+  ShapeTestOptions shape;           //!< R1-R3 (§6); also used by the cleanup
+  RegionSamplingOptions sampling;   //!< Alg. 2 (§3.2); seed and target are set from below
+  SpatialClusteringOptions spatial; //!< Alg. 1 on barycentres (§3.2); also used by the cleanup
+  CleanupOptions cleanup;           //!< §3.3 (its shape/sampling/spatial members are replaced by the above)
+  CoarseMeshOptions coarse;         //!< §3.4
+  QuadrangulationOptions quadrangulation; //!< §4.1
+  BaseMeshOptions base;             //!< §4.1 subdivision step and placement
+  //! --target-patches: aim for about this many coarse faces; 0 = automatic (Alg. 2's N0, §3.2).
+  int target_patches = 0;
+  //! --feature-angle: interior edges sharper than this (degrees) are constraints; 0 = off.
+  double feature_angle_deg = 0;
+  //! --features: constraint edges as pairs of vertex indices of the mesh passed in.
+  std::vector<std::array<int, 2>> feature_edges;
+  //! --extract-faces: run stages 1-6 on a copy decimated (quadric error) to about this many faces
+  //! and map the result onto the full input (§6). 0 = automatic: only above auto_extract_above.
+  long long extract_faces = 0;
+  long long auto_extract_above = 3000000; //!< automatic extraction threshold (input triangles)
+  long long auto_extract_faces = 500000;  //!< automatic extraction size
+  std::uint64_t seed = 0;           //!< random stream of Alg. 2's uniform samples
+  LogCallback log;                  //!< progress and warnings
+};
+
+//! Builds the domain of a validated mesh (manifold, consistently oriented; components, boundaries
+//! and any genus allowed). Deterministic for a given seed at any thread count.
+//! \throw ProcessingError if no valid domain can be built (e.g. the mesh has no triangles)
+//! \throw InputError if a feature edge is not an edge of the mesh
+Domain build_domain(const TriangleMesh& mesh, const DomainOptions& options = {});
+
+} // namespace quadparam

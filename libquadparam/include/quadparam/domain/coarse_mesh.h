@@ -1,0 +1,52 @@
+#pragma once
+//! \file coarse_mesh.h
+//! \brief Coarse mesh extraction (§3.4, §5): the polygon mesh M_B with one face per region, corners
+//! where >= 3 regions meet (empty space counts), edges along region borders, tagged constraints,
+//! and the selective collapse of short, almost collinear edges.
+
+#include "quadparam/mesh/poly_mesh.h"
+#include "quadparam/mesh/topology.h"
+#include "quadparam/segment/partition.h"
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace quadparam {
+
+//! Options of extract_coarse_mesh().
+struct CoarseMeshOptions {
+  //! Collapse an edge shorter than this fraction of the mean edge length of its two faces ...
+  double collapse_ratio = 0.35;
+  //! ... if it is almost collinear (within this angle, degrees) with an edge adjacent to it, and
+  //! the collapse keeps every face at >= 3 corners and the mesh manifold. 0 = no collapses.
+  double collinear_angle_deg = 40;
+  //! A corner joining two constraint edges becomes a sharp vertex when the curve turns by more
+  //! than this (degrees); corners on 1 or >= 3 constraint edges always are.
+  double sharp_turn_deg = 60;
+};
+
+//! The coarse mesh M_B and its embedding in the input.
+struct CoarseMesh {
+  //! M_B: face f = region f; vertex positions = input vertices; sharp_edges = edges along
+  //! constraint curves (input boundaries included), sharp_vertices = constraint corners.
+  PolyMesh mesh;
+  std::vector<int> vertex_input;             //!< M_B vertex -> input vertex it sits on
+  std::vector<std::array<int, 2>> edges;     //!< M_B edges (vertex pairs, path direction)
+  //! per edge: input vertices from the input vertex of edges[e][0] to that of edges[e][1] (>= 2)
+  std::vector<std::vector<int>> edge_paths;
+  std::vector<std::uint8_t> edge_sharp;      //!< per edge: along a constraint curve
+  std::vector<std::uint8_t> vertex_tagged;   //!< per vertex: on a constraint curve (stays fixed)
+  int natural_corners = 0;   //!< corners where >= 3 regions meet or curves end
+  int inserted_corners = 0;  //!< corners added so that every face is a valid polygon
+  int collapsed_edges = 0;   //!< short collinear edges collapsed
+};
+
+//! Builds M_B from a partition whose regions are all disks.
+//! \param constrained empty or one flag per corner of the input (constraint edges)
+//! \throw ProcessingError if a region is not a disk (run cleanup_regions() first)
+CoarseMesh extract_coarse_mesh(const TriangleMesh& mesh, const MeshTopology& topology, const Partition& partition,
+                               std::span<const std::uint8_t> constrained, const CoarseMeshOptions& options = {});
+
+} // namespace quadparam

@@ -1,0 +1,41 @@
+#pragma once
+//! \file quadrangulation.h
+//! \brief Quadrangulation of the coarse mesh along face diagonals (§4.1): each 2k-gon becomes k-1
+//! quads, each (2k+1)-gon k-1 quads and one triangle, no Steiner points.
+
+#include "quadparam/mesh/poly_mesh.h"
+
+#include <vector>
+
+namespace quadparam {
+
+//! Options of quadrangulate().
+struct QuadrangulationOptions {
+  //! Weight of the valence term against the shape number when choosing the next quad: a diagonal
+  //! endpoint whose valence moves towards regular (4 inside, 2 on a boundary) lowers the cost by
+  //! this much per step, one moving away raises it. 0 = shape number only (the paper's rule).
+  double valence_weight = 0.5;
+};
+
+//! Result of quadrangulate().
+struct Quadrangulation {
+  PolyMesh mesh;                //!< same vertices and tags as the input, faces split by diagonals
+  std::vector<int> face_parent; //!< face of mesh -> face of the coarse mesh it splits
+  int quads = 0;                //!< quads produced
+  int triangles = 0;            //!< triangles left by odd-sided faces
+  int other = 0;                //!< faces left unsplit (every diagonal already an edge; rare)
+  int diagonals = 0;            //!< diagonals inserted
+  int irregular_vertices = 0;   //!< vertices of the result with irregular valence
+};
+
+//! Splits every face greedily: repeatedly cut off the quad (4 consecutive corners) of lowest shape
+//! number (DESIGN.md) plus the valence term, until a quad or triangle remains (§4.1). Faces are
+//! processed in index order, valences updated as diagonals are added. A diagonal that already is
+//! an edge of the mesh is never used (it would make the mesh non-manifold).
+Quadrangulation quadrangulate(const PolyMesh& coarse, const QuadrangulationOptions& options = {});
+
+//! Shape number of a quad (p0, p1, p2, p3): the mean over its corners of (|a|^2 + |b|^2) / (2 |a x b|)
+//! with a, b the edges leaving the corner; 1 for a square. Degenerate corners count as 1e6.
+double quad_shape_number(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3);
+
+} // namespace quadparam

@@ -1,0 +1,61 @@
+#pragma once
+//! \file cleanup.h
+//! \brief Cluster cleanup (§3.3): split regions until every region satisfies R1-R3, merge tiny
+//! regions, and guarantee that the result can become a polygon mesh (every region a disk).
+
+#include "quadparam/segment/normal_clustering.h"
+#include "quadparam/segment/region_sampling.h"
+#include "quadparam/segment/shape_test.h"
+#include "quadparam/segment/spatial_clustering.h"
+
+#include <cstdint>
+#include <span>
+
+namespace quadparam {
+
+//! Options of cleanup_regions().
+struct CleanupOptions {
+  ShapeTestOptions shape;             //!< R1-R3 tolerances
+  RegionSamplingOptions sampling;     //!< Alg. 2 for spatial splits (target_generators is ignored)
+  SpatialClusteringOptions spatial;   //!< Alg. 1 on barycentres for spatial splits
+  int normal_max_iterations = 50;     //!< Alg. 1 on normals for normal splits (§6)
+  //! Rounds of test-and-split; after them failing R2/R3 regions are accepted as they are.
+  int max_rounds = 8;
+  //! Regions with fewer faces are merged into a compatible neighbour (merge_tiny_regions()) and
+  //! are never split for R2/R3. 0 = automatic: faces / 3000 (1 = no merging, below 6000 faces).
+  int min_region_faces = 0;
+  //! Rounds of forced splitting of regions that are still not disks after max_rounds (R1 is
+  //! required for a valid coarse mesh). Each round splits every such region into >= 2 pieces.
+  int max_forced_rounds = 64;
+};
+
+//! Result of cleanup_regions().
+struct CleanupResult {
+  Partition partition;      //!< final regions: all disks (R1)
+  int rounds = 0;           //!< test-and-split rounds run
+  int normal_splits = 0;    //!< regions split by normal clustering (failed R3)
+  int spatial_splits = 0;   //!< regions split by spatial clustering (failed R1 or R2)
+  int merges = 0;           //!< tiny regions merged into a neighbour
+  int forced_splits = 0;    //!< splits after max_rounds to reach R1
+  int accepted_failing = 0; //!< regions accepted although they fail R2 or R3
+};
+
+//! Cleanup of §3.3: a region failing R3 is split by normal clustering; a region failing R1 or R2
+//! is split by spatial clustering (Alg. 2 + Alg. 1 inside the region); repeat. Terminates: rounds
+//! are bounded, tiny regions are merged or accepted, and the forced phase splits non-disks until
+//! every region is a disk (a single triangle is one).
+//! \param normals smoothed face normals (NormalClustering::normals)
+//! \param blocked empty or one flag per corner: constraint edges, never crossed by a region
+//! \throw ProcessingError if regions are still not disks after the forced rounds
+CleanupResult cleanup_regions(const TriangleMesh& mesh, const MeshTopology& topology, Partition partition,
+                              std::span<const Vec3> normals, std::span<const std::uint8_t> blocked,
+                              const CleanupOptions& options = {});
+
+//! Merges regions with fewer than min_faces triangles into the edge neighbour sharing the longest
+//! border among those whose mean normal is within max_normal_angle_deg of the tiny region's (so a
+//! merge never undoes a normal split), never across blocked edges. Returns the number of merges.
+int merge_tiny_regions(const MeshTopology& topology, Partition& partition, int min_faces,
+                       std::span<const Vec3> normals, double max_normal_angle_deg,
+                       std::span<const std::uint8_t> blocked = {});
+
+} // namespace quadparam

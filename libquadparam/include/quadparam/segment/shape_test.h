@@ -1,0 +1,57 @@
+#pragma once
+//! \file shape_test.h
+//! \brief The shape test of §6: R1 (disk), R2 (convex coarse polygon close to the region boundary)
+//! and R3 (height field: normal cone and flatness) for every region of a partition.
+
+#include "quadparam/mesh/triangle_mesh.h"
+#include "quadparam/segment/partition.h"
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace quadparam {
+
+//! Options of test_shapes(). §6 fixes the flatness tolerance and leaves the others open.
+struct ShapeTestOptions {
+  //! R3: every (smoothed) face normal within this angle (degrees) of the region's average normal.
+  //! 45 degrees: half the height-field limit, above the ~35 degree radius of the cells of the 26
+  //! cube directions, so regions produced by normal clustering pass.
+  double cone_angle_deg = 45;
+  //! R3: region vertices within this fraction of the model's bounding-box diagonal of the plane
+  //! perpendicular to the average normal through the region's bounding-box centre (§6: 5 %).
+  double flatness = 0.05;
+  //! R2: boundary curves within this many average edge lengths (of the region) of the coarse edges,
+  //! measured in the plane perpendicular to the average normal (so jaggedness of face boundaries,
+  //! about one edge length, is ignored, §6).
+  double boundary_tolerance = 3.0;
+  //! R2: interior angles of the coarse polygon may exceed 180 degrees by this much (degrees).
+  double convexity_slack_deg = 5;
+};
+
+//! Verdict for one region.
+struct RegionShape {
+  bool disk = false;         //!< R1: one simple boundary loop, Euler characteristic 1
+  int corners = 0;           //!< corners on its boundary (>= 3 regions meet, empty space counts)
+  bool convex = false;       //!< R2: coarse polygon convex (needs >= 3 corners and R1)
+  bool boundary_close = false; //!< R2: boundary curves within tolerance of the coarse edges
+  bool height_field = false; //!< R3: normal cone and flatness
+  double max_normal_angle_deg = 0; //!< R3 figure
+  bool passes() const { return disk && convex && boundary_close && height_field; }
+};
+
+//! Result of test_shapes().
+struct ShapeTest {
+  std::vector<RegionShape> regions; //!< one per region
+  int passed = 0;                   //!< regions passing R1-R3
+  bool all_passed() const { return passed == static_cast<int>(regions.size()); }
+};
+
+//! Runs R1-R3 on every region.
+//! \param normals per-triangle unit normals used for R3 (the smoothed normals of §3.1)
+//! \param constrained empty or one flag per corner: constraint curve ends count as corners
+ShapeTest test_shapes(const TriangleMesh& mesh, const MeshTopology& topology, const Partition& partition,
+                      std::span<const Vec3> normals, std::span<const std::uint8_t> constrained = {},
+                      const ShapeTestOptions& options = {});
+
+} // namespace quadparam

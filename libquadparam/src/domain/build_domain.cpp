@@ -1,0 +1,174 @@
+// Steps 1-5 of §2.2 (Fig. 1): normal-based clustering (§3.1) -> shape test (§6) -> region
+// sampling, Alg. 2, and spatial clustering, Alg. 1 (§3.2) -> cleanup (§3.3) with regions clipped to
+// constraint curves (§5) -> coarse mesh M_B (§3.4) -> quadrangulation and one Catmull-Clark step
+// to M_H0 (§4.1). Large inputs: extraction on a decimated copy (§6), see extract_faces.
+#include "quadparam/domain/build_domain.h"
+
+#include "quadparam/domain/decimation.h"
+#include "quadparam/mesh/surface_query.h"
+
+#include <chrono>
+#include <cmath>
+#include <string>
+
+namespace quadparam {
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+struct Segmentation {
+  Partition partition;
+  DomainStats stats;
+};
+
+// Steps 1-3 of §2.2 on one mesh.
+Segmentation segment(const TriangleMesh& mesh, const MeshTopology& topo, const Constraints& cons,
+                     const NormalClustering& nc, const DomainOptions& opt, int target_generators) {
+  Segmentation out;
+  DomainStats& st = out.stats;
+  const std::span<const std::uint8_t> blocked = cons.corner_constrained;
+  const ShapeTest test = test_shapes(mesh, topo, nc.partition, nc.normals, blocked, opt.shape);
+  st.shape_test_passed = test.passed;
+  const bool want_more = opt.target_patches > 0 && nc.partition.n_regions < 0.7 * opt.target_patches;
+  st.passed_shape_test = test.all_passed();
+  if (test.all_passed() && !want_more) {
+    out.partition = nc.partition;
+    st.spatial_regions = nc.partition.n_regions;
+    return out;
+  }
+  auto t0 = std::chrono::steady_clock::now();
+  RegionSamplingOptions sopt = opt.sampling;
+  sopt.seed = opt.seed;
+  sopt.target_generators = target_generators;
+  const RegionSampling samples = sample_regions(mesh, topo, nc.partition, sopt);
+  st.spatial_generators = static_cast<int>(samples.generators.size());
+  const SpatialClustering sc = cluster_spatial(mesh, topo, samples.generators, opt.spatial, blocked);
+  st.spatial_regions = sc.partition.n_regions;
+  st.seconds_refine = seconds_since(t0);
+  t0 = std::chrono::steady_clock::now();
+  CleanupOptions copt = opt.cleanup;
+  copt.shape = opt.shape;
+  copt.sampling = sopt;
+  copt.sampling.target_generators = 0;
+  copt.spatial = opt.spatial;
+  CleanupResult cr = cleanup_regions(mesh, topo, sc.partition, nc.normals, blocked, copt);
+  st.cleanup_rounds = cr.rounds;
+  st.cleanup_normal_splits = cr.normal_splits;
+  st.cleanup_spatial_splits = cr.spatial_splits;
+  st.cleanup_splits = cr.normal_splits + cr.spatial_splits + cr.forced_splits;
+  st.cleanup_merges = cr.merges;
+  st.cleanup_forced_splits = cr.forced_splits;
+  st.accepted_failing = cr.accepted_failing;
+  st.seconds_cleanup = seconds_since(t0);
+  out.partition = std::move(cr.partition);
+  return out;
+}
+
+} // namespace
+
+Domain build_domain(const TriangleMesh& input, const DomainOptions& opt) {
+  const auto t_start = std::chrono::steady_clock::now();
+  if (input.triangles.empty() || input.positions.empty())
+    throw ProcessingError("domain: the mesh has no triangles");
+  for (const auto& tri : input.triangles)
+    for (int v : tri)
+      if (v < 0 || v >= static_cast<int>(input.positions.size()))
+        throw std::invalid_argument("domain: triangle vertex index out of range");
+  const auto log = [&](const std::string& s) { log_message(opt.log, LogLevel::info, s); };
+
+  // §6: a medium-resolution copy for extraction when the input is large.
+  long long extract = opt.extract_faces;
+  if (extract <= 0 && static_cast<long long>(input.triangles.size()) > opt.auto_extract_above)
+    extract = opt.auto_extract_faces;
+  const bool decimated = extract > 0 && extract < static_cast<long long>(input.triangles.size());
+  DecimationResult dec;
+  if (decimated) {
+    DecimationOptions dopt;
+    dopt.target_faces = extract;
+    dopt.locked_edges = opt.feature_edges;
+    dec = decimate_mesh(input, dopt);
+    log("domain: extraction on a copy decimated to " + std::to_string(dec.mesh.triangles.size()) + " faces");
+  }
+  const TriangleMesh& mesh = decimated ? dec.mesh : input;
+  const MeshTopology topo = build_topology(mesh);
+
+  ConstraintOptions copt;
+  copt.feature_angle_deg = opt.feature_angle_deg;
+  copt.feature_edges = decimated ? dec.locked_edges : opt.feature_edges;
+  const Constraints cons = find_constraints(mesh, topo, copt);
+
+  auto t0 = std::chrono::steady_clock::now();
+  const NormalClustering nc = cluster_normals(mesh, topo, opt.normal, cons.corner_constrained);
+  const double t_normal = seconds_since(t0);
+  log("domain: normal clustering: " + std::to_string(nc.partition.n_regions) + " regions in " +
+      std::to_string(nc.iterations) + " passes");
+
+  Segmentation seg = segment(mesh, topo, cons, nc, opt, opt.target_patches);
+  if (opt.target_patches > 0 && seg.partition.n_regions > 0) {
+    // one correction towards the requested number of coarse faces
+    const double ratio = static_cast<double>(opt.target_patches) / seg.partition.n_regions;
+    if (std::abs(ratio - 1.0) > 0.2 && !(seg.stats.passed_shape_test && seg.stats.spatial_generators == 0)) {
+      const int gens = std::max(1, static_cast<int>(std::lround(opt.target_patches * ratio)));
+      seg = segment(mesh, topo, cons, nc, opt, gens);
+    }
+  }
+  DomainStats st = seg.stats;
+  st.seconds_normal = t_normal;
+  st.normal_regions = nc.partition.n_regions;
+  st.normal_iterations = nc.iterations;
+  st.input_faces = static_cast<int>(input.triangles.size());
+  st.extraction_faces = static_cast<int>(mesh.triangles.size());
+  st.constraint_edges = cons.interior_edges();
+  st.boundary_edges = cons.boundary_edges;
+
+  t0 = std::chrono::steady_clock::now();
+  CoarseMesh coarse = extract_coarse_mesh(mesh, topo, seg.partition, cons.corner_constrained, opt.coarse);
+  std::vector<int> triangle_region = seg.partition.triangle_region;
+  const SurfaceQuery surface(input);
+  if (decimated) {
+    // corners and border curves onto the full input; every input triangle takes the region of the
+    // decimated triangle nearest to its barycentre
+    const SurfaceQuery coarse_surface(mesh);
+    map_to_full_input(input, surface, mesh, coarse_surface, coarse, triangle_region);
+  }
+  st.natural_corners = coarse.natural_corners;
+  st.inserted_corners = coarse.inserted_corners;
+  st.collapsed_edges = coarse.collapsed_edges;
+  st.coarse_faces = coarse.mesh.n_faces();
+  st.coarse_vertices = coarse.mesh.n_vertices();
+  st.seconds_coarse = seconds_since(t0);
+
+  t0 = std::chrono::steady_clock::now();
+  const Quadrangulation quads = quadrangulate(coarse.mesh, opt.quadrangulation);
+  {
+    QuadrangulationOptions plain = opt.quadrangulation;
+    plain.valence_weight = 0;
+    const Quadrangulation q0 = quadrangulate(coarse.mesh, plain);
+    st.irregular_without_valence_preference = q0.irregular_vertices;
+    st.triangles_without_valence_preference = q0.triangles;
+  }
+  st.triangles_after_quadrangulation = quads.triangles;
+  st.irregular_after_quadrangulation = quads.irregular_vertices;
+  const TriangleMesh& full = input;
+  BaseMesh base = build_base_mesh(full, surface, coarse, quads, triangle_region, opt.base);
+  st.base_quads = base.mesh.n_faces();
+  st.seconds_base = seconds_since(t0);
+  st.seconds_total = seconds_since(t_start);
+  log("domain: " + std::to_string(st.coarse_faces) + " coarse faces, " + std::to_string(st.base_quads) +
+      " quads in M_H0");
+
+  Domain d;
+  d.coarse = std::move(coarse.mesh);
+  d.base = std::move(base.mesh);
+  d.triangle_region = std::move(triangle_region);
+  d.triangle_base_face = std::move(base.triangle_base_face);
+  d.base_face_region = std::move(base.face_coarse_face);
+  d.base_curves = std::move(base.curves);
+  d.stats = st;
+  return d;
+}
+
+} // namespace quadparam

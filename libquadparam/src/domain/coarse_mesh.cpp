@@ -1,0 +1,411 @@
+// Coarse mesh extraction, §3.4 and §5 "Polygonal mesh extraction": vertices where three or more
+// regions meet (empty space counts at boundaries), edges along region borders, faces = regions;
+// edges along constraint curves are tagged, so are their vertices; short edges that are almost
+// collinear with an adjacent edge are collapsed when that degenerates no neighbouring face, tagged
+// vertices staying fixed (§6). Corners sit on input vertices, so on the input surface.
+// Corners are added where a region would otherwise not be a valid polygon (fewer than three
+// corners, two edges joining the same corners) so the result is always a manifold polygon mesh
+// with the topology of the input.
+#include "quadparam/domain/coarse_mesh.h"
+
+#include "segment/region_analysis.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <set>
+#include <string>
+
+namespace quadparam {
+
+namespace {
+
+using internal::edge_from;
+
+std::uint64_t pair_key(int a, int b) {
+  return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
+}
+
+struct Arc {
+  std::vector<int> path;       // input vertices, from corner to corner
+  std::vector<int> halfedges;  // region-boundary corners of the first side, in path order
+  bool sharp = false;
+};
+
+class Extractor {
+public:
+  Extractor(const TriangleMesh& mesh, const MeshTopology& topo, const Partition& part,
+            std::span<const std::uint8_t> constrained, const CoarseMeshOptions& opt)
+      : mesh_(mesh), topo_(topo), part_(part), constrained_(constrained), opt_(opt) {}
+
+  CoarseMesh run() {
+    a_ = internal::analyze_regions(mesh_, topo_, part_, constrained_);
+    for (int r = 0; r < part_.n_regions; ++r)
+      if (!a_.is_disk(r))
+        throw ProcessingError("domain: region " + std::to_string(r) + " is not a disk; coarse mesh impossible");
+    corner_ = a_.corner;
+    // Corners where the constraint status changes along a border (§5: sharp edges are whole edges).
+    if (!constrained_.empty())
+      for (const auto& loop : a_.loops)
+        for (std::size_t k = 0; k < loop.size(); ++k) {
+          const int prev = loop[(k + loop.size() - 1) % loop.size()];
+          if (constrained_[prev] != constrained_[loop[k]]) corner_[edge_from(mesh_, loop[k])] = 1;
+        }
+    int natural = 0;
+    for (auto c : corner_) natural += c ? 1 : 0;
+    out_.natural_corners = natural;
+    for (int pass = 0; pass < 64; ++pass) {
+      if (!insert_loop_corners() && !build_arcs()) break;
+    }
+    assemble();
+    if (opt_.collinear_angle_deg > 0 && opt_.collapse_ratio > 0) collapse();
+    finish();
+    return std::move(out_);
+  }
+
+private:
+  // Loops with no corner get min(4, length) corners spread by arc length.
+  bool insert_loop_corners() {
+    bool changed = false;
+    for (const auto& loop : a_.loops) {
+      bool any = false;
+      for (int c : loop) any = any || corner_[edge_from(mesh_, c)];
+      if (any) continue;
+      const int n = static_cast<int>(loop.size());
+      const int want = std::min(4, n);
+      std::vector<double> cum(n + 1, 0.0);
+      for (int k = 0; k < n; ++k)
+        cum[k + 1] = cum[k] + (mesh_.positions[internal::edge_to(mesh_, loop[k])] -
+                               mesh_.positions[edge_from(mesh_, loop[k])]).norm();
+      // Start at the vertex farthest from the loop's centroid (a geometric corner of a sheet).
+      Vec3 centroid = Vec3::Zero();
+      for (int c : loop) centroid += mesh_.positions[edge_from(mesh_, c)];
+      centroid /= n;
+      int start = 0;
+      double far = -1;
+      for (int k = 0; k < n; ++k) {
+        const double d = (mesh_.positions[edge_from(mesh_, loop[k])] - centroid).squaredNorm();
+        if (d > far) {
+          far = d;
+          start = k;
+        }
+      }
+      const double total = cum[n];
+      std::set<int> chosen;
+      for (int j = 0; j < want; ++j) {
+        double target = cum[start] + total * j / want;
+        if (target >= total) target -= total;
+        int k = static_cast<int>(std::lower_bound(cum.begin(), cum.end() - 1, target) - cum.begin());
+        k = std::clamp(k, 0, n - 1);
+        while (chosen.count(k)) k = (k + 1) % n;
+        chosen.insert(k);
+      }
+      for (int k : chosen) corner_[edge_from(mesh_, loop[k])] = 1;
+      out_.inserted_corners += static_cast<int>(chosen.size());
+      changed = true;
+    }
+    return changed;
+  }
+
+  // Splits loops into arcs; inserts corners on self-loop and duplicated arcs. Returns true if a
+  // corner was inserted (arcs must be rebuilt).
+  bool build_arcs() {
+    arcs_.clear();
+    arc_of_.assign(topo_.opposite.size(), -1);
+    arc_dir_.assign(topo_.opposite.size(), 0);
+    for (const auto& loop : a_.loops) {
+      const int n = static_cast<int>(loop.size());
+      int first = -1;
+      for (int k = 0; k < n && first < 0; ++k)
+        if (corner_[edge_from(mesh_, loop[k])]) first = k;
+      if (first < 0) return true; // cannot happen after insert_loop_corners
+      for (int k0 = first; k0 < first + n;) {
+        int k1 = k0 + 1;
+        while (k1 < first + n && !corner_[edge_from(mesh_, loop[k1 % n])]) ++k1;
+        const int h0 = loop[k0 % n];
+        const int o = topo_.opposite[h0];
+        if (o >= 0 && arc_of_[o] >= 0) {
+          for (int k = k0; k < k1; ++k) {
+            const int h = loop[k % n];
+            const int oh = topo_.opposite[h];
+            arc_of_[h] = oh >= 0 ? arc_of_[oh] : -1;
+            arc_dir_[h] = 1;
+          }
+        } else {
+          Arc arc;
+          for (int k = k0; k < k1; ++k) {
+            const int h = loop[k % n];
+            arc.halfedges.push_back(h);
+            arc.path.push_back(edge_from(mesh_, h));
+            arc_of_[h] = static_cast<int>(arcs_.size());
+            arc_dir_[h] = 0;
+          }
+          arc.path.push_back(internal::edge_to(mesh_, loop[(k1 - 1) % n]));
+          arc.sharp = !constrained_.empty() && constrained_[h0];
+          arcs_.push_back(std::move(arc));
+        }
+        k0 = k1;
+      }
+    }
+    bool inserted = false;
+    std::map<std::uint64_t, std::vector<int>> by_pair;
+    for (int e = 0; e < static_cast<int>(arcs_.size()); ++e) {
+      const auto& p = arcs_[e].path;
+      if (p.front() == p.back()) {
+        const int n = static_cast<int>(p.size()) - 1; // edges
+        if (n >= 3) {
+          corner_[p[n / 3]] = 1;
+          corner_[p[(2 * n) / 3]] = 1;
+          out_.inserted_corners += 2;
+          inserted = true;
+        }
+        continue;
+      }
+      by_pair[pair_key(p.front(), p.back())].push_back(e);
+    }
+    for (auto& [key, list] : by_pair) {
+      if (list.size() < 2) continue;
+      // keep the shortest (in edges; ties: lowest id), split the others at their middle vertex
+      std::stable_sort(list.begin(), list.end(),
+                       [&](int x, int y) { return arcs_[x].path.size() < arcs_[y].path.size(); });
+      for (std::size_t i = 1; i < list.size(); ++i) {
+        const auto& p = arcs_[list[i]].path;
+        if (p.size() >= 3) {
+          corner_[p[p.size() / 2]] = 1;
+          ++out_.inserted_corners;
+          inserted = true;
+        }
+      }
+    }
+    return inserted;
+  }
+
+  void assemble() {
+    // vertices: corners in input-vertex order
+    std::vector<int> index(mesh_.positions.size(), -1);
+    for (int v = 0; v < static_cast<int>(corner_.size()); ++v)
+      if (corner_[v]) {
+        index[v] = static_cast<int>(out_.vertex_input.size());
+        out_.vertex_input.push_back(v);
+      }
+    faces_.assign(part_.n_regions, {});
+    face_arcs_.assign(part_.n_regions, {});
+    for (int r = 0; r < part_.n_regions; ++r) {
+      const auto& loop = a_.loops[a_.region_loops[r][0]];
+      const int n = static_cast<int>(loop.size());
+      int first = 0;
+      while (!corner_[edge_from(mesh_, loop[first])]) ++first;
+      for (int k = 0; k < n; ++k) {
+        const int h = loop[(first + k) % n];
+        if (!corner_[edge_from(mesh_, h)]) continue;
+        faces_[r].push_back(index[edge_from(mesh_, h)]);
+        face_arcs_[r].push_back(arc_of_[h]);
+      }
+    }
+    edges_.resize(arcs_.size());
+    for (std::size_t e = 0; e < arcs_.size(); ++e)
+      edges_[e] = {index[arcs_[e].path.front()], index[arcs_[e].path.back()]};
+    positions_.resize(out_.vertex_input.size());
+    for (std::size_t i = 0; i < positions_.size(); ++i) positions_[i] = mesh_.positions[out_.vertex_input[i]];
+    alive_.assign(positions_.size(), 1);
+    edge_alive_.assign(arcs_.size(), 1);
+  }
+
+  // §3.4 / §6: collapse short edges almost collinear with an adjacent edge, if no face degenerates.
+  void collapse() {
+    tagged_.assign(positions_.size(), 0);
+    for (std::size_t e = 0; e < arcs_.size(); ++e)
+      if (arcs_[e].sharp) tagged_[edges_[e][0]] = tagged_[edges_[e][1]] = 1;
+    const double cos_lim = std::cos(opt_.collinear_angle_deg * M_PI / 180.0);
+    // faces around each edge
+    std::vector<std::vector<int>> edge_faces(arcs_.size());
+    for (int f = 0; f < static_cast<int>(faces_.size()); ++f)
+      for (int e : face_arcs_[f]) edge_faces[e].push_back(f);
+    auto face_mean = [&](int f) {
+      double s = 0;
+      const int m = static_cast<int>(faces_[f].size());
+      for (int i = 0; i < m; ++i) s += (positions_[faces_[f][(i + 1) % m]] - positions_[faces_[f][i]]).norm();
+      return s / std::max(m, 1);
+    };
+    // candidate order: shortest relative length first (deterministic)
+    std::vector<std::pair<double, int>> cand;
+    for (int e = 0; e < static_cast<int>(arcs_.size()); ++e) {
+      if (arcs_[e].sharp) continue;
+      const double len = (positions_[edges_[e][0]] - positions_[edges_[e][1]]).norm();
+      double ref = 0;
+      for (int f : edge_faces[e]) ref += face_mean(f);
+      ref /= std::max<std::size_t>(edge_faces[e].size(), 1);
+      if (len < opt_.collapse_ratio * ref) cand.push_back({len / std::max(ref, 1e-300), e});
+    }
+    std::sort(cand.begin(), cand.end());
+    // vertex -> incident edges (kept up to date)
+    std::vector<std::vector<int>> vedges(positions_.size());
+    for (int e = 0; e < static_cast<int>(arcs_.size()); ++e) {
+      vedges[edges_[e][0]].push_back(e);
+      vedges[edges_[e][1]].push_back(e);
+    }
+    std::vector<std::vector<int>> vfaces(positions_.size());
+    for (int f = 0; f < static_cast<int>(faces_.size()); ++f)
+      for (int v : faces_[f]) vfaces[v].push_back(f);
+    for (const auto& [rel, e] : cand) {
+      if (!edge_alive_[e]) continue;
+      const int a = edges_[e][0], b = edges_[e][1];
+      if (a == b || !alive_[a] || !alive_[b]) continue;
+      if (tagged_[a] && tagged_[b]) continue;
+      // keep = the vertex that stays (a tagged vertex stays fixed)
+      const int keep = tagged_[b] ? b : a, gone = keep == a ? b : a;
+      // almost collinear with an adjacent edge
+      const Vec3 d = (positions_[b] - positions_[a]).normalized();
+      bool collinear = false;
+      for (int v : {a, b})
+        for (int e2 : vedges[v]) {
+          if (e2 == e || !edge_alive_[e2]) continue;
+          const int w = edges_[e2][0] == v ? edges_[e2][1] : edges_[e2][0];
+          const Vec3 d2 = (positions_[w] - positions_[v]).normalized();
+          if (std::abs(d.dot(d2)) >= cos_lim) collinear = true;
+        }
+      if (!collinear) continue;
+      // faces on the edge keep >= 3 corners; link condition: common neighbours of a and b are only
+      // the opposite corners of the faces on e
+      bool ok = true;
+      for (int f : edge_faces[e])
+        if (faces_[f].size() <= 3) ok = false;
+      if (!ok) continue;
+      std::set<int> na, nb;
+      for (int e2 : vedges[a])
+        if (edge_alive_[e2] && e2 != e) na.insert(edges_[e2][0] == a ? edges_[e2][1] : edges_[e2][0]);
+      for (int e2 : vedges[b])
+        if (edge_alive_[e2] && e2 != e) nb.insert(edges_[e2][0] == b ? edges_[e2][1] : edges_[e2][0]);
+      for (int w : na)
+        if (nb.count(w)) ok = false; // would create a duplicate edge
+      // a vertex shared by two faces that are not on e would make a face visit `keep` twice
+      for (int f : vfaces[gone])
+        if (std::find(edge_faces[e].begin(), edge_faces[e].end(), f) == edge_faces[e].end() &&
+            std::find(faces_[f].begin(), faces_[f].end(), keep) != faces_[f].end())
+          ok = false;
+      if (!ok) continue;
+      // do it: faces on e drop `gone`; others rename gone -> keep; edges rename; paths concatenate
+      for (int f : vfaces[gone]) {
+        auto& fv = faces_[f];
+        auto& fa = face_arcs_[f];
+        const bool on_e = std::find(fa.begin(), fa.end(), e) != fa.end();
+        if (on_e) {
+          const int m = static_cast<int>(fv.size());
+          int pos = -1;
+          for (int i = 0; i < m; ++i)
+            if (fa[i] == e) pos = i; // edge from fv[pos] to fv[pos+1]
+          const int gi = fv[pos] == gone ? pos : (pos + 1) % m;
+          fv.erase(fv.begin() + gi);
+          fa.erase(fa.begin() + pos);
+          if (gi == 0 && pos == m - 1) std::rotate(fa.begin(), fa.begin() + 1, fa.end());
+        } else {
+          for (int& v : fv)
+            if (v == gone) v = keep;
+        }
+        if (std::find(vfaces[keep].begin(), vfaces[keep].end(), f) == vfaces[keep].end()) vfaces[keep].push_back(f);
+      }
+      vfaces[gone].clear();
+      std::vector<int> epath = arcs_[e].path; // from input vertex of edges_[e][0] to edges_[e][1]
+      if (edges_[e][0] != gone) std::reverse(epath.begin(), epath.end()); // now gone -> keep
+      for (int e2 : vedges[gone]) {
+        if (e2 == e || !edge_alive_[e2]) continue;
+        auto& p = arcs_[e2].path;
+        if (edges_[e2][0] == gone) { // path starts at gone: prepend keep..gone
+          std::vector<int> np(epath.rbegin(), epath.rend());
+          np.insert(np.end(), p.begin() + 1, p.end());
+          p.swap(np);
+          edges_[e2][0] = keep;
+        } else { // path ends at gone: append gone..keep
+          p.insert(p.end(), epath.begin() + 1, epath.end());
+          edges_[e2][1] = keep;
+        }
+        vedges[keep].push_back(e2);
+      }
+      vedges[gone].clear();
+      edge_alive_[e] = 0;
+      alive_[gone] = 0;
+      ++out_.collapsed_edges;
+    }
+  }
+
+  void finish() {
+    // compact vertices and edges
+    std::vector<int> vmap(positions_.size(), -1);
+    std::vector<int> vinput;
+    for (std::size_t v = 0; v < positions_.size(); ++v)
+      if (alive_[v]) {
+        vmap[v] = static_cast<int>(vinput.size());
+        vinput.push_back(out_.vertex_input[v]);
+      }
+    PolyMesh& pm = out_.mesh;
+    pm.positions.resize(vinput.size());
+    for (std::size_t i = 0; i < vinput.size(); ++i) pm.positions[i] = mesh_.positions[vinput[i]];
+    out_.vertex_input = vinput;
+    for (const auto& f : faces_) {
+      std::vector<int> fv;
+      for (int v : f) fv.push_back(vmap[v]);
+      pm.add_face(fv);
+    }
+    out_.vertex_tagged.assign(vinput.size(), 0);
+    std::vector<int> sharp_degree(vinput.size(), 0);
+    std::vector<std::vector<int>> sharp_edges_at(vinput.size());
+    for (std::size_t e = 0; e < arcs_.size(); ++e) {
+      if (!edge_alive_[e]) continue;
+      const std::array<int, 2> ev{vmap[edges_[e][0]], vmap[edges_[e][1]]};
+      out_.edges.push_back(ev);
+      out_.edge_paths.push_back(arcs_[e].path);
+      out_.edge_sharp.push_back(arcs_[e].sharp ? 1 : 0);
+      if (arcs_[e].sharp) {
+        pm.sharp_edges.push_back(ev);
+        for (int v : ev) {
+          out_.vertex_tagged[v] = 1;
+          ++sharp_degree[v];
+          sharp_edges_at[v].push_back(static_cast<int>(out_.edges.size()) - 1);
+        }
+      }
+    }
+    const double cos_turn = std::cos(opt_.sharp_turn_deg * M_PI / 180.0);
+    for (int v = 0; v < static_cast<int>(vinput.size()); ++v) {
+      if (sharp_degree[v] == 0) continue;
+      bool sharp = sharp_degree[v] != 2;
+      if (!sharp) {
+        // turning angle between the two curves, from their chords
+        Vec3 d[2];
+        for (int i = 0; i < 2; ++i) {
+          const int e = sharp_edges_at[v][i];
+          const int w = out_.edges[e][0] == v ? out_.edges[e][1] : out_.edges[e][0];
+          d[i] = (pm.positions[w] - pm.positions[v]).normalized();
+        }
+        // straight continuation: d0 = -d1, turn 0
+        if (-d[0].dot(d[1]) < cos_turn) sharp = true;
+      }
+      if (sharp) pm.sharp_vertices.push_back(v);
+    }
+  }
+
+  const TriangleMesh& mesh_;
+  const MeshTopology& topo_;
+  const Partition& part_;
+  std::span<const std::uint8_t> constrained_;
+  const CoarseMeshOptions& opt_;
+  internal::RegionAnalysis a_;
+  std::vector<std::uint8_t> corner_;
+  std::vector<Arc> arcs_;
+  std::vector<int> arc_of_;
+  std::vector<std::uint8_t> arc_dir_;
+  std::vector<std::vector<int>> faces_, face_arcs_;
+  std::vector<std::array<int, 2>> edges_;
+  std::vector<Vec3> positions_;
+  std::vector<std::uint8_t> alive_, edge_alive_, tagged_;
+  CoarseMesh out_;
+};
+
+} // namespace
+
+CoarseMesh extract_coarse_mesh(const TriangleMesh& mesh, const MeshTopology& topology, const Partition& partition,
+                               std::span<const std::uint8_t> constrained, const CoarseMeshOptions& options) {
+  return Extractor(mesh, topology, partition, constrained, options).run();
+}
+
+} // namespace quadparam

@@ -1,0 +1,217 @@
+// Cluster cleanup, §3.3 (R1-R3 of §3, tested as in §6): R3 failures are split with normal-based
+// clustering (Alg. 1 on normals), R1/R2 failures with spatial clustering (Alg. 2 samples + Alg. 1 on
+// barycentres) inside the region; tiny regions are merged; a bounded forced phase reaches R1.
+#include "quadparam/segment/cleanup.h"
+
+#include "region_analysis.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <string>
+
+namespace quadparam {
+
+namespace {
+
+class Cleaner {
+public:
+  Cleaner(const TriangleMesh& mesh, const MeshTopology& topo, std::span<const Vec3> normals,
+          std::span<const std::uint8_t> blocked, const CleanupOptions& opt)
+      : mesh_(mesh), topo_(topo), normals_(normals), blocked_(blocked), opt_(opt), bary_(barycenters(mesh)) {}
+
+  void build_lists(const Partition& p) {
+    offsets_.assign(p.n_regions + 1, 0);
+    faces_.resize(p.triangle_region.size());
+    for (int r : p.triangle_region) ++offsets_[r + 1];
+    std::partial_sum(offsets_.begin(), offsets_.end(), offsets_.begin());
+    std::vector<int> fill(offsets_.begin(), offsets_.end() - 1);
+    for (int t = 0; t < static_cast<int>(faces_.size()); ++t) faces_[fill[p.triangle_region[t]]++] = t;
+  }
+  std::span<const int> faces_of(int r) const {
+    return {faces_.data() + offsets_[r], static_cast<std::size_t>(offsets_[r + 1] - offsets_[r])};
+  }
+
+  // Writes new labels (starting at next) for the faces of r; returns the number of distinct labels.
+  int split_normal(const Partition& p, int r, std::vector<int>& labels, int& next) {
+    const auto f = faces_of(r);
+    const std::vector<int> lab = cluster_normals_of(normals_, f, opt_.normal_max_iterations);
+    return apply(f, lab, labels, next);
+  }
+  int split_spatial(const Partition& p, int r, std::vector<int>& labels, int& next) {
+    const auto f = faces_of(r);
+    RegionSampling s = sample_faces(mesh_, topo_, p.triangle_region, r, f, opt_.sampling, 2);
+    int distinct = 1;
+    if (s.generators.size() >= 2) {
+      const std::vector<int> lab = cluster_spatial_of(bary_, f, s.generators, opt_.spatial);
+      distinct = apply(f, lab, labels, next);
+    }
+    if (distinct < 2) distinct = split_halves(f, labels, next);
+    return distinct;
+  }
+  // Fallback: first and second half of a breadth-first order inside the region (always 2 pieces).
+  int split_halves(std::span<const int> f, std::vector<int>& labels, int& next) {
+    if (f.size() < 2) return 1;
+    const int r = labels[f[0]];
+    std::vector<int> order{f[0]};
+    std::vector<std::uint8_t> seen_local;
+    std::map<int, int> index;
+    for (std::size_t k = 0; k < f.size(); ++k) index[f[k]] = static_cast<int>(k);
+    seen_local.assign(f.size(), 0);
+    seen_local[0] = 1;
+    for (std::size_t k = 0; k < order.size(); ++k)
+      for (int i = 0; i < 3; ++i) {
+        const int o = topo_.opposite[3 * order[k] + i];
+        if (o < 0) continue;
+        auto it = index.find(o / 3);
+        if (it == index.end() || seen_local[it->second]) continue;
+        seen_local[it->second] = 1;
+        order.push_back(o / 3);
+      }
+    for (std::size_t k = 0; k < f.size(); ++k)
+      if (!seen_local[k]) order.push_back(f[k]);
+    const int a = next++, b = next++;
+    for (std::size_t k = 0; k < order.size(); ++k) labels[order[k]] = k < order.size() / 2 ? a : b;
+    (void)r;
+    return 2;
+  }
+
+  int apply(std::span<const int> f, const std::vector<int>& lab, std::vector<int>& labels, int& next) {
+    std::map<int, int> remap;
+    for (std::size_t k = 0; k < f.size(); ++k) {
+      auto it = remap.find(lab[k]);
+      if (it == remap.end()) it = remap.emplace(lab[k], next++).first;
+      labels[f[k]] = it->second;
+    }
+    return static_cast<int>(remap.size());
+  }
+
+  const TriangleMesh& mesh_;
+  const MeshTopology& topo_;
+  std::span<const Vec3> normals_;
+  std::span<const std::uint8_t> blocked_;
+  const CleanupOptions& opt_;
+  std::vector<Vec3> bary_;
+  std::vector<int> offsets_, faces_;
+};
+
+} // namespace
+
+int merge_tiny_regions(const MeshTopology& topology, Partition& partition, int min_faces,
+                       std::span<const Vec3> normals, double max_normal_angle_deg,
+                       std::span<const std::uint8_t> blocked) {
+  if (min_faces <= 1) return 0;
+  const std::vector<int> sizes = region_sizes(partition);
+  const int n_tri = static_cast<int>(partition.triangle_region.size());
+  std::vector<Vec3> mean(partition.n_regions, Vec3::Zero());
+  for (int t = 0; t < n_tri; ++t) mean[partition.triangle_region[t]] += normals[t];
+  for (Vec3& n : mean) n = n.norm() > 0 ? Vec3(n.normalized()) : Vec3::Zero();
+  const double cos_max = std::cos(max_normal_angle_deg * M_PI / 180.0);
+  // Border lengths (in edges) between a tiny region and its neighbours.
+  std::vector<std::map<int, int>> border(partition.n_regions);
+  for (int c = 0; c < 3 * n_tri; ++c) {
+    const int o = topology.opposite[c];
+    if (o < 0 || (!blocked.empty() && blocked[c])) continue;
+    const int a = partition.triangle_region[c / 3], b = partition.triangle_region[o / 3];
+    if (a != b && sizes[a] < min_faces) ++border[a][b];
+  }
+  std::vector<int> target(partition.n_regions);
+  std::iota(target.begin(), target.end(), 0);
+  int merges = 0;
+  // Smallest regions first (ties by index): each merges into its best neighbour.
+  std::vector<int> order(partition.n_regions);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return sizes[a] < sizes[b]; });
+  for (int r : order) {
+    if (sizes[r] >= min_faces || border[r].empty()) continue;
+    int best = -1, best_len = -1;
+    for (const auto& [n, len] : border[r])
+      if (mean[r].dot(mean[n]) >= cos_max && (len > best_len || (len == best_len && sizes[n] > sizes[best]))) {
+        best = n;
+        best_len = len;
+      }
+    auto find = [&](int x) {
+      while (target[x] != x) x = target[x];
+      return x;
+    };
+    if (best < 0) continue;
+    const int a = find(r), b = find(best);
+    if (best < 0 || a == b) continue;
+    target[a] = b;
+    ++merges;
+  }
+  if (merges == 0) return 0;
+  std::vector<int> labels(n_tri);
+  for (int t = 0; t < n_tri; ++t) {
+    int x = partition.triangle_region[t];
+    while (target[x] != x) x = target[x];
+    labels[t] = x;
+  }
+  partition = connected_pieces(topology, labels, blocked);
+  return merges;
+}
+
+CleanupResult cleanup_regions(const TriangleMesh& mesh, const MeshTopology& topology, Partition partition,
+                              std::span<const Vec3> normals, std::span<const std::uint8_t> blocked,
+                              const CleanupOptions& options) {
+  CleanupResult out;
+  const int n_tri = static_cast<int>(mesh.triangles.size());
+  const int min_faces = options.min_region_faces > 0 ? options.min_region_faces : std::max(1, n_tri / 3000);
+  Cleaner cleaner(mesh, topology, normals, blocked, options);
+  out.merges += merge_tiny_regions(topology, partition, min_faces, normals, options.shape.cone_angle_deg, blocked);
+  for (int round = 0; round < options.max_rounds; ++round) {
+    const ShapeTest test = test_shapes(mesh, topology, partition, normals, blocked, options.shape);
+    cleaner.build_lists(partition);
+    std::vector<int> labels = partition.triangle_region;
+    int next = partition.n_regions;
+    int splits = 0;
+    for (int r = 0; r < partition.n_regions; ++r) {
+      const RegionShape& s = test.regions[r];
+      if (s.passes()) continue;
+      const int size = static_cast<int>(cleaner.faces_of(r).size());
+      if (size < 2 * min_faces && s.disk) continue; // too small to split: accepted
+      if (!s.height_field) {
+        if (cleaner.split_normal(partition, r, labels, next) > 1) {
+          ++out.normal_splits;
+          ++splits;
+          continue;
+        }
+      }
+      if (size >= 2) {
+        cleaner.split_spatial(partition, r, labels, next);
+        ++out.spatial_splits;
+        ++splits;
+      }
+    }
+    out.rounds = round + 1;
+    if (splits == 0) break;
+    partition = connected_pieces(topology, labels, blocked);
+    out.merges += merge_tiny_regions(topology, partition, min_faces, normals, options.shape.cone_angle_deg, blocked);
+  }
+  // Forced phase: R1 is required for the coarse mesh.
+  for (int round = 0;; ++round) {
+    const internal::RegionAnalysis a = internal::analyze_regions(mesh, topology, partition, blocked);
+    std::vector<int> bad;
+    for (int r = 0; r < partition.n_regions; ++r)
+      if (!a.is_disk(r)) bad.push_back(r);
+    if (bad.empty()) break;
+    if (round >= options.max_forced_rounds)
+      throw ProcessingError("domain: " + std::to_string(bad.size()) +
+                            " regions are still not disks after the forced cleanup rounds");
+    cleaner.build_lists(partition);
+    std::vector<int> labels = partition.triangle_region;
+    int next = partition.n_regions;
+    for (int r : bad) {
+      cleaner.split_spatial(partition, r, labels, next);
+      ++out.forced_splits;
+    }
+    partition = connected_pieces(topology, labels, blocked);
+  }
+  const ShapeTest final_test = test_shapes(mesh, topology, partition, normals, blocked, options.shape);
+  out.accepted_failing = static_cast<int>(final_test.regions.size()) - final_test.passed;
+  out.partition = std::move(partition);
+  return out;
+}
+
+} // namespace quadparam

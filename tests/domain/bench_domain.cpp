@@ -1,0 +1,110 @@
+// Benchmark and report driver for build_domain (not a test): for each mesh file, prints input faces,
+// coarse faces, M_H0 quads, regular %, mean shape number, wall time and a topology comparison.
+// usage: bench_domain [--threads N] [--target N] [--repeat N] [--check-threads] files...
+#include "poly_checks.h"
+#include "quadparam/domain/build_domain.h"
+#include "quadparam/mesh/load.h"
+#include "quadparam/metrics/quad_quality.h"
+
+#include <tbb/global_control.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+using namespace quadparam;
+
+namespace {
+bool same_domain(const Domain& a, const Domain& b) {
+  return a.base.positions == b.base.positions && a.base.face_vertices == b.base.face_vertices &&
+         a.coarse.face_vertices == b.coarse.face_vertices && a.triangle_region == b.triangle_region &&
+         a.triangle_base_face == b.triangle_base_face;
+}
+} // namespace
+
+int main(int argc, char** argv) {
+  int threads = 0, target = 0, repeat = 1;
+  bool check_threads = false, verbose = false;
+  std::vector<std::string> files;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--target") && i + 1 < argc) target = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--check-threads")) check_threads = true;
+    else if (!std::strcmp(argv[i], "-v")) verbose = true;
+    else files.push_back(argv[i]);
+  }
+  std::unique_ptr<tbb::global_control> gc;
+  if (threads > 0) gc = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
+  std::printf("%-28s %8s %6s %7s %7s %7s %6s %6s %8s %s\n", "mesh", "faces", "normR", "coarse", "quads", "reg%",
+              "shape", "smax", "time_s", "topology");
+  for (const std::string& file : files) {
+    LoadResult lr;
+    try {
+      LoadOptions lo;
+      lo.load_textures = false;
+      lr = load_mesh(file, lo);
+    } catch (const std::exception& e) {
+      std::printf("%-28s load failed: %s\n", std::filesystem::path(file).filename().c_str(), e.what());
+      continue;
+    }
+    const TriangleMesh& mesh = lr.mesh;
+    const TopologySummary in = summarize_topology(mesh, build_topology(mesh));
+    DomainOptions opt;
+    opt.target_patches = target;
+    Domain d;
+    double best = 1e300;
+    try {
+      for (int r = 0; r < repeat; ++r) {
+        const auto t0 = std::chrono::steady_clock::now();
+        d = build_domain(mesh, opt);
+        best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      }
+    } catch (const std::exception& e) {
+      std::printf("%-28s domain failed: %s\n", std::filesystem::path(file).filename().c_str(), e.what());
+      continue;
+    }
+    const QuadQuality q = measure_quad_quality(d.base);
+    const qptest::PolyTopology pt = qptest::poly_topology(d.base);
+    const bool topo_ok = pt.manifold && d.base.is_all_quads() && pt.genus == in.genus &&
+                         pt.components == in.components && pt.boundary_loops == in.boundary_loops;
+    std::printf("%-28s %8zu %6d %7d %7d %7.2f %6.3f %6.2f %8.3f %s (g %d/%d c %d/%d b %d/%d)\n",
+                std::filesystem::path(file).filename().c_str(), mesh.triangles.size(), d.stats.normal_regions,
+                d.coarse.n_faces(), d.base.n_faces(), 100 * q.regular_fraction, q.shape_mean, q.shape_max, best,
+                topo_ok ? "ok" : "MISMATCH", pt.genus, in.genus, pt.components, in.components, pt.boundary_loops,
+                in.boundary_loops);
+    if (verbose) {
+      const DomainStats& s = d.stats;
+      std::printf("   passed_shape=%d gens=%d spatialR=%d rounds=%d nsplit=%d ssplit=%d merges=%d forced=%d "
+                  "accepted_failing=%d corners=%d+%d collapsed=%d tris=%d irregB=%d (no pref %d, tris %d)\n"
+                  "   t: normal %.3f refine %.3f cleanup %.3f coarse %.3f base %.3f total %.3f\n",
+                  s.passed_shape_test, s.spatial_generators, s.spatial_regions, s.cleanup_rounds,
+                  s.cleanup_normal_splits, s.cleanup_spatial_splits, s.cleanup_merges, s.cleanup_forced_splits,
+                  s.accepted_failing, s.natural_corners, s.inserted_corners, s.collapsed_edges,
+                  s.triangles_after_quadrangulation, s.irregular_after_quadrangulation,
+                  s.irregular_without_valence_preference, s.triangles_without_valence_preference, s.seconds_normal,
+                  s.seconds_refine, s.seconds_cleanup, s.seconds_coarse, s.seconds_base, s.seconds_total);
+      std::printf("   valence:");
+      for (const auto& [v, n] : q.valence_histogram) std::printf(" %d:%d", v, n);
+      std::printf("\n");
+    }
+    if (check_threads) {
+      Domain d1, d2;
+      {
+        tbb::global_control g(tbb::global_control::max_allowed_parallelism, 1);
+        d1 = build_domain(mesh, opt);
+      }
+      {
+        tbb::global_control g(tbb::global_control::max_allowed_parallelism, 2);
+        d2 = build_domain(mesh, opt);
+      }
+      std::printf("   determinism 1 vs 2 threads: %s\n", same_domain(d1, d2) && same_domain(d1, d) ? "identical" : "DIFFERENT");
+    }
+    std::fflush(stdout);
+  }
+  return 0;
+}
