@@ -1,0 +1,89 @@
+#!/usr/bin/env bash
+# Short libFuzzer campaign over every reader and the pipeline (tests/fuzz), as CI runs it.
+#   tools/run_fuzz.sh [TARGET...]     targets: obj ply off stl gltf glb features pipeline (default all)
+# Environment: QUADPARAM_FUZZ_SECONDS  seconds per target (default 60)
+#              QUADPARAM_FUZZ_BUILD    build folder (default <repo>/build-fuzz)
+# Builds with clang-14 -fsanitize=fuzzer,address,undefined (QUADPARAM_FUZZ=ON), then per target:
+#  1. replays the committed corpus tests/fuzz/corpus/<target>/ (seeds + every crash found so far,
+#     i.e. the regression cases) and the generated seeds once;
+#  2. fuzzes for the budget with -max_len, -rss_limit_mb / -malloc_limit_mb (an allocation of what a
+#     header claims is a finding) and -timeout (a hang is a finding), new inputs kept in the build
+#     folder's work corpus, crashes written to <build>/fuzz/artifacts/<target>/.
+# Prints executions per target and exits non-zero when any target found a crash, leak, timeout or
+# out-of-memory. Needs what tools/setup.sh installs (clang-14, libclang-rt-14-dev, cmake, ninja).
+set -euo pipefail
+here="$(cd "$(dirname "$0")/.." && pwd)"
+build="${QUADPARAM_FUZZ_BUILD:-$here/build-fuzz}"
+seconds="${QUADPARAM_FUZZ_SECONDS:-60}"
+all_targets=(obj ply off stl gltf glb features pipeline)
+targets=("$@")
+[ ${#targets[@]} -eq 0 ] && targets=("${all_targets[@]}")
+
+for tool in clang-14 clang++-14 cmake ninja python3; do
+  command -v "$tool" >/dev/null 2>&1 || { echo "run_fuzz: $tool not found (run tools/setup.sh)" >&2; exit 1; }
+done
+
+cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 -DQUADPARAM_FUZZ=ON \
+  -DQUADPARAM_BUILD_TESTS=OFF -DQUADPARAM_BUILD_TOOLS=OFF -DQUADPARAM_BUILD_SAMPLES=OFF \
+  -DQUADPARAM_BUILD_BENCH=OFF >"$build.configure.log" 2>&1 || { cat "$build.configure.log" >&2; exit 1; }
+cmake --build "$build" -j"$(nproc)" --target quadparam_fuzz quadparam_fuzz_seeds
+
+scratch="$(mktemp -d /dev/shm/quadparam-fuzz.XXXXXX 2>/dev/null || mktemp -d)"
+trap 'rm -rf "$scratch"' EXIT
+export QUADPARAM_FUZZ_SCRATCH="$scratch"
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:symbolize=1:allocator_may_return_null=0${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1${UBSAN_OPTIONS:+:$UBSAN_OPTIONS}"
+
+max_len_of() {
+  case "$1" in
+    features) echo 4096 ;;
+    pipeline) echo 512 ;;
+    *) echo 16384 ;;
+  esac
+}
+binary_of() {
+  case "$1" in
+    features) echo "$build/fuzz/fuzz_read_features" ;;
+    pipeline) echo "$build/fuzz/fuzz_pipeline" ;;
+    *) echo "$build/fuzz/fuzz_read_$1" ;;
+  esac
+}
+
+failed=()
+summary="$build/fuzz/summary.txt"
+printf "%-10s %12s %10s %10s %s\n" target executions exec/s corpus result >"$summary"
+for t in "${targets[@]}"; do
+  bin="$(binary_of "$t")"
+  [ -x "$bin" ] || { echo "run_fuzz: no target '$t' ($bin)" >&2; exit 1; }
+  work="$build/fuzz/work/$t"
+  artifacts="$build/fuzz/artifacts/$t"
+  mkdir -p "$work" "$artifacts"
+  dirs=("$work")
+  [ -d "$here/tests/fuzz/corpus/$t" ] && dirs+=("$here/tests/fuzz/corpus/$t")
+  [ -d "$build/fuzz/seeds/$t" ] && dirs+=("$build/fuzz/seeds/$t")
+  max_len="$(max_len_of "$t")"
+  log="$build/fuzz/$t.log"
+  common=(-max_len="$max_len" -rss_limit_mb=2048 -malloc_limit_mb=1024 -timeout=10
+          -artifact_prefix="$artifacts/" -print_final_stats=1 -close_fd_mask=1)
+  echo "== fuzz $t: replay corpus, then ${seconds} s"
+  result=ok
+  if ! "$bin" "${common[@]}" -runs=0 "${dirs[@]}" >"$log.replay" 2>&1; then
+    result="corpus-replay-failed"
+    tail -40 "$log.replay" >&2
+  elif ! "$bin" "${common[@]}" -max_total_time="$seconds" "${dirs[@]}" >"$log" 2>&1; then
+    result="finding"
+    grep -E "ERROR|SUMMARY|FUZZ FINDING|Test unit written" "$log" >&2 || tail -40 "$log" >&2
+  fi
+  execs="$(grep -h 'stat::number_of_executed_units' "$log" 2>/dev/null | awk '{print $2}' | tail -1)"
+  rate="$(grep -h 'stat::average_exec_per_sec' "$log" 2>/dev/null | awk '{print $2}' | tail -1)"
+  corpus_n="$(find "$work" -type f | wc -l)"
+  printf "%-10s %12s %10s %10s %s\n" "$t" "${execs:-0}" "${rate:-0}" "$corpus_n" "$result" | tee -a "$summary"
+  [ "$result" = ok ] || failed+=("$t")
+done
+echo "== fuzz summary ($summary)"
+cat "$summary"
+if [ ${#failed[@]} -gt 0 ]; then
+  echo "run_fuzz: findings in: ${failed[*]} (inputs in $build/fuzz/artifacts/)" >&2
+  exit 1
+fi
