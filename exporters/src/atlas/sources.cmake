@@ -1,5 +1,9 @@
 # exporters/atlas sources and public headers.
 set(QPX_ATLAS_SOURCES
+  src/atlas/pack.cpp
+  src/atlas/atlas.cpp
 )
 set(QPX_ATLAS_HEADERS
+  include/quadparam/export/pack.h
+  include/quadparam/export/atlas.h
 )

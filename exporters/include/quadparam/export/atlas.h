@@ -1,0 +1,133 @@
+#pragma once
+//! \file atlas.h
+//! \brief Per-patch orthographic charts, one texel density, packing into one atlas, and the
+//! triangulated levels with their atlas UVs and tangents (seed §6 "Texture mapping").
+//!
+//! Chart granularity: one chart per quad of M_H0 (the base domain). Reasons:
+//! - every face of every level lies inside exactly one M_H0 quad (Hierarchy::face_base), so the
+//!   coarsest level's triangles never straddle two charts; a finer granularity would have to cut
+//!   level-0 triangles, a coarser one (regions of M_B) would give hexagon-like charts that fill at
+//!   most ~75 % of any rectangle;
+//! - an M_H0 quad lies inside one region of M_B, so it is a height field along its average normal (R3,
+//!   §3.3), and, being a quarter of a quadrangulated M_B quad, it is close to a parallelogram once
+//!   projected: the affine (skewed) image basis below maps that parallelogram onto the chart
+//!   rectangle, so the patch covers nearly all of its rectangle;
+//! - seams stay on the domain's own edges, where the per-chart vertex split happens anyway.
+//!
+//! Camera of a chart: orthographic, looking along -view where view = the area-weighted average
+//! normal of the input triangles of the patch (Domain::triangle_base_face). Image basis: the
+//! parallelogram spanned by the patch's four projected level-0 corners (skewed basis), or the
+//! minimum-area bounding rectangle of all projected level vertices when that parallelogram is too
+//! skewed (sine of its angle below AtlasOptions::min_skew_sine) or skewing is disabled. Both are linear
+//! maps of the image plane, so one texel sees the same view line from every level: the colour bake
+//! is exact for all levels at once.
+//!
+//! One-to-one test: a chart is one-to-one when every level's triangles keep their orientation once
+//! projected (no folded texels, hence no UV overlap). Charts failing it retry with other views (the
+//! levels' own average normal, the quad's diagonal normal, a max-min normal search); a chart that
+//! still folds falls back to the patch's own (u, v): its level faces are laid out on their regular
+//! 2^k x 2^k grid (ChartProjection::patch_uv), and the baker casts along the surface normal there.
+//! Input triangles facing away from the chosen view (occluded texels) are measured per chart.
+//!
+//! Units and frames: positions are model units (input frame); atlas texel coordinates have x to the
+//! right and y down, (0, 0) at the top-left corner of texel (0, 0); UVs are texel coordinates divided
+//! by the atlas size (glTF: (0, 0) top-left, v down).
+
+#include "quadparam/domain/domain.h"
+#include "quadparam/export/level_mesh.h"
+#include "quadparam/hierarchy/hierarchy.h"
+#include "quadparam/mesh/triangle_mesh.h"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace quadparam {
+
+//! How a chart maps the surface to the atlas.
+enum class ChartProjection {
+  skewed,    //!< orthographic along -view, affine basis from the patch's parallelogram
+  rectangle, //!< orthographic along -view, minimum-area bounding rectangle basis
+  patch_uv,  //!< fallback: the patch's own grid (u, v); not orthographic
+};
+
+//! Name of a ChartProjection ("skewed", "rectangle", "patch_uv").
+const char* to_string(ChartProjection projection);
+
+//! One chart: a patch of the domain with its camera and its place in the atlas.
+struct Chart {
+  int base_face = -1;            //!< the face of M_H0 (Domain::base) it covers
+  int region = -1;               //!< the face of M_B containing it (-1 if unknown)
+  ChartProjection projection = ChartProjection::skewed;
+  Vec3 view = Vec3::UnitZ();     //!< unit, outward; the camera looks along -view (orthographic charts)
+  //! World (model units) -> atlas texels: texel = to_texel * p + offset (orthographic charts only;
+  //! to_texel * view = 0). Includes the chart's rotation and placement in the atlas.
+  Eigen::Matrix<double, 2, 3> to_texel = Eigen::Matrix<double, 2, 3>::Zero();
+  Vec2 offset = Vec2::Zero();    //!< texels
+  int x = 0, y = 0;              //!< top-left of the chart's rectangle in the atlas, texels (gutter included)
+  int width = 0, height = 0;     //!< rectangle size in texels, gutter included (as placed, after rotation)
+  bool rotated = false;          //!< turned by 90 degrees when packed
+  bool one_to_one = true;        //!< every level projects without folds (false only for patch_uv before fallback)
+  int view_attempt = 0;          //!< which view candidate passed the one-to-one test (0 = input average normal)
+  double backfacing_fraction = 0;//!< input area of the patch facing away from view / patch input area
+  double input_area = 0;         //!< input area of the patch, model units^2
+
+  //! Atlas texel coordinates of a world point (orthographic charts).
+  Vec2 texel(const Vec3& p) const { return to_texel * p + offset; }
+};
+
+//! Options of build_atlas().
+struct AtlasOptions {
+  int atlas_size = 2048;        //!< atlas width = height in texels (used when texel_density <= 0)
+  double texel_density = 0;     //!< texels per model unit; > 0 overrides atlas_size (the atlas grows to fit)
+  int gutter = 2;               //!< padding texels on EACH side of every chart
+  bool skewed_basis = true;     //!< allow the affine parallelogram basis (else minimum-area rectangles only)
+  double min_skew_sine = 0.5;   //!< below this sine of the parallelogram angle, use the rectangle basis
+  int max_atlas_size = 16384;   //!< largest atlas side accepted when texel_density is given
+  LogCallback log;              //!< optional messages
+};
+
+//! Figures of the atlas, for the report.
+struct AtlasStats {
+  int charts = 0;               //!< number of charts
+  int skewed_charts = 0;        //!< charts with the affine parallelogram basis
+  int rectangle_charts = 0;     //!< charts with the minimum-area rectangle basis
+  int fallback_charts = 0;      //!< charts that folded along every view and use the patch (u, v)
+  int retried_charts = 0;       //!< charts that folded along the input average normal (fixed by another view)
+  int occluded_charts = 0;      //!< charts with more than 1 % of their input area facing away from the view
+  double texel_density = 0;     //!< texels per model unit
+  double utilization = 0;       //!< atlas texels whose centre is covered by a finest-level triangle / all texels
+  double rectangle_fill = 0;    //!< sum of chart rectangle areas (with gutters) / atlas area
+};
+
+//! The atlas layout: charts, placements and every level with its UVs.
+struct AtlasLayout {
+  int width = 0, height = 0;          //!< atlas size in texels
+  int gutter = 0;                     //!< padding texels on each side of every chart
+  std::vector<Chart> charts;          //!< one per face of M_H0
+  std::vector<int> base_face_chart;   //!< face of M_H0 -> chart
+  std::vector<LevelMesh> levels;      //!< levels[k] = hierarchy level k triangulated, k = 0 coarsest
+  AtlasStats stats;
+};
+
+//! Builds the charts, packs them and triangulates every level with TEXCOORD_0, NORMAL and TANGENT.
+//! Level k: each quad of Hierarchy::levels[k] becomes two triangles along its shorter diagonal
+//! (other polygons a fan); vertices are split per chart; normals are area-weighted over the whole
+//! level (smooth across seams); tangents follow glTF (+X = +u, +Y up = -v, bitangent = cross(N, T) * w).
+//! \param input the input mesh the domain was built from (its triangles give the views).
+//! \param domain base M_H0 and triangle_base_face (may be empty: then the finest level gives the views).
+//! \param hierarchy levels (all-quad control meshes) and face_base.
+//! \pre hierarchy has at least one level; face_base[k] has one entry per face of levels[k], each a
+//!      face of domain.base; domain.triangle_base_face is empty or one entry per input triangle.
+//! \throw std::invalid_argument when a precondition fails or an option is out of range.
+//! \throw ProcessingError when the charts cannot be packed at the given texel density within
+//!        max_atlas_size.
+AtlasLayout build_atlas(const TriangleMesh& input, const Domain& domain, const Hierarchy& hierarchy,
+                        const AtlasOptions& options = {});
+
+//! Fraction of atlas texels whose centre lies strictly inside at least one triangle of the mesh
+//! (UVs scaled by width, height). \param overlap_texels optional: receives the number of texels whose
+//! centre lies strictly inside two or more triangles (UV overlap; 0 for a valid atlas).
+double atlas_coverage(const LevelMesh& mesh, int width, int height, long long* overlap_texels = nullptr);
+
+} // namespace quadparam

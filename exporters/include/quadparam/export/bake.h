@@ -1,0 +1,103 @@
+#pragma once
+//! \file bake.h
+//! \brief Baking of the atlas textures by ray casting into the INPUT mesh (seed §6 "Texture mapping"):
+//! one colour atlas shared by every level, one tangent-space normal map per level, optionally an
+//! object-space normal map, with gutters dilated so that bilinear and mip sampling never see
+//! background.
+//!
+//! Per texel of a chart (gutters included):
+//! - colour (and object-space normal): the texel's view line, i.e. a ray along -Chart::view through
+//!   the texel centre on the chart's image plane, started just outside the finest level's surface
+//!   (at the finest triangle under the texel, or the nearest one for gutter texels) and bounded to a
+//!   slab around it; the first hit on the input gives the colour (barycentric vertex colour, or the
+//!   input texture sampled bilinearly at the hit's interpolated UV, sRGB). Because the chart map is
+//!   linear, every level's UVs see the same view line: the colour atlas is exact for all levels.
+//!   patch_uv charts cast along the finest level's interpolated normal instead.
+//! - tangent-space normal of level k: the input's interpolated smooth normal at a hit, expressed in
+//!   the TBN of level k's triangle interpolated at the texel exactly as a glTF viewer does it (and as
+//!   the writers ship it): N = normalize(interpolated NORMAL), T = interpolated TANGENT.xyz
+//!   Gram-Schmidt against N, B = cross(N, T) * w of the triangle's first vertex; stored as
+//!   (x, y, z) * 0.5 + 0.5 in 8 bits (+X right, +Y up). The hit is, by BakeOptions::normal_rays,
+//!   either the colour ray's (view) or a ray along level k's own interpolated normal (the usual
+//!   "cage" bake, closer to the surface correspondence a renderer of level k sees).
+//! - a texel whose rays all miss is flagged, counted (when its centre is inside a chart triangle)
+//!   and filled from its neighbours.
+//! Dilation: inside each chart rectangle, invalid texels are filled ring by ring from valid
+//! neighbours (mean of the valid 8-neighbours of the previous rings); then the background outside
+//! every chart is filled the same way from the charts.
+//!
+//! Determinism: charts are processed in parallel (TBB), each writing only its own rectangle; ray
+//! batches are per-element; the result is identical at any thread count.
+
+#include "quadparam/export/atlas.h"
+#include "quadparam/mesh/surface_query.h"
+#include "quadparam/mesh/triangle_mesh.h"
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace quadparam {
+
+//! Which hit a level's normal map reads.
+enum class NormalRays {
+  view,         //!< the colour ray's hit (one ray set for every map)
+  level_normal, //!< a ray along the level's interpolated normal (one ray set per coarser level; the
+                //!< finest level shares the colour rays)
+};
+
+//! Options of bake_textures().
+struct BakeOptions {
+  int supersample = 1;              //!< 1 or 2: rays per texel along each axis (2 = 2x2)
+  bool color = true;                //!< bake the colour atlas
+  bool normal_maps = true;          //!< bake one tangent-space normal map per level
+  bool object_space_normals = false;//!< also bake an object-space normal map (level independent)
+  NormalRays normal_rays = NormalRays::level_normal; //!< hits used by the tangent-space maps
+  //! Largest distance from a level surface to the input along a ray, model units; 0 = automatic
+  //! (per chart and level: 0.75 x its longest triangle edge, at least 1e-3 x the input diagonal).
+  double ray_bound = 0;
+  Vec3f default_color = Vec3f(1, 1, 1); //!< sRGB colour where the input has no colour source
+  bool fill_background = true;      //!< fill texels outside every chart from the charts
+  LogCallback log;                  //!< optional messages
+};
+
+//! Figures of the bake, for the report.
+struct BakeStats {
+  long long rays = 0;                    //!< rays cast
+  long long covered_texels = 0;          //!< texels whose centre lies in a finest-level triangle
+  long long missed_texels = 0;           //!< covered texels whose colour rays all missed (filled from neighbours)
+  std::vector<long long> missed_normal_texels; //!< per level: covered texels of that level whose normal rays missed
+  long long dilated_texels = 0;          //!< colour texels filled by dilation (misses, gutters, background)
+  bool has_color_source = false;         //!< the input had vertex colours or a texture
+  double seconds = 0;                    //!< wall time of bake_textures
+};
+
+//! The baked textures (8-bit RGBA, row 0 at the top, layout.width x layout.height).
+struct BakeResult {
+  Image color;                       //!< sRGB colour (BakeOptions::default_color without a source)
+  std::vector<Image> normal_per_level; //!< normal_per_level[k]: tangent space of layout.levels[k]
+  Image object_normal;               //!< object-space normals * 0.5 + 0.5 (if requested)
+  BakeStats stats;
+};
+
+//! Bakes the atlas textures of a layout from the input mesh.
+//! \param input the input mesh (positions, triangles, colours / texture).
+//! \param surface ray queries over the same input mesh.
+//! \param layout the atlas from build_atlas() for this input.
+//! \pre layout has at least one level and a positive size; supersample is 1 or 2.
+//! \throw std::invalid_argument when a precondition fails.
+BakeResult bake_textures(const TriangleMesh& input, const SurfaceQuery& surface, const AtlasLayout& layout,
+                         const BakeOptions& options = {});
+
+//! Fills invalid texels of image inside the rectangle [x0, x0 + w) x [y0, y0 + h) ring by ring: a
+//! texel next to valid ones (8-neighbourhood, earlier rings) takes their mean. Reads and writes only
+//! inside the rectangle.
+//! \param valid one byte per image texel (row-major, image size); nonzero = valid; filled texels
+//!        become valid.
+//! \param max_rings rings to fill (< 0: until nothing is left to fill).
+//! \return number of texels filled.
+//! \pre valid.size() == width * height of image; the rectangle lies inside the image.
+//! \throw std::invalid_argument when a precondition fails.
+long long dilate_image(Image& image, std::span<std::uint8_t> valid, int x0, int y0, int w, int h, int max_rings = -1);
+
+} // namespace quadparam

@@ -1,0 +1,759 @@
+// Atlas construction, seed §6 "Texture mapping": per-patch orthographic cameras (view = area-weighted
+// average normal of the patch's input faces; image axes from the patch's parallelogram or its
+// minimum-area bounding rectangle), one texel density for the model, packing of the near-square
+// charts with gutters, and every hierarchy level (§2.1, §4.2) triangulated with atlas UVs, smooth
+// normals and glTF tangents. Charts are the quads of M_H0 (§4.1); R3 (§3.3) makes them height fields.
+#include "quadparam/export/atlas.h"
+
+#include "quadparam/export/pack.h"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+#include <unordered_map>
+
+namespace quadparam {
+
+const char* to_string(ChartProjection projection) {
+  switch (projection) {
+  case ChartProjection::skewed: return "skewed";
+  case ChartProjection::rectangle: return "rectangle";
+  case ChartProjection::patch_uv: return "patch_uv";
+  }
+  return "unknown";
+}
+
+namespace {
+
+using Mat23 = Eigen::Matrix<double, 2, 3>;
+
+double cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// A level triangulated: control-vertex triangles, their faces, face -> triangle range, normals.
+struct LevelTriangles {
+  std::vector<std::array<int, 3>> tris;
+  std::vector<int> tri_face;
+  std::vector<int> face_first; // face f's triangles are [face_first[f], face_first[f+1])
+  std::vector<Vec3> tri_normal; // unit (zero if degenerate)
+  std::vector<double> tri_area;
+  std::vector<Vec3> vertex_normal;
+};
+
+LevelTriangles triangulate(const PolyMesh& mesh) {
+  LevelTriangles lt;
+  lt.face_first.assign(static_cast<std::size_t>(mesh.n_faces()) + 1, 0);
+  lt.tris.reserve(static_cast<std::size_t>(mesh.n_faces()) * 2);
+  for (int f = 0; f < mesh.n_faces(); ++f) {
+    lt.face_first[f] = static_cast<int>(lt.tris.size());
+    const auto fv = mesh.face(f);
+    if (fv.size() == 4) {
+      const double d02 = (mesh.positions[fv[0]] - mesh.positions[fv[2]]).squaredNorm();
+      const double d13 = (mesh.positions[fv[1]] - mesh.positions[fv[3]]).squaredNorm();
+      if (d02 <= d13) {
+        lt.tris.push_back({fv[0], fv[1], fv[2]});
+        lt.tris.push_back({fv[0], fv[2], fv[3]});
+      } else {
+        lt.tris.push_back({fv[0], fv[1], fv[3]});
+        lt.tris.push_back({fv[1], fv[2], fv[3]});
+      }
+      lt.tri_face.push_back(f);
+      lt.tri_face.push_back(f);
+    } else {
+      for (std::size_t i = 1; i + 1 < fv.size(); ++i) {
+        lt.tris.push_back({fv[0], fv[i], fv[i + 1]});
+        lt.tri_face.push_back(f);
+      }
+    }
+  }
+  lt.face_first[mesh.n_faces()] = static_cast<int>(lt.tris.size());
+  lt.tri_normal.resize(lt.tris.size());
+  lt.tri_area.resize(lt.tris.size());
+  lt.vertex_normal.assign(mesh.positions.size(), Vec3::Zero());
+  for (std::size_t t = 0; t < lt.tris.size(); ++t) {
+    const auto& tr = lt.tris[t];
+    const Vec3 n = (mesh.positions[tr[1]] - mesh.positions[tr[0]]).cross(mesh.positions[tr[2]] - mesh.positions[tr[0]]);
+    const double len = n.norm();
+    lt.tri_area[t] = 0.5 * len;
+    lt.tri_normal[t] = len > 0 ? Vec3(n / len) : Vec3::Zero();
+    for (int i = 0; i < 3; ++i) lt.vertex_normal[tr[i]] += n;
+  }
+  for (Vec3& n : lt.vertex_normal) {
+    const double len = n.norm();
+    n = len > 0 && std::isfinite(len) ? Vec3(n / len) : Vec3::Zero();
+  }
+  // Vertices whose faces all vanish: take any incident unit face normal, else +Z.
+  for (std::size_t t = 0; t < lt.tris.size(); ++t)
+    for (int i = 0; i < 3; ++i)
+      if (lt.vertex_normal[lt.tris[t][i]].squaredNorm() == 0 && lt.tri_normal[t].squaredNorm() > 0)
+        lt.vertex_normal[lt.tris[t][i]] = lt.tri_normal[t];
+  for (Vec3& n : lt.vertex_normal)
+    if (n.squaredNorm() == 0) n = Vec3::UnitZ();
+  return lt;
+}
+
+// Orthonormal e1, e2 with (e1, e2, n) right-handed.
+void frame_of(const Vec3& n, Vec3& e1, Vec3& e2) {
+  const Vec3 a = std::abs(n.x()) < 0.6 ? Vec3::UnitX() : (std::abs(n.y()) < 0.6 ? Vec3::UnitY() : Vec3::UnitZ());
+  e1 = (a - n * n.dot(a)).normalized();
+  e2 = n.cross(e1);
+}
+
+// Andrew's monotone chain; returns the hull counter-clockwise.
+std::vector<Vec2> convex_hull(std::vector<Vec2> p) {
+  std::sort(p.begin(), p.end(), [](const Vec2& a, const Vec2& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  p.erase(std::unique(p.begin(), p.end()), p.end());
+  if (p.size() < 3) return p;
+  std::vector<Vec2> h(2 * p.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross2(h[k - 1] - h[k - 2], p[i] - h[k - 2]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && cross2(h[k - 1] - h[k - 2], p[i - 1] - h[k - 2]) <= 0) --k;
+    h[k++] = p[i - 1];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+// Rotation (rows = image axes) of the minimum-area bounding rectangle of points (rotating calipers on
+// the hull, quadratic in the hull size, which is small).
+Eigen::Matrix2d min_area_rectangle(const std::vector<Vec2>& points) {
+  const std::vector<Vec2> hull = convex_hull(points);
+  Eigen::Matrix2d best = Eigen::Matrix2d::Identity();
+  double best_area = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < hull.size(); ++i) {
+    Vec2 d = hull[(i + 1) % hull.size()] - hull[i];
+    const double len = d.norm();
+    if (!(len > 0)) continue;
+    d /= len;
+    const Vec2 e(-d.y(), d.x());
+    double lo0 = 1e300, hi0 = -1e300, lo1 = 1e300, hi1 = -1e300;
+    for (const Vec2& q : hull) {
+      lo0 = std::min(lo0, d.dot(q)); hi0 = std::max(hi0, d.dot(q));
+      lo1 = std::min(lo1, e.dot(q)); hi1 = std::max(hi1, e.dot(q));
+    }
+    const double area = (hi0 - lo0) * (hi1 - lo1);
+    if (area < best_area * (1 - 1e-12)) {
+      best_area = area;
+      // Longer side along x: charts are then landscape before packing decides.
+      if (hi0 - lo0 >= hi1 - lo1) best << d.x(), d.y(), e.x(), e.y();
+      else best << e.x(), e.y(), -d.x(), -d.y();
+    }
+  }
+  return best;
+}
+
+struct ChartWork {
+  ChartProjection projection = ChartProjection::skewed;
+  Vec3 view = Vec3::UnitZ();
+  Mat23 unit_map = Mat23::Zero();  // world -> unit-density texel-frame coordinates (y down)
+  Vec2 qmin = Vec2::Zero(), qmax = Vec2::Zero();
+  // patch_uv: per level, control vertex -> unit-density coordinates
+  std::vector<std::unordered_map<int, Vec2>> grid;
+  bool one_to_one = true;
+  int view_attempt = 0;
+  double backfacing = 0;
+  double input_area = 0;
+  // placement
+  int x = 0, y = 0, w = 0, h = 0; // w, h unrotated content + gutters
+  bool rotated = false;
+  Eigen::Matrix2d place_linear = Eigen::Matrix2d::Identity(); // unit coords -> atlas texels
+  Vec2 place_offset = Vec2::Zero();
+};
+
+class AtlasBuilder {
+public:
+  AtlasBuilder(const TriangleMesh& input, const Domain& domain, const Hierarchy& hierarchy, const AtlasOptions& options)
+      : input_(input), domain_(domain), hier_(hierarchy), opt_(options) {}
+
+  AtlasLayout run() {
+    validate();
+    levels_.reserve(hier_.levels.size());
+    for (const PolyMesh& m : hier_.levels) levels_.push_back(triangulate(m));
+    group_triangles();
+    charts_.resize(static_cast<std::size_t>(n_base_));
+    for (int c = 0; c < n_base_; ++c) choose_camera(c);
+    const double density = choose_density();
+    AtlasLayout layout;
+    layout.width = atlas_w_;
+    layout.height = atlas_h_;
+    layout.gutter = opt_.gutter;
+    layout.base_face_chart.resize(static_cast<std::size_t>(n_base_));
+    std::iota(layout.base_face_chart.begin(), layout.base_face_chart.end(), 0);
+    fill_charts(layout, density);
+    for (int k = 0; k < static_cast<int>(levels_.size()); ++k) layout.levels.push_back(level_mesh(k));
+    layout.stats.texel_density = density;
+    layout.stats.utilization = atlas_coverage(layout.levels.back(), atlas_w_, atlas_h_);
+    double rect_area = 0;
+    for (const ChartWork& cw : charts_) rect_area += static_cast<double>(cw.w) * cw.h;
+    layout.stats.rectangle_fill = rect_area / (static_cast<double>(atlas_w_) * atlas_h_);
+    return layout;
+  }
+
+private:
+  void validate() {
+    if (hier_.levels.empty()) throw std::invalid_argument("build_atlas: the hierarchy has no levels");
+    if (opt_.gutter < 0 || opt_.gutter > 64) throw std::invalid_argument("build_atlas: gutter must be in [0, 64]");
+    if (!(opt_.texel_density > 0) && (opt_.atlas_size < 16 || opt_.atlas_size > opt_.max_atlas_size))
+      throw std::invalid_argument("build_atlas: atlas_size must be in [16, max_atlas_size]");
+    if (!std::isfinite(opt_.texel_density) || opt_.texel_density < 0)
+      throw std::invalid_argument("build_atlas: texel_density must be finite and >= 0");
+    n_base_ = domain_.base.n_faces();
+    if (n_base_ <= 0) n_base_ = hier_.levels[0].n_faces();
+    if (hier_.face_base.size() != hier_.levels.size())
+      throw std::invalid_argument("build_atlas: face_base needs one entry per level");
+    for (std::size_t k = 0; k < hier_.levels.size(); ++k) {
+      if (static_cast<int>(hier_.face_base[k].size()) != hier_.levels[k].n_faces())
+        throw std::invalid_argument("build_atlas: face_base[" + std::to_string(k) + "] size differs from the level's faces");
+      for (int b : hier_.face_base[k])
+        if (b < 0 || b >= n_base_) throw std::invalid_argument("build_atlas: face_base entry out of range");
+      for (int v : hier_.levels[k].face_vertices)
+        if (v < 0 || v >= hier_.levels[k].n_vertices()) throw std::invalid_argument("build_atlas: level vertex index out of range");
+    }
+    if (hier_.levels[0].n_faces() != n_base_)
+      throw std::invalid_argument("build_atlas: level 0 must have one face per face of M_H0");
+    if (!domain_.triangle_base_face.empty() && domain_.triangle_base_face.size() != input_.triangles.size())
+      throw std::invalid_argument("build_atlas: triangle_base_face must be empty or one entry per input triangle");
+  }
+
+  void group_triangles() {
+    // Per level: base face -> triangles (CSR, in triangle order).
+    chart_tris_.resize(levels_.size());
+    chart_first_.resize(levels_.size());
+    for (std::size_t k = 0; k < levels_.size(); ++k) {
+      auto& first = chart_first_[k];
+      first.assign(static_cast<std::size_t>(n_base_) + 1, 0);
+      const auto& lt = levels_[k];
+      for (std::size_t t = 0; t < lt.tris.size(); ++t) ++first[hier_.face_base[k][lt.tri_face[t]] + 1];
+      for (int c = 0; c < n_base_; ++c) first[c + 1] += first[c];
+      auto& list = chart_tris_[k];
+      list.resize(lt.tris.size());
+      std::vector<int> fill(first.begin(), first.end() - 1);
+      for (std::size_t t = 0; t < lt.tris.size(); ++t) list[fill[hier_.face_base[k][lt.tri_face[t]]]++] = static_cast<int>(t);
+    }
+    // Input triangles per base face: summed area vectors.
+    input_normal_sum_.assign(static_cast<std::size_t>(n_base_), Vec3::Zero());
+    input_tris_.assign(static_cast<std::size_t>(n_base_), {});
+    if (!domain_.triangle_base_face.empty()) {
+      for (std::size_t t = 0; t < input_.triangles.size(); ++t) {
+        const int b = domain_.triangle_base_face[t];
+        if (b < 0 || b >= n_base_) continue;
+        const auto& tr = input_.triangles[t];
+        const Vec3 n = (input_.positions[tr[1]] - input_.positions[tr[0]]).cross(input_.positions[tr[2]] - input_.positions[tr[0]]);
+        if (!n.allFinite()) continue;
+        input_normal_sum_[b] += n;
+        input_tris_[b].push_back(static_cast<int>(t));
+      }
+    }
+  }
+
+  template <class F> void for_chart_tris(int c, F&& f) const {
+    for (std::size_t k = 0; k < levels_.size(); ++k)
+      for (int i = chart_first_[k][c]; i < chart_first_[k][c + 1]; ++i) f(static_cast<int>(k), chart_tris_[k][i]);
+  }
+
+  // Smallest cosine between view and the chart's level triangle normals (area-weighted tolerance).
+  double min_facing(int c, const Vec3& view) const {
+    double worst = 1;
+    for_chart_tris(c, [&](int k, int t) {
+      if (levels_[k].tri_area[t] <= 0) return;
+      worst = std::min(worst, levels_[k].tri_normal[t].dot(view));
+    });
+    return worst;
+  }
+
+  void choose_camera(int c) {
+    ChartWork& cw = charts_[c];
+    std::vector<Vec3> candidates;
+    if (input_normal_sum_[c].norm() > 0) candidates.push_back(input_normal_sum_[c].normalized());
+    Vec3 level_sum = Vec3::Zero();
+    {
+      const int k = static_cast<int>(levels_.size()) - 1;
+      for (int i = chart_first_[k][c]; i < chart_first_[k][c + 1]; ++i) {
+        const int t = chart_tris_[k][i];
+        level_sum += levels_[k].tri_normal[t] * levels_[k].tri_area[t];
+      }
+    }
+    if (level_sum.norm() > 0) candidates.push_back(level_sum.normalized());
+    {
+      const auto fv = hier_.levels[0].face(c);
+      const auto& P = hier_.levels[0].positions;
+      if (fv.size() == 4) {
+        const Vec3 n = (P[fv[2]] - P[fv[0]]).cross(P[fv[3]] - P[fv[1]]);
+        if (n.norm() > 0) candidates.push_back(n.normalized());
+      }
+    }
+    if (candidates.empty()) candidates.push_back(Vec3::UnitZ());
+    // Max-min search for the last candidate: tilt towards the worst-facing triangle.
+    {
+      Vec3 n = candidates.size() > 1 ? candidates[1] : candidates[0];
+      double step = 0.5;
+      for (int it = 0; it < 40; ++it) {
+        Vec3 worst_n = n;
+        double worst = 2;
+        for_chart_tris(c, [&](int k, int t) {
+          if (levels_[k].tri_area[t] <= 0) return;
+          const double d = levels_[k].tri_normal[t].dot(n);
+          if (d < worst) { worst = d; worst_n = levels_[k].tri_normal[t]; }
+        });
+        if (worst > 0.05) break;
+        n = (n + step * worst_n).normalized();
+        step *= 0.9;
+      }
+      candidates.push_back(n);
+    }
+    cw.one_to_one = false;
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+      if (min_facing(c, candidates[i]) > 1e-6) {
+        cw.view = candidates[i];
+        cw.view_attempt = static_cast<int>(i);
+        cw.one_to_one = true;
+        break;
+      }
+    }
+    if (!cw.one_to_one) cw.view = candidates[0];
+    // Occlusion measure on the input.
+    double back = 0, total = 0;
+    for (int t : input_tris_[c]) {
+      const auto& tr = input_.triangles[t];
+      const Vec3 n = (input_.positions[tr[1]] - input_.positions[tr[0]]).cross(input_.positions[tr[2]] - input_.positions[tr[0]]);
+      total += 0.5 * n.norm();
+      if (n.dot(cw.view) < 0) back += 0.5 * n.norm();
+    }
+    cw.input_area = total;
+    cw.backfacing = total > 0 ? back / total : 0;
+
+    if (!cw.one_to_one && patch_grid(c)) {
+      cw.projection = ChartProjection::patch_uv;
+      extents(c);
+      return;
+    }
+    orthographic_basis(c);
+    extents(c);
+  }
+
+  void orthographic_basis(int c) {
+    ChartWork& cw = charts_[c];
+    Vec3 e1, e2;
+    frame_of(cw.view, e1, e2);
+    Mat23 E;
+    E.row(0) = e1.transpose();
+    E.row(1) = e2.transpose();
+    // Projected points of every level (y up, (e1, e2) frame).
+    std::vector<Vec2> pts;
+    std::vector<char> seen;
+    for (std::size_t k = 0; k < levels_.size(); ++k) {
+      const auto& P = hier_.levels[k].positions;
+      for (int i = chart_first_[k][c]; i < chart_first_[k][c + 1]; ++i)
+        for (int v : levels_[k].tris[chart_tris_[k][i]]) pts.push_back(E * P[v]);
+    }
+    const Eigen::Matrix2d F = Eigen::Vector2d(1, -1).asDiagonal();
+    auto fill_of = [&](const Eigen::Matrix2d& L) {
+      // projected finest area (unit coords) / bounding box area
+      const int k = static_cast<int>(levels_.size()) - 1;
+      const auto& P = hier_.levels[k].positions;
+      double area = 0;
+      for (int i = chart_first_[k][c]; i < chart_first_[k][c + 1]; ++i) {
+        const auto& tr = levels_[k].tris[chart_tris_[k][i]];
+        const Vec2 a = L * (E * P[tr[0]]), b = L * (E * P[tr[1]]), d = L * (E * P[tr[2]]);
+        area += 0.5 * std::abs(cross2(b - a, d - a));
+      }
+      Vec2 lo = Vec2::Constant(1e300), hi = Vec2::Constant(-1e300);
+      for (const Vec2& p : pts) {
+        const Vec2 q = L * p;
+        lo = lo.cwiseMin(q);
+        hi = hi.cwiseMax(q);
+      }
+      const double box = (hi - lo).prod();
+      return box > 0 ? area / box : 0.0;
+    };
+    const Eigen::Matrix2d R = min_area_rectangle(pts);
+    Eigen::Matrix2d L = R;
+    cw.projection = ChartProjection::rectangle;
+    const auto fv = hier_.levels[0].face(c);
+    if (opt_.skewed_basis && fv.size() == 4) {
+      const auto& P = hier_.levels[0].positions;
+      const Vec2 p0 = E * P[fv[0]], p1 = E * P[fv[1]], p2 = E * P[fv[2]], p3 = E * P[fv[3]];
+      const Vec2 a = 0.5 * ((p1 - p0) + (p2 - p3));
+      const Vec2 b = 0.5 * ((p3 - p0) + (p2 - p1));
+      const double la = a.norm(), lb = b.norm();
+      const double s = la > 0 && lb > 0 ? cross2(a, b) / (la * lb) : 0;
+      if (s >= opt_.min_skew_sine) {
+        Eigen::Matrix2d B;
+        B.col(0) = a;
+        B.col(1) = b;
+        const Eigen::Matrix2d S = Eigen::Vector2d(la, lb).asDiagonal() * B.inverse();
+        if (fill_of(S) >= fill_of(R)) {
+          L = S;
+          cw.projection = ChartProjection::skewed;
+        }
+      }
+    }
+    cw.unit_map = F * L * E;
+  }
+
+  void extents(int c) {
+    ChartWork& cw = charts_[c];
+    Vec2 lo = Vec2::Constant(1e300), hi = Vec2::Constant(-1e300);
+    for (std::size_t k = 0; k < levels_.size(); ++k)
+      for (int i = chart_first_[k][c]; i < chart_first_[k][c + 1]; ++i)
+        for (int v : levels_[k].tris[chart_tris_[k][i]]) {
+          const Vec2 q = unit_coords(c, static_cast<int>(k), v);
+          lo = lo.cwiseMin(q);
+          hi = hi.cwiseMax(q);
+        }
+    if (!(lo.x() <= hi.x())) lo = hi = Vec2::Zero();
+    cw.qmin = lo;
+    cw.qmax = hi;
+  }
+
+  Vec2 unit_coords(int c, int k, int v) const {
+    const ChartWork& cw = charts_[c];
+    if (cw.projection == ChartProjection::patch_uv) return cw.grid[k].at(v);
+    return cw.unit_map * hier_.levels[k].positions[v];
+  }
+
+  // Fallback: lays the patch's faces of every level on their regular grid. False if some level is not
+  // a regular 2^k x 2^k quad grid inside the patch.
+  bool patch_grid(int c) {
+    ChartWork& cw = charts_[c];
+    const auto fv0 = hier_.levels[0].face(c);
+    if (fv0.size() != 4) return false;
+    const auto& P0 = hier_.levels[0].positions;
+    const double len_u = 0.5 * ((P0[fv0[1]] - P0[fv0[0]]).norm() + (P0[fv0[2]] - P0[fv0[3]]).norm());
+    const double len_v = 0.5 * ((P0[fv0[3]] - P0[fv0[0]]).norm() + (P0[fv0[2]] - P0[fv0[1]]).norm());
+    cw.grid.assign(levels_.size(), {});
+    for (std::size_t k = 0; k < levels_.size(); ++k) {
+      const PolyMesh& mesh = hier_.levels[k];
+      std::vector<int> faces;
+      for (int i = chart_first_[k][c]; i < chart_first_[k][c + 1]; ++i) {
+        const int f = levels_[k].tri_face[chart_tris_[k][i]];
+        if (faces.empty() || faces.back() != f) faces.push_back(f);
+      }
+      const long long n = 1LL << k;
+      if (static_cast<long long>(faces.size()) != n * n) return false;
+      std::unordered_map<std::uint64_t, int> edge_face;
+      std::unordered_map<int, int> uses;
+      for (int f : faces) {
+        if (mesh.face_size(f) != 4) return false;
+        const auto fv = mesh.face(f);
+        for (int i = 0; i < 4; ++i) {
+          edge_face[(static_cast<std::uint64_t>(fv[i]) << 32) | static_cast<std::uint32_t>(fv[(i + 1) % 4])] = f;
+          ++uses[fv[i]];
+        }
+      }
+      // The grid corner nearest to M_H0 corner 0 starts the walk.
+      int start_v = -1;
+      double best = 1e300;
+      for (int f : faces)
+        for (int v : mesh.face(f))
+          if (uses[v] == 1) {
+            const double d = (mesh.positions[v] - P0[fv0[0]]).squaredNorm();
+            if (d < best || (d == best && v < start_v)) { best = d; start_v = v; }
+          }
+      if (start_v < 0) return false;
+      auto owner = [&](int a, int b) {
+        const auto it = edge_face.find((static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b));
+        return it == edge_face.end() ? -1 : it->second;
+      };
+      auto rotated = [&](int f, int first) {
+        const auto fv = mesh.face(f);
+        std::array<int, 4> q{};
+        int r = -1;
+        for (int i = 0; i < 4; ++i) if (fv[i] == first) r = i;
+        if (r < 0) return std::array<int, 4>{-1, -1, -1, -1};
+        for (int i = 0; i < 4; ++i) q[i] = fv[(r + i) % 4];
+        return q;
+      };
+      int start_f = -1;
+      for (int f : faces)
+        for (int v : mesh.face(f)) if (v == start_v) start_f = f;
+      auto& grid = cw.grid[k];
+      std::unordered_map<int, int> visited;
+      std::vector<std::tuple<int, int, int, int>> queue{{start_f, start_v, 0, 0}};
+      const double inv = 1.0 / static_cast<double>(n);
+      for (std::size_t qi = 0; qi < queue.size(); ++qi) {
+        const auto [f, first, i, j] = queue[qi];
+        if (visited.count(f)) continue;
+        visited[f] = 1;
+        const auto q = rotated(f, first);
+        if (q[0] < 0 || i >= n || j >= n) return false;
+        const int ii[4] = {i, i + 1, i + 1, i}, jj[4] = {j, j, j + 1, j + 1};
+        for (int m = 0; m < 4; ++m) {
+          const Vec2 uv(ii[m] * inv * len_u, -jj[m] * inv * len_v);
+          const auto it = grid.find(q[m]);
+          if (it == grid.end()) grid.emplace(q[m], uv);
+          else if ((it->second - uv).norm() > 1e-9 * (len_u + len_v)) return false;
+        }
+        const int fu = owner(q[2], q[1]);
+        if (fu >= 0 && i + 1 < n) queue.emplace_back(fu, q[1], i + 1, j);
+        const int fvn = owner(q[3], q[2]);
+        if (fvn >= 0 && j + 1 < n) queue.emplace_back(fvn, q[3], i, j + 1);
+      }
+      if (static_cast<long long>(visited.size()) != n * n) return false;
+    }
+    return true;
+  }
+
+  // Chart rectangles (content + gutters, unrotated) at a density.
+  std::vector<PackRect> rects_at(double density) const {
+    std::vector<PackRect> rects(charts_.size());
+    for (std::size_t c = 0; c < charts_.size(); ++c) {
+      const Vec2 ext = (charts_[c].qmax - charts_[c].qmin) * density;
+      rects[c].width = std::max(1, static_cast<int>(std::ceil(ext.x()))) + 2 * opt_.gutter;
+      rects[c].height = std::max(1, static_cast<int>(std::ceil(ext.y()))) + 2 * opt_.gutter;
+    }
+    return rects;
+  }
+
+  double choose_density() {
+    double area = 0;
+    for (const ChartWork& cw : charts_) area += std::max((cw.qmax - cw.qmin).prod(), 0.0);
+    if (!(area > 0)) area = 1;
+    if (opt_.texel_density > 0) {
+      const double d = opt_.texel_density;
+      const auto rects = rects_at(d);
+      double rect_area = 0;
+      for (const PackRect& r : rects) rect_area += static_cast<double>(r.width) * r.height;
+      int size = std::max(16, static_cast<int>(std::ceil(std::sqrt(rect_area))));
+      for (;;) {
+        size = (size + 3) / 4 * 4;
+        if (size > opt_.max_atlas_size)
+          throw ProcessingError("atlas: charts at texel density " + std::to_string(d) + " do not fit in " +
+                                std::to_string(opt_.max_atlas_size) + " texels");
+        pack_ = pack_rectangles(rects, size, size);
+        if (pack_.success) break;
+        size = static_cast<int>(std::ceil(size * 1.02)) + 4;
+      }
+      atlas_w_ = atlas_h_ = size;
+      return d;
+    }
+    const int S = opt_.atlas_size;
+    atlas_w_ = atlas_h_ = S;
+    double hi = S / std::sqrt(area);
+    double lo = hi;
+    PackResult lo_pack;
+    for (int it = 0; it < 60; ++it) {
+      lo *= 0.7;
+      lo_pack = pack_rectangles(rects_at(lo), S, S);
+      if (lo_pack.success) break;
+    }
+    if (!lo_pack.success)
+      throw ProcessingError("atlas: " + std::to_string(charts_.size()) + " charts with gutter " +
+                            std::to_string(opt_.gutter) + " do not fit in " + std::to_string(S) + " texels");
+    for (int it = 0; it < 32 && hi - lo > 1e-4 * lo; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      PackResult p = pack_rectangles(rects_at(mid), S, S);
+      if (p.success) { lo = mid; lo_pack = std::move(p); }
+      else hi = mid;
+    }
+    pack_ = std::move(lo_pack);
+    return lo;
+  }
+
+  void fill_charts(AtlasLayout& layout, double density) {
+    const auto rects = rects_at(density);
+    const int G = opt_.gutter;
+    for (std::size_t c = 0; c < charts_.size(); ++c) {
+      ChartWork& cw = charts_[c];
+      cw.w = rects[c].width;
+      cw.h = rects[c].height;
+      cw.x = pack_.placements[c].x;
+      cw.y = pack_.placements[c].y;
+      cw.rotated = pack_.placements[c].rotated;
+      // content: centred in the ceil'd box
+      const Vec2 ext = (cw.qmax - cw.qmin) * density;
+      const Vec2 pad(0.5 * ((cw.w - 2 * G) - ext.x()), 0.5 * ((cw.h - 2 * G) - ext.y()));
+      // local = density * (q - qmin) + G + pad
+      Eigen::Matrix2d A = density * Eigen::Matrix2d::Identity();
+      Vec2 b = -density * cw.qmin + Vec2(G + pad.x(), G + pad.y());
+      if (cw.rotated) { // (lx, ly) -> (h - ly, lx)
+        Eigen::Matrix2d Rq;
+        Rq << 0, -1, 1, 0;
+        A = Rq * A;
+        b = Rq * b + Vec2(cw.h, 0);
+      }
+      cw.place_linear = A;
+      cw.place_offset = b + Vec2(cw.x, cw.y);
+      Chart ch;
+      ch.base_face = static_cast<int>(c);
+      ch.region = c < domain_.base_face_region.size() ? domain_.base_face_region[c] : -1;
+      ch.projection = cw.projection;
+      ch.view = cw.view;
+      if (cw.projection != ChartProjection::patch_uv) {
+        ch.to_texel = cw.place_linear * cw.unit_map;
+        ch.offset = cw.place_offset;
+      }
+      ch.x = cw.x;
+      ch.y = cw.y;
+      ch.width = cw.rotated ? cw.h : cw.w;
+      ch.height = cw.rotated ? cw.w : cw.h;
+      ch.rotated = cw.rotated;
+      ch.one_to_one = cw.one_to_one || cw.projection == ChartProjection::patch_uv;
+      ch.view_attempt = cw.view_attempt;
+      ch.backfacing_fraction = cw.backfacing;
+      ch.input_area = cw.input_area;
+      layout.charts.push_back(ch);
+      AtlasStats& st = layout.stats;
+      ++st.charts;
+      if (cw.projection == ChartProjection::skewed) ++st.skewed_charts;
+      if (cw.projection == ChartProjection::rectangle) ++st.rectangle_charts;
+      if (cw.projection == ChartProjection::patch_uv) ++st.fallback_charts;
+      if (cw.view_attempt > 0 || !cw.one_to_one) ++st.retried_charts;
+      if (cw.backfacing > 0.01) ++st.occluded_charts;
+    }
+    if (layout.stats.fallback_charts > 0)
+      log_message(opt_.log, LogLevel::info, "atlas: " + std::to_string(layout.stats.fallback_charts) +
+                                                " charts fold along every view; they use the patch (u, v)");
+    int folded = 0;
+    for (const ChartWork& cw : charts_) folded += !cw.one_to_one && cw.projection != ChartProjection::patch_uv;
+    if (folded > 0)
+      log_message(opt_.log, LogLevel::warning, "atlas: " + std::to_string(folded) + " charts fold and are not regular grids");
+  }
+
+  Vec2 texel_of(int c, int k, int v) const {
+    const ChartWork& cw = charts_[c];
+    return cw.place_linear * unit_coords(c, k, v) + cw.place_offset;
+  }
+
+  LevelMesh level_mesh(int k) const {
+    const PolyMesh& mesh = hier_.levels[k];
+    const LevelTriangles& lt = levels_[k];
+    LevelMesh out;
+    out.level = k;
+    const std::size_t nt = lt.tris.size();
+    out.indices.reserve(nt * 3);
+    out.triangle_face.reserve(nt);
+    out.triangle_chart.reserve(nt);
+    std::vector<int> first_chart(mesh.positions.size(), -1), first_out(mesh.positions.size(), -1);
+    std::unordered_map<std::uint64_t, int> extra;
+    const double sx = 1.0 / atlas_w_, sy = 1.0 / atlas_h_;
+    auto vertex_for = [&](int v, int c) {
+      if (first_chart[v] == c) return first_out[v];
+      if (first_chart[v] >= 0) {
+        const std::uint64_t key = (static_cast<std::uint64_t>(v) << 32) | static_cast<std::uint32_t>(c);
+        const auto it = extra.find(key);
+        if (it != extra.end()) return it->second;
+      }
+      const int id = static_cast<int>(out.positions.size());
+      out.positions.push_back(mesh.positions[v].cast<float>());
+      out.normals.push_back(lt.vertex_normal[v].cast<float>());
+      const Vec2 t = texel_of(c, k, v);
+      out.uvs.emplace_back(static_cast<float>(t.x() * sx), static_cast<float>(t.y() * sy));
+      out.vertex_source.push_back(v);
+      if (first_chart[v] < 0) { first_chart[v] = c; first_out[v] = id; }
+      else extra.emplace((static_cast<std::uint64_t>(v) << 32) | static_cast<std::uint32_t>(c), id);
+      return id;
+    };
+    for (std::size_t t = 0; t < nt; ++t) {
+      const int f = lt.tri_face[t];
+      const int c = hier_.face_base[k][f];
+      for (int i = 0; i < 3; ++i) out.indices.push_back(static_cast<std::uint32_t>(vertex_for(lt.tris[t][i], c)));
+      out.triangle_face.push_back(f);
+      out.triangle_chart.push_back(c);
+    }
+    // Tangents (Lengyel): accumulate dP/du and dP/dv per vertex, in triangle order.
+    const std::size_t nv = out.positions.size();
+    std::vector<Vec3> su(nv, Vec3::Zero()), sv(nv, Vec3::Zero());
+    for (std::size_t t = 0; t < nt; ++t) {
+      const std::uint32_t* id = &out.indices[3 * t];
+      const Vec3 p0 = mesh.positions[out.vertex_source[id[0]]];
+      const Vec3 e1 = mesh.positions[out.vertex_source[id[1]]] - p0, e2 = mesh.positions[out.vertex_source[id[2]]] - p0;
+      const Vec2 t0 = texel_of(out.triangle_chart[t], k, out.vertex_source[id[0]]);
+      const Vec2 d1 = texel_of(out.triangle_chart[t], k, out.vertex_source[id[1]]) - t0;
+      const Vec2 d2 = texel_of(out.triangle_chart[t], k, out.vertex_source[id[2]]) - t0;
+      const double det = cross2(d1, d2);
+      if (std::abs(det) < 1e-300) continue;
+      const double r = 1.0 / det;
+      const Vec3 dpdu = (e1 * d2.y() - e2 * d1.y()) * r;
+      const Vec3 dpdv = (e2 * d1.x() - e1 * d2.x()) * r;
+      const double w = 0.5 * e1.cross(e2).norm(); // area weight
+      for (int i = 0; i < 3; ++i) {
+        su[id[i]] += w * dpdu.normalized();
+        sv[id[i]] += w * dpdv.normalized();
+      }
+    }
+    out.tangents.resize(nv);
+    for (std::size_t v = 0; v < nv; ++v) {
+      const Vec3 n = out.normals[v].cast<double>();
+      Vec3 t = su[v] - n * n.dot(su[v]);
+      if (!(t.norm() > 1e-20)) {
+        Vec3 e1, e2;
+        frame_of(n, e1, e2);
+        t = e1;
+      }
+      t.normalize();
+      // glTF: bitangent = cross(N, T) * w points to +Y = up in the image = -dP/dv.
+      const double w = n.cross(t).dot(-sv[v]) < 0 ? -1.0 : 1.0;
+      out.tangents[v] = Vec4f(static_cast<float>(t.x()), static_cast<float>(t.y()), static_cast<float>(t.z()), static_cast<float>(w));
+    }
+    return out;
+  }
+
+  const TriangleMesh& input_;
+  const Domain& domain_;
+  const Hierarchy& hier_;
+  const AtlasOptions& opt_;
+  int n_base_ = 0;
+  std::vector<LevelTriangles> levels_;
+  std::vector<std::vector<int>> chart_tris_, chart_first_;
+  std::vector<Vec3> input_normal_sum_;
+  std::vector<std::vector<int>> input_tris_;
+  std::vector<ChartWork> charts_;
+  PackResult pack_;
+  int atlas_w_ = 0, atlas_h_ = 0;
+};
+
+} // namespace
+
+AtlasLayout build_atlas(const TriangleMesh& input, const Domain& domain, const Hierarchy& hierarchy,
+                        const AtlasOptions& options) {
+  return AtlasBuilder(input, domain, hierarchy, options).run();
+}
+
+double atlas_coverage(const LevelMesh& mesh, int width, int height, long long* overlap_texels) {
+  if (width <= 0 || height <= 0) throw std::invalid_argument("atlas_coverage: size must be positive");
+  std::vector<std::uint8_t> count(static_cast<std::size_t>(width) * height, 0);
+  for (std::size_t t = 0; t < mesh.n_triangles(); ++t) {
+    Vec2 p[3];
+    for (int i = 0; i < 3; ++i) {
+      const Vec2f& uv = mesh.uvs[mesh.indices[3 * t + i]];
+      p[i] = Vec2(uv.x() * static_cast<double>(width), uv.y() * static_cast<double>(height));
+    }
+    const double d = cross2(p[1] - p[0], p[2] - p[0]);
+    if (std::abs(d) < 1e-14) continue;
+    const int x0 = std::max(0, static_cast<int>(std::floor(std::min({p[0].x(), p[1].x(), p[2].x()}) - 0.5)));
+    const int x1 = std::min(width - 1, static_cast<int>(std::ceil(std::max({p[0].x(), p[1].x(), p[2].x()}) - 0.5)));
+    const int y0 = std::max(0, static_cast<int>(std::floor(std::min({p[0].y(), p[1].y(), p[2].y()}) - 0.5)));
+    const int y1 = std::min(height - 1, static_cast<int>(std::ceil(std::max({p[0].y(), p[1].y(), p[2].y()}) - 0.5)));
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        const Vec2 q(x + 0.5, y + 0.5);
+        const double w1 = cross2(q - p[0], p[2] - p[0]) / d;
+        const double w2 = cross2(p[1] - p[0], q - p[0]) / d;
+        const double w0 = 1 - w1 - w2;
+        const double eps = 1e-6; // strictly inside: texel centres on shared edges count once at most
+        if (w0 > eps && w1 > eps && w2 > eps) {
+          std::uint8_t& c = count[static_cast<std::size_t>(y) * width + x];
+          if (c < 255) ++c;
+        }
+      }
+  }
+  long long covered = 0, overlap = 0;
+  for (std::uint8_t c : count) {
+    covered += c > 0;
+    overlap += c > 1;
+  }
+  if (overlap_texels) *overlap_texels = overlap;
+  return static_cast<double>(covered) / (static_cast<double>(width) * height);
+}
+
+} // namespace quadparam

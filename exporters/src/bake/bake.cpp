@@ -1,0 +1,567 @@
+// Texture baking, seed §6 "Texture mapping": orthographic per-patch colour and normal textures by
+// ray casting into the input mesh (Embree through SurfaceQuery), "we expand the area covered by each
+// map" (gutter dilation), tangent-space normals against each output level's own TBN.
+#include "quadparam/export/bake.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace quadparam {
+
+namespace {
+
+double cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+std::uint8_t to_byte(double v) {
+  const double c = std::clamp(v, 0.0, 1.0) * 255.0 + 0.5;
+  return static_cast<std::uint8_t>(std::min(255.0, c));
+}
+
+Image blank_image(int w, int h, std::uint8_t r, std::uint8_t g, std::uint8_t b) {
+  Image im;
+  im.width = w;
+  im.height = h;
+  im.rgba.resize(static_cast<std::size_t>(w) * h * 4);
+  for (std::size_t i = 0; i < im.rgba.size(); i += 4) {
+    im.rgba[i] = r;
+    im.rgba[i + 1] = g;
+    im.rgba[i + 2] = b;
+    im.rgba[i + 3] = 255;
+  }
+  return im;
+}
+
+// Bilinear lookup, sRGB values 0..1, u wrapped, neighbours clamped (glTF (0,0) = top-left).
+Vec3 sample_texture(const Image& img, double u, double v) {
+  u -= std::floor(u);
+  v -= std::floor(v);
+  const double x = u * img.width - 0.5, y = v * img.height - 0.5;
+  const int x0 = std::clamp(static_cast<int>(std::floor(x)), 0, img.width - 1);
+  const int y0 = std::clamp(static_cast<int>(std::floor(y)), 0, img.height - 1);
+  const int x1 = std::min(x0 + 1, img.width - 1), y1 = std::min(y0 + 1, img.height - 1);
+  const double fx = std::clamp(x - x0, 0.0, 1.0), fy = std::clamp(y - y0, 0.0, 1.0);
+  auto px = [&](int xx, int yy) {
+    const std::uint8_t* p = &img.rgba[(static_cast<std::size_t>(yy) * img.width + xx) * 4];
+    return Vec3(p[0], p[1], p[2]);
+  };
+  const Vec3 c = px(x0, y0) * (1 - fx) * (1 - fy) + px(x1, y0) * fx * (1 - fy) + px(x0, y1) * (1 - fx) * fy +
+                 px(x1, y1) * fx * fy;
+  return c / 255.0;
+}
+
+// Per zone texel: the level triangle under (or nearest to) it and whether its centre is inside.
+struct TexelTri {
+  std::vector<int> tri;       // -1: none
+  std::vector<char> inside;   // centre inside a triangle of the chart
+};
+
+class Baker {
+public:
+  Baker(const TriangleMesh& input, const SurfaceQuery& surface, const AtlasLayout& layout, const BakeOptions& options)
+      : in_(input), sq_(surface), lay_(layout), opt_(options) {}
+
+  BakeResult run() {
+    const auto t0 = std::chrono::steady_clock::now();
+    validate();
+    W_ = lay_.width;
+    H_ = lay_.height;
+    L_ = static_cast<int>(lay_.levels.size());
+    diag_ = bounding_box_diagonal(in_.positions);
+    vnormals_ = vertex_normals(in_);
+    res_.stats.has_color_source = in_.has_colors() || (in_.has_uvs() && !in_.textures.empty()) || !in_.texture_fallback_color.empty();
+    // Chart -> triangles, per level.
+    chart_first_.resize(L_);
+    chart_tris_.resize(L_);
+    const int nc = static_cast<int>(lay_.charts.size());
+    for (int k = 0; k < L_; ++k) {
+      const LevelMesh& m = lay_.levels[k];
+      auto& first = chart_first_[k];
+      first.assign(static_cast<std::size_t>(nc) + 1, 0);
+      for (int c : m.triangle_chart) ++first[c + 1];
+      for (int c = 0; c < nc; ++c) first[c + 1] += first[c];
+      std::vector<int> fill(first.begin(), first.end() - 1);
+      chart_tris_[k].resize(m.triangle_chart.size());
+      for (std::size_t t = 0; t < m.triangle_chart.size(); ++t) chart_tris_[k][fill[m.triangle_chart[t]]++] = static_cast<int>(t);
+    }
+    const Vec3f dc = opt_.default_color;
+    res_.color = blank_image(W_, H_, to_byte(dc.x()), to_byte(dc.y()), to_byte(dc.z()));
+    color_valid_.assign(static_cast<std::size_t>(W_) * H_, 0);
+    if (opt_.normal_maps) {
+      res_.normal_per_level.assign(L_, blank_image(W_, H_, 128, 128, 255));
+      normal_valid_.assign(L_, std::vector<std::uint8_t>(static_cast<std::size_t>(W_) * H_, 0));
+    }
+    if (opt_.object_space_normals) {
+      res_.object_normal = blank_image(W_, H_, 128, 128, 255);
+      object_valid_.assign(static_cast<std::size_t>(W_) * H_, 0);
+    }
+    missed_normal_ = std::vector<std::atomic<long long>>(static_cast<std::size_t>(L_));
+    tbb::parallel_for(0, nc, [&](int c) { bake_chart(c); }, tbb::simple_partitioner());
+    res_.stats.rays = rays_.load();
+    res_.stats.covered_texels = covered_.load();
+    res_.stats.missed_texels = missed_.load();
+    res_.stats.missed_normal_texels.resize(L_);
+    for (int k = 0; k < L_; ++k) res_.stats.missed_normal_texels[k] = missed_normal_[k].load();
+    res_.stats.dilated_texels = dilated_.load();
+    if (opt_.fill_background) fill_background();
+    if (!opt_.normal_maps) res_.normal_per_level.clear();
+    res_.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (res_.stats.missed_texels > 0)
+      log_message(opt_.log, LogLevel::info, "bake: " + std::to_string(res_.stats.missed_texels) +
+                                                " covered texels missed the input and were filled from neighbours");
+    return std::move(res_);
+  }
+
+private:
+  void validate() const {
+    if (lay_.levels.empty()) throw std::invalid_argument("bake_textures: the layout has no levels");
+    if (lay_.width <= 0 || lay_.height <= 0) throw std::invalid_argument("bake_textures: the layout has no size");
+    if (opt_.supersample != 1 && opt_.supersample != 2) throw std::invalid_argument("bake_textures: supersample must be 1 or 2");
+    if (!std::isfinite(opt_.ray_bound) || opt_.ray_bound < 0) throw std::invalid_argument("bake_textures: ray_bound must be >= 0");
+    for (const LevelMesh& m : lay_.levels) {
+      if (m.triangle_chart.size() != m.n_triangles() || m.uvs.size() != m.positions.size() ||
+          m.normals.size() != m.positions.size() || m.tangents.size() != m.positions.size())
+        throw std::invalid_argument("bake_textures: inconsistent level mesh");
+      for (int c : m.triangle_chart)
+        if (c < 0 || c >= static_cast<int>(lay_.charts.size())) throw std::invalid_argument("bake_textures: chart index out of range");
+      for (std::uint32_t i : m.indices)
+        if (i >= m.positions.size()) throw std::invalid_argument("bake_textures: vertex index out of range");
+    }
+    if (in_.has_colors() && in_.colors.size() != in_.positions.size())
+      throw std::invalid_argument("bake_textures: input colours must be one per vertex");
+  }
+
+  // Rasterizes chart c's level-k triangles into the zone, then gives every zone texel the nearest
+  // triangle (ring dilation of triangle ids).
+  TexelTri rasterize(int c, int k, int zx, int zy, int zw, int zh) const {
+    const LevelMesh& m = lay_.levels[k];
+    TexelTri tt;
+    tt.tri.assign(static_cast<std::size_t>(zw) * zh, -1);
+    tt.inside.assign(tt.tri.size(), 0);
+    for (int i = chart_first_[k][c]; i < chart_first_[k][c + 1]; ++i) {
+      const int t = chart_tris_[k][i];
+      Vec2 p[3];
+      for (int j = 0; j < 3; ++j) p[j] = texel_pos(m, m.indices[3 * t + j]);
+      const double d = cross2(p[1] - p[0], p[2] - p[0]);
+      if (std::abs(d) < 1e-14) continue;
+      const int x0 = std::max(zx, static_cast<int>(std::floor(std::min({p[0].x(), p[1].x(), p[2].x()}) - 0.5)));
+      const int x1 = std::min(zx + zw - 1, static_cast<int>(std::ceil(std::max({p[0].x(), p[1].x(), p[2].x()}) - 0.5)));
+      const int y0 = std::max(zy, static_cast<int>(std::floor(std::min({p[0].y(), p[1].y(), p[2].y()}) - 0.5)));
+      const int y1 = std::min(zy + zh - 1, static_cast<int>(std::ceil(std::max({p[0].y(), p[1].y(), p[2].y()}) - 0.5)));
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x) {
+          const std::size_t li = static_cast<std::size_t>(y - zy) * zw + (x - zx);
+          if (tt.tri[li] >= 0) continue;
+          const Vec2 q(x + 0.5, y + 0.5);
+          const double w1 = cross2(q - p[0], p[2] - p[0]) / d;
+          const double w2 = cross2(p[1] - p[0], q - p[0]) / d;
+          const double w0 = 1 - w1 - w2;
+          const double eps = -1e-9;
+          if (w0 >= eps && w1 >= eps && w2 >= eps) {
+            tt.tri[li] = t;
+            tt.inside[li] = 1;
+          }
+        }
+    }
+    // Ring dilation of the ids over the zone.
+    std::vector<std::size_t> frontier, next;
+    std::vector<char> queued(tt.tri.size(), 0);
+    auto push_neighbours = [&](std::size_t li, std::vector<std::size_t>& out) {
+      const int x = static_cast<int>(li % zw), y = static_cast<int>(li / zw);
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int nx = x + dx, ny = y + dy;
+          if ((dx == 0 && dy == 0) || nx < 0 || ny < 0 || nx >= zw || ny >= zh) continue;
+          const std::size_t ni = static_cast<std::size_t>(ny) * zw + nx;
+          if (tt.tri[ni] < 0 && !queued[ni]) {
+            queued[ni] = 1;
+            out.push_back(ni);
+          }
+        }
+    };
+    for (std::size_t li = 0; li < tt.tri.size(); ++li)
+      if (tt.tri[li] >= 0) push_neighbours(li, frontier);
+    while (!frontier.empty()) {
+      std::vector<int> chosen(frontier.size(), -1);
+      for (std::size_t f = 0; f < frontier.size(); ++f) {
+        const std::size_t li = frontier[f];
+        const int x = static_cast<int>(li % zw), y = static_cast<int>(li / zw);
+        // Prefer 4-neighbours, then diagonals; smallest id among equals for determinism.
+        int best = -1, best_rank = 9;
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int nx = x + dx, ny = y + dy;
+            if ((dx == 0 && dy == 0) || nx < 0 || ny < 0 || nx >= zw || ny >= zh) continue;
+            const int id = tt.tri[static_cast<std::size_t>(ny) * zw + nx];
+            if (id < 0) continue;
+            const int rank = (dx != 0 && dy != 0) ? 1 : 0;
+            if (rank < best_rank || (rank == best_rank && id < best)) { best = id; best_rank = rank; }
+          }
+        chosen[f] = best;
+      }
+      next.clear();
+      for (std::size_t f = 0; f < frontier.size(); ++f) tt.tri[frontier[f]] = chosen[f];
+      for (std::size_t f = 0; f < frontier.size(); ++f) push_neighbours(frontier[f], next);
+      frontier.swap(next);
+    }
+    return tt;
+  }
+
+  Vec2 texel_pos(const LevelMesh& m, std::uint32_t v) const {
+    return Vec2(static_cast<double>(m.uvs[v].x()) * W_, static_cast<double>(m.uvs[v].y()) * H_);
+  }
+
+  // Barycentrics of texel point q in triangle t of level mesh m (unclamped) and clamped to the triangle.
+  void barycentrics(const LevelMesh& m, int t, const Vec2& q, Vec3& raw, Vec3& clamped) const {
+    const Vec2 p0 = texel_pos(m, m.indices[3 * t]), p1 = texel_pos(m, m.indices[3 * t + 1]), p2 = texel_pos(m, m.indices[3 * t + 2]);
+    const double d = cross2(p1 - p0, p2 - p0);
+    const double w1 = cross2(q - p0, p2 - p0) / d, w2 = cross2(p1 - p0, q - p0) / d;
+    raw = Vec3(1 - w1 - w2, w1, w2);
+    if (raw.minCoeff() >= 0) {
+      clamped = raw;
+      return;
+    }
+    // Closest point of the triangle in texel space.
+    auto seg = [](const Vec2& a, const Vec2& b, const Vec2& p) {
+      const Vec2 ab = b - a;
+      const double l = ab.squaredNorm();
+      return l > 0 ? std::clamp((p - a).dot(ab) / l, 0.0, 1.0) : 0.0;
+    };
+    const double s01 = seg(p0, p1, q), s12 = seg(p1, p2, q), s20 = seg(p2, p0, q);
+    const Vec2 c01 = p0 + s01 * (p1 - p0), c12 = p1 + s12 * (p2 - p1), c20 = p2 + s20 * (p0 - p2);
+    const double d01 = (q - c01).squaredNorm(), d12 = (q - c12).squaredNorm(), d20 = (q - c20).squaredNorm();
+    if (d01 <= d12 && d01 <= d20) clamped = Vec3(1 - s01, s01, 0);
+    else if (d12 <= d20) clamped = Vec3(0, 1 - s12, s12);
+    else clamped = Vec3(s20, 0, 1 - s20);
+  }
+
+  template <class V> static Eigen::Vector3d interp3(const std::vector<V>& a, const std::uint32_t* id, const Vec3& b) {
+    return b[0] * a[id[0]].template head<3>().template cast<double>() + b[1] * a[id[1]].template head<3>().template cast<double>() +
+           b[2] * a[id[2]].template head<3>().template cast<double>();
+  }
+
+  double bound_for(int c, int k) const {
+    if (opt_.ray_bound > 0) return opt_.ray_bound;
+    const LevelMesh& m = lay_.levels[k];
+    double longest = 0;
+    for (int i = chart_first_[k][c]; i < chart_first_[k][c + 1]; ++i) {
+      const std::uint32_t* id = &m.indices[3 * chart_tris_[k][i]];
+      for (int j = 0; j < 3; ++j)
+        longest = std::max(longest, static_cast<double>((m.positions[id[j]] - m.positions[id[(j + 1) % 3]]).norm()));
+    }
+    return std::max(0.75 * longest, 1e-3 * diag_);
+  }
+
+  Vec3 input_color(const RayHit& h) const {
+    const auto& tr = in_.triangles[h.triangle];
+    const double b0 = 1 - h.u - h.v, b1 = h.u, b2 = h.v;
+    if (in_.has_colors())
+      return b0 * in_.colors[tr[0]].cast<double>() + b1 * in_.colors[tr[1]].cast<double>() + b2 * in_.colors[tr[2]].cast<double>();
+    const int tex = in_.triangle_texture.empty() ? 0 : in_.triangle_texture[h.triangle];
+    if (tex >= 0 && in_.has_uvs() && tex < static_cast<int>(in_.textures.size()) && !in_.textures[tex].empty()) {
+      const auto& uv = in_.corner_uvs[h.triangle];
+      const Vec2 p = b0 * uv[0].cast<double>() + b1 * uv[1].cast<double>() + b2 * uv[2].cast<double>();
+      return sample_texture(in_.textures[tex], p.x(), p.y());
+    }
+    if (tex >= 0 && tex < static_cast<int>(in_.texture_fallback_color.size())) return in_.texture_fallback_color[tex].cast<double>();
+    return opt_.default_color.cast<double>();
+  }
+
+  Vec3 input_normal(const RayHit& h) const {
+    const auto& tr = in_.triangles[h.triangle];
+    const Vec3 n = (1 - h.u - h.v) * vnormals_[tr[0]] + h.u * vnormals_[tr[1]] + h.v * vnormals_[tr[2]];
+    const double len = n.norm();
+    return len > 0 ? Vec3(n / len) : vnormals_[tr[0]];
+  }
+
+  void write_rgb(Image& img, std::size_t i, const Vec3& c) const {
+    img.rgba[4 * i] = to_byte(c.x());
+    img.rgba[4 * i + 1] = to_byte(c.y());
+    img.rgba[4 * i + 2] = to_byte(c.z());
+    img.rgba[4 * i + 3] = 255;
+  }
+
+  void bake_chart(int c) {
+    const Chart& ch = lay_.charts[c];
+    const int zx = std::clamp(ch.x, 0, W_), zy = std::clamp(ch.y, 0, H_);
+    const int zw = std::min(ch.width, W_ - zx), zh = std::min(ch.height, H_ - zy);
+    if (zw <= 0 || zh <= 0) return;
+    const int fk = L_ - 1;
+    const std::size_t nz = static_cast<std::size_t>(zw) * zh;
+    const int ss = opt_.supersample;
+    const int nsub = ss * ss;
+    auto sub_offset = [&](int s) {
+      if (ss == 1) return Vec2(0.5, 0.5);
+      return Vec2(0.25 + 0.5 * (s % 2), 0.25 + 0.5 * (s / 2));
+    };
+    const bool ortho = ch.projection != ChartProjection::patch_uv;
+    // Pseudo-inverse of the chart map restricted to the image plane: texel offsets -> world offsets.
+    Eigen::Matrix<double, 3, 2> to_world = Eigen::Matrix<double, 3, 2>::Zero();
+    if (ortho) {
+      const Eigen::Matrix2d g = ch.to_texel * ch.to_texel.transpose();
+      if (std::abs(g.determinant()) > 0) to_world = ch.to_texel.transpose() * g.inverse();
+    }
+
+    // --- view rays from the finest level (colour, object normals, and view-normal maps) -------------
+    const LevelMesh& fm = lay_.levels[fk];
+    const TexelTri ft = rasterize(c, fk, zx, zy, zw, zh);
+    const double fbound = bound_for(c, fk);
+    std::vector<Ray> rays;
+    std::vector<int> ray_texel;
+    rays.reserve(nz * nsub);
+    ray_texel.reserve(nz * nsub);
+    for (std::size_t li = 0; li < nz; ++li) {
+      const int t = ft.tri[li];
+      if (t < 0) continue;
+      const int x = zx + static_cast<int>(li % zw), y = zy + static_cast<int>(li / zw);
+      const std::uint32_t* id = &fm.indices[3 * t];
+      for (int s = 0; s < nsub; ++s) {
+        const Vec2 q = Vec2(x, y) + sub_offset(s);
+        Vec3 raw, cl;
+        barycentrics(fm, t, q, raw, cl);
+        Vec3 Q = interp3(fm.positions, id, cl);
+        Ray r;
+        if (ortho) {
+          Q += to_world * (q - ch.texel(Q)); // onto the texel's view line
+          r.origin = Q + fbound * ch.view;
+          r.dir = -ch.view;
+        } else {
+          Vec3 n = interp3(fm.normals, id, cl);
+          n = n.norm() > 0 ? Vec3(n.normalized()) : ch.view;
+          r.origin = Q + fbound * n;
+          r.dir = -n;
+        }
+        r.tnear = 0;
+        r.tfar = 2 * fbound;
+        rays.push_back(r);
+        ray_texel.push_back(static_cast<int>(li));
+      }
+    }
+    std::vector<RayHit> hits(rays.size());
+    sq_.intersect(rays, hits);
+    rays_ += static_cast<long long>(rays.size());
+
+    // Per texel: colour and input normal (mean over hitting subsamples).
+    std::vector<Vec3> tex_color(nz, Vec3::Zero()), tex_normal(nz, Vec3::Zero());
+    std::vector<int> tex_hits(nz, 0);
+    for (std::size_t r = 0; r < hits.size(); ++r) {
+      if (!hits[r].hit()) continue;
+      const int li = ray_texel[r];
+      if (opt_.color) tex_color[li] += input_color(hits[r]);
+      tex_normal[li] += input_normal(hits[r]);
+      ++tex_hits[li];
+    }
+    long long covered = 0, missed = 0;
+    for (std::size_t li = 0; li < nz; ++li) {
+      const std::size_t ai = static_cast<std::size_t>(zy + li / zw) * W_ + (zx + li % zw);
+      if (ft.inside[li]) {
+        ++covered;
+        if (tex_hits[li] == 0) ++missed;
+      }
+      if (tex_hits[li] == 0) continue;
+      if (opt_.color) {
+        write_rgb(res_.color, ai, tex_color[li] / tex_hits[li]);
+        color_valid_[ai] = 1;
+      }
+      if (opt_.object_space_normals) {
+        const Vec3 n = tex_normal[li].normalized();
+        write_rgb(res_.object_normal, ai, n * 0.5 + Vec3::Constant(0.5));
+        object_valid_[ai] = 1;
+      }
+    }
+    covered_ += covered;
+    missed_ += missed;
+
+    // --- tangent-space normal maps per level --------------------------------------------------------
+    if (opt_.normal_maps) {
+      for (int k = 0; k < L_; ++k) {
+        const LevelMesh& m = lay_.levels[k];
+        const TexelTri tt = k == fk ? TexelTri{} : rasterize(c, k, zx, zy, zw, zh);
+        const TexelTri& use = k == fk ? ft : tt;
+        const bool own_rays = opt_.normal_rays == NormalRays::level_normal && k != fk;
+        std::vector<Vec3> nrm_sum;
+        std::vector<int> nrm_hits;
+        if (own_rays) {
+          const double bound = bound_for(c, k);
+          std::vector<Ray> kr;
+          std::vector<int> kt;
+          kr.reserve(nz * nsub);
+          kt.reserve(nz * nsub);
+          for (std::size_t li = 0; li < nz; ++li) {
+            const int t = use.tri[li];
+            if (t < 0) continue;
+            const int x = zx + static_cast<int>(li % zw), y = zy + static_cast<int>(li / zw);
+            const std::uint32_t* id = &m.indices[3 * t];
+            for (int s = 0; s < nsub; ++s) {
+              Vec3 raw, cl;
+              barycentrics(m, t, Vec2(x, y) + sub_offset(s), raw, cl);
+              const Vec3 Q = interp3(m.positions, id, cl);
+              Vec3 n = interp3(m.normals, id, cl);
+              n = n.norm() > 0 ? Vec3(n.normalized()) : ch.view;
+              Ray r;
+              r.origin = Q + bound * n;
+              r.dir = -n;
+              r.tnear = 0;
+              r.tfar = 2 * bound;
+              kr.push_back(r);
+              kt.push_back(static_cast<int>(li));
+            }
+          }
+          std::vector<RayHit> kh(kr.size());
+          sq_.intersect(kr, kh);
+          rays_ += static_cast<long long>(kr.size());
+          nrm_sum.assign(nz, Vec3::Zero());
+          nrm_hits.assign(nz, 0);
+          for (std::size_t r = 0; r < kh.size(); ++r) {
+            if (!kh[r].hit()) continue;
+            nrm_sum[kt[r]] += input_normal(kh[r]);
+            ++nrm_hits[kt[r]];
+          }
+        }
+        const std::vector<Vec3>& ns = own_rays ? nrm_sum : tex_normal;
+        const std::vector<int>& nh = own_rays ? nrm_hits : tex_hits;
+        long long kmissed = 0;
+        Image& img = res_.normal_per_level[k];
+        auto& valid = normal_valid_[k];
+        for (std::size_t li = 0; li < nz; ++li) {
+          const int t = use.tri[li];
+          if (t < 0) continue;
+          if (nh[li] == 0) {
+            kmissed += use.inside[li] ? 1 : 0;
+            continue;
+          }
+          const int x = zx + static_cast<int>(li % zw), y = zy + static_cast<int>(li / zw);
+          const std::uint32_t* id = &m.indices[3 * t];
+          Vec3 raw, cl;
+          barycentrics(m, t, Vec2(x + 0.5, y + 0.5), raw, cl);
+          Vec3 N = interp3(m.normals, id, cl);
+          N = N.norm() > 0 ? Vec3(N.normalized()) : ch.view;
+          Vec3 T = interp3(m.tangents, id, cl);
+          T -= N * N.dot(T);
+          if (!(T.norm() > 1e-12)) {
+            T = m.tangents[id[0]].head<3>().cast<double>();
+            T -= N * N.dot(T);
+          }
+          T.normalize();
+          const double w = m.tangents[id[0]].w() < 0 ? -1.0 : 1.0;
+          const Vec3 B = N.cross(T) * w;
+          const Vec3 n = ns[li].normalized();
+          const Vec3 ts(n.dot(T), n.dot(B), n.dot(N));
+          const std::size_t ai = static_cast<std::size_t>(y) * W_ + x;
+          write_rgb(img, ai, ts * 0.5 + Vec3::Constant(0.5));
+          valid[ai] = 1;
+        }
+        missed_normal_[k] += kmissed;
+        dilate_image(img, valid, zx, zy, zw, zh);
+      }
+    }
+    if (opt_.color) dilated_ += dilate_image(res_.color, color_valid_, zx, zy, zw, zh);
+    if (opt_.object_space_normals) dilate_image(res_.object_normal, object_valid_, zx, zy, zw, zh);
+  }
+
+  void fill_background() {
+    // Texels of chart rectangles that stayed invalid (no chart data at all) are left to this pass too.
+    if (opt_.color) dilated_ += dilate_image(res_.color, color_valid_, 0, 0, W_, H_);
+    res_.stats.dilated_texels = dilated_.load();
+    for (int k = 0; k < static_cast<int>(res_.normal_per_level.size()); ++k)
+      dilate_image(res_.normal_per_level[k], normal_valid_[k], 0, 0, W_, H_);
+    if (opt_.object_space_normals) dilate_image(res_.object_normal, object_valid_, 0, 0, W_, H_);
+  }
+
+  const TriangleMesh& in_;
+  const SurfaceQuery& sq_;
+  const AtlasLayout& lay_;
+  const BakeOptions& opt_;
+  int W_ = 0, H_ = 0, L_ = 0;
+  double diag_ = 1;
+  std::vector<Vec3> vnormals_;
+  std::vector<std::vector<int>> chart_first_, chart_tris_;
+  BakeResult res_;
+  std::vector<std::uint8_t> color_valid_, object_valid_;
+  std::vector<std::vector<std::uint8_t>> normal_valid_;
+  std::atomic<long long> rays_{0}, covered_{0}, missed_{0}, dilated_{0};
+  std::vector<std::atomic<long long>> missed_normal_;
+};
+
+} // namespace
+
+BakeResult bake_textures(const TriangleMesh& input, const SurfaceQuery& surface, const AtlasLayout& layout,
+                         const BakeOptions& options) {
+  return Baker(input, surface, layout, options).run();
+}
+
+long long dilate_image(Image& image, std::span<std::uint8_t> valid, int x0, int y0, int w, int h, int max_rings) {
+  if (image.empty() || valid.size() != static_cast<std::size_t>(image.width) * image.height ||
+      image.rgba.size() != valid.size() * 4)
+    throw std::invalid_argument("dilate_image: mask and image sizes differ");
+  if (x0 < 0 || y0 < 0 || w < 0 || h < 0 || x0 + w > image.width || y0 + h > image.height)
+    throw std::invalid_argument("dilate_image: rectangle outside the image");
+  const int W = image.width;
+  // valid: 0 invalid, 1 valid, 2 queued for the current ring.
+  std::vector<std::size_t> frontier, next;
+  auto in_rect = [&](int x, int y) { return x >= x0 && y >= y0 && x < x0 + w && y < y0 + h; };
+  auto queue_neighbours = [&](int x, int y, std::vector<std::size_t>& out) {
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int nx = x + dx, ny = y + dy;
+        if ((dx == 0 && dy == 0) || !in_rect(nx, ny)) continue;
+        const std::size_t ni = static_cast<std::size_t>(ny) * W + nx;
+        if (valid[ni] == 0) {
+          valid[ni] = 2;
+          out.push_back(ni);
+        }
+      }
+  };
+  for (int y = y0; y < y0 + h; ++y)
+    for (int x = x0; x < x0 + w; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * W + x;
+      if (valid[i] != 0) continue;
+      bool near = false;
+      for (int dy = -1; dy <= 1 && !near; ++dy)
+        for (int dx = -1; dx <= 1 && !near; ++dx) {
+          const int nx = x + dx, ny = y + dy;
+          if (in_rect(nx, ny) && valid[static_cast<std::size_t>(ny) * W + nx] == 1) near = true;
+        }
+      if (near) {
+        valid[i] = 2;
+        frontier.push_back(i);
+      }
+    }
+  long long filled = 0;
+  std::vector<std::array<std::uint8_t, 4>> values;
+  for (int ring = 0; !frontier.empty() && (max_rings < 0 || ring < max_rings); ++ring) {
+    std::sort(frontier.begin(), frontier.end());
+    values.assign(frontier.size(), {0, 0, 0, 255});
+    for (std::size_t f = 0; f < frontier.size(); ++f) {
+      const int x = static_cast<int>(frontier[f] % W), y = static_cast<int>(frontier[f] / W);
+      int sum[4] = {0, 0, 0, 0}, n = 0;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int nx = x + dx, ny = y + dy;
+          if (!in_rect(nx, ny)) continue;
+          const std::size_t ni = static_cast<std::size_t>(ny) * W + nx;
+          if (valid[ni] != 1) continue;
+          for (int ch = 0; ch < 4; ++ch) sum[ch] += image.rgba[4 * ni + ch];
+          ++n;
+        }
+      for (int ch = 0; ch < 4; ++ch) values[f][ch] = static_cast<std::uint8_t>(n ? (sum[ch] + n / 2) / n : 0);
+    }
+    for (std::size_t f = 0; f < frontier.size(); ++f) {
+      for (int ch = 0; ch < 4; ++ch) image.rgba[4 * frontier[f] + ch] = values[f][ch];
+      valid[frontier[f]] = 1;
+    }
+    filled += static_cast<long long>(frontier.size());
+    next.clear();
+    for (std::size_t f : frontier) queue_neighbours(static_cast<int>(f % W), static_cast<int>(f / W), next);
+    frontier.swap(next);
+  }
+  for (std::size_t f : frontier) valid[f] = 0; // rings left when max_rings stopped the fill
+  return filled;
+}
+
+} // namespace quadparam
