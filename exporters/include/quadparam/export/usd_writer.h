@@ -1,0 +1,64 @@
+#pragma once
+//! \file usd_writer.h
+//! \brief USD assets without OpenUSD: asset.usda (+ textures/) and asset.usdz, written as text
+//! layers and an uncompressed, 64-byte aligned zip following the USD and usdz specifications.
+//!
+//! Layer layout (DESIGN.md "USD layout"): `defaultPrim = "root"`, `upAxis = "Y"`,
+//! `metersPerUnit = AssetContent::unit_scale`; `/root` is an Xform; `/root/mesh` is a Mesh whose own
+//! attributes are the quad base domain with `subdivisionScheme = "catmullClark"`
+//! (`interpolateBoundary = "edgeOnly"`, `faceVaryingLinearInterpolation = "all"`, as the library's
+//! OpenSubdiv adapter), its sharp edges as creases and sharp vertices as corners (sharpness 10 =
+//! infinitely sharp), face-varying indexed `primvars:st` and a binding to the colour-only material
+//! `/root/materials/base`. A variant set `lod` on that prim has one variant `level{k}` per level
+//! overriding points, faceVertexCounts / faceVertexIndices (the level's triangles, control vertices
+//! welded through vertex_source), normals, `primvars:st` (face-varying, indexed),
+//! `subdivisionScheme = "none"`, empty creases / corners and a binding to `/root/materials/level{k}`;
+//! the default selection is `level{L-1}`. Materials are UsdPreviewSurface networks reading the atlas
+//! through UsdUVTexture (colour: sourceColorSpace "sRGB"; normal maps: "raw", scale (2,2,2,1),
+//! bias (-1,-1,-1,0)) and a UsdPrimvarReader_float2 for `st`. Texture paths are
+//! `textures/<DESIGN.md name>` relative to the layer, in asset.usda and inside asset.usdz.
+//!
+//! Frames: points are the input's model units rotated to Y-up (not scaled: metersPerUnit carries the
+//! unit); `st` = (u, 1 - v) of the glTF-convention atlas UVs (USD's t axis points up the image).
+//!
+//! Note on composition: in USD's strength order a prim's local opinions are stronger than its
+//! variants' (LIVRPS), so a composing USD reader keeps the base domain's locally authored
+//! attributes whatever variant is selected; the variants contribute only what the base does not
+//! author. Readers that ignore variants (and three.js's USDLoader) see the base mesh.
+//!
+//! Output bytes depend only on the content and options.
+
+#include "quadparam/export/asset.h"
+#include "quadparam/export/gltf_writer.h"
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace quadparam {
+
+//! Which USD files write_usd_assets() writes.
+struct UsdOptions {
+  bool write_usdz = true;  //!< asset.usdz: root layer asset.usda first, then the textures
+  bool write_usda = false; //!< asset.usda + textures/atlas_*.png|jpg beside it
+  LogCallback log;         //!< optional progress / diagnostic messages
+};
+
+//! Writes the USD files selected by `options` into `directory` (created if needed).
+//! \return the files written, relative to `directory` (textures as "textures/<name>").
+//! \throw std::invalid_argument when the content is inconsistent (validate_asset_content) or the
+//!        base domain's face-varying UVs cannot be derived from level 0.
+//! \throw ProcessingError when a file cannot be written or the usdz would exceed 4 GiB.
+AssetFiles write_usd_assets(const AssetContent& content, const std::filesystem::path& directory,
+                            const UsdOptions& options = {});
+
+//! The root layer text (what asset.usda holds and asset.usdz starts with).
+//! \throw std::invalid_argument as write_usd_assets().
+std::string make_usda(const AssetContent& content);
+
+//! The complete asset.usdz in memory.
+//! \throw std::invalid_argument, ProcessingError as write_usd_assets().
+std::vector<std::uint8_t> make_usdz(const AssetContent& content);
+
+} // namespace quadparam

@@ -1,0 +1,391 @@
+// USD writer: a text layer (usda 1.0) with a catmullClark base mesh and a `lod` variant set of
+// polygonal levels, UsdPreviewSurface materials, and its usdz package. Follows DESIGN.md "USD
+// layout", the UsdGeomMesh schema (subdivisionScheme, creases / corners with sharpness 10 =
+// SHARPNESS_INFINITE, faceVarying indexed primvars), the UsdPreviewSurface specification
+// (UsdUVTexture scale / bias for normal maps, sourceColorSpace, UsdPrimvarReader_float2) and the
+// usdz specification (usdz_archive.cpp). The hierarchy's subdivision settings match
+// src/internal/subdivision.cpp: boundaries edge-only, face-varying data linear everywhere.
+#include "quadparam/export/usd_writer.h"
+
+#include "quadparam/export/version.h"
+#include "usdz_archive.h"
+
+#include <algorithm>
+#include <charconv>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <stdexcept>
+
+namespace quadparam {
+
+namespace {
+
+// The mesh data of one USD Mesh opinion (base or a variant), already in the output frame.
+struct UsdMeshData {
+  std::vector<Vec3f> points;
+  std::vector<int> face_vertex_counts;
+  std::vector<int> face_vertex_indices;
+  std::vector<Vec2f> st;              // st values (USD convention)
+  std::vector<int> st_indices;        // one per face vertex
+  std::vector<Vec3f> normals;         // per point ("vertex") or per normal index ("faceVarying")
+  std::vector<int> normal_indices;    // empty: vertex interpolation
+  std::vector<int> crease_indices;
+  std::vector<int> crease_lengths;
+  std::vector<int> corner_indices;
+};
+
+Vec2f to_st(const Vec2f& uv) { return Vec2f(uv.x(), 1.0f - uv.y()); }
+
+// Deduplicated st values + indices, values in first-appearance order.
+void set_indexed_st(UsdMeshData& m, const std::vector<Vec2f>& corner_st) {
+  std::map<std::pair<float, float>, int> index;
+  m.st_indices.reserve(corner_st.size());
+  for (const Vec2f& v : corner_st) {
+    auto [it, inserted] = index.emplace(std::make_pair(v.x(), v.y()), static_cast<int>(m.st.size()));
+    if (inserted) m.st.push_back(v);
+    m.st_indices.push_back(it->second);
+  }
+}
+
+UsdMeshData base_mesh_data(const AssetContent& c) {
+  UsdMeshData m;
+  const PolyMesh& b = c.base;
+  m.points.reserve(b.positions.size());
+  for (const Vec3& p : b.positions) m.points.push_back(to_y_up(p, c.up_axis).cast<float>());
+  for (int f = 0; f < b.n_faces(); ++f) m.face_vertex_counts.push_back(b.face_size(f));
+  m.face_vertex_indices = b.face_vertices;
+  const std::vector<Vec2f> uvs = c.base_uvs.empty() ? face_varying_uvs(b, c.levels[0]) : c.base_uvs;
+  std::vector<Vec2f> corner_st(uvs.size());
+  std::transform(uvs.begin(), uvs.end(), corner_st.begin(), to_st);
+  set_indexed_st(m, corner_st);
+  for (const auto& e : b.sharp_edges) {
+    m.crease_indices.push_back(e[0]);
+    m.crease_indices.push_back(e[1]);
+    m.crease_lengths.push_back(2);
+  }
+  m.corner_indices = b.sharp_vertices;
+  return m;
+}
+
+UsdMeshData level_mesh_data(const LevelMesh& level, UpAxis up) {
+  UsdMeshData m;
+  const std::size_t n = level.n_vertices();
+  // Weld the chart-split vertices back to control vertices.
+  std::vector<int> source(n);
+  int n_points = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    source[i] = level.vertex_source.empty() ? static_cast<int>(i) : level.vertex_source[i];
+    n_points = std::max(n_points, source[i] + 1);
+  }
+  m.points.assign(n_points, Vec3f::Zero());
+  std::vector<char> seen(n_points, 0);
+  std::vector<Vec3f> point_normals(n_points, Vec3f::Zero());
+  bool normals_agree = true;
+  for (std::size_t i = 0; i < n; ++i) {
+    const int s = source[i];
+    const Vec3f nrm = to_y_up(level.normals[i], up).normalized();
+    if (!seen[s]) {
+      seen[s] = 1;
+      m.points[s] = to_y_up(level.positions[i], up);
+      point_normals[s] = nrm;
+    } else if ((point_normals[s] - nrm).squaredNorm() > 1e-12f) {
+      normals_agree = false;
+    }
+  }
+  const std::size_t n_corners = level.indices.size();
+  m.face_vertex_counts.assign(n_corners / 3, 3);
+  m.face_vertex_indices.resize(n_corners);
+  for (std::size_t i = 0; i < n_corners; ++i) m.face_vertex_indices[i] = source[level.indices[i]];
+  m.st.resize(n);
+  for (std::size_t i = 0; i < n; ++i) m.st[i] = to_st(level.uvs[i]);
+  m.st_indices.assign(level.indices.begin(), level.indices.end());
+  if (normals_agree) {
+    m.normals = std::move(point_normals);
+  } else {
+    m.normals.resize(n);
+    for (std::size_t i = 0; i < n; ++i) m.normals[i] = to_y_up(level.normals[i], up).normalized();
+    m.normal_indices = m.st_indices;
+  }
+  return m;
+}
+
+// usda text with shortest round-trip numbers.
+class UsdaText {
+public:
+  std::string& str() { return out_; }
+
+  void line(int indent, std::string_view text) {
+    out_.append(static_cast<std::size_t>(indent) * 4, ' ');
+    out_.append(text);
+    out_.push_back('\n');
+  }
+  void number(double v) {
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    out_.append(buf, r.ptr);
+  }
+  void number(float v) {
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    out_.append(buf, r.ptr);
+  }
+  void number(int v) {
+    char buf[16];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    out_.append(buf, r.ptr);
+  }
+  template <class T> void tuple(const T& v, int n) {
+    out_.push_back('(');
+    for (int c = 0; c < n; ++c) {
+      if (c) out_.append(", ");
+      number(v[c]);
+    }
+    out_.push_back(')');
+  }
+  // `<type>[] <name> = [...]`, optionally followed by metadata lines.
+  void int_array(int indent, std::string_view decl, const std::vector<int>& values) {
+    begin(indent, decl);
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      if (i) out_.append(", ");
+      number(values[i]);
+    }
+    out_.append("]\n");
+  }
+  void float_array(int indent, std::string_view decl, std::size_t count, float value) {
+    begin(indent, decl);
+    for (std::size_t i = 0; i < count; ++i) {
+      if (i) out_.append(", ");
+      number(value);
+    }
+    out_.append("]\n");
+  }
+  template <class V>
+  void tuple_array(int indent, std::string_view decl, const std::vector<V>& values, int n,
+                   std::string_view interpolation = {}) {
+    begin(indent, decl);
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      if (i) out_.append(", ");
+      tuple(values[i], n);
+    }
+    out_.push_back(']');
+    if (!interpolation.empty()) {
+      out_.append(" (\n");
+      line(indent + 1, std::string("interpolation = \"") + std::string(interpolation) + "\"");
+      line(indent, ")");
+    } else {
+      out_.push_back('\n');
+    }
+  }
+
+private:
+  void begin(int indent, std::string_view decl) {
+    out_.append(static_cast<std::size_t>(indent) * 4, ' ');
+    out_.append(decl);
+    out_.append(" = [");
+  }
+  std::string out_;
+};
+
+void write_extent(UsdaText& t, int indent, const std::vector<Vec3f>& points) {
+  Vec3f lo = Vec3f::Constant(std::numeric_limits<float>::max());
+  Vec3f hi = Vec3f::Constant(std::numeric_limits<float>::lowest());
+  for (const Vec3f& p : points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  if (points.empty()) lo = hi = Vec3f::Zero();
+  t.tuple_array(indent, "float3[] extent", std::vector<Vec3f>{lo, hi}, 3);
+}
+
+// The attributes of one Mesh opinion, in a fixed order.
+void write_mesh_attributes(UsdaText& t, int indent, const UsdMeshData& m, bool subdivision, bool clear_creases,
+                           const std::string& material) {
+  if (subdivision) {
+    if (!m.corner_indices.empty()) {
+      t.int_array(indent, "int[] cornerIndices", m.corner_indices);
+      t.float_array(indent, "float[] cornerSharpnesses", m.corner_indices.size(), 10.0f);
+    }
+    if (!m.crease_lengths.empty()) {
+      t.int_array(indent, "int[] creaseIndices", m.crease_indices);
+      t.int_array(indent, "int[] creaseLengths", m.crease_lengths);
+      t.float_array(indent, "float[] creaseSharpnesses", m.crease_lengths.size(), 10.0f);
+    }
+  } else if (clear_creases) {
+    t.line(indent, "int[] cornerIndices = []");
+    t.line(indent, "float[] cornerSharpnesses = []");
+    t.line(indent, "int[] creaseIndices = []");
+    t.line(indent, "int[] creaseLengths = []");
+    t.line(indent, "float[] creaseSharpnesses = []");
+  }
+  write_extent(t, indent, m.points);
+  t.int_array(indent, "int[] faceVertexCounts", m.face_vertex_counts);
+  t.int_array(indent, "int[] faceVertexIndices", m.face_vertex_indices);
+  if (subdivision) {
+    t.line(indent, "uniform token faceVaryingLinearInterpolation = \"all\"");
+    t.line(indent, "uniform token interpolateBoundary = \"edgeOnly\"");
+  }
+  t.line(indent, "rel material:binding = <" + material + ">");
+  if (!m.normals.empty()) {
+    if (m.normal_indices.empty()) {
+      t.tuple_array(indent, "normal3f[] normals", m.normals, 3, "vertex");
+    } else {
+      t.tuple_array(indent, "normal3f[] primvars:normals", m.normals, 3, "faceVarying");
+      t.int_array(indent, "int[] primvars:normals:indices", m.normal_indices);
+    }
+  }
+  t.line(indent, "uniform token orientation = \"rightHanded\"");
+  t.tuple_array(indent, "point3f[] points", m.points, 3);
+  t.tuple_array(indent, "texCoord2f[] primvars:st", m.st, 2, "faceVarying");
+  t.int_array(indent, "int[] primvars:st:indices", m.st_indices);
+  t.line(indent, std::string("uniform token subdivisionScheme = \"") + (subdivision ? "catmullClark" : "none") + "\"");
+}
+
+std::string texture_path(const std::string& name) { return "./textures/" + name; }
+
+void write_material(UsdaText& t, int indent, const AssetContent& c, const std::string& name, int normal_level) {
+  const std::string path = "/root/materials/" + name;
+  t.line(indent, "def Material \"" + name + "\"");
+  t.line(indent, "{");
+  const int in = indent + 1;
+  t.line(in, "token outputs:surface.connect = <" + path + "/surface.outputs:surface>");
+  t.line(in, "");
+  t.line(in, "def Shader \"surface\"");
+  t.line(in, "{");
+  t.line(in + 1, "uniform token info:id = \"UsdPreviewSurface\"");
+  t.line(in + 1, "color3f inputs:diffuseColor.connect = <" + path + "/color_texture.outputs:rgb>");
+  t.line(in + 1, "float inputs:metallic = 0");
+  if (normal_level >= 0) t.line(in + 1, "normal3f inputs:normal.connect = <" + path + "/normal_texture.outputs:rgb>");
+  t.str().append(static_cast<std::size_t>(in + 1) * 4, ' ');
+  t.str().append("float inputs:roughness = ");
+  t.number(c.roughness);
+  t.str().push_back('\n');
+  t.line(in + 1, "int inputs:useSpecularWorkflow = 0");
+  t.line(in + 1, "token outputs:surface");
+  t.line(in, "}");
+  t.line(in, "");
+  t.line(in, "def Shader \"st_reader\"");
+  t.line(in, "{");
+  t.line(in + 1, "uniform token info:id = \"UsdPrimvarReader_float2\"");
+  t.line(in + 1, "string inputs:varname = \"st\"");
+  t.line(in + 1, "float2 outputs:result");
+  t.line(in, "}");
+  auto texture = [&](const std::string& shader, const std::string& file, bool is_normal) {
+    t.line(in, "");
+    t.line(in, "def Shader \"" + shader + "\"");
+    t.line(in, "{");
+    t.line(in + 1, "uniform token info:id = \"UsdUVTexture\"");
+    if (is_normal) {
+      t.line(in + 1, "float4 inputs:bias = (-1, -1, -1, 0)");
+    }
+    t.line(in + 1, "asset inputs:file = @" + texture_path(file) + "@");
+    if (is_normal) t.line(in + 1, "float4 inputs:scale = (2, 2, 2, 1)");
+    t.line(in + 1, std::string("token inputs:sourceColorSpace = \"") + (is_normal ? "raw" : "sRGB") + "\"");
+    t.line(in + 1, "float2 inputs:st.connect = <" + path + "/st_reader.outputs:result>");
+    t.line(in + 1, "token inputs:wrapS = \"clamp\"");
+    t.line(in + 1, "token inputs:wrapT = \"clamp\"");
+    t.line(in + 1, "float3 outputs:rgb");
+    t.line(in, "}");
+  };
+  texture("color_texture", color_texture_name(c.color.mime_type), false);
+  if (normal_level >= 0) texture("normal_texture", normal_texture_name(normal_level), true);
+  t.line(indent, "}");
+}
+
+void write_bytes(const std::filesystem::path& path, const void* data, std::size_t size) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (out) out.write(static_cast<const char*>(data), static_cast<std::streamsize>(size));
+  if (!out) throw ProcessingError("cannot write " + path.string());
+}
+
+} // namespace
+
+std::string make_usda(const AssetContent& content) {
+  validate_asset_content(content);
+  const int L = static_cast<int>(content.levels.size());
+  const bool has_base = content.base.n_faces() > 0;
+  const UsdMeshData base = has_base ? base_mesh_data(content) : level_mesh_data(content.levels[0], content.up_axis);
+  const bool base_has_creases = has_base && (!base.crease_lengths.empty() || !base.corner_indices.empty());
+
+  UsdaText t;
+  t.line(0, "#usda 1.0");
+  t.line(0, "(");
+  t.line(1, "defaultPrim = \"root\"");
+  t.line(1, std::string("doc = \"quadparam ") + export_version() +
+                ": Catmull-Clark quad base domain with polygonal levels of detail in variant set lod\"");
+  t.str().append("    metersPerUnit = ");
+  t.number(content.unit_scale);
+  t.str().push_back('\n');
+  t.line(1, "upAxis = \"Y\"");
+  t.line(0, ")");
+  t.line(0, "");
+  t.line(0, "def Xform \"root\" (");
+  t.line(1, "kind = \"component\"");
+  t.line(0, ")");
+  t.line(0, "{");
+  t.line(1, "def Mesh \"mesh\" (");
+  t.line(2, "prepend apiSchemas = [\"MaterialBindingAPI\"]");
+  t.line(2, "variants = {");
+  t.line(3, "string lod = \"level" + std::to_string(L - 1) + "\"");
+  t.line(2, "}");
+  t.line(2, "prepend variantSets = \"lod\"");
+  t.line(1, ")");
+  t.line(1, "{");
+  write_mesh_attributes(t, 2, base, has_base, false, "/root/materials/base");
+  t.line(2, "variantSet \"lod\" = {");
+  for (int k = 0; k < L; ++k) {
+    const UsdMeshData level = level_mesh_data(content.levels[k], content.up_axis);
+    t.line(3, "\"level" + std::to_string(k) + "\" {");
+    write_mesh_attributes(t, 4, level, false, base_has_creases, "/root/materials/level" + std::to_string(k));
+    t.line(3, "}");
+  }
+  t.line(2, "}");
+  t.line(1, "}");
+  t.line(0, "");
+  t.line(1, "def Scope \"materials\"");
+  t.line(1, "{");
+  write_material(t, 2, content, "base", -1);
+  for (int k = 0; k < L; ++k) {
+    t.line(2, "");
+    write_material(t, 2, content, "level" + std::to_string(k), k);
+  }
+  t.line(1, "}");
+  t.line(0, "}");
+  return std::move(t.str());
+}
+
+std::vector<std::uint8_t> make_usdz(const AssetContent& content) {
+  const std::string layer = make_usda(content);
+  std::vector<internal::ZipEntry> entries;
+  entries.push_back({"asset.usda", {reinterpret_cast<const std::uint8_t*>(layer.data()), layer.size()}});
+  entries.push_back({"textures/" + color_texture_name(content.color.mime_type), content.color.bytes});
+  for (std::size_t k = 0; k < content.normal_maps.size(); ++k)
+    entries.push_back({"textures/" + normal_texture_name(static_cast<int>(k)), content.normal_maps[k].bytes});
+  return internal::make_usdz_archive(entries);
+}
+
+AssetFiles write_usd_assets(const AssetContent& content, const std::filesystem::path& directory,
+                            const UsdOptions& options) {
+  validate_asset_content(content);
+  std::filesystem::create_directories(directory);
+  AssetFiles result;
+  auto written = [&](const std::string& name, std::size_t bytes) {
+    result.files.push_back(name);
+    log_message(options.log, LogLevel::info, "USD: wrote " + name + " (" + std::to_string(bytes) + " bytes)");
+  };
+  if (options.write_usdz) {
+    const auto usdz = make_usdz(content);
+    write_bytes(directory / "asset.usdz", usdz.data(), usdz.size());
+    written("asset.usdz", usdz.size());
+  }
+  if (options.write_usda) {
+    const std::string layer = make_usda(content);
+    write_bytes(directory / "asset.usda", layer.data(), layer.size());
+    written("asset.usda", layer.size());
+    for (const std::string& name : write_texture_files(content, directory / "textures"))
+      written("textures/" + name, std::filesystem::file_size(directory / "textures" / name));
+  }
+  return result;
+}
+
+} // namespace quadparam

@@ -1,0 +1,371 @@
+// Tests of the USD writer: usdz zip structure (stored, 64-byte aligned, root layer first, CRC-32),
+// the layer read by three.js's USDLoader under Node, and a structural check of the layer text
+// (stage metadata, catmullClark base with creases, one lod variant per level with points,
+// topology, st and its material binding, UsdPreviewSurface materials).
+#include "quadparam/export/usd_writer.h"
+
+#include "../gltf/asset_fixture.h"
+#include "test_common.h"
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cstring>
+#include <regex>
+#include <sstream>
+
+using namespace quadparam;
+using Json = nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Bitwise CRC-32 (independent of the writer's table-driven one).
+std::uint32_t crc32_bitwise(const std::uint8_t* p, std::size_t n) {
+  std::uint32_t c = 0xFFFFFFFFu;
+  for (std::size_t i = 0; i < n; ++i) {
+    c ^= p[i];
+    for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+  }
+  return ~c;
+}
+
+struct ZipFile {
+  std::string name;
+  std::size_t data_offset = 0;
+  std::size_t size = 0;
+};
+
+std::uint32_t u32(const std::vector<std::uint8_t>& b, std::size_t at) {
+  REQUIRE(at + 4 <= b.size());
+  std::uint32_t v;
+  std::memcpy(&v, b.data() + at, 4);
+  return v;
+}
+std::uint16_t u16(const std::vector<std::uint8_t>& b, std::size_t at) {
+  REQUIRE(at + 2 <= b.size());
+  std::uint16_t v;
+  std::memcpy(&v, b.data() + at, 2);
+  return v;
+}
+
+// Walks the archive through the end-of-central-directory record and the central directory, checks
+// every local header against it, and returns the files in archive order.
+std::vector<ZipFile> check_usdz(const std::vector<std::uint8_t>& z) {
+  REQUIRE(z.size() >= 22);
+  const std::size_t eocd = z.size() - 22; // no archive comment
+  REQUIRE(u32(z, eocd) == 0x06054b50u);
+  const std::size_t n = u16(z, eocd + 10);
+  REQUIRE(u16(z, eocd + 8) == n);
+  const std::size_t cd_size = u32(z, eocd + 12), cd_offset = u32(z, eocd + 16);
+  REQUIRE(cd_offset + cd_size == eocd);
+  std::vector<ZipFile> files;
+  std::size_t at = cd_offset;
+  std::size_t expected_local = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    REQUIRE(u32(z, at) == 0x02014b50u);
+    CHECK(u16(z, at + 10) == 0); // stored
+    const std::uint32_t crc = u32(z, at + 16);
+    const std::size_t csize = u32(z, at + 20), usize = u32(z, at + 24);
+    CHECK(csize == usize);
+    const std::size_t name_len = u16(z, at + 28), extra_len = u16(z, at + 30), comment_len = u16(z, at + 32);
+    const std::size_t local = u32(z, at + 42);
+    CHECK(local == expected_local); // local headers in the same order, back to back
+    ZipFile f;
+    f.name.assign(reinterpret_cast<const char*>(z.data()) + at + 46, name_len);
+    // Local header.
+    REQUIRE(u32(z, local) == 0x04034b50u);
+    CHECK((u16(z, local + 6) & 0x0009) == 0); // no encryption, no data descriptor
+    CHECK(u16(z, local + 8) == 0);            // stored
+    CHECK(u32(z, local + 14) == crc);
+    CHECK(u32(z, local + 18) == csize);
+    CHECK(u32(z, local + 22) == usize);
+    const std::size_t lname = u16(z, local + 26), lextra = u16(z, local + 28);
+    CHECK(std::string(reinterpret_cast<const char*>(z.data()) + local + 30, lname) == f.name);
+    f.data_offset = local + 30 + lname + lextra;
+    f.size = usize;
+    CHECK(f.data_offset % 64 == 0);
+    REQUIRE(f.data_offset + f.size <= cd_offset);
+    CHECK(crc32_bitwise(z.data() + f.data_offset, f.size) == crc);
+    // Extra field: well-formed (id, size) records covering it exactly.
+    std::size_t e = local + 30 + lname;
+    while (e < f.data_offset) {
+      REQUIRE(e + 4 <= f.data_offset);
+      e += 4 + u16(z, e + 2);
+    }
+    CHECK(e == f.data_offset);
+    expected_local = f.data_offset + f.size;
+    files.push_back(f);
+    at += 46 + name_len + extra_len + comment_len;
+  }
+  CHECK(at == eocd);
+  return files;
+}
+
+// The text of `"name" { ... }` / `def X "name" ... { ... }` starting at the first '{' after `from`.
+std::string braced_block(const std::string& text, std::size_t from) {
+  const std::size_t open = text.find('{', from);
+  REQUIRE(open != std::string::npos);
+  int depth = 0;
+  for (std::size_t i = open; i < text.size(); ++i) {
+    if (text[i] == '{') ++depth;
+    else if (text[i] == '}' && --depth == 0) return text.substr(open + 1, i - open - 1);
+  }
+  FAIL("unbalanced braces");
+  return {};
+}
+
+// Number of elements of `decl = [ ... ]` in `block` (tuples counted as one element); -1 when absent.
+long array_length(const std::string& block, const std::string& decl) {
+  const std::size_t at = block.find(decl + " = [");
+  if (at == std::string::npos) return -1;
+  const std::size_t open = at + decl.size() + 3;
+  const std::size_t close = block.find(']', open);
+  REQUIRE(close != std::string::npos);
+  const std::string body = block.substr(open + 1, close - open - 1);
+  if (body.find_first_not_of(" \n") == std::string::npos) return 0;
+  long count = 1, depth = 0;
+  for (char c : body) {
+    if (c == '(') ++depth;
+    else if (c == ')') --depth;
+    else if (c == ',' && depth == 0) ++count;
+  }
+  return count;
+}
+
+std::vector<double> numbers(const std::string& block, const std::string& decl) {
+  const std::size_t at = block.find(decl + " = [");
+  REQUIRE(at != std::string::npos);
+  const std::size_t open = at + decl.size() + 3;
+  std::string body = block.substr(open + 1, block.find(']', open) - open - 1);
+  for (char& c : body)
+    if (c == '(' || c == ')' || c == ',') c = ' ';
+  std::istringstream in(body);
+  std::vector<double> v;
+  for (double x; in >> x;) v.push_back(x);
+  return v;
+}
+
+std::size_t count_of(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+} // namespace
+
+TEST_CASE("usdz: stored zip, 64-byte aligned data, root layer first, correct CRCs", "[usd]") {
+  for (const bool jpeg : {false, true}) {
+    qptest::TestAssetOptions o;
+    o.jpeg_color = jpeg;
+    o.texture_size = 13; // odd sizes make unaligned offsets likely without padding
+    const AssetContent content = qptest::make_test_asset(o);
+    const auto usdz = make_usdz(content);
+    const auto files = check_usdz(usdz);
+    REQUIRE(files.size() == 2 + content.levels.size());
+    CHECK(files[0].name == "asset.usda");
+    CHECK(files[1].name == std::string("textures/") + (jpeg ? "atlas_color.jpg" : "atlas_color.png"));
+    const std::string layer = make_usda(content);
+    CHECK(std::string(reinterpret_cast<const char*>(usdz.data()) + files[0].data_offset, files[0].size) == layer);
+    CHECK(std::vector<std::uint8_t>(usdz.begin() + files[1].data_offset,
+                                    usdz.begin() + files[1].data_offset + files[1].size) == content.color.bytes);
+    for (std::size_t k = 0; k < content.levels.size(); ++k) {
+      const ZipFile& f = files[2 + k];
+      CHECK(f.name == "textures/atlas_normal_level" + std::to_string(k) + ".png");
+      CHECK(std::vector<std::uint8_t>(usdz.begin() + f.data_offset, usdz.begin() + f.data_offset + f.size) ==
+            content.normal_maps[k].bytes);
+    }
+  }
+  // The CRC used for the check is the standard one.
+  const char* check = "123456789";
+  CHECK(crc32_bitwise(reinterpret_cast<const std::uint8_t*>(check), 9) == 0xCBF43926u);
+}
+
+TEST_CASE("USD files: asset.usdz, asset.usda + textures/", "[usd]") {
+  const AssetContent content = qptest::make_test_asset({});
+  const fs::path dir = qptest::temp_dir("usd_files");
+  UsdOptions options;
+  options.write_usda = true;
+  const AssetFiles written = write_usd_assets(content, dir, options);
+  CHECK(written.files == std::vector<std::string>{"asset.usdz", "asset.usda", "textures/atlas_color.png",
+                                                  "textures/atlas_normal_level0.png", "textures/atlas_normal_level1.png",
+                                                  "textures/atlas_normal_level2.png"});
+  for (const auto& f : written.files) CHECK(fs::exists(dir / f));
+  CHECK(qptest::read_file_bytes(dir / "textures/atlas_normal_level2.png") == content.normal_maps[2].bytes);
+  const auto text = qptest::read_file_bytes(dir / "asset.usda");
+  CHECK(std::string(text.begin(), text.end()) == make_usda(content));
+  CHECK(qptest::read_file_bytes(dir / "asset.usdz") == make_usdz(content));
+}
+
+TEST_CASE("USD layer: stage metadata, catmullClark base domain, lod variants, materials", "[usd]") {
+  qptest::TestAssetOptions o;
+  o.levels = 3;
+  o.up_axis = UpAxis::z;
+  o.unit_scale = 0.001;
+  const AssetContent content = qptest::make_test_asset(o);
+  const int L = o.levels;
+  const std::string layer = make_usda(content);
+  REQUIRE(layer.rfind("#usda 1.0\n", 0) == 0);
+  const std::string header = layer.substr(0, layer.find("\n)\n"));
+  CHECK(header.find("defaultPrim = \"root\"") != std::string::npos);
+  CHECK(header.find("upAxis = \"Y\"") != std::string::npos);
+  CHECK(header.find("metersPerUnit = 0.001\n") != std::string::npos);
+
+  // /root Xform with the Mesh "mesh".
+  const std::size_t root_at = layer.find("def Xform \"root\"");
+  REQUIRE(root_at != std::string::npos);
+  const std::string root = braced_block(layer, root_at);
+  const std::size_t mesh_at = root.find("def Mesh \"mesh\"");
+  REQUIRE(mesh_at != std::string::npos);
+  // Prim metadata in ( ... ) (which holds the `variants = { ... }` dictionary), then the body.
+  const std::size_t meta_open = root.find('(', mesh_at);
+  REQUIRE(meta_open != std::string::npos);
+  std::size_t meta_close = meta_open;
+  for (int depth = 0; meta_close < root.size(); ++meta_close) {
+    if (root[meta_close] == '(') ++depth;
+    else if (root[meta_close] == ')' && --depth == 0) break;
+  }
+  REQUIRE(meta_close < root.size());
+  const std::string mesh_meta = root.substr(meta_open, meta_close - meta_open);
+  CHECK(mesh_meta.find("string lod = \"level" + std::to_string(L - 1) + "\"") != std::string::npos);
+  CHECK(mesh_meta.find("prepend variantSets = \"lod\"") != std::string::npos);
+  const std::string mesh = braced_block(root, meta_close);
+  const std::size_t vset_at = mesh.find("variantSet \"lod\" = {");
+  REQUIRE(vset_at != std::string::npos);
+  const std::string base = mesh.substr(0, vset_at); // the prim's own opinions
+  const std::string variants = braced_block(mesh, vset_at);
+
+  // Base: the quad domain as a catmullClark surface with creases and corners.
+  const PolyMesh& b = content.base;
+  CHECK(base.find("uniform token subdivisionScheme = \"catmullClark\"") != std::string::npos);
+  CHECK(base.find("uniform token interpolateBoundary = \"edgeOnly\"") != std::string::npos);
+  CHECK(array_length(base, "point3f[] points") == b.n_vertices());
+  CHECK(array_length(base, "int[] faceVertexCounts") == b.n_faces());
+  CHECK(numbers(base, "int[] faceVertexCounts") == std::vector<double>(b.n_faces(), 4.0));
+  CHECK(array_length(base, "int[] faceVertexIndices") == static_cast<long>(b.face_vertices.size()));
+  CHECK(array_length(base, "int[] creaseIndices") == static_cast<long>(2 * b.sharp_edges.size()));
+  CHECK(numbers(base, "int[] creaseLengths") == std::vector<double>(b.sharp_edges.size(), 2.0));
+  CHECK(numbers(base, "float[] creaseSharpnesses") == std::vector<double>(b.sharp_edges.size(), 10.0));
+  CHECK(numbers(base, "int[] cornerIndices") == std::vector<double>(b.sharp_vertices.begin(), b.sharp_vertices.end()));
+  CHECK(numbers(base, "float[] cornerSharpnesses") == std::vector<double>(b.sharp_vertices.size(), 10.0));
+  CHECK(array_length(base, "int[] primvars:st:indices") == static_cast<long>(b.face_vertices.size()));
+  CHECK(base.find("texCoord2f[] primvars:st = [") != std::string::npos);
+  CHECK(base.find("rel material:binding = </root/materials/base>") != std::string::npos);
+  // Points are Y-up in input units (metersPerUnit carries the scale).
+  const auto pts = numbers(base, "point3f[] points");
+  REQUIRE(pts.size() == 3 * static_cast<std::size_t>(b.n_vertices()));
+  for (int v = 0; v < b.n_vertices(); ++v) {
+    const Vec3 e = to_y_up(b.positions[v], UpAxis::z);
+    for (int c = 0; c < 3; ++c) CHECK(pts[3 * v + c] == Approx(e[c]).margin(1e-6));
+  }
+  // st of the base = (u, 1 - v) of level 0's UVs at the matching corners.
+  const auto st = numbers(base, "texCoord2f[] primvars:st");
+  const auto st_idx = numbers(base, "int[] primvars:st:indices");
+  const auto fv_uv = face_varying_uvs(b, content.levels[0]);
+  for (std::size_t i = 0; i < st_idx.size(); ++i) {
+    const auto j = static_cast<std::size_t>(st_idx[i]);
+    REQUIRE(2 * j + 1 < st.size());
+    CHECK(st[2 * j] == Approx(fv_uv[i].x()));
+    CHECK(st[2 * j + 1] == Approx(1.0 - fv_uv[i].y()));
+  }
+
+  // One variant per level, each a polygonal mesh with its own material.
+  CHECK(count_of(variants, "\" {") == static_cast<std::size_t>(L));
+  for (int k = 0; k < L; ++k) {
+    const std::string name = "\"level" + std::to_string(k) + "\" {";
+    const std::size_t at = variants.find(name);
+    REQUIRE(at != std::string::npos);
+    const std::string v = braced_block(variants, at);
+    const LevelMesh& lm = content.levels[k];
+    const int n_points = *std::max_element(lm.vertex_source.begin(), lm.vertex_source.end()) + 1;
+    CHECK(array_length(v, "point3f[] points") == n_points);
+    CHECK(array_length(v, "int[] faceVertexCounts") == static_cast<long>(lm.n_triangles()));
+    const auto fvi = numbers(v, "int[] faceVertexIndices");
+    CHECK(fvi.size() == lm.indices.size());
+    for (double i : fvi) CHECK((i >= 0 && i < n_points));
+    CHECK(array_length(v, "texCoord2f[] primvars:st") == static_cast<long>(lm.n_vertices()));
+    CHECK(array_length(v, "int[] primvars:st:indices") == static_cast<long>(lm.indices.size()));
+    CHECK(v.find("interpolation = \"faceVarying\"") != std::string::npos);
+    CHECK((array_length(v, "normal3f[] normals") == n_points ||
+           array_length(v, "normal3f[] primvars:normals") == static_cast<long>(lm.n_vertices())));
+    CHECK(v.find("uniform token subdivisionScheme = \"none\"") != std::string::npos);
+    CHECK(v.find("rel material:binding = </root/materials/level" + std::to_string(k) + ">") != std::string::npos);
+    CHECK(array_length(v, "int[] creaseIndices") == 0);
+    CHECK(array_length(v, "int[] cornerIndices") == 0);
+  }
+
+  // Materials: UsdPreviewSurface + UsdUVTexture + UsdPrimvarReader_float2.
+  const std::size_t mats_at = root.find("def Scope \"materials\"");
+  REQUIRE(mats_at != std::string::npos);
+  const std::string mats = braced_block(root, mats_at);
+  for (int k = 0; k < L; ++k) {
+    const std::size_t at = mats.find("def Material \"level" + std::to_string(k) + "\"");
+    REQUIRE(at != std::string::npos);
+    const std::string m = braced_block(mats, at);
+    CHECK(count_of(m, "info:id = \"UsdPreviewSurface\"") == 1);
+    CHECK(count_of(m, "info:id = \"UsdUVTexture\"") == 2);
+    CHECK(count_of(m, "info:id = \"UsdPrimvarReader_float2\"") == 1);
+    CHECK(m.find("asset inputs:file = @./textures/atlas_color.png@") != std::string::npos);
+    const std::size_t nt = m.find("def Shader \"normal_texture\"");
+    REQUIRE(nt != std::string::npos);
+    const std::string normal = braced_block(m, nt);
+    CHECK(normal.find("@./textures/atlas_normal_level" + std::to_string(k) + ".png@") != std::string::npos);
+    CHECK(normal.find("float4 inputs:scale = (2, 2, 2, 1)") != std::string::npos);
+    CHECK(normal.find("float4 inputs:bias = (-1, -1, -1, 0)") != std::string::npos);
+    CHECK(normal.find("token inputs:sourceColorSpace = \"raw\"") != std::string::npos);
+    const std::string color = braced_block(m, m.find("def Shader \"color_texture\""));
+    CHECK(color.find("token inputs:sourceColorSpace = \"sRGB\"") != std::string::npos);
+    CHECK(m.find("normal3f inputs:normal.connect = </root/materials/level" + std::to_string(k) +
+                 "/normal_texture.outputs:rgb>") != std::string::npos);
+    CHECK(m.find("float inputs:roughness = 0.75") != std::string::npos);
+  }
+  CHECK(mats.find("def Material \"base\"") != std::string::npos);
+  // Every relationship / connection target names a prim that exists.
+  const std::regex target("<(/root/[A-Za-z0-9_/]+)(\\.[A-Za-z0-9_:]+)?>");
+  for (auto it = std::sregex_iterator(layer.begin(), layer.end(), target); it != std::sregex_iterator(); ++it) {
+    const std::string path = (*it)[1];
+    const std::string leaf = path.substr(path.rfind('/') + 1);
+    CHECK(layer.find("\"" + leaf + "\"") != std::string::npos);
+  }
+}
+
+TEST_CASE("three.js USDLoader reads asset.usdz and asset.usda: the base mesh with its counts", "[usd]") {
+  const AssetContent content = qptest::make_test_asset({});
+  const fs::path dir = qptest::temp_dir("usd_three");
+  UsdOptions options;
+  options.write_usda = true;
+  write_usd_assets(content, dir, options);
+  std::istringstream lines(qptest::run_node_script(
+      "read_usd.mjs", (dir / "asset.usdz").string() + " " + (dir / "asset.usda").string()));
+  int files = 0;
+  std::size_t base_triangles = 0;
+  for (int f = 0; f < content.base.n_faces(); ++f) base_triangles += content.base.face_size(f) - 2;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.empty()) continue;
+    ++files;
+    const Json r = Json::parse(line);
+    INFO(r.dump(1));
+    REQUIRE(r["meshes"].size() == 1);
+    const Json& m = r["meshes"][0];
+    CHECK(m["name"] == "mesh");
+    // three triangulates the quads and expands face-varying data per corner.
+    CHECK(m["triangles"].get<std::size_t>() == base_triangles);
+    const std::size_t positions = m["positions"];
+    CHECK((positions == 3 * base_triangles || positions == static_cast<std::size_t>(content.base.n_vertices())));
+    const auto attrs = m["attributes"].get<std::vector<std::string>>();
+    CHECK(std::count(attrs.begin(), attrs.end(), "uv") == 1);
+    CHECK(m["material"] == "MeshPhysicalMaterial");
+    CHECK(std::count(m["textures"].begin(), m["textures"].end(), "map") == 1);
+  }
+  CHECK(files == 2);
+}
+
+TEST_CASE("USD output bytes are deterministic; bad content is rejected", "[usd]") {
+  AssetContent content = qptest::make_test_asset({});
+  CHECK(make_usdz(content) == make_usdz(content));
+  content.unit_scale = 0.0;
+  CHECK_THROWS_AS(make_usda(content), std::invalid_argument);
+  content = qptest::make_test_asset({});
+  content.base_uvs.assign(3, Vec2f::Zero());
+  CHECK_THROWS_AS(make_usda(content), std::invalid_argument);
+}
