@@ -7,8 +7,10 @@
 
 namespace qp_tool {
 
-//! file, vertices, faces (as stored), triangles, boundary_loops, genus (total), genus_per_component,
-//! components, bbox_diagonal, repairs.
+//! DESIGN.md keys: file, vertices (used by triangles, after repairs), faces (as stored in the file),
+//! triangles (after triangulation and repairs), boundary_loops, genus (total), genus_per_component,
+//! components, bbox_diagonal, repairs [strings]. Extras: format, file_vertices (as stored), edges,
+//! bbox {min, max}, has_colors, has_uvs, has_texture, textures [{source, width, height}].
 nlohmann::json input_block(const quadparam::LoadResult& loaded, const quadparam::TopologySummary& topology);
 
 } // namespace qp_tool
