@@ -8,6 +8,7 @@
 
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -69,6 +70,48 @@ int main(int argc, char** argv) {
       continue;
     }
     const QuadQuality q = measure_quad_quality(d.base);
+    if (verbose) {
+      auto now = [] { return std::chrono::steady_clock::now(); };
+      auto secs = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
+      const MeshTopology topo = build_topology(mesh);
+      const Constraints cons = find_constraints(mesh, topo);
+      auto t0 = now();
+      const NormalClustering nc = cluster_normals(mesh, topo, {}, cons.corner_constrained);
+      auto t1 = now();
+      const RegionSampling rs = sample_regions(mesh, topo, nc.partition, {});
+      auto t2 = now();
+      const SpatialClustering sc = cluster_spatial(mesh, topo, rs.generators, {}, cons.corner_constrained);
+      auto t3 = now();
+      const ShapeTest st = test_shapes(mesh, topo, sc.partition, face_normals(mesh), cons.corner_constrained);
+      auto t4 = now();
+      int f_disk = 0, f_conv = 0, f_close = 0, f_h = 0, f_c3 = 0;
+      for (const RegionShape& r : st.regions) {
+        f_disk += !r.disk;
+        f_c3 += r.disk && r.corners < 3;
+        f_conv += r.disk && r.corners >= 3 && !r.convex;
+        f_close += r.disk && r.corners >= 3 && !r.boundary_close;
+        f_h += !r.height_field;
+      }
+      std::vector<double> angles;
+      for (const RegionShape& r : st.regions) angles.push_back(r.max_normal_angle_deg);
+      std::sort(angles.begin(), angles.end());
+      if (!angles.empty())
+        std::printf("   max normal angle per region: median %.1f p90 %.1f max %.1f\n", angles[angles.size() / 2],
+                    angles[angles.size() * 9 / 10], angles.back());
+      std::printf("   stages: normal %.3f (it %d) sampling %.3f spatial %.3f (it %d) shape %.3f; spatial regions %d "
+                  "fail: disk %d c<3 %d convex %d close %d height %d\n",
+                  secs(t0, t1), nc.iterations, secs(t1, t2), secs(t2, t3), sc.iterations, secs(t3, t4),
+                  sc.partition.n_regions, f_disk, f_c3, f_conv, f_close, f_h);
+    }
+    if (verbose && mesh.triangles.size() < 200) {
+      const MeshTopology topo = build_topology(mesh);
+      const Constraints cons = find_constraints(mesh, topo);
+      const NormalClustering nc = cluster_normals(mesh, topo, {}, cons.corner_constrained);
+      const ShapeTest st = test_shapes(mesh, topo, nc.partition, face_normals(mesh), cons.corner_constrained);
+      for (const RegionShape& r : st.regions)
+        std::printf("   region: disk %d corners %d convex %d close %d height %d angle %.1f\n", r.disk, r.corners,
+                    r.convex, r.boundary_close, r.height_field, r.max_normal_angle_deg);
+    }
     const qptest::PolyTopology pt = qptest::poly_topology(d.base);
     const bool topo_ok = pt.manifold && d.base.is_all_quads() && pt.genus == in.genus &&
                          pt.components == in.components && pt.boundary_loops == in.boundary_loops;
@@ -88,6 +131,9 @@ int main(int argc, char** argv) {
                   s.triangles_after_quadrangulation, s.irregular_after_quadrangulation,
                   s.irregular_without_valence_preference, s.triangles_without_valence_preference, s.seconds_normal,
                   s.seconds_refine, s.seconds_cleanup, s.seconds_coarse, s.seconds_base, s.seconds_total);
+      std::printf("   shape hist:");
+      for (std::size_t b = 0; b < q.shape_counts.size(); ++b) std::printf(" %.1f:%d", q.shape_bin_edges[b], q.shape_counts[b]);
+      std::printf("\n");
       std::printf("   valence:");
       for (const auto& [v, n] : q.valence_histogram) std::printf(" %d:%d", v, n);
       std::printf("\n");

@@ -65,10 +65,11 @@ BaseMesh build_base_mesh(const TriangleMesh& mesh, const SurfaceQuery& surface, 
   for (int v = 0; v < m.n_vertices(); ++v) {
     const int kind = origin[v][0], idx = origin[v][1];
     if (kind == 2) {
-      m.positions[v] = quads.mesh.positions[idx];
+      if (options.exact_corners || coarse.vertex_tagged[idx]) m.positions[v] = quads.mesh.positions[idx];
+      else project[v] = 1;
     } else if (kind == 1) {
       const auto it = arc_of.find(key(cedges[idx][0], cedges[idx][1]));
-      if (it == arc_of.end()) {
+      if (it == arc_of.end() || (!options.exact_corners && !coarse.edge_sharp[it->second])) {
         project[v] = 1;
         continue;
       }

@@ -228,6 +228,25 @@ private:
       for (int i = 0; i < m; ++i) s += (positions_[faces_[f][(i + 1) % m]] - positions_[faces_[f][i]]).norm();
       return s / std::max(m, 1);
     };
+    const double cos_straight = std::cos(opt_.straight_angle_deg * M_PI / 180.0);
+    // vertex -> incident edges (kept up to date)
+    std::vector<std::vector<int>> vedges(positions_.size());
+    for (int e = 0; e < static_cast<int>(arcs_.size()); ++e) {
+      vedges[edges_[e][0]].push_back(e);
+      vedges[edges_[e][1]].push_back(e);
+    }
+    // best continuation at x of edge e (towards y): max over other edges of -cos(angle)
+    auto straightness = [&](int e, int x) {
+      const int y = edges_[e][0] == x ? edges_[e][1] : edges_[e][0];
+      const Vec3 d = (positions_[y] - positions_[x]).normalized();
+      double best = -2;
+      for (int e2 : vedges[x]) {
+        if (e2 == e || !edge_alive_[e2]) continue;
+        const int w = edges_[e2][0] == x ? edges_[e2][1] : edges_[e2][0];
+        best = std::max(best, -d.dot((positions_[w] - positions_[x]).normalized()));
+      }
+      return best;
+    };
     // candidate order: shortest relative length first (deterministic)
     std::vector<std::pair<double, int>> cand;
     for (int e = 0; e < static_cast<int>(arcs_.size()); ++e) {
@@ -236,15 +255,9 @@ private:
       double ref = 0;
       for (int f : edge_faces[e]) ref += face_mean(f);
       ref /= std::max<std::size_t>(edge_faces[e].size(), 1);
-      if (len < opt_.collapse_ratio * ref) cand.push_back({len / std::max(ref, 1e-300), e});
+      if (len < std::max(opt_.collapse_ratio, opt_.straight_ratio) * ref) cand.push_back({len / std::max(ref, 1e-300), e});
     }
     std::sort(cand.begin(), cand.end());
-    // vertex -> incident edges (kept up to date)
-    std::vector<std::vector<int>> vedges(positions_.size());
-    for (int e = 0; e < static_cast<int>(arcs_.size()); ++e) {
-      vedges[edges_[e][0]].push_back(e);
-      vedges[edges_[e][1]].push_back(e);
-    }
     std::vector<std::vector<int>> vfaces(positions_.size());
     for (int f = 0; f < static_cast<int>(faces_.size()); ++f)
       for (int v : faces_[f]) vfaces[v].push_back(f);
@@ -252,20 +265,20 @@ private:
       if (!edge_alive_[e]) continue;
       const int a = edges_[e][0], b = edges_[e][1];
       if (a == b || !alive_[a] || !alive_[b]) continue;
-      if (tagged_[a] && tagged_[b]) continue;
-      // keep = the vertex that stays (a tagged vertex stays fixed)
-      const int keep = tagged_[b] ? b : a, gone = keep == a ? b : a;
-      // almost collinear with an adjacent edge
-      const Vec3 d = (positions_[b] - positions_[a]).normalized();
-      bool collinear = false;
-      for (int v : {a, b})
-        for (int e2 : vedges[v]) {
-          if (e2 == e || !edge_alive_[e2]) continue;
-          const int w = edges_[e2][0] == v ? edges_[e2][1] : edges_[e2][0];
-          const Vec3 d2 = (positions_[w] - positions_[v]).normalized();
-          if (std::abs(d.dot(d2)) >= cos_lim) collinear = true;
+      // gone = the endpoint where e continues (most) straight; it must not be tagged
+      int gone = -1;
+      double best_s = -2;
+      for (int x : {a, b}) {
+        if (tagged_[x]) continue;
+        const double st = straightness(e, x);
+        const bool ok_x = (st >= cos_lim && rel < opt_.collapse_ratio) || (st >= cos_straight && rel < opt_.straight_ratio);
+        if (ok_x && st > best_s) {
+          best_s = st;
+          gone = x;
         }
-      if (!collinear) continue;
+      }
+      if (gone < 0) continue;
+      const int keep = gone == a ? b : a;
       // faces on the edge keep >= 3 corners; link condition: common neighbours of a and b are only
       // the opposite corners of the faces on e
       bool ok = true;

@@ -74,9 +74,11 @@ Quadrangulation quadrangulate(const PolyMesh& coarse, const QuadrangulationOptio
       for (int i = 0; i < n; ++i) {
         const int a = poly[i], b = poly[(i + 1) % n], c = poly[(i + 2) % n], d = poly[(i + 3) % n];
         if (edges.count(key(a, d))) continue;
-        const double cost =
-            quad_shape_number(m.positions[a], m.positions[b], m.positions[c], m.positions[d]) +
-            options.valence_weight * (valence_delta(a) + valence_delta(d));
+        double cost = quad_shape_number(m.positions[a], m.positions[b], m.positions[c], m.positions[d]) +
+                      options.valence_weight * (valence_delta(a) + valence_delta(d));
+        if (n == 6) // the remaining polygon is a quad too: judge both
+          cost += quad_shape_number(m.positions[d], m.positions[poly[(i + 4) % n]], m.positions[poly[(i + 5) % n]],
+                                    m.positions[a]);
         if (cost < best_cost) {
           best_cost = cost;
           best = i;

@@ -45,7 +45,7 @@ CenterClusteringRun cluster_centers(std::span<const Vec3> data, std::span<const 
             const Vec3& d = data[items[i]];
             int best = -1;
             if (grid_mode) {
-              best = grid.nearest(d);
+              best = grid.nearest(d, nullptr, run.labels[i]);
             } else {
               double best_d2 = std::numeric_limits<double>::infinity();
               for (int c = 0; c < k; ++c) {

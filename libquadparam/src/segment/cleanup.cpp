@@ -3,6 +3,7 @@
 // barycentres) inside the region; tiny regions are merged; a bounded forced phase reaches R1.
 #include "quadparam/segment/cleanup.h"
 
+#include "center_clustering.h"
 #include "region_analysis.h"
 
 #include <algorithm>
@@ -34,10 +35,24 @@ public:
   }
 
   // Writes new labels (starting at next) for the faces of r; returns the number of distinct labels.
+  // Alg. 1 on the normals of the region with two generators: the normal farthest from the mean
+  // and the normal farthest from that one (a binary split; repeated rounds split further).
   int split_normal(const Partition& p, int r, std::vector<int>& labels, int& next) {
     const auto f = faces_of(r);
-    const std::vector<int> lab = cluster_normals_of(normals_, f, opt_.normal_max_iterations);
-    return apply(f, lab, labels, next);
+    Vec3 mean = Vec3::Zero();
+    for (int t : f) mean += normals_[t];
+    mean = mean.norm() > 0 ? Vec3(mean.normalized()) : Vec3::UnitZ();
+    int a = f[0];
+    for (int t : f)
+      if (normals_[t].dot(mean) < normals_[a].dot(mean)) a = t;
+    int b = f[0];
+    for (int t : f)
+      if (normals_[t].dot(normals_[a]) < normals_[b].dot(normals_[a])) b = t;
+    if (normals_[a].dot(normals_[b]) > 0.9999) return 1;
+    internal::CenterClusteringOptions copt;
+    copt.max_iterations = opt_.normal_max_iterations;
+    const auto run = internal::cluster_centers(normals_, f, {normals_[a], normals_[b]}, copt);
+    return apply(f, run.labels, labels, next);
   }
   int split_spatial(const Partition& p, int r, std::vector<int>& labels, int& next) {
     const auto f = faces_of(r);
@@ -159,9 +174,10 @@ CleanupResult cleanup_regions(const TriangleMesh& mesh, const MeshTopology& topo
   const int n_tri = static_cast<int>(mesh.triangles.size());
   const int min_faces = options.min_region_faces > 0 ? options.min_region_faces : std::max(1, n_tri / 3000);
   Cleaner cleaner(mesh, topology, normals, blocked, options);
+  const std::span<const Vec3> raw_normals = normals; // R3 on the smoothed normals (see ShapeTestOptions)
   out.merges += merge_tiny_regions(topology, partition, min_faces, normals, options.shape.cone_angle_deg, blocked);
   for (int round = 0; round < options.max_rounds; ++round) {
-    const ShapeTest test = test_shapes(mesh, topology, partition, normals, blocked, options.shape);
+    const ShapeTest test = test_shapes(mesh, topology, partition, raw_normals, blocked, options.shape);
     cleaner.build_lists(partition);
     std::vector<int> labels = partition.triangle_region;
     int next = partition.n_regions;
@@ -208,7 +224,7 @@ CleanupResult cleanup_regions(const TriangleMesh& mesh, const MeshTopology& topo
     }
     partition = connected_pieces(topology, labels, blocked);
   }
-  const ShapeTest final_test = test_shapes(mesh, topology, partition, normals, blocked, options.shape);
+  const ShapeTest final_test = test_shapes(mesh, topology, partition, raw_normals, blocked, options.shape);
   out.accepted_failing = static_cast<int>(final_test.regions.size()) - final_test.passed;
   out.partition = std::move(partition);
   return out;

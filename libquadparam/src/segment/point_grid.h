@@ -58,11 +58,16 @@ public:
   int size() const { return static_cast<int>(points_.size()); }
 
   //! Nearest point index and squared distance; -1 if empty.
-  int nearest(const Vec3& q, double* dist2 = nullptr) const {
+  //! hint: a candidate index (e.g. the previous answer) that bounds the search; -1 = none.
+  int nearest(const Vec3& q, double* dist2 = nullptr, int hint = -1) const {
     if (points_.empty()) return -1;
     const std::array<int, 3> c = coords(q);
     int best = -1;
     double best_d2 = std::numeric_limits<double>::infinity();
+    if (hint >= 0 && hint < static_cast<int>(points_.size())) {
+      best = hint;
+      best_d2 = (points_[hint] - q).squaredNorm();
+    }
     const int max_r = std::max({dims_[0], dims_[1], dims_[2]});
     // Distance from q to the outside of the cube of cells at Chebyshev radius r around c.
     for (int r = 0; r <= max_r; ++r) {

@@ -22,11 +22,12 @@ ShapeTest test_shapes(const TriangleMesh& mesh, const MeshTopology& topology, co
   const double model_diag = bounding_box_diagonal(mesh.positions);
   // Per-region sums (sequential, in triangle order: deterministic).
   std::vector<Vec3> normal_sum(n_reg, Vec3::Zero());
+  const std::vector<double> face_area = face_areas(mesh);
   std::vector<double> edge_sum(n_reg, 0.0);
   std::vector<Vec3> lo(n_reg, Vec3::Constant(1e300)), hi(n_reg, Vec3::Constant(-1e300));
   for (int t = 0; t < n_tri; ++t) {
     const int r = partition.triangle_region[t];
-    normal_sum[r] += normals[t];
+    normal_sum[r] += normals[t] * face_area[t];
     for (int i = 0; i < 3; ++i) {
       const Vec3& p = mesh.positions[mesh.triangles[t][i]];
       lo[r] = lo[r].cwiseMin(p);
@@ -39,23 +40,30 @@ ShapeTest test_shapes(const TriangleMesh& mesh, const MeshTopology& topology, co
     const double len = normal_sum[r].norm();
     h[r] = len > 1e-12 ? Vec3(normal_sum[r] / len) : Vec3::UnitZ();
   }
-  std::vector<double> min_dot(n_reg, 1.0), max_height(n_reg, 0.0);
+  std::vector<double> min_dot(n_reg, 1.0), max_height(n_reg, 0.0), area(n_reg, 0.0), outside(n_reg, 0.0);
+  const std::vector<double> areas = face_areas(mesh);
+  const double cos_cone = std::cos(options.cone_angle_deg * M_PI / 180.0);
   for (int t = 0; t < n_tri; ++t) {
     const int r = partition.triangle_region[t];
-    if (normals[t].squaredNorm() > 0.5) min_dot[r] = std::min(min_dot[r], normals[t].dot(h[r]));
+    area[r] += areas[t];
+    if (normals[t].squaredNorm() > 0.5) {
+      const double d = normals[t].dot(h[r]);
+      min_dot[r] = std::min(min_dot[r], d);
+      if (d < cos_cone) outside[r] += areas[t];
+    }
     const Vec3 centre = 0.5 * (lo[r] + hi[r]);
     for (int i = 0; i < 3; ++i)
       max_height[r] = std::max(max_height[r], std::abs((mesh.positions[mesh.triangles[t][i]] - centre).dot(h[r])));
   }
   ShapeTest out;
   out.regions.resize(n_reg);
-  const double cos_cone = std::cos(options.cone_angle_deg * M_PI / 180.0);
   const double slack = std::sin(options.convexity_slack_deg * M_PI / 180.0);
   tbb::parallel_for(0, n_reg, [&](int r) {
     RegionShape& s = out.regions[r];
     s.disk = a.is_disk(r);
     s.max_normal_angle_deg = std::acos(std::clamp(min_dot[r], -1.0, 1.0)) * 180.0 / M_PI;
-    s.height_field = min_dot[r] >= cos_cone && max_height[r] <= options.flatness * model_diag;
+    s.height_field = outside[r] <= options.cone_outlier_fraction * area[r] &&
+                     max_height[r] <= options.flatness * model_diag;
     if (!s.disk) return;
     const std::vector<int>& loop = a.loops[a.region_loops[r][0]];
     std::vector<int> corner_pos;

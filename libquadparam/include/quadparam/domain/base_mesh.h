@@ -14,10 +14,14 @@ namespace quadparam {
 
 //! Options of build_base_mesh().
 struct BaseMeshOptions {
-  //! Project face points and diagonal edge points onto the input (SurfaceQuery::closest_point).
-  //! Coarse corners stay on their input vertices; edge points of region borders are placed at the
-  //! arc-length middle of the border curve (on the input, and on the curve for constraints).
+  //! Project the vertices that are not placed on the input exactly onto it (closest point).
   bool project = true;
+  //! false (default, as §4.1): vertex points and edge points of untagged coarse elements take the
+  //! Catmull-Clark position projected onto the input, which evens out the coarse corners' angles;
+  //! tagged (constraint) corners stay on their input vertex and edge points of constraint edges sit
+  //! at the arc-length middle of their curve. true: every corner stays exactly on its input vertex
+  //! and every region-border edge point at its border's middle.
+  bool exact_corners = false;
 };
 
 //! Result of build_base_mesh().

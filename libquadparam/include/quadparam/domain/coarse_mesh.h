@@ -17,11 +17,16 @@ namespace quadparam {
 
 //! Options of extract_coarse_mesh().
 struct CoarseMeshOptions {
-  //! Collapse an edge shorter than this fraction of the mean edge length of its two faces ...
+  //! An edge (x, y) is collapsed into y when at x it continues almost straight into another edge
+  //! (x is an unneeded bend), it is shorter than collapse_ratio x the mean edge length of its two
+  //! faces, and the collapse keeps every face at >= 3 corners and the mesh manifold; x must not be
+  //! tagged (tagged vertices stay fixed, §5). "Almost straight": within collinear_angle_deg.
   double collapse_ratio = 0.35;
-  //! ... if it is almost collinear (within this angle, degrees) with an edge adjacent to it, and
-  //! the collapse keeps every face at >= 3 corners and the mesh manifold. 0 = no collapses.
-  double collinear_angle_deg = 40;
+  double collinear_angle_deg = 40; //!< 0 = no collapses
+  //! Nearly exact continuations (T-junctions on straight borders, which would leave a 180 degree
+  //! corner in a face and a degenerate quad in M_H0) collapse up to this longer ratio.
+  double straight_ratio = 0.75;
+  double straight_angle_deg = 15;
   //! A corner joining two constraint edges becomes a sharp vertex when the curve turns by more
   //! than this (degrees); corners on 1 or >= 3 constraint edges always are.
   double sharp_turn_deg = 60;

@@ -40,11 +40,12 @@ struct CleanupResult {
   int accepted_failing = 0; //!< regions accepted although they fail R2 or R3
 };
 
-//! Cleanup of §3.3: a region failing R3 is split by normal clustering; a region failing R1 or R2
+//! Cleanup of §3.3: a region failing R3 is split by normal clustering (Alg. 1 on its normals with
+//! two generators, the most different normals); a region failing R1 or R2
 //! is split by spatial clustering (Alg. 2 + Alg. 1 inside the region); repeat. Terminates: rounds
 //! are bounded, tiny regions are merged or accepted, and the forced phase splits non-disks until
 //! every region is a disk (a single triangle is one).
-//! \param normals smoothed face normals (NormalClustering::normals)
+//! \param normals smoothed face normals (NormalClustering::normals), also used for R3
 //! \param blocked empty or one flag per corner: constraint edges, never crossed by a region
 //! \throw ProcessingError if regions are still not disks after the forced rounds
 CleanupResult cleanup_regions(const TriangleMesh& mesh, const MeshTopology& topology, Partition partition,

@@ -15,8 +15,19 @@ namespace quadparam {
 struct NormalClusteringOptions {
   //! Laplacian smoothing passes on the face-normal field before clustering (§6: 10; raise for noise).
   int smoothing_iterations = 10;
+  //! Smoothing is feature preserving: a neighbour whose normal differs by more than this angle
+  //! (degrees) is not averaged in (sharp edges of CAD parts and coarse meshes survive).
+  double smoothing_max_angle_deg = 60;
   //! Alg. 1 stops when no face changes cluster or after this many passes (§6: 50).
   int max_iterations = 50;
+  //! ... or when fewer than this fraction of the faces changed in a pass (border faces flipping
+  //! between two clusters, §6).
+  double min_change_fraction = 5e-3;
+  //! Connected pieces smaller than this fraction of all faces (islands of scan noise) are merged
+  //! into the neighbour with the longest common border whose mean normal is within
+  //! merge_angle_deg; 0 = keep every piece.
+  double min_region_fraction = 0.005;
+  double merge_angle_deg = 60; //!< see min_region_fraction
 };
 
 //! Result of cluster_normals().
@@ -31,7 +42,7 @@ struct NormalClustering {
 //! of itself and its edge neighbours (never across blocked edges), in parallel and deterministic.
 //! \param blocked empty or one flag per corner (constraint edges)
 std::vector<Vec3> smooth_normals(const TriangleMesh& mesh, const MeshTopology& topology, int iterations,
-                                 std::span<const std::uint8_t> blocked = {});
+                                 std::span<const std::uint8_t> blocked = {}, double max_angle_deg = 180);
 
 //! Normal-based clustering (§3.1): Alg. 1 with d_f = smoothed normal, initial generators the 26
 //! directions from the centre of a cube to its vertices, edge midpoints and face centres. Alg. 1 runs

@@ -27,6 +27,8 @@ struct ShapeTestOptions {
   double boundary_tolerance = 3.0;
   //! R2: interior angles of the coarse polygon may exceed 180 degrees by this much (degrees).
   double convexity_slack_deg = 5;
+  //! R3: area fraction of the region whose normals may lie outside the cone (scan noise).
+  double cone_outlier_fraction = 0.02;
 };
 
 //! Verdict for one region.
@@ -48,7 +50,8 @@ struct ShapeTest {
 };
 
 //! Runs R1-R3 on every region.
-//! \param normals per-triangle unit normals used for R3 (the smoothed normals of §3.1)
+//! \param normals per-triangle unit normals used for R3: the domain pipeline passes the smoothed
+//!        normals of §3.1 (feature preserving), so scan noise does not fail the cone
 //! \param constrained empty or one flag per corner: constraint curve ends count as corners
 ShapeTest test_shapes(const TriangleMesh& mesh, const MeshTopology& topology, const Partition& partition,
                       std::span<const Vec3> normals, std::span<const std::uint8_t> constrained = {},

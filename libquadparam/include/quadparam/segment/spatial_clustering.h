@@ -15,8 +15,9 @@ namespace quadparam {
 struct SpatialClusteringOptions {
   int max_iterations = 50; //!< §6: stop on no change or after 50 passes
   //! Also stop when fewer than this fraction of the faces changed in a pass (faces on the border of
-  //! two clusters flip back and forth, §6); 0 = only on no change.
-  double min_change_fraction = 1e-4;
+  //! two clusters flip back and forth, §6, and the batch form creeps towards its fixed point; the
+  //! cleanup repairs what is left); 0 = only on no change.
+  double min_change_fraction = 1e-2;
 };
 
 //! Result of cluster_spatial().
@@ -28,8 +29,6 @@ struct SpatialClustering {
 
 //! Alg. 1 with d_f = barycentre(f) (batch form, nearest generator through a spatial grid, parallel
 //! and deterministic), then connected pieces not crossing blocked edges.
-//! \param faces empty = all triangles; otherwise only these are clustered and the others keep
-//!        label -1 in the returned partition's input (they form their own pieces)
 SpatialClustering cluster_spatial(const TriangleMesh& mesh, const MeshTopology& topology,
                                   std::span<const Vec3> generators, const SpatialClusteringOptions& options = {},
                                   std::span<const std::uint8_t> blocked = {});
