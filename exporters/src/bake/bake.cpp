@@ -383,7 +383,8 @@ private:
         const LevelMesh& m = lay_.levels[k];
         const TexelTri tt = k == fk ? TexelTri{} : rasterize(c, k, zx, zy, zw, zh);
         const TexelTri& use = k == fk ? ft : tt;
-        const bool own_rays = opt_.normal_rays == NormalRays::level_normal && k != fk;
+        const bool own_rays = opt_.normal_rays != NormalRays::view && k != fk;
+        const bool face_rays = opt_.normal_rays == NormalRays::face_normal;
         std::vector<Vec3> nrm_sum;
         std::vector<int> nrm_hits;
         if (own_rays) {
@@ -401,7 +402,8 @@ private:
               Vec3 raw, cl;
               barycentrics(m, t, Vec2(x, y) + sub_offset(s), raw, cl);
               const Vec3 Q = interp3(m.positions, id, cl);
-              Vec3 n = interp3(m.normals, id, cl);
+              Vec3 n = face_rays ? Vec3((m.positions[id[1]] - m.positions[id[0]]).cross(m.positions[id[2]] - m.positions[id[0]]).cast<double>())
+                                 : interp3(m.normals, id, cl);
               n = n.norm() > 0 ? Vec3(n.normalized()) : ch.view;
               Ray r;
               r.origin = Q + bound * n;

@@ -18,8 +18,9 @@
 //!   the writers ship it): N = normalize(interpolated NORMAL), T = interpolated TANGENT.xyz
 //!   Gram-Schmidt against N, B = cross(N, T) * w of the triangle's first vertex; stored as
 //!   (x, y, z) * 0.5 + 0.5 in 8 bits (+X right, +Y up). The hit is, by BakeOptions::normal_rays,
-//!   either the colour ray's (view) or a ray along level k's own interpolated normal (the usual
-//!   "cage" bake, closer to the surface correspondence a renderer of level k sees).
+//!   the colour ray's (view), or a ray along level k's interpolated normal (the usual "cage" bake), or
+//!   along level k's triangle normal (default: the closest-point correspondence between level k and
+//!   the input, hence the smallest normal error when level k is compared with the input).
 //! - a texel whose rays all miss is flagged, counted (when its centre is inside a chart triangle)
 //!   and filled from its neighbours.
 //! Dilation: inside each chart rectangle, invalid texels are filled ring by ring from valid
@@ -44,6 +45,9 @@ enum class NormalRays {
   view,         //!< the colour ray's hit (one ray set for every map)
   level_normal, //!< a ray along the level's interpolated normal (one ray set per coarser level; the
                 //!< finest level shares the colour rays)
+  face_normal,  //!< a ray along the level triangle's own normal: the closest-point correspondence
+                //!< between a level and the input (what evalbake.py measures); finest level shares
+                //!< the colour rays
 };
 
 //! Options of bake_textures().
@@ -52,7 +56,7 @@ struct BakeOptions {
   bool color = true;                //!< bake the colour atlas
   bool normal_maps = true;          //!< bake one tangent-space normal map per level
   bool object_space_normals = false;//!< also bake an object-space normal map (level independent)
-  NormalRays normal_rays = NormalRays::level_normal; //!< hits used by the tangent-space maps
+  NormalRays normal_rays = NormalRays::face_normal; //!< hits used by the tangent-space maps
   //! Largest distance from a level surface to the input along a ray, model units; 0 = automatic
   //! (per chart and level: 0.75 x its longest triangle edge, at least 1e-3 x the input diagonal).
   double ray_bound = 0;

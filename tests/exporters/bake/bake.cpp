@@ -1,0 +1,307 @@
+// Tests of the texture baker on procedural inputs: exact per-face colours on a cube (vertex colours
+// and texture), an analytic colour field and known normals on a sphere, seams, dilation, determinism.
+#include "../atlas/fixture.h"
+
+#include "quadparam/export/atlas.h"
+#include "quadparam/export/bake.h"
+#include "quadparam/mesh/surface_query.h"
+
+#include <catch2/catch.hpp>
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <map>
+
+using namespace quadparam;
+
+namespace {
+
+Vec3 texel_rgb(const Image& im, int x, int y) {
+  const std::uint8_t* p = &im.rgba[(static_cast<std::size_t>(y) * im.width + x) * 4];
+  return Vec3(p[0], p[1], p[2]);
+}
+
+// Bilinear read as a glTF viewer does (and evalbake.py): 0..255.
+Vec3 bilinear(const Image& im, const Vec2& uv) {
+  const double x = uv.x() * im.width - 0.5, y = uv.y() * im.height - 0.5;
+  const int x0 = std::clamp(static_cast<int>(std::floor(x)), 0, im.width - 1);
+  const int y0 = std::clamp(static_cast<int>(std::floor(y)), 0, im.height - 1);
+  const int x1 = std::min(x0 + 1, im.width - 1), y1 = std::min(y0 + 1, im.height - 1);
+  const double fx = std::clamp(x - x0, 0.0, 1.0), fy = std::clamp(y - y0, 0.0, 1.0);
+  return texel_rgb(im, x0, y0) * (1 - fx) * (1 - fy) + texel_rgb(im, x1, y0) * fx * (1 - fy) +
+         texel_rgb(im, x0, y1) * (1 - fx) * fy + texel_rgb(im, x1, y1) * fx * fy;
+}
+
+struct Sample {
+  Vec3 position, normal, tangent;
+  double w;
+  Vec2 uv;
+};
+
+Sample at(const LevelMesh& m, std::size_t t, const Vec3& b) {
+  Sample s{Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), 1, Vec2::Zero()};
+  for (int k = 0; k < 3; ++k) {
+    const std::uint32_t v = m.indices[3 * t + k];
+    s.position += b[k] * m.positions[v].cast<double>();
+    s.normal += b[k] * m.normals[v].cast<double>();
+    s.tangent += b[k] * m.tangents[v].head<3>().cast<double>();
+    s.uv += b[k] * m.uvs[v].cast<double>();
+  }
+  s.w = m.tangents[m.indices[3 * t]].w();
+  s.normal.normalize();
+  return s;
+}
+
+// Normal map decoded through the level's interpolated TBN (glTF / evalbake.py convention).
+Vec3 mapped_normal(const Image& map, const Sample& s) {
+  Vec3 t = s.tangent - s.normal * s.normal.dot(s.tangent);
+  t.normalize();
+  const Vec3 b = s.normal.cross(t) * s.w;
+  const Vec3 c = bilinear(map, s.uv) / 255.0 * 2 - Vec3::Ones();
+  return (t * c.x() + b * c.y() + s.normal * c.z()).normalized();
+}
+
+double angle_deg(const Vec3& a, const Vec3& b) { return std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * 180 / M_PI; }
+
+} // namespace
+
+TEST_CASE("cube with per-face colours: every chart texel holds its face colour exactly", "[bake]") {
+  for (bool textured : {false, true}) {
+    const qpfix::Scene s = qpfix::make_cube_scene(3, 8, textured);
+    AtlasOptions ao;
+    ao.atlas_size = 256;
+    const AtlasLayout a = build_atlas(s.input, s.domain, s.hierarchy, ao);
+    const SurfaceQuery sq(s.input);
+    BakeOptions bo;
+    bo.object_space_normals = true;
+    const BakeResult r = bake_textures(s.input, sq, a, bo);
+    INFO("textured " << textured);
+    REQUIRE(r.color.width == a.width);
+    CHECK(r.stats.has_color_source);
+    CHECK(r.stats.missed_texels == 0);
+    CHECK(r.stats.covered_texels > 0);
+    REQUIRE(r.normal_per_level.size() == 3);
+    for (const Chart& c : a.charts) {
+      const auto fv = s.hierarchy.levels[0].face(c.base_face);
+      const auto& P = s.hierarchy.levels[0].positions;
+      const Vec3 n = (P[fv[1]] - P[fv[0]]).cross(P[fv[2]] - P[fv[0]]).normalized();
+      int axis = 0;
+      for (int k = 1; k < 3; ++k) if (std::abs(n[k]) > std::abs(n[axis])) axis = k;
+      const Vec3 expect = (qpfix::cube_face_color(axis, n[axis] > 0 ? 1 : -1) * 255.0f).cast<double>();
+      long long wrong = 0, flat_wrong = 0;
+      // Every texel of the chart rectangle, gutters included (dilation keeps the chart's own colour).
+      for (int y = c.y; y < c.y + c.height; ++y)
+        for (int x = c.x; x < c.x + c.width; ++x) {
+          if ((texel_rgb(r.color, x, y) - expect).cwiseAbs().maxCoeff() > 0.5) ++wrong;
+          // flat faces: tangent-space normal (0, 0, 1) away from the smooth-normal cube edges
+          const bool inner = x > c.x + a.gutter + 2 && x < c.x + c.width - a.gutter - 3 && y > c.y + a.gutter + 2 &&
+                             y < c.y + c.height - a.gutter - 3;
+          if (inner) {
+            const Vec3 on = texel_rgb(r.object_normal, x, y) / 255.0 * 2 - Vec3::Ones();
+            if (angle_deg(on.normalized(), n) > 1.0) ++flat_wrong;
+          }
+        }
+      CHECK(wrong == 0);
+      CHECK(flat_wrong == 0);
+    }
+  }
+}
+
+TEST_CASE("sphere: analytic colour field and normals within bounds", "[bake]") {
+  const qpfix::Scene s = qpfix::make_sphere_scene(2, 4, 5);
+  AtlasOptions ao;
+  ao.atlas_size = 1024;
+  const AtlasLayout a = build_atlas(s.input, s.domain, s.hierarchy, ao);
+  const SurfaceQuery sq(s.input);
+  for (NormalRays mode : {NormalRays::face_normal, NormalRays::level_normal, NormalRays::view}) {
+    BakeOptions bo;
+    bo.normal_rays = mode;
+    const BakeResult r = bake_textures(s.input, sq, a, bo);
+    CHECK(r.stats.missed_texels == 0);
+    // Colour: finest level, samples at triangle interiors.
+    const LevelMesh& fm = a.levels.back();
+    double err = 0, worst = 0;
+    int n = 0;
+    for (std::size_t t = 0; t < fm.n_triangles(); t += 7) {
+      const Sample p = at(fm, t, Vec3(0.2, 0.3, 0.5));
+      const Vec3 truth = qpfix::sphere_color(p.position.normalized()) * 255;
+      const double e = (bilinear(r.color, p.uv) - truth).cwiseAbs().mean();
+      err += e;
+      worst = std::max(worst, e);
+      ++n;
+    }
+    err /= n;
+    INFO("colour MAE " << err << " max " << worst);
+    CHECK(err < 1.0);
+    CHECK(worst < 4);
+    // Normals per level against the sphere's normal at the closest-point correspondent: the point of
+    // the unit sphere on the line through the sample along its triangle's normal (as evalbake.py pairs
+    // input and output points).
+    for (int k = 0; k < static_cast<int>(a.levels.size()); ++k) {
+      const LevelMesh& m = a.levels[k];
+      double with = 0;
+      int cnt = 0;
+      for (std::size_t t = 0; t < m.n_triangles(); t += 1 + m.n_triangles() / 4000) {
+        const std::uint32_t* id = &m.indices[3 * t];
+        const Vec3 fn = (m.positions[id[1]] - m.positions[id[0]]).cross(m.positions[id[2]] - m.positions[id[0]]).cast<double>().normalized();
+        for (const Vec3& b : {Vec3(0.6, 0.2, 0.2), Vec3(0.2, 0.6, 0.2), Vec3(0.2, 0.2, 0.6)}) {
+          const Sample p = at(m, t, b);
+          const double qn = p.position.dot(fn);
+          const Vec3 truth = (p.position + fn * (-qn + std::sqrt(qn * qn - p.position.squaredNorm() + 1))).normalized();
+          with += angle_deg(mapped_normal(r.normal_per_level[k], p), truth);
+          ++cnt;
+        }
+      }
+      with /= cnt;
+      INFO("level " << k << " mode " << static_cast<int>(mode) << " with map " << with);
+      // the icosphere input's own normals differ from the sphere's by ~0.2 degrees
+      CHECK(with < (mode == NormalRays::face_normal || k == 3 ? 0.5 : 3.0));
+    }
+  }
+}
+
+TEST_CASE("bumpy sphere: the coarsest level's normal map is several times better than its geometry", "[bake]") {
+  qpfix::Scene s = qpfix::make_sphere_scene(2, 4, 6);
+  // bumps on the input only: r = 1 + 0.02 sin(9x) sin(9y) sin(9z)
+  for (Vec3& p : s.input.positions) {
+    const Vec3 u = p.normalized();
+    p = u * (1 + 0.02 * std::sin(9 * u.x()) * std::sin(9 * u.y()) * std::sin(9 * u.z()));
+  }
+  const std::vector<Vec3> vn = vertex_normals(s.input);
+  AtlasOptions ao;
+  ao.atlas_size = 1024;
+  const AtlasLayout a = build_atlas(s.input, s.domain, s.hierarchy, ao);
+  const SurfaceQuery sq(s.input);
+  const BakeResult r = bake_textures(s.input, sq, a, {});
+  const LevelMesh& m = a.levels.front();
+  double with = 0, without = 0;
+  int cnt = 0;
+  for (std::size_t t = 0; t < m.n_triangles(); ++t) {
+    const std::uint32_t* id = &m.indices[3 * t];
+    const Vec3 fn = (m.positions[id[1]] - m.positions[id[0]]).cross(m.positions[id[2]] - m.positions[id[0]]).cast<double>().normalized();
+    for (double f1 = 0.05; f1 < 1; f1 += 0.1)
+      for (double f2 = 0.05; f1 + f2 < 1; f2 += 0.1) {
+        const Sample p = at(m, t, Vec3(1 - f1 - f2, f1, f2));
+        // correspondent on the input along the triangle normal (closest-point pairing)
+        const RayHit h = sq.intersect(p.position + 0.5 * fn, -fn, 0, 1.0);
+        REQUIRE(h.hit());
+        const auto& tr = s.input.triangles[h.triangle];
+        const Vec3 truth = ((1 - h.u - h.v) * vn[tr[0]] + h.u * vn[tr[1]] + h.v * vn[tr[2]]).normalized();
+        with += angle_deg(mapped_normal(r.normal_per_level[0], p), truth);
+        without += angle_deg(p.normal, truth);
+        ++cnt;
+      }
+  }
+  with /= cnt;
+  without /= cnt;
+  INFO("coarsest level: with map " << with << " without " << without);
+  CHECK(with * 5 < without);
+  CHECK(with < 1.0);
+}
+
+TEST_CASE("no visible seams: both sides of a patch border read the same colour", "[bake]") {
+  const qpfix::Scene s = qpfix::make_sphere_scene(2, 4, 5);
+  AtlasOptions ao;
+  ao.atlas_size = 1024;
+  const AtlasLayout a = build_atlas(s.input, s.domain, s.hierarchy, ao);
+  const SurfaceQuery sq(s.input);
+  const BakeResult r = bake_textures(s.input, sq, a, {});
+  for (const LevelMesh& m : {a.levels.front(), a.levels.back()}) {
+    // border edges: the same control-vertex edge in two charts
+    std::map<std::pair<int, int>, std::vector<std::pair<std::uint32_t, std::uint32_t>>> edges;
+    for (std::size_t t = 0; t < m.n_triangles(); ++t)
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t a0 = m.indices[3 * t + k], a1 = m.indices[3 * t + (k + 1) % 3];
+        int s0 = m.vertex_source[a0], s1 = m.vertex_source[a1];
+        if (s0 > s1) std::swap(s0, s1);
+        edges[{s0, s1}].push_back(m.vertex_source[a0] < m.vertex_source[a1] ? std::make_pair(a0, a1) : std::make_pair(a1, a0));
+      }
+    double sum = 0, worst = 0;
+    int n = 0;
+    for (const auto& [key, uses] : edges) {
+      if (uses.size() != 2 || uses[0].first == uses[1].first) continue; // interior edge (same vertices)
+      for (double f : {0.25, 0.5, 0.75}) {
+        const Vec2 uv0 = (1 - f) * m.uvs[uses[0].first].cast<double>() + f * m.uvs[uses[0].second].cast<double>();
+        const Vec2 uv1 = (1 - f) * m.uvs[uses[1].first].cast<double>() + f * m.uvs[uses[1].second].cast<double>();
+        const double d = (bilinear(r.color, uv0) - bilinear(r.color, uv1)).cwiseAbs().mean();
+        sum += d;
+        worst = std::max(worst, d);
+        ++n;
+      }
+    }
+    REQUIRE(n > 0);
+    INFO("level " << m.level << " seam samples " << n << " mean " << sum / n << " max " << worst);
+    CHECK(sum / n < 2.0);
+    CHECK(worst < 8.0);
+  }
+}
+
+TEST_CASE("dilation fills invalid texels ring by ring inside a rectangle", "[bake]") {
+  Image im;
+  im.width = 20;
+  im.height = 10;
+  im.rgba.assign(20 * 10 * 4, 0);
+  std::vector<std::uint8_t> valid(200, 0);
+  // one valid block of colour (100, 150, 200) at x 4..5, y 4..5
+  for (int y = 4; y < 6; ++y)
+    for (int x = 4; x < 6; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * 20 + x;
+      valid[i] = 1;
+      im.rgba[4 * i] = 100;
+      im.rgba[4 * i + 1] = 150;
+      im.rgba[4 * i + 2] = 200;
+      im.rgba[4 * i + 3] = 255;
+    }
+  // limited to 2 rings inside the left half
+  const long long filled = dilate_image(im, valid, 0, 0, 10, 10, 2);
+  CHECK(filled == 6 * 6 - 4);
+  for (int y = 0; y < 10; ++y)
+    for (int x = 0; x < 20; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * 20 + x;
+      const bool expect = x >= 2 && x < 8 && y >= 2 && y < 8;
+      REQUIRE((valid[i] != 0) == expect);
+      if (expect) REQUIRE(im.rgba[4 * i + 1] == 150);
+    }
+  // unlimited over the whole image: everything valid, same colour (outside the left half too)
+  dilate_image(im, valid, 0, 0, 20, 10);
+  for (std::size_t i = 0; i < 200; ++i) {
+    REQUIRE(valid[i] == 1);
+    REQUIRE(im.rgba[4 * i] == 100);
+    REQUIRE(im.rgba[4 * i + 2] == 200);
+  }
+  // two colours: a texel between them takes the mean
+  Image two = im;
+  std::vector<std::uint8_t> v2(200, 0);
+  auto set = [&](int x, int y, std::uint8_t g) {
+    const std::size_t i = static_cast<std::size_t>(y) * 20 + x;
+    v2[i] = 1;
+    two.rgba[4 * i + 1] = g;
+  };
+  set(0, 0, 0);
+  set(2, 0, 200);
+  dilate_image(two, v2, 0, 0, 3, 1);
+  CHECK(two.rgba[4 * 1 + 1] == 100);
+  CHECK_THROWS_AS(dilate_image(two, v2, 0, 0, 21, 1), std::invalid_argument);
+}
+
+TEST_CASE("bake is identical at any thread count", "[bake]") {
+  const qpfix::Scene s = qpfix::make_sphere_scene(2, 3, 4);
+  AtlasOptions ao;
+  ao.atlas_size = 256;
+  const AtlasLayout a = build_atlas(s.input, s.domain, s.hierarchy, ao);
+  const SurfaceQuery sq(s.input);
+  BakeOptions bo;
+  bo.supersample = 2;
+  BakeResult one;
+  {
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 1);
+    one = bake_textures(s.input, sq, a, bo);
+  }
+  const BakeResult many = bake_textures(s.input, sq, a, bo);
+  CHECK(one.color.rgba == many.color.rgba);
+  REQUIRE(one.normal_per_level.size() == many.normal_per_level.size());
+  for (std::size_t k = 0; k < one.normal_per_level.size(); ++k) CHECK(one.normal_per_level[k].rgba == many.normal_per_level[k].rgba);
+  CHECK(one.stats.rays == many.stats.rays);
+  bo.supersample = 3;
+  CHECK_THROWS_AS(bake_textures(s.input, sq, a, bo), std::invalid_argument);
+}
