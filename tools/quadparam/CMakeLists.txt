@@ -4,6 +4,7 @@ set(QP_TOOL_SOURCES
   info_command.cpp
   input_report.cpp
   pipeline.cpp
+  report.cpp
   output_dir.cpp
   progress.cpp
 )

@@ -20,6 +20,11 @@ public:
 
   //! Path in the staging folder for a relative output name (sub-folders are created).
   std::filesystem::path stage(const std::string& name);
+  //! The staging folder, for writers that put several files into a folder themselves; register
+  //! what they wrote with adopt().
+  const std::filesystem::path& staging() const { return staging_; }
+  //! Registers files written directly into staging() (relative names).
+  void adopt(const std::vector<std::string>& names) { staged_.insert(staged_.end(), names.begin(), names.end()); }
   //! Renames every staged file into OUTDIR (replacing only those names) and removes the staging folder.
   std::vector<std::string> commit();
   const std::filesystem::path& outdir() const { return outdir_; }

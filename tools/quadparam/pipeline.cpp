@@ -1,20 +1,33 @@
 // quadparam domain / convert: the pipeline, top to bottom as DESIGN.md's data flow:
 //   load + validate -> domain (§3-§4.1) -> hierarchy (§4.2-§4.3) -> atlas + bake (§6) -> export
-// with a timing per stage, all files staged and renamed at the end, and report.json.
+// with a timing per stage, every file staged and renamed at the end, and report.json.
+#include "input_report.h"
 #include "output_dir.h"
 #include "progress.h"
-#include "input_report.h"
+#include "report.h"
 #include "settings.h"
 
+#include "quadparam/domain/build_domain.h"
+#include "quadparam/export/atlas.h"
+#include "quadparam/export/bake.h"
+#include "quadparam/export/gltf_writer.h"
+#include "quadparam/export/usd_writer.h"
+#include "quadparam/hierarchy/build_hierarchy.h"
+#include "quadparam/hierarchy/hierarchy_io.h"
+#include "quadparam/mesh/image_io.h"
 #include "quadparam/mesh/load.h"
 #include "quadparam/mesh/read_features.h"
+#include "quadparam/mesh/surface_query.h"
 #include "quadparam/mesh/topology.h"
 #include "quadparam/mesh/write_mesh.h"
+#include "quadparam/metrics/surface_distance.h"
 
 #include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
 #include <tbb/info.h>
+#include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -22,10 +35,15 @@
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using namespace quadparam;
 
 namespace qp_tool {
 
 namespace {
+
+bool wants(const RunSettings& s, const std::string& format) {
+  return std::find(s.formats.begin(), s.formats.end(), format) != s.formats.end();
+}
 
 std::vector<std::string> output_names(const RunSettings& s) {
   std::vector<std::string> names{"coarse.obj", "domain.obj", "regions.ply", "report.json"};
@@ -36,24 +54,21 @@ std::vector<std::string> output_names(const RunSettings& s) {
     names.push_back("level" + std::to_string(k) + ".obj");
     names.push_back("atlas_normal_level" + std::to_string(k) + ".png");
   }
-  for (const auto& f : s.formats) {
-    if (f == "glb") {
-      names.push_back("asset.glb");
-      for (int k = 0; k < s.levels; ++k) names.push_back("lod/level" + std::to_string(k) + ".glb");
-    } else if (f == "gltf") {
-      names.push_back("asset.gltf");
-      names.push_back("asset.bin");
-    } else if (f == "usdz") {
-      names.push_back("asset.usdz");
-    } else if (f == "usda") {
-      names.push_back("asset.usda");
-    }
+  if (wants(s, "glb")) {
+    names.push_back("asset.glb");
+    for (int k = 0; k < s.levels; ++k) names.push_back("lod/level" + std::to_string(k) + ".glb");
   }
+  if (wants(s, "gltf")) {
+    names.push_back("asset.gltf");
+    names.push_back("asset.bin");
+  }
+  if (wants(s, "usdz")) names.push_back("asset.usdz");
+  if (wants(s, "usda")) names.push_back("asset.usda");
   return names;
 }
 
-//! Files the run must never replace: the input and, when OUTDIR is the input's folder, every
-//! existing file there whose name an output would take.
+//! Files the run must never replace: the input, the feature file and, when OUTDIR is the input's
+//! folder, every existing file there whose name an output would take.
 std::vector<fs::path> protected_inputs(const RunSettings& s) {
   std::vector<fs::path> files{fs::path(s.mesh)};
   if (!s.features_file.empty()) files.emplace_back(s.features_file);
@@ -71,38 +86,153 @@ void write_json(const fs::path& path, const json& j) {
   if (!out) throw std::runtime_error(path.string() + ": write failed");
 }
 
+//! regions.ply: the input with one colour per region of M_B.
+void write_regions(const fs::path& path, const TriangleMesh& mesh, const Domain& domain) {
+  std::vector<std::array<std::uint8_t, 3>> colors(mesh.triangles.size());
+  for (std::size_t t = 0; t < colors.size(); ++t) colors[t] = label_color(domain.triangle_region[t]);
+  write_ply_face_colors(path.string(), mesh, colors);
+}
+
+LogCallback progress_log(Progress& progress) {
+  return [&progress](LogLevel level, std::string_view msg) {
+    if (level == LogLevel::warning) progress.warn(std::string(msg));
+  };
+}
+
 } // namespace
 
 int run_pipeline(const RunSettings& s) {
   const int n_threads = s.threads > 0 ? s.threads : static_cast<int>(tbb::info::default_concurrency());
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, n_threads);
   Timer total;
-  Progress progress(s.quiet, s.convert ? 6 : 3);
+  Progress progress(s.quiet, s.convert ? 5 : 2);
   json report;
   json timings;
 
-  // --- load + validate ----------------------------------------------------------------------
+  // --- load + validate (exit 2 on invalid input) ------------------------------------------------
   progress.stage("load " + s.mesh);
   Timer t_load;
-  quadparam::LoadOptions load_options;
-  load_options.log = [&](quadparam::LogLevel level, std::string_view msg) {
-    if (level == quadparam::LogLevel::warning) progress.warn(std::string(msg));
-  };
-  quadparam::LoadResult loaded;
-  quadparam::FeatureEdges features;
+  LoadOptions load_options;
+  load_options.log = progress_log(progress);
+  LoadResult loaded;
+  FeatureEdges features;
   try {
-    loaded = quadparam::load_mesh(s.mesh, load_options);
-    if (!s.features_file.empty()) features = quadparam::read_feature_edges(s.features_file, loaded.mesh);
-  } catch (const quadparam::InputError& e) {
+    loaded = load_mesh(s.mesh, load_options);
+    if (!s.features_file.empty()) features = read_feature_edges(s.features_file, loaded.mesh);
+  } catch (const InputError& e) {
     std::fprintf(stderr, "Error: %s\n", e.what());
     return 2;
   }
-  const quadparam::TriangleMesh& mesh = loaded.mesh;
-  const quadparam::TopologySummary topo = quadparam::summarize_topology(mesh, quadparam::build_topology(mesh));
-  report["input"] = input_block(loaded, topo);
+  const TriangleMesh& mesh = loaded.mesh;
+  if (features.dropped > 0)
+    progress.warn(s.features_file + ": " + std::to_string(features.dropped) +
+                  " feature edges dropped (their vertices were merged or removed by repairs)");
+  const TopologySummary topology = summarize_topology(mesh, build_topology(mesh));
+  report["input"] = input_block(loaded, topology);
   timings["load"] = t_load.seconds();
 
   OutputDir out(s.outdir, s.force, protected_inputs(s), output_names(s));
+
+  try {
+    // --- domain: clustering, cleanup, coarse mesh, quadrangulation (§3-§4.1) -------------------
+    progress.stage("domain");
+    Timer t_domain;
+    DomainOptions domain_options;
+    domain_options.target_patches = s.target_patches;
+    domain_options.feature_angle_deg = s.feature_angle;
+    domain_options.feature_edges = features.edges;
+    domain_options.extract_faces = s.extract_faces;
+    domain_options.seed = s.seed;
+    domain_options.log = progress_log(progress);
+    const Domain domain = build_domain(mesh, domain_options);
+    timings["domain"] = t_domain.seconds();
+    write_obj(out.stage("coarse.obj").string(), domain.coarse, "quadparam coarse mesh M_B");
+    write_obj(out.stage("domain.obj").string(), domain.base, "quadparam quad domain M_H0");
+    write_regions(out.stage("regions.ply"), mesh, domain);
+    report["domain"] = domain_block(domain);
+
+    if (s.convert) {
+      // --- hierarchy: progressive resampling + multiresolution analysis (§4.2-§4.3) -----------
+      progress.stage("hierarchy");
+      Timer t_hier;
+      const SurfaceQuery surface(mesh); // one scene per input, shared by projection, metrics, bake
+      HierarchyOptions hierarchy_options;
+      hierarchy_options.levels = s.levels;
+      hierarchy_options.log = progress_log(progress);
+      const Hierarchy hierarchy = build_hierarchy(mesh, surface, domain, hierarchy_options);
+      for (int k = 0; k < hierarchy.n_levels(); ++k)
+        write_obj(out.stage("level" + std::to_string(k) + ".obj").string(), hierarchy.levels[k],
+                  "quadparam control mesh M_H" + std::to_string(k));
+      write_hierarchy(out.stage("hierarchy.qph"), hierarchy, &domain);
+      SurfaceDistanceOptions distance_options;
+      distance_options.seed = s.seed;
+      const SurfaceDistance distance = measure_surface_distance(mesh, surface, hierarchy.finest(), distance_options);
+      report["hierarchy"] = hierarchy_block(hierarchy, distance);
+      timings["hierarchy"] = t_hier.seconds();
+
+      // --- atlas + bake: per-patch orthographic charts, packed, baked with rays (§6) -----------
+      progress.stage("bake");
+      Timer t_bake;
+      AtlasOptions atlas_options;
+      atlas_options.atlas_size = s.atlas_size;
+      atlas_options.texel_density = s.texel_density;
+      atlas_options.gutter = s.gutter;
+      atlas_options.log = progress_log(progress);
+      AtlasLayout layout = build_atlas(mesh, domain, hierarchy, atlas_options);
+      BakeOptions bake_options;
+      bake_options.log = progress_log(progress);
+      BakeResult baked = bake_textures(mesh, surface, layout, bake_options);
+      report["atlas"] = atlas_block(layout, baked);
+      timings["bake"] = t_bake.seconds();
+
+      // --- export: textures, glTF 2.0 with LODs, USD ------------------------------------------
+      progress.stage("export");
+      Timer t_export;
+      AssetContent content;
+      content.roughness = static_cast<float>(s.roughness);
+      content.up_axis = (s.up_axis == "Z" || s.up_axis == "z") ? UpAxis::z : UpAxis::y;
+      content.unit_scale = s.unit_scale;
+      content.base = hierarchy.levels[0];
+      // Encode every atlas in parallel (both cores), fast PNG compression.
+      const int n_normal = static_cast<int>(baked.normal_per_level.size());
+      content.normal_maps.resize(n_normal);
+      const std::string color_format = s.texture_format == "jpg" ? "jpg" : "png";
+      tbb::parallel_for(-1, n_normal, [&](int i) {
+        if (i < 0) {
+          content.color.bytes = encode_image(baked.color, color_format);
+          content.color.mime_type = color_format == "jpg" ? "image/jpeg" : "image/png";
+        } else {
+          content.normal_maps[i].bytes = encode_image(baked.normal_per_level[i], "png");
+          content.normal_maps[i].mime_type = "image/png";
+        }
+      });
+      content.levels = std::move(layout.levels);
+      const auto textures = write_texture_files(content, out.staging());
+      out.adopt(textures);
+      if (wants(s, "glb") || wants(s, "gltf")) {
+        GltfOptions gltf_options;
+        gltf_options.write_glb = wants(s, "glb");
+        gltf_options.write_lod_files = wants(s, "glb");
+        gltf_options.write_gltf = wants(s, "gltf");
+        gltf_options.write_texture_files = false; // written once above
+        gltf_options.compress = s.compress;
+        out.adopt(write_gltf_assets(content, out.staging(), gltf_options).files);
+      }
+      if (wants(s, "usdz") || wants(s, "usda")) {
+        UsdOptions usd_options;
+        usd_options.write_usdz = wants(s, "usdz");
+        usd_options.write_usda = wants(s, "usda");
+        out.adopt(write_usd_assets(content, out.staging(), usd_options).files);
+      }
+      timings["export"] = t_export.seconds();
+    }
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "Error: %s\n", e.what());
+    return 2;
+  } catch (const ProcessingError& e) {
+    std::fprintf(stderr, "Error: %s: %s\n", s.mesh.c_str(), e.what());
+    return 3;
+  }
 
   // --- report + commit ------------------------------------------------------------------------
   progress.done();
@@ -111,9 +241,22 @@ int run_pipeline(const RunSettings& s) {
   report["peak_rss_mb"] = peak_rss_mb();
   write_json(out.stage("report.json"), report);
   const auto written = out.commit();
-  if (!s.quiet)
-    std::fprintf(stderr, "quadparam: wrote %zu files to %s in %.2f s\n", written.size(), s.outdir.c_str(),
-                 total.seconds());
+  if (!s.quiet) {
+    std::string summary = "quadparam: wrote " + std::to_string(written.size()) + " files to " + s.outdir;
+    if (report.contains("hierarchy")) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "; Hausdorff %.5f of the diagonal", report["hierarchy"]["hausdorff"].get<double>());
+      summary += buf;
+    }
+    if (report.contains("atlas")) {
+      char buf[80];
+      std::snprintf(buf, sizeof buf, "; atlas utilization %.3f", report["atlas"]["utilization"].get<double>());
+      summary += buf;
+    }
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "; %.2f s", total.seconds());
+    std::fprintf(stderr, "%s%s\n", summary.c_str(), buf);
+  }
   return 0;
 }
 

@@ -1,0 +1,63 @@
+// report.json blocks for the domain, the hierarchy and the atlas.
+#include "report.h"
+
+#include "quadparam/metrics/quad_quality.h"
+
+#include <cmath>
+
+namespace qp_tool {
+
+using nlohmann::json;
+
+json domain_block(const quadparam::Domain& domain) {
+  json j;
+  j["coarse_faces"] = domain.coarse.n_faces();
+  j["quads"] = domain.base.n_faces();
+  const quadparam::QuadQuality q = quadparam::measure_quad_quality(domain.base);
+  json valence = json::object();
+  for (const auto& [v, count] : q.valence_histogram) valence[std::to_string(v)] = count;
+  j["valence_histogram"] = valence;
+  j["irregular_vertices"] = q.irregular_vertices;
+  j["regular_fraction"] = q.regular_fraction;
+  j["shape_number"] = {{"mean", q.shape_mean},
+                       {"max", q.shape_max},
+                       {"histogram", {{"bins", q.shape_bin_edges}, {"counts", q.shape_counts}}}};
+  const auto& st = domain.stats;
+  j["stages"] = {{"normal_regions", st.normal_regions},
+                 {"passed_shape_test", st.passed_shape_test},
+                 {"spatial_generators", st.spatial_generators},
+                 {"cleanup_splits", st.cleanup_splits},
+                 {"collapsed_edges", st.collapsed_edges},
+                 {"triangles_after_quadrangulation", st.triangles_after_quadrangulation}};
+  return j;
+}
+
+json hierarchy_block(const quadparam::Hierarchy& h, const quadparam::SurfaceDistance& d) {
+  json j;
+  j["levels"] = h.n_levels();
+  json faces = json::array();
+  for (const auto& level : h.levels) faces.push_back(level.n_faces());
+  j["faces_per_level"] = faces;
+  j["hausdorff"] = d.hausdorff;
+  j["mean_distance"] = d.mean;
+  j["rms"] = d.rms;
+  j["volume_ratio"] = std::isfinite(d.volume_ratio) ? json(d.volume_ratio) : json(nullptr);
+  j["flipped_faces"] = d.flipped_faces;
+  j["input_to_finest"] = {{"max", d.input_to_mesh.max}, {"mean", d.input_to_mesh.mean}, {"rms", d.input_to_mesh.rms}};
+  j["finest_to_input"] = {{"max", d.mesh_to_input.max}, {"mean", d.mesh_to_input.mean}, {"rms", d.mesh_to_input.rms}};
+  return j;
+}
+
+json atlas_block(const quadparam::AtlasLayout& layout, const quadparam::BakeResult& baked) {
+  json j;
+  j["width"] = layout.width;
+  j["height"] = layout.height;
+  j["charts"] = layout.stats.charts;
+  j["utilization"] = layout.stats.utilization;
+  j["missed_texels"] = baked.stats.missed_texels;
+  j["texel_density"] = layout.stats.texel_density;
+  j["gutter"] = layout.gutter;
+  return j;
+}
+
+} // namespace qp_tool

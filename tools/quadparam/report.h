@@ -1,0 +1,22 @@
+#pragma once
+// report.json blocks beyond `input` (DESIGN.md "report.json keys"): domain, hierarchy, atlas.
+#include "quadparam/domain/domain.h"
+#include "quadparam/export/atlas.h"
+#include "quadparam/export/bake.h"
+#include "quadparam/hierarchy/hierarchy.h"
+#include "quadparam/metrics/surface_distance.h"
+
+#include <nlohmann/json.hpp>
+
+namespace qp_tool {
+
+//! coarse_faces, quads, valence_histogram, irregular_vertices, regular_fraction, shape_number
+//! {mean, max, histogram {bins, counts}}, plus the per-stage figures of the construction.
+nlohmann::json domain_block(const quadparam::Domain& domain);
+//! levels, faces_per_level, hausdorff, mean_distance, rms, volume_ratio (null for open inputs),
+//! flipped_faces; distances as fractions of the input's bounding-box diagonal.
+nlohmann::json hierarchy_block(const quadparam::Hierarchy& hierarchy, const quadparam::SurfaceDistance& distance);
+//! width, height, charts, utilization, missed_texels.
+nlohmann::json atlas_block(const quadparam::AtlasLayout& layout, const quadparam::BakeResult& baked);
+
+} // namespace qp_tool
