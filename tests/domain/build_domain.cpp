@@ -1,0 +1,185 @@
+// build_domain end to end on procedural meshes: cube (seed Fig. 10), open cylinder, bad input,
+// determinism at 1 and 2 threads, constraints.
+#include "poly_checks.h"
+#include "quadparam/domain/build_domain.h"
+#include "quadparam/metrics/quad_quality.h"
+#include "test_common.h"
+
+#include <catch2/catch.hpp>
+#include <tbb/global_control.h>
+
+using namespace quadparam;
+
+namespace {
+void check_valid(const TriangleMesh& mesh, const Domain& d) {
+  const TopologySummary in = summarize_topology(mesh, build_topology(mesh));
+  REQUIRE(d.base.is_all_quads());
+  const auto t = qptest::poly_topology(d.base);
+  CHECK(t.manifold);
+  CHECK(t.genus == in.genus);
+  CHECK(t.components == in.components);
+  CHECK(t.boundary_loops == in.boundary_loops);
+  REQUIRE(d.triangle_region.size() == mesh.triangles.size());
+  REQUIRE(d.triangle_base_face.size() == mesh.triangles.size());
+  REQUIRE(static_cast<int>(d.base_face_region.size()) == d.base.n_faces());
+  for (std::size_t tri = 0; tri < mesh.triangles.size(); ++tri) {
+    REQUIRE(d.triangle_region[tri] >= 0);
+    REQUIRE(d.triangle_region[tri] < d.coarse.n_faces());
+    REQUIRE(d.triangle_base_face[tri] >= 0);
+    CHECK(d.base_face_region[d.triangle_base_face[tri]] == d.triangle_region[tri]);
+  }
+  // every region a disk
+  const MeshTopology topo = build_topology(mesh);
+  const ShapeTest st = test_shapes(mesh, topo, Partition{d.triangle_region, d.coarse.n_faces()}, face_normals(mesh));
+  for (const RegionShape& r : st.regions) CHECK(r.disk);
+  CHECK(d.base_curves.size() == d.base.sharp_edges.size());
+  for (const ConstraintCurve& c : d.base_curves) CHECK(c.points.size() >= 2);
+}
+} // namespace
+
+TEST_CASE("cube: six coarse faces straight from normal clustering", "[domain]") {
+  const TriangleMesh cube = qptest::make_cube_grid(4);
+  const Domain d = build_domain(cube);
+  CHECK(d.stats.normal_regions == 6);
+  CHECK(d.stats.passed_shape_test);
+  CHECK(d.stats.spatial_generators == 0);
+  CHECK(d.coarse.n_faces() == 6);
+  CHECK(d.coarse.n_vertices() == 8);
+  CHECK(d.coarse.is_all_quads());
+  CHECK(d.stats.triangles_after_quadrangulation == 0);
+  CHECK(d.base.n_faces() == 24);
+  CHECK(d.base.n_vertices() == 26);
+  const QuadQuality q = measure_quad_quality(d.base);
+  CHECK(q.irregular_vertices == 8);
+  CHECK(q.valence_histogram.at(3) == 8);
+  CHECK(q.valence_histogram.at(4) == 18);
+  check_valid(cube, d);
+  for (std::size_t t = 0; t < cube.triangles.size(); ++t) CHECK(d.triangle_region[t] == d.triangle_region[t]);
+  for (int s : region_sizes(Partition{d.triangle_region, 6})) CHECK(s == 32);
+}
+
+TEST_CASE("open cylinder: eight wedges, all regular, boundary curves", "[domain]") {
+  const TriangleMesh cyl = qptest::make_open_cylinder(32, 8);
+  const Domain d = build_domain(cyl);
+  CHECK(d.stats.passed_shape_test);
+  CHECK(d.coarse.n_faces() == 8);
+  CHECK(d.coarse.n_vertices() == 16);
+  CHECK(d.coarse.sharp_edges.size() == 16);
+  CHECK(d.base.n_faces() == 32);
+  CHECK(d.base.n_vertices() == 48);
+  CHECK(d.base.sharp_edges.size() == 32);
+  CHECK(d.base_curves.size() == 32);
+  const QuadQuality q = measure_quad_quality(d.base);
+  CHECK(q.irregular_vertices == 0);
+  CHECK(q.regular_fraction == 1.0);
+  check_valid(cyl, d);
+  // boundary curves lie on the rims: |z| = 0.5, radius 0.5
+  for (const ConstraintCurve& c : d.base_curves)
+    for (const Vec3& p : c.points) {
+      CHECK(std::abs(p.z()) == Approx(0.5));
+      CHECK(std::hypot(p.x(), p.y()) <= 0.5 + 1e-9);
+      CHECK(std::hypot(p.x(), p.y()) >= 0.5 * std::cos(M_PI / 32) - 1e-9);
+    }
+  for (const Vec3& p : d.base.positions) CHECK(std::hypot(p.x(), p.y()) == Approx(0.5).margin(0.01));
+}
+
+TEST_CASE("torus and sphere give valid domains", "[domain]") {
+  for (const TriangleMesh& m : {qptest::make_torus(64, 32), qptest::make_icosphere(4)}) {
+    const Domain d = build_domain(m);
+    check_valid(m, d);
+    const QuadQuality q = measure_quad_quality(d.base);
+    CHECK(q.regular_fraction >= 0.7);
+  }
+}
+
+TEST_CASE("domain is identical at 1 and 2 threads", "[domain]") {
+  const TriangleMesh m = qptest::make_torus(96, 48);
+  Domain a, b;
+  {
+    tbb::global_control g(tbb::global_control::max_allowed_parallelism, 1);
+    a = build_domain(m);
+  }
+  {
+    tbb::global_control g(tbb::global_control::max_allowed_parallelism, 2);
+    b = build_domain(m);
+  }
+  CHECK(a.coarse.positions == b.coarse.positions);
+  CHECK(a.coarse.face_vertices == b.coarse.face_vertices);
+  CHECK(a.base.positions == b.base.positions);
+  CHECK(a.base.face_vertices == b.base.face_vertices);
+  CHECK(a.triangle_region == b.triangle_region);
+  CHECK(a.triangle_base_face == b.triangle_base_face);
+  DomainOptions other;
+  other.seed = 12345;
+  const Domain c = build_domain(m, other);
+  check_valid(m, c);
+}
+
+TEST_CASE("target patches steers the number of coarse faces", "[domain]") {
+  const TriangleMesh m = qptest::make_icosphere(5);
+  DomainOptions opt;
+  opt.target_patches = 40;
+  const Domain a = build_domain(m, opt);
+  opt.target_patches = 160;
+  const Domain b = build_domain(m, opt);
+  check_valid(m, a);
+  check_valid(m, b);
+  CHECK(b.coarse.n_faces() > 2 * a.coarse.n_faces());
+}
+
+TEST_CASE("feature constraints become sharp coarse edges", "[domain]") {
+  const TriangleMesh cube = qptest::make_cube_grid(6);
+  DomainOptions opt;
+  opt.feature_angle_deg = 45;
+  const Domain d = build_domain(cube, opt);
+  CHECK(d.stats.constraint_edges == 12 * 6); // 12 cube edges x 6 mesh edges
+  CHECK(d.coarse.sharp_edges.size() == 12);
+  CHECK(d.coarse.sharp_vertices.size() == 8); // three curves meet at every corner
+  check_valid(cube, d);
+}
+
+TEST_CASE("bad input gives a valid domain or a ProcessingError", "[domain]") {
+  SECTION("empty") { CHECK_THROWS_AS(build_domain(TriangleMesh{}), ProcessingError); }
+  SECTION("single triangle") {
+    TriangleMesh m;
+    m.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    m.triangles = {{0, 1, 2}};
+    const Domain d = build_domain(m);
+    check_valid(m, d);
+    CHECK(d.coarse.n_faces() == 1);
+    CHECK(d.base.n_faces() == 3);
+  }
+  SECTION("flat sheet") {
+    const TriangleMesh m = qptest::make_grid(40, 40);
+    const Domain d = build_domain(m);
+    check_valid(m, d);
+  }
+  SECTION("needle-only strip") {
+    TriangleMesh m = qptest::make_grid(200, 1);
+    for (Vec3& p : m.positions) p.y() *= 1e-4;
+    const Domain d = build_domain(m);
+    check_valid(m, d);
+  }
+  SECTION("zero-area triangles") {
+    TriangleMesh m = qptest::make_grid(8, 8);
+    for (Vec3& p : m.positions) p.y() = 0; // every triangle collapses to a segment
+    try {
+      const Domain d = build_domain(m);
+      CHECK(d.base.is_all_quads());
+    } catch (const ProcessingError&) {
+      SUCCEED("clear processing error");
+    }
+  }
+  SECTION("hundreds of tiny components") {
+    TriangleMesh m;
+    for (int k = 0; k < 300; ++k) {
+      const TriangleMesh t = qptest::make_tetrahedron();
+      const int base = static_cast<int>(m.positions.size());
+      for (const Vec3& p : t.positions) m.positions.push_back(p + Vec3(3.0 * (k % 20), 3.0 * (k / 20), 0));
+      for (const auto& tri : t.triangles) m.triangles.push_back({tri[0] + base, tri[1] + base, tri[2] + base});
+    }
+    const Domain d = build_domain(m);
+    check_valid(m, d);
+    CHECK(d.coarse.n_faces() >= 300 * 2);
+  }
+}

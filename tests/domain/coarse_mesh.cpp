@@ -1,0 +1,114 @@
+// Coarse mesh extraction M_B (§3.4, §5).
+#include "poly_checks.h"
+#include "quadparam/domain/coarse_mesh.h"
+#include "quadparam/segment/constraints.h"
+#include "quadparam/segment/normal_clustering.h"
+#include "test_common.h"
+
+#include <catch2/catch.hpp>
+
+using namespace quadparam;
+
+TEST_CASE("coarse mesh of the cube's normal regions is the cube", "[domain]") {
+  const TriangleMesh cube = qptest::make_cube_grid(4);
+  const MeshTopology topo = build_topology(cube);
+  const NormalClustering nc = cluster_normals(cube, topo);
+  const CoarseMesh cm = extract_coarse_mesh(cube, topo, nc.partition, {});
+  CHECK(cm.mesh.n_faces() == 6);
+  CHECK(cm.mesh.n_vertices() == 8);
+  CHECK(cm.mesh.is_all_quads());
+  CHECK(cm.edges.size() == 12);
+  CHECK(cm.inserted_corners == 0);
+  CHECK(cm.collapsed_edges == 0);
+  for (int v = 0; v < cm.mesh.n_vertices(); ++v) {
+    CHECK(cm.mesh.positions[v].cwiseAbs().minCoeff() == Approx(0.5)); // cube corners
+    CHECK(cube.positions[cm.vertex_input[v]] == cm.mesh.positions[v]);
+  }
+  for (const auto& path : cm.edge_paths) CHECK(path.size() == 5); // 4 mesh edges per cube edge
+  const auto t = qptest::poly_topology(cm.mesh);
+  CHECK(t.manifold);
+  CHECK(t.euler() == 2);
+}
+
+TEST_CASE("coarse mesh of an open cylinder tags its boundary", "[domain]") {
+  const TriangleMesh cyl = qptest::make_open_cylinder(32, 8);
+  const MeshTopology topo = build_topology(cyl);
+  const Constraints cons = find_constraints(cyl, topo);
+  const NormalClustering nc = cluster_normals(cyl, topo, {}, cons.corner_constrained);
+  REQUIRE(nc.partition.n_regions == 8);
+  const CoarseMesh cm = extract_coarse_mesh(cyl, topo, nc.partition, cons.corner_constrained);
+  CHECK(cm.mesh.n_faces() == 8);
+  CHECK(cm.mesh.n_vertices() == 16);
+  CHECK(cm.mesh.sharp_edges.size() == 16);
+  CHECK(cm.mesh.sharp_vertices.empty()); // the rim turns by 45 degrees at each corner
+  for (auto t : cm.vertex_tagged) CHECK(t == 1);
+  const auto t = qptest::poly_topology(cm.mesh);
+  CHECK(t.manifold);
+  CHECK(t.boundary_loops == 2);
+  CHECK(t.euler() == 0);
+}
+
+TEST_CASE("corners are inserted where regions meet along a closed curve only", "[domain]") {
+  // two hemispheres: no vertex where three regions meet
+  const TriangleMesh sphere = qptest::make_icosphere(3);
+  const MeshTopology topo = build_topology(sphere);
+  std::vector<int> labels(sphere.triangles.size());
+  for (std::size_t t = 0; t < labels.size(); ++t) {
+    const auto& tri = sphere.triangles[t];
+    labels[t] = (sphere.positions[tri[0]] + sphere.positions[tri[1]] + sphere.positions[tri[2]]).z() > 0 ? 0 : 1;
+  }
+  const Partition p = connected_pieces(topo, labels);
+  REQUIRE(p.n_regions == 2);
+  const CoarseMesh cm = extract_coarse_mesh(sphere, topo, p, {});
+  CHECK(cm.natural_corners == 0);
+  CHECK(cm.inserted_corners == 4);
+  CHECK(cm.mesh.n_faces() == 2);
+  CHECK(cm.mesh.is_all_quads());
+  const auto t = qptest::poly_topology(cm.mesh);
+  CHECK(t.manifold);
+  CHECK(t.euler() == 2);
+}
+
+TEST_CASE("a non-disk region is rejected", "[domain]") {
+  const TriangleMesh torus = qptest::make_torus(24, 12);
+  const MeshTopology topo = build_topology(torus);
+  CHECK_THROWS_AS(extract_coarse_mesh(torus, topo, Partition{std::vector<int>(torus.triangles.size(), 0), 1}, {}),
+                  ProcessingError);
+}
+
+TEST_CASE("short collinear edges collapse, tagged vertices stay", "[domain]") {
+  // flat grid 12x4 (cells i, j): A = left bottom, D = left top, B = right bottom, C = right top plus
+  // the cell (6, 1): A, B, C meet at Q = (0.5, 0.25) and A, C, D at P = (0.5, 0.5), one row apart on
+  // the straight line x = 0.5
+  const TriangleMesh grid = qptest::make_grid(12, 4);
+  const MeshTopology topo = build_topology(grid);
+  std::vector<int> labels(grid.triangles.size());
+  for (std::size_t t = 0; t < labels.size(); ++t) {
+    const int i = static_cast<int>((t / 2) % 12), j = static_cast<int>((t / 2) / 12);
+    if (i < 6) labels[t] = j < 2 ? 0 : 3;
+    else labels[t] = (j >= 2 || (i == 6 && j == 1)) ? 2 : 1;
+  }
+  const Partition p = connected_pieces(topo, labels);
+  REQUIRE(p.n_regions == 4);
+  CoarseMeshOptions none;
+  none.collinear_angle_deg = 0;
+  const CoarseMesh a = extract_coarse_mesh(grid, topo, p, {}, none);
+  const auto ta = qptest::poly_topology(a.mesh);
+  CHECK(ta.manifold);
+  CHECK(ta.euler() == 1);
+  CHECK(a.collapsed_edges == 0);
+  const CoarseMesh b = extract_coarse_mesh(grid, topo, p, {});
+  const auto tb = qptest::poly_topology(b.mesh);
+  CHECK(tb.manifold);
+  CHECK(tb.euler() == 1);
+  CHECK(b.collapsed_edges >= 1);
+  CHECK(b.mesh.n_vertices() + b.collapsed_edges == a.mesh.n_vertices());
+  // with the boundary tagged (constraints), the boundary corners never move
+  const Constraints cons = find_constraints(grid, topo);
+  const CoarseMesh c = extract_coarse_mesh(grid, topo, p, cons.corner_constrained);
+  for (int v = 0; v < c.mesh.n_vertices(); ++v)
+    if (c.vertex_tagged[v]) {
+      const Vec3& q = c.mesh.positions[v];
+      CHECK((q.x() < 1e-12 || q.x() > 1 - 1e-12 || q.y() < 1e-12 || q.y() > 1 - 1e-12));
+    }
+}

@@ -1,0 +1,73 @@
+// [shared] topology and quality of the domain on every model in ../shared/data (issue 3).
+#include "poly_checks.h"
+#include "quadparam/domain/build_domain.h"
+#include "quadparam/mesh/load.h"
+#include "quadparam/metrics/quad_quality.h"
+#include "test_common.h"
+
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+
+using namespace quadparam;
+
+namespace {
+std::vector<std::filesystem::path> shared_meshes() {
+  std::vector<std::filesystem::path> out;
+  const auto dir = qptest::shared_data_dir();
+  if (dir.empty() || !std::filesystem::exists(dir)) return out;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir)) {
+    if (!e.is_regular_file()) continue;
+    const auto ext = e.path().extension().string();
+    if (e.path().string().find("licenses") != std::string::npos) continue;
+    if (ext == ".obj" || ext == ".ply" || ext == ".glb" || ext == ".gltf" || ext == ".off" || ext == ".stl")
+      out.push_back(e.path());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+} // namespace
+
+TEST_CASE("domain topology matches the input on every shared model", "[shared][domain]") {
+  const auto files = shared_meshes();
+  REQUIRE(files.size() >= 18);
+  for (const auto& file : files) {
+    INFO(file.filename().string());
+    LoadOptions lo;
+    lo.load_textures = false;
+    const LoadResult lr = load_mesh(file.string(), lo);
+    const TriangleMesh& mesh = lr.mesh;
+    const TopologySummary in = summarize_topology(mesh, build_topology(mesh));
+    const Domain d = build_domain(mesh);
+    REQUIRE(d.base.is_all_quads());
+    const auto t = qptest::poly_topology(d.base);
+    CHECK(t.manifold);
+    CHECK(t.genus == in.genus);
+    CHECK(t.components == in.components);
+    CHECK(t.boundary_loops == in.boundary_loops);
+    const MeshTopology topo = build_topology(mesh);
+    const ShapeTest st = test_shapes(mesh, topo, Partition{d.triangle_region, d.coarse.n_faces()}, face_normals(mesh));
+    int disks = 0;
+    for (const RegionShape& r : st.regions) disks += r.disk ? 1 : 0;
+    CHECK(disks == d.coarse.n_faces());
+  }
+}
+
+TEST_CASE("domain size and quality on the shared scans", "[shared][domain]") {
+  for (const auto& file : shared_meshes()) {
+    const std::string name = file.filename().string();
+    if (name == "cube_quads.obj" || name == "tube_open.obj") continue; // tiny hand-made models
+    INFO(name);
+    LoadOptions lo;
+    lo.load_textures = false;
+    const TriangleMesh mesh = load_mesh(file.string(), lo).mesh;
+    const Domain d = build_domain(mesh);
+    const QuadQuality q = measure_quad_quality(d.base);
+    CHECK(q.regular_fraction >= 0.8);
+    CHECK(q.shape_mean <= 1.25);
+    if (mesh.triangles.size() >= 50000 && mesh.triangles.size() <= 100000) { // bunny-sized
+      CHECK(d.coarse.n_faces() >= 100);
+      CHECK(d.coarse.n_faces() <= 300);
+    }
+  }
+}
