@@ -4,12 +4,15 @@
 // JSON line with faces per level, the metrics of level L-1 against the input and the times.
 #include "test_domains.h"
 
+#include "quadparam/domain/build_domain.h"
 #include "quadparam/hierarchy/build_hierarchy.h"
 #include "quadparam/hierarchy/hierarchy_io.h"
 #include "quadparam/mesh/load.h"
 #include "quadparam/metrics/surface_distance.h"
 
 #include <chrono>
+#include <cmath>
+#include <sys/resource.h>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -39,12 +42,14 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: bench_hierarchy MESH OUTDIR [--domain-vertices N] [--levels L] [--samples N]\n");
     return 1;
   }
-  int domain_vertices = 250, levels = 4, samples = 200000;
+  int domain_vertices = 0, levels = 4, samples = 200000;
+  double feature_angle = 0;
   for (int i = 3; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--domain-vertices") domain_vertices = std::atoi(argv[i + 1]);
     else if (a == "--levels") levels = std::atoi(argv[i + 1]);
     else if (a == "--samples") samples = std::atoi(argv[i + 1]);
+    else if (a == "--feature-angle") feature_angle = std::atof(argv[i + 1]);
   }
   const fs::path outdir = argv[2];
   fs::create_directories(outdir);
@@ -52,12 +57,25 @@ int main(int argc, char** argv) {
   const TriangleMesh input = load_mesh(argv[1]).mesh;
   const double t_load = seconds_since(t0);
   t0 = std::chrono::steady_clock::now();
-  const Domain domain = qptest::decimated_domain(input, domain_vertices);
+  Domain domain;
+  if (domain_vertices > 0) {
+    domain = qptest::decimated_domain(input, domain_vertices);
+  } else {
+    DomainOptions dopt;
+    dopt.feature_angle_deg = feature_angle;
+    domain = build_domain(input, dopt);
+  }
   const double t_domain = seconds_since(t0);
   t0 = std::chrono::steady_clock::now();
   const SurfaceQuery query(input);
   const double t_query = seconds_since(t0);
   t0 = std::chrono::steady_clock::now();
+  auto cpu = [] {
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    return ru.ru_utime.tv_sec + ru.ru_stime.tv_sec + 1e-6 * (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+  };
+  const double cpu0 = cpu();
   HierarchyOptions ho;
   ho.levels = levels;
   if (std::getenv("QP_VERBOSE"))
@@ -67,6 +85,7 @@ int main(int argc, char** argv) {
   for (int rep = 1; rep < (std::getenv("QP_REPEAT") ? std::atoi(std::getenv("QP_REPEAT")) : 1); ++rep)
     h = build_hierarchy(input, query, domain, ho, &st);
   const double t_hier = seconds_since(t0);
+  const double cpu_hier = cpu() - cpu0;
   t0 = std::chrono::steady_clock::now();
   SurfaceDistanceOptions mo;
   mo.samples = samples;
@@ -78,10 +97,10 @@ int main(int argc, char** argv) {
   for (int k = 0; k < h.n_levels(); ++k) std::printf("%s%d", k ? ", " : "", h.levels[k].n_faces());
   std::printf("], \"hausdorff\": %.6g, \"in_to_mesh_max\": %.6g, \"mesh_to_in_max\": %.6g, \"rms\": %.6g, "
               "\"rms_in_to_mesh\": %.6g, \"rms_mesh_to_in\": %.6g, \"mean\": %.6g, \"volume_ratio\": %.8g, "
-              "\"flipped\": %d, \"kept_last\": %d, \"closest_last\": %d, "
-              "\"t_load\": %.3f, \"t_domain\": %.3f, \"t_query\": %.3f, \"t_hierarchy\": %.3f, \"t_metrics\": %.3f}\n",
+              "\"flipped\": %d, \"kept_last\": %d, \"closest_last\": %d, \"flipped_left\": %d, \"base_faces\": %d, "
+              "\"cpu_hierarchy\": %.3f, \"t_load\": %.3f, \"t_domain\": %.3f, \"t_query\": %.3f, \"t_hierarchy\": %.3f, \"t_metrics\": %.3f}\n",
               d.hausdorff, d.input_to_mesh.max, d.mesh_to_input.max, d.rms, d.input_to_mesh.rms, d.mesh_to_input.rms,
-              d.mean, d.volume_ratio, d.flipped_faces, st.back().kept, st.back().closest_points, t_load, t_domain,
+              d.mean, std::isnan(d.volume_ratio) ? -1.0 : d.volume_ratio, d.flipped_faces, st.back().kept, st.back().closest_points, st.back().flipped_left, domain.base.n_faces(), cpu_hier, t_load, t_domain,
               t_query, t_hier, t_metrics);
   return 0;
 }

@@ -8,6 +8,7 @@
 
 #include "quadparam/hierarchy/multires.h"
 
+#include "hierarchy/multires_internal.h"
 #include "hierarchy/poly_adjacency.h"
 #include "internal/subdivision.h"
 
@@ -27,6 +28,8 @@ namespace {
 
 using hierarchy_detail::PolyAdjacency;
 using hierarchy_detail::face_vector_area;
+using hierarchy_detail::face_vector_areas;
+using hierarchy_detail::LevelOperators;
 using hierarchy_detail::vertex_area_normal;
 
 std::uint64_t edge_key(int a, int b) {
@@ -75,7 +78,6 @@ private:
   void project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st);
   void regularize(PolyMesh& m, const PolyAdjacency& adj);
   void refine_curve_edges(const internal::CatmullClarkStep& step);
-  bool flips(const PolyMesh& m, const PolyAdjacency& adj, const std::vector<Vec3>& p, int v, const Vec3& c) const;
 
   const TriangleMesh& input_;
   const SurfaceQuery& surface_;
@@ -210,34 +212,13 @@ void Resampler::refine_curve_edges(const internal::CatmullClarkStep& step) {
   curve_edges_ = std::move(next);
 }
 
-// Would moving vertex v of m (positions p) to c flip one of its faces (against its current normal)?
-bool Resampler::flips(const PolyMesh& m, const PolyAdjacency& adj, const std::vector<Vec3>& p, int v, const Vec3& c) const {
-  for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) {
-    const int f = adj.faces[k];
-    const auto fv = m.face(f);
-    const Vec3 before = face_vector_area(m, p, f);
-    // vector area with v at c, fan from the first vertex (generic polygon)
-    Vec3 after = Vec3::Zero();
-    auto pos = [&](int i) -> const Vec3& { return fv[i] == v ? c : p[fv[i]]; };
-    for (std::size_t i = 1; i + 1 < fv.size(); ++i) after += (pos(static_cast<int>(i)) - pos(0)).cross(pos(static_cast<int>(i) + 1) - pos(0));
-    if (!(after.dot(before) > 0)) return true;
-    // each corner triangle must keep its orientation too (no folded quads)
-    for (std::size_t i = 0; i < fv.size(); ++i) {
-      const int ip = static_cast<int>((i + fv.size() - 1) % fv.size()), in = static_cast<int>((i + 1) % fv.size());
-      const Vec3 corner = (pos(in) - pos(static_cast<int>(i))).cross(pos(ip) - pos(static_cast<int>(i)));
-      const Vec3 corner0 = (p[fv[in]] - p[fv[i]]).cross(p[fv[ip]] - p[fv[i]]);
-      if (corner0.dot(before) > 0 && !(corner.dot(before) > 0)) return true;
-    }
-  }
-  return false;
-}
-
 void Resampler::project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st) {
   const int nv = m.n_vertices();
   const std::vector<Vec3> p = m.positions;
   std::vector<Vec3> out = p;
   std::vector<Vec3> n_in(nv, Vec3::Zero()); // input normal at each vertex's new place
   std::vector<Placement> how(nv, Placement::kept);
+  const std::vector<Vec3> areas = face_vector_areas(m, p);
   auto input_normal = [&](int t, double u, double w) {
     const auto& tri = input_.triangles[t];
     return Vec3((1 - u - w) * input_vertex_normals_[tri[0]] + u * input_vertex_normals_[tri[1]] +
@@ -249,7 +230,7 @@ void Resampler::project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelSt
         how[v] = Placement::curve;
         continue;
       }
-      Vec3 n = vertex_area_normal(m, adj, p, v);
+      Vec3 n = vertex_area_normal(adj, areas, v);
       double len = 0;
       const int nb = adj.neighbour_offsets[v + 1] - adj.neighbour_offsets[v];
       for (int k = adj.neighbour_offsets[v]; k < adj.neighbour_offsets[v + 1]; ++k) len += (p[adj.neighbours[k]] - p[v]).norm();
@@ -288,17 +269,21 @@ void Resampler::project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelSt
   });
   // Faces whose normal points against the input's: move their free vertices to the closest input
   // point of their neighbours' centroid (Jacobi passes) until none is left.
-  auto flipped_faces = [&]() {
-    std::vector<int> flipped;
-    for (int f = 0; f < m.n_faces(); ++f) {
-      Vec3 ref = Vec3::Zero();
-      for (int v : m.face(f)) ref += how[v] == Placement::kept ? Vec3::Zero() : n_in[v];
-      if (ref.squaredNorm() == 0) ref = face_vector_area(m, p, f);
-      if (!(face_vector_area(m, out, f).dot(ref) > 0)) flipped.push_back(f);
-    }
-    return flipped;
+  auto is_flipped = [&](int f) {
+    Vec3 ref = Vec3::Zero();
+    for (int v : m.face(f)) ref += how[v] == Placement::kept ? Vec3::Zero() : n_in[v];
+    if (ref.squaredNorm() == 0) ref = areas[f];
+    return !(face_vector_area(m, out, f).dot(ref) > 0);
   };
-  std::vector<int> flipped = flipped_faces();
+  std::vector<int> flipped;
+  {
+    std::vector<char> flag(m.n_faces(), 0);
+    tbb::parallel_for(tbb::blocked_range<int>(0, m.n_faces(), 2048), [&](const tbb::blocked_range<int>& r) {
+      for (int f = r.begin(); f != r.end(); ++f) flag[f] = is_flipped(f) ? 1 : 0;
+    });
+    for (int f = 0; f < m.n_faces(); ++f)
+      if (flag[f]) flipped.push_back(f);
+  }
   for (int pass = 0; pass < 20 && !flipped.empty(); ++pass) {
     std::vector<int> movers;
     for (int f : flipped)
@@ -331,7 +316,15 @@ void Resampler::project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelSt
         how[v] = Placement::closest;
         ++st.untangled;
       }
-    flipped = flipped_faces();
+    // only faces around moved vertices can change
+    std::vector<int> check;
+    for (int v : movers)
+      for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) check.push_back(adj.faces[k]);
+    std::sort(check.begin(), check.end());
+    check.erase(std::unique(check.begin(), check.end()), check.end());
+    flipped.clear();
+    for (int f : check)
+      if (is_flipped(f)) flipped.push_back(f);
   }
   st.flipped_left = static_cast<int>(flipped.size());
   for (int v = 0; v < nv; ++v) {
@@ -350,7 +343,8 @@ void Resampler::regularize(PolyMesh& m, const PolyAdjacency& adj) {
   const double w = options_.regularize_weight;
   for (int step = 0; step < options_.regularize_steps; ++step) {
     const std::vector<Vec3> p = m.positions;
-    tbb::parallel_for(tbb::blocked_range<int>(0, nv, 512), [&](const tbb::blocked_range<int>& r) {
+    const std::vector<Vec3> areas = face_vector_areas(m, p);
+    tbb::parallel_for(tbb::blocked_range<int>(0, nv, 1024), [&](const tbb::blocked_range<int>& r) {
       for (int v = r.begin(); v != r.end(); ++v) {
         if (fixed_[v] || on_curve_[v] || adj.boundary[v]) continue;
         const int b = adj.neighbour_offsets[v], e = adj.neighbour_offsets[v + 1];
@@ -358,12 +352,11 @@ void Resampler::regularize(PolyMesh& m, const PolyAdjacency& adj) {
         Vec3 c = Vec3::Zero();
         for (int k = b; k < e; ++k) c += p[adj.neighbours[k]];
         Vec3 lap = c / (e - b) - p[v];
-        Vec3 n = vertex_area_normal(m, adj, p, v);
+        Vec3 n = vertex_area_normal(adj, areas, v);
         const double nn = n.norm();
         if (nn > 0) n /= nn;
         lap -= lap.dot(n) * n;
-        const Vec3 target = p[v] + w * lap;
-        if (!flips(m, adj, p, v, target)) m.positions[v] = target;
+        m.positions[v] = p[v] + w * lap;
       }
     });
   }
@@ -380,33 +373,34 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
   std::vector<PolyMesh> levels;
   levels.reserve(L);
   levels.push_back(domain_.base);
+  LevelOperators ops;
+  ops.adjacency.push_back(std::make_unique<PolyAdjacency>(levels[0]));
   // Alg. 3 steps 1-2 on M_H0.
   {
     PolyMesh& m = levels.back();
+    const PolyAdjacency& adj = *ops.adjacency[0];
     setup_constraints(m);
     apply_curves(m, st[0]);
-    const PolyAdjacency adj(m);
     for (int v = 0; v < m.n_vertices(); ++v)
       if (adj.boundary[v]) fixed_[v] = 1;
     project(m, adj, st[0]);
     if (L > 1) regularize(m, adj);
   }
   for (int l = 0; l + 1 < L; ++l) {
-    const internal::CatmullClarkStep step(levels[l]); // subdivideOnce
+    ops.push(levels[l]); // subdivideOnce
+    const internal::CatmullClarkStep& step = *ops.steps.back();
     refine_curve_edges(step);
     levels.push_back(step.refined());
     PolyMesh& m = levels.back();
+    const PolyAdjacency& adj = *ops.adjacency.back();
     setup_constraints(m);
     apply_curves(m, st[l + 1]);
-    const PolyAdjacency adj(m);
     for (int v = 0; v < m.n_vertices(); ++v)
       if (adj.boundary[v]) fixed_[v] = 1;
     project(m, adj, st[l + 1]);
-    if (l + 2 < L) {
-      regularize(m, adj);
-    } else {
-      // Alg. 3 step 7: regularize, then the final projection puts the finest level on the input.
-      regularize(m, adj);
+    regularize(m, adj);
+    if (l + 2 == L) {
+      // Alg. 3 step 7: the final projection puts the finest level on the input.
       ResamplingLevelStats final_stats;
       project(m, adj, final_stats);
       st[l + 1].ray_hits = final_stats.ray_hits;
@@ -424,12 +418,22 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
                     std::to_string(st[l + 1].on_curves) + " on curves");
   }
   // §4.3: analysis from the finest level down, then the synthesis the levels are stored as.
-  Hierarchy h = subdivide_hierarchy(levels[0], L);
-  for (int k = 0; k < L; ++k) h.levels[k].positions = std::move(levels[k].positions);
-  analyze(h);
+  Hierarchy h;
+  h.levels = std::move(levels);
+  h.face_base.emplace_back(h.levels[0].n_faces());
+  for (int f = 0; f < h.levels[0].n_faces(); ++f) h.face_base[0][f] = f;
+  h.face_parent.emplace_back();
+  for (int k = 1; k < L; ++k) {
+    const std::vector<int>& parent = ops.steps[k - 1]->face_parent();
+    h.face_parent.push_back(parent);
+    std::vector<int> fb(parent.size());
+    for (std::size_t f = 0; f < fb.size(); ++f) fb[f] = h.face_base[k - 1][parent[f]];
+    h.face_base.push_back(std::move(fb));
+  }
+  hierarchy_detail::analyze_with(h, ops);
   log_message(options_.log, LogLevel::debug, "hierarchy: analysis done at " +
               std::to_string(std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count()) + " s");
-  synthesize(h);
+  hierarchy_detail::synthesize_with(h, ops, 1);
   log_message(options_.log, LogLevel::debug, "hierarchy: synthesis done at " +
               std::to_string(std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count()) + " s");
   if (stats) *stats = std::move(st);

@@ -4,8 +4,7 @@
 // subdivided coarser level, synthesis, detail filtering and control point moves.
 #include "quadparam/hierarchy/multires.h"
 
-#include "hierarchy/poly_adjacency.h"
-#include "internal/subdivision.h"
+#include "hierarchy/multires_internal.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -15,10 +14,9 @@
 
 namespace quadparam {
 
-namespace {
+namespace hierarchy_detail {
 
-using hierarchy_detail::PolyAdjacency;
-using hierarchy_detail::local_frame;
+namespace {
 
 constexpr int max_levels = 10;
 
@@ -30,7 +28,8 @@ Vec3 column_dots(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
 }
 
 // Least-squares restriction: argmin |S x - fine|^2 + lambda |x - anchor|^2 by Jacobi-preconditioned
-// conjugate gradients on the normal equations, the three coordinates solved side by side.
+// conjugate gradients on the normal equations, the three coordinates solved side by side. The
+// solution only needs to be close (the details absorb the rest), so the tolerance is loose.
 std::vector<Vec3> restrict_level(const internal::CatmullClarkStep& step, const std::vector<Vec3>& fine,
                                  const std::vector<Vec3>& anchor) {
   const double lambda = 1e-6;
@@ -55,8 +54,8 @@ std::vector<Vec3> restrict_level(const internal::CatmullClarkStep& step, const s
   p = z;
   Vec3 rz = column_dots(r, z);
   const Vec3 bb = column_dots(b, b);
-  const double tol = 1e-16;
-  for (int it = 0; it < 200; ++it) {
+  const double tol = 1e-12;
+  for (int it = 0; it < 12; ++it) {
     const Vec3 rr = column_dots(r, r);
     if (rr[0] <= tol * bb[0] + 1e-300 && rr[1] <= tol * bb[1] + 1e-300 && rr[2] <= tol * bb[2] + 1e-300) break;
     const std::vector<Vec3> ap = apply_a(p);
@@ -82,40 +81,81 @@ void check_shape(const Hierarchy& h) {
     throw std::invalid_argument("hierarchy: the number of levels must be in [1, 10]");
 }
 
+void check_level(const Hierarchy& h, const LevelOperators& ops, int k) {
+  if (ops.steps[k - 1]->refined().n_vertices() != h.levels[k].n_vertices())
+    throw std::invalid_argument("hierarchy: level " + std::to_string(k) + " has no subdivision connectivity");
+}
+
 // Level k from the subdivided level k-1 and details[k] (may be empty = zero).
-void synthesize_level(const Hierarchy& h, int k, const internal::CatmullClarkStep& step, std::vector<Vec3>& out) {
-  const PolyMesh& coarse = h.levels[k - 1];
-  const std::vector<Vec3> q = step.apply(coarse.positions);
-  const PolyMesh& fine = step.refined();
+void synthesize_level(const Hierarchy& h, const LevelOperators& ops, int k, std::vector<Vec3>& out) {
+  const internal::CatmullClarkStep& step = *ops.steps[k - 1];
+  const std::vector<Vec3> q = step.apply(h.levels[k - 1].positions);
   const std::vector<Vec3>* d = static_cast<std::size_t>(k) < h.details.size() ? &h.details[k] : nullptr;
   if (d && !d->empty() && d->size() != q.size())
     throw std::invalid_argument("hierarchy: details[" + std::to_string(k) + "] has the wrong size");
-  out.resize(q.size());
   if (!d || d->empty()) {
     out = q;
     return;
   }
-  const PolyAdjacency adj(fine);
+  const PolyMesh& fine = step.refined();
+  const PolyAdjacency& adj = *ops.adjacency[k];
+  const std::vector<Vec3> areas = face_vector_areas(fine, q);
+  out.resize(q.size());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, q.size(), 1024), [&](const auto& r) {
     for (std::size_t v = r.begin(); v != r.end(); ++v)
-      out[v] = q[v] + local_frame(fine, adj, q, static_cast<int>(v)) * (*d)[v];
+      out[v] = q[v] + local_frame(fine, adj, q, areas, static_cast<int>(v)) * (*d)[v];
   });
-}
-
-void synthesize_from(Hierarchy& h, int first) {
-  for (int k = std::max(1, first); k < h.n_levels(); ++k) {
-    const internal::CatmullClarkStep step(h.levels[k - 1]);
-    if (step.refined().n_vertices() != h.levels[k].n_vertices())
-      throw std::invalid_argument("hierarchy: level " + std::to_string(k) + " has no subdivision connectivity");
-    synthesize_level(h, k, step, h.levels[k].positions);
-  }
 }
 
 } // namespace
 
+LevelOperators LevelOperators::of(const Hierarchy& h) {
+  LevelOperators ops;
+  ops.adjacency.emplace_back();
+  for (int k = 0; k + 1 < h.n_levels(); ++k) ops.push(k == 0 ? h.levels[0] : ops.steps.back()->refined());
+  return ops;
+}
+
+void LevelOperators::push(const PolyMesh& mesh) {
+  if (adjacency.empty()) adjacency.emplace_back();
+  steps.push_back(std::make_unique<internal::CatmullClarkStep>(mesh));
+  adjacency.push_back(std::make_unique<PolyAdjacency>(steps.back()->refined()));
+}
+
+void analyze_with(Hierarchy& h, const LevelOperators& ops) {
+  h.details.resize(h.n_levels());
+  h.details[0].clear();
+  for (int k = h.n_levels() - 1; k >= 1; --k) {
+    check_level(h, ops, k);
+    const internal::CatmullClarkStep& step = *ops.steps[k - 1];
+    const PolyMesh& fine = step.refined();
+    h.levels[k - 1].positions = restrict_level(step, h.levels[k].positions, h.levels[k - 1].positions);
+    const std::vector<Vec3> q = step.apply(h.levels[k - 1].positions);
+    const std::vector<Vec3> areas = face_vector_areas(fine, q);
+    const PolyAdjacency& adj = *ops.adjacency[k];
+    std::vector<Vec3>& d = h.details[k];
+    d.resize(q.size());
+    const std::vector<Vec3>& p = h.levels[k].positions;
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, q.size(), 1024), [&](const auto& r) {
+      for (std::size_t v = r.begin(); v != r.end(); ++v)
+        d[v] = local_frame(fine, adj, q, areas, static_cast<int>(v)).transpose() * (p[v] - q[v]);
+    });
+  }
+}
+
+void synthesize_with(Hierarchy& h, const LevelOperators& ops, int first) {
+  for (int k = std::max(1, first); k < h.n_levels(); ++k) {
+    check_level(h, ops, k);
+    synthesize_level(h, ops, k, h.levels[k].positions);
+  }
+}
+
+} // namespace hierarchy_detail
+
+using hierarchy_detail::LevelOperators;
+
 Hierarchy subdivide_hierarchy(const PolyMesh& base, int n_levels) {
-  if (n_levels < 1 || n_levels > max_levels)
-    throw std::invalid_argument("hierarchy: the number of levels must be in [1, 10]");
+  if (n_levels < 1 || n_levels > 10) throw std::invalid_argument("hierarchy: the number of levels must be in [1, 10]");
   Hierarchy h;
   h.levels.push_back(base);
   h.details.assign(n_levels, {});
@@ -135,34 +175,17 @@ Hierarchy subdivide_hierarchy(const PolyMesh& base, int n_levels) {
 }
 
 void analyze(Hierarchy& h) {
-  check_shape(h);
-  h.details.resize(h.n_levels());
-  h.details[0].clear();
-  for (int k = h.n_levels() - 1; k >= 1; --k) {
-    const internal::CatmullClarkStep step(h.levels[k - 1]);
-    const PolyMesh& fine = step.refined();
-    if (fine.n_vertices() != h.levels[k].n_vertices())
-      throw std::invalid_argument("hierarchy: level " + std::to_string(k) + " has no subdivision connectivity");
-    h.levels[k - 1].positions = restrict_level(step, h.levels[k].positions, h.levels[k - 1].positions);
-    const std::vector<Vec3> q = step.apply(h.levels[k - 1].positions);
-    const PolyAdjacency adj(fine);
-    std::vector<Vec3>& d = h.details[k];
-    d.resize(q.size());
-    const std::vector<Vec3>& p = h.levels[k].positions;
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, q.size(), 1024), [&](const auto& r) {
-      for (std::size_t v = r.begin(); v != r.end(); ++v)
-        d[v] = local_frame(fine, adj, q, static_cast<int>(v)).transpose() * (p[v] - q[v]);
-    });
-  }
+  hierarchy_detail::check_shape(h);
+  analyze_with(h, LevelOperators::of(h));
 }
 
 void synthesize(Hierarchy& h) {
-  check_shape(h);
-  synthesize_from(h, 1);
+  hierarchy_detail::check_shape(h);
+  synthesize_with(h, LevelOperators::of(h), 1);
 }
 
 void filter_details(Hierarchy& h, const DetailFilter& filter) {
-  check_shape(h);
+  hierarchy_detail::check_shape(h);
   if (filter.above_level < 0) throw std::invalid_argument("filter_details: above_level must be >= 0");
   for (int k = filter.above_level + 1; k < static_cast<int>(h.details.size()); ++k)
     for (Vec3& d : h.details[k]) d *= filter.scale;
@@ -170,29 +193,30 @@ void filter_details(Hierarchy& h, const DetailFilter& filter) {
 }
 
 void move_control_points(Hierarchy& h, int level, std::span<const int> vertices, std::span<const Vec3> positions) {
-  check_shape(h);
+  hierarchy_detail::check_shape(h);
   if (level < 0 || level >= h.n_levels()) throw std::invalid_argument("move_control_points: no such level");
   if (vertices.size() != positions.size())
     throw std::invalid_argument("move_control_points: vertex and position counts differ");
   PolyMesh& m = h.levels[level];
   for (int v : vertices)
     if (v < 0 || v >= m.n_vertices()) throw std::invalid_argument("move_control_points: vertex index out of range");
+  const LevelOperators ops = LevelOperators::of(h);
   if (level == 0) {
     for (std::size_t i = 0; i < vertices.size(); ++i) m.positions[vertices[i]] = positions[i];
   } else {
-    const internal::CatmullClarkStep step(h.levels[level - 1]);
+    const internal::CatmullClarkStep& step = *ops.steps[level - 1];
     const std::vector<Vec3> q = step.apply(h.levels[level - 1].positions);
-    const PolyAdjacency adj(step.refined());
+    const std::vector<Vec3> areas = hierarchy_detail::face_vector_areas(step.refined(), q);
     if (h.details.size() <= static_cast<std::size_t>(level)) h.details.resize(level + 1);
     std::vector<Vec3>& d = h.details[level];
     if (d.empty()) d.assign(q.size(), Vec3::Zero());
     for (std::size_t i = 0; i < vertices.size(); ++i) {
       const int v = vertices[i];
-      d[v] = local_frame(step.refined(), adj, q, v).transpose() * (positions[i] - q[v]);
+      d[v] = hierarchy_detail::local_frame(step.refined(), *ops.adjacency[level], q, areas, v).transpose() *
+             (positions[i] - q[v]);
     }
-    synthesize_level(h, level, step, m.positions);
   }
-  synthesize_from(h, level + 1);
+  hierarchy_detail::synthesize_with(h, ops, level == 0 ? 1 : level);
 }
 
 } // namespace quadparam

@@ -94,9 +94,27 @@ inline Vec3 vertex_area_normal(const PolyMesh& m, const PolyAdjacency& adj, cons
   return n;
 }
 
-//! Orthonormal frame (tangent, bitangent, normal) as columns, see multires.h.
-inline Eigen::Matrix3d local_frame(const PolyMesh& m, const PolyAdjacency& adj, const std::vector<Vec3>& p, int v) {
-  Vec3 n = vertex_area_normal(m, adj, p, v);
+//! Vector areas of all faces (parallel, per-face writes).
+inline std::vector<Vec3> face_vector_areas(const PolyMesh& m, const std::vector<Vec3>& p) {
+  std::vector<Vec3> a(m.n_faces());
+  tbb::parallel_for(tbb::blocked_range<int>(0, m.n_faces(), 2048), [&](const tbb::blocked_range<int>& r) {
+    for (int f = r.begin(); f != r.end(); ++f) a[f] = face_vector_area(m, p, f);
+  });
+  return a;
+}
+
+//! Unnormalized vertex normal from precomputed face vector areas (sum in incident-face order).
+inline Vec3 vertex_area_normal(const PolyAdjacency& adj, const std::vector<Vec3>& face_areas, int v) {
+  Vec3 n = Vec3::Zero();
+  for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) n += face_areas[adj.faces[k]];
+  return n;
+}
+
+//! Orthonormal frame (tangent, bitangent, normal) as columns, see multires.h; face_areas are the
+//! face vector areas of p.
+inline Eigen::Matrix3d local_frame(const PolyMesh& m, const PolyAdjacency& adj, const std::vector<Vec3>& p,
+                                   const std::vector<Vec3>& face_areas, int v) {
+  Vec3 n = vertex_area_normal(adj, face_areas, v);
   const double nn = n.norm();
   n = nn > 1e-300 ? Vec3(n / nn) : Vec3(0, 0, 1);
   Vec3 e = Vec3::Zero();

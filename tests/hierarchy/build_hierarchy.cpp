@@ -1,0 +1,176 @@
+// Progressive resampling (Alg. 3, §4.2) with arc-length constraint curves (§5): projection onto a
+// sphere (exact distance known), boundary curves of a cylinder, determinism, contract checks and
+// real scans over the domain stage (tagged [shared]).
+#include "quadparam/hierarchy/build_hierarchy.h"
+
+#include "quadparam/domain/build_domain.h"
+#include "quadparam/mesh/load.h"
+#include "quadparam/mesh/topology.h"
+#include "quadparam/metrics/surface_distance.h"
+#include "test_common.h"
+#include "test_domains.h"
+
+#include <catch2/catch.hpp>
+#include <tbb/global_control.h>
+
+#include <cmath>
+
+using namespace quadparam;
+
+namespace {
+
+TopologySummary summary_of(const PolyMesh& m) {
+  const TriangleMesh t = triangulate(m);
+  return summarize_topology(t, build_topology(t));
+}
+
+} // namespace
+
+TEST_CASE("the finest level of a quad cube over a sphere lies on the sphere", "[hierarchy]") {
+  const TriangleMesh sphere = qptest::make_icosphere(5);
+  // the icosphere's flat triangles lie between radius 1 - sagitta and 1
+  double inner = 1.0;
+  for (const auto& t : sphere.triangles)
+    inner = std::min(inner, ((sphere.positions[t[0]] + sphere.positions[t[1]] + sphere.positions[t[2]]) / 3).norm());
+  const SurfaceQuery query(sphere);
+  const Domain domain = qptest::sphere_cube_domain(1.0);
+  HierarchyOptions o;
+  o.levels = 6;
+  std::vector<ResamplingLevelStats> stats;
+  const Hierarchy h = build_hierarchy(sphere, query, domain, o, &stats);
+  REQUIRE(h.n_levels() == 6);
+  for (int k = 0; k < 6; ++k) {
+    CHECK(h.levels[k].n_faces() == 6 * (1 << (2 * k)));
+    CHECK(h.levels[k].is_all_quads());
+  }
+  REQUIRE(stats.size() == 6);
+  CHECK(stats[5].flipped_left == 0);
+  CHECK(stats[5].ray_hits > h.finest().n_vertices() / 2);
+  for (const Vec3& p : h.finest().positions) {
+    CHECK(p.norm() <= 1.0 + 1e-9);
+    CHECK(p.norm() >= inner - 1e-9);
+    CHECK(query.closest_point(p).distance < 1e-9);
+  }
+  // the finest vertices spread evenly: edge lengths within a factor of the mean
+  const PolyMesh& f = h.finest();
+  double mn = 1e9, mx = 0;
+  for (int i = 0; i < f.n_faces(); ++i) {
+    const auto fv = f.face(i);
+    for (int k = 0; k < 4; ++k) {
+      const double len = (f.positions[fv[k]] - f.positions[fv[(k + 1) % 4]]).norm();
+      mn = std::min(mn, len);
+      mx = std::max(mx, len);
+    }
+  }
+  CHECK(mx / mn < 3.0);
+  const SurfaceDistance d = measure_surface_distance(sphere, query, f);
+  CHECK(d.hausdorff < 0.0025);
+  CHECK(d.rms < 0.0005);
+  CHECK(d.flipped_faces == 0);
+  CHECK(std::abs(1 - d.volume_ratio) < 0.005);
+  const TopologySummary s = summary_of(f);
+  CHECK(s.genus == 0);
+  CHECK(s.boundary_loops == 0);
+  CHECK(s.non_manifold_edges == 0);
+}
+
+TEST_CASE("boundary vertices are resampled from the curves by arc length", "[hierarchy]") {
+  const int nq = 8, nu = 64;
+  const TriangleMesh input = qptest::make_open_cylinder(nu, 16, 0.5, 1.0);
+  const SurfaceQuery query(input);
+  const Domain domain = qptest::cylinder_domain(nq, nu, 0.5, 1.0);
+  HierarchyOptions o;
+  o.levels = 4;
+  std::vector<ResamplingLevelStats> stats;
+  const Hierarchy h = build_hierarchy(input, query, domain, o, &stats);
+  const PolyMesh& f = h.finest();
+  CHECK(stats[3].on_curves == 2 * nq * 8);
+  // level 3 splits each base edge (8 input segments) in 8: the boundary vertices are the input's
+  // boundary vertices, at angles k * 2 pi / 64
+  int boundary = 0;
+  for (const auto& e : f.sharp_edges)
+    for (int v : e) {
+      const Vec3& p = f.positions[v];
+      CHECK(std::abs(std::abs(p.z()) - 0.5) < 1e-9);
+      CHECK(std::hypot(p.x(), p.y()) == Approx(0.5).margin(1e-9));
+      const double a = std::atan2(p.y(), p.x()) / (2 * M_PI / nu);
+      CHECK(std::abs(a - std::round(a)) < 1e-6);
+      ++boundary;
+    }
+  CHECK(boundary == 2 * 2 * nq * 8);
+  const TopologySummary s = summary_of(f);
+  CHECK(s.boundary_loops == 2);
+  CHECK(s.genus == 0);
+  const SurfaceDistance d = measure_surface_distance(input, query, f);
+  CHECK(d.hausdorff < 0.0025);
+  CHECK(d.flipped_faces == 0);
+  CHECK(std::isnan(d.volume_ratio));
+}
+
+TEST_CASE("build_hierarchy is deterministic at any thread count", "[hierarchy]") {
+  const TriangleMesh sphere = qptest::make_icosphere(4);
+  const SurfaceQuery query(sphere);
+  const Domain domain = qptest::sphere_cube_domain(1.0);
+  Hierarchy a, b;
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    a = build_hierarchy(sphere, query, domain);
+  }
+  {
+    tbb::global_control two(tbb::global_control::max_allowed_parallelism, 2);
+    b = build_hierarchy(sphere, query, domain);
+  }
+  REQUIRE(a.n_levels() == b.n_levels());
+  for (int k = 0; k < a.n_levels(); ++k) {
+    CHECK(a.levels[k].positions == b.levels[k].positions);
+    CHECK(a.details[k] == b.details[k]);
+  }
+}
+
+TEST_CASE("build_hierarchy rejects bad options and domains", "[hierarchy]") {
+  const TriangleMesh sphere = qptest::make_icosphere(2);
+  const SurfaceQuery query(sphere);
+  Domain domain = qptest::sphere_cube_domain(1.0);
+  HierarchyOptions o;
+  o.levels = 0;
+  CHECK_THROWS_AS(build_hierarchy(sphere, query, domain, o), std::invalid_argument);
+  o.levels = 11;
+  CHECK_THROWS_AS(build_hierarchy(sphere, query, domain, o), std::invalid_argument);
+  o = {};
+  o.projection_bound = 0;
+  CHECK_THROWS_AS(build_hierarchy(sphere, query, domain, o), std::invalid_argument);
+  Domain bad = domain;
+  bad.base.face_vertices[0] = 99;
+  CHECK_THROWS_AS(build_hierarchy(sphere, query, bad), std::invalid_argument);
+  bad = domain;
+  ConstraintCurve c;
+  c.ends = {0, 6}; // not a sharp edge
+  c.points = {bad.base.positions[0], bad.base.positions[6]};
+  bad.base_curves.push_back(c);
+  CHECK_THROWS_AS(build_hierarchy(sphere, query, bad), std::invalid_argument);
+  Domain empty;
+  CHECK_THROWS_AS(build_hierarchy(sphere, query, empty), ProcessingError);
+}
+
+TEST_CASE("hierarchies of real scans meet the quality bounds", "[hierarchy][shared]") {
+  for (const char* name : {"fertility.obj", "camelhead.obj"}) {
+    INFO(name);
+    const TriangleMesh input = load_mesh(qptest::shared_data(name).string()).mesh;
+    const SurfaceQuery query(input);
+    const Domain domain = build_domain(input);
+    const Hierarchy h = build_hierarchy(input, query, domain);
+    const TopologySummary si = summarize_topology(input, build_topology(input));
+    for (const PolyMesh& level : h.levels) {
+      const TopologySummary s = summary_of(level);
+      CHECK(s.non_manifold_edges == 0);
+      CHECK(s.non_manifold_vertices == 0);
+      CHECK(s.genus == si.genus);
+      CHECK(s.boundary_loops == si.boundary_loops);
+    }
+    const SurfaceDistance d = measure_surface_distance(input, query, h.finest());
+    CHECK(d.hausdorff <= 0.0025);
+    CHECK(d.rms <= 0.0005);
+    CHECK(d.flipped_faces == 0);
+    if (si.boundary_loops == 0) CHECK(std::abs(1 - d.volume_ratio) <= 0.0005);
+  }
+}
