@@ -1,0 +1,187 @@
+// End-to-end: `quadparam convert` on the bundled sample and on every scan in ../shared/data, with the
+// outputs read back by third-party readers: the Khronos glTF validator and three.js's USDLoader (npm,
+// under Node), and for the [shared] cases the independent measures of ../shared/eval (Python).
+#include "test_common.h"
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+#include <sstream>
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::string q(const fs::path& p) { return "\"" + p.string() + "\""; }
+
+json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  return json::parse(in);
+}
+
+json node_json(const std::string& script, const fs::path& file) {
+  const fs::path scripts = fs::path(QUADPARAM_SOURCE_DIR) / "tests" / "e2e" / "node";
+  const auto r = qptest::run_command("node " + q(scripts / script) + " " + q(QUADPARAM_NODE_DIR) + " " + q(file), 300);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  return json::parse(r.out.substr(0, r.out.find('\n')));
+}
+
+//! Validates one glTF file: 0 errors, 0 warnings (MSFT_lod and EXT_meshopt_compression are only
+//! noted as unsupported extensions, which the validator reports as infos).
+void check_gltf_valid(const fs::path& file) {
+  const json v = node_json("validate_gltf.mjs", file);
+  INFO(file.string() << ": " << v.dump());
+  CHECK(v["errors"].get<int>() == 0);
+  CHECK(v["warnings"].get<int>() == 0);
+}
+
+//! Every output file of DESIGN.md's table for the given formats, and no staging leftovers.
+void check_output_files(const fs::path& out, int levels, bool gltf, bool usda) {
+  std::vector<std::string> names{"coarse.obj", "domain.obj", "regions.ply", "report.json", "hierarchy.qph",
+                                 "atlas_color.png", "asset.glb", "asset.usdz"};
+  for (int k = 0; k < levels; ++k) {
+    names.push_back("level" + std::to_string(k) + ".obj");
+    names.push_back("atlas_normal_level" + std::to_string(k) + ".png");
+    names.push_back("lod/level" + std::to_string(k) + ".glb");
+  }
+  if (gltf) {
+    names.push_back("asset.gltf");
+    names.push_back("asset.bin");
+  }
+  if (usda) names.push_back("asset.usda");
+  for (const auto& n : names) {
+    INFO(n);
+    CHECK(fs::is_regular_file(out / n));
+  }
+  for (const auto& e : fs::directory_iterator(out)) CHECK(e.path().filename().string().rfind(".quadparam", 0) != 0);
+}
+
+void check_report_keys(const json& r) {
+  for (const char* k : {"file", "vertices", "faces", "triangles", "boundary_loops", "genus", "genus_per_component",
+                        "components", "bbox_diagonal", "repairs"})
+    CHECK(r["input"].contains(k));
+  for (const char* k : {"coarse_faces", "quads", "valence_histogram", "irregular_vertices", "regular_fraction",
+                        "shape_number"})
+    CHECK(r["domain"].contains(k));
+  for (const char* k : {"levels", "faces_per_level", "hausdorff", "mean_distance", "rms", "volume_ratio", "flipped_faces"})
+    CHECK(r["hierarchy"].contains(k));
+  for (const char* k : {"width", "height", "charts", "utilization", "missed_texels"}) CHECK(r["atlas"].contains(k));
+  for (const char* k : {"load", "domain", "hierarchy", "bake", "export", "total"}) CHECK(r["timings_s"].contains(k));
+  CHECK(r.contains("peak_rss_mb"));
+}
+
+//! The USDZ as three.js reads it: the base mesh (variants are not composed by that reader).
+void check_usdz(const fs::path& file, const json& report) {
+  const json u = node_json("read_usd.mjs", file);
+  INFO(u.dump().substr(0, 2000));
+  REQUIRE(u["meshes"].size() >= 1);
+  CHECK(u["meshes"][0]["triangles"].get<long long>() > 0);
+  CHECK(report["domain"]["quads"].get<int>() > 0);
+}
+
+fs::path eval_script(const std::string& name) { return fs::path(QUADPARAM_EVAL_DIR) / name; }
+
+json eval_json(const std::string& cmd) {
+  const auto r = qptest::run_command("/usr/bin/python3 " + cmd, 900);
+  INFO(cmd << "\n" << r.err);
+  REQUIRE(r.exit_code == 0);
+  return json::parse(r.out);
+}
+
+//! Cross-checks report.json against ../shared/eval: HD and RMS within 10 %, |1 - volume ratio|
+//! within 10 % or 1e-4, and the domain's valence figures exactly.
+void cross_check(const fs::path& input, const fs::path& out, const json& report) {
+  const int finest = report["hierarchy"]["levels"].get<int>() - 1;
+  const json d = eval_json(q(eval_script("meshdist.py")) + " " + q(input) + " " + q(out / ("level" + std::to_string(finest) + ".obj")));
+  const json& h = report["hierarchy"];
+  INFO("meshdist: " << d.dump() << "\nreport: " << h.dump());
+  CHECK(h["hausdorff"].get<double>() == Approx(d["hausdorff"].get<double>()).epsilon(0.10));
+  const double rms_eval = std::max(d["ref_to_other"]["rms"].get<double>(), d["other_to_ref"]["rms"].get<double>());
+  CHECK(h["rms"].get<double>() == Approx(rms_eval).epsilon(0.10));
+  if (!h["volume_ratio"].is_null() && !d["volume_ratio"].is_null()) {
+    const double ours = 1 - h["volume_ratio"].get<double>(), theirs = 1 - d["volume_ratio"].get<double>();
+    CHECK(std::abs(ours - theirs) <= std::max(1e-4, 0.10 * std::abs(theirs)));
+  }
+  const json qs = eval_json(q(eval_script("quadstats.py")) + " " + q(out / "domain.obj"));
+  CHECK(qs["irregular_vertices"].get<int>() == report["domain"]["irregular_vertices"].get<int>());
+  CHECK(qs["faces"].get<int>() == report["domain"]["quads"].get<int>());
+}
+
+json convert(const fs::path& input, const fs::path& out, const std::string& extra = {}) {
+  const auto r = qptest::run_command(q(qptest::quadparam_exe()) + " convert " + q(input) + " -o " + q(out) +
+                                         " --force --quiet " + extra,
+                                     1800);
+  INFO(input.string() << ": " << r.err);
+  REQUIRE_FALSE(r.signaled);
+  REQUIRE(r.exit_code == 0);
+  return read_json(out / "report.json");
+}
+
+void convert_and_check(const std::string& scan, const std::string& extra = {}) {
+  const fs::path input = qptest::shared_data(scan);
+  const fs::path out = qptest::temp_dir("e2e-scan");
+  const json report = convert(input, out, extra);
+  check_report_keys(report);
+  check_output_files(out, report["hierarchy"]["levels"].get<int>(), false, false);
+  check_gltf_valid(out / "asset.glb");
+  check_usdz(out / "asset.usdz", report);
+  cross_check(input, out, report);
+  fs::remove_all(out);
+}
+
+} // namespace
+
+TEST_CASE("convert the bundled sample: every file with valid glTF and readable USD", "[e2e]") {
+  const fs::path input = qptest::samples_dir() / "spot_textured" / "spot.obj";
+  const fs::path out = qptest::temp_dir("e2e-sample");
+  const json report = convert(input, out, "--formats glb,gltf,usdz,usda");
+  check_report_keys(report);
+  check_output_files(out, 4, true, true);
+  check_gltf_valid(out / "asset.glb");
+  check_gltf_valid(out / "asset.gltf");
+  for (int k = 0; k < 4; ++k) check_gltf_valid(out / "lod" / ("level" + std::to_string(k) + ".glb"));
+  check_usdz(out / "asset.usdz", report);
+  check_usdz(out / "asset.usda", report);
+  CHECK(report["hierarchy"]["flipped_faces"].get<int>() == 0);
+  CHECK(report["atlas"]["utilization"].get<double>() > 0);
+  fs::remove_all(out);
+}
+
+TEST_CASE("convert the sample with compression and JPEG colour", "[e2e]") {
+  const fs::path input = qptest::samples_dir() / "spot_textured" / "spot.obj";
+  const fs::path out = qptest::temp_dir("e2e-compress");
+  convert(input, out, "--compress --texture-format jpg --levels 3 --formats glb --up-axis Z --unit-scale 0.01");
+  CHECK(fs::is_regular_file(out / "atlas_color.jpg"));
+  CHECK_FALSE(fs::exists(out / "asset.usdz"));
+  check_gltf_valid(out / "asset.glb");
+  fs::remove_all(out);
+}
+
+#define QP_SCAN_TEST(name, file, extra)                                                                  \
+  TEST_CASE("convert " file ": valid assets and a report that agrees with the independent measures", "[e2e][shared]") { \
+    convert_and_check(file, extra);                                                                      \
+  }
+
+QP_SCAN_TEST(bunny, "bunny_closed.obj", "")
+QP_SCAN_TEST(armadillo, "armadillo.obj", "")
+QP_SCAN_TEST(spot, "spot_textured/spot.obj", "")
+QP_SCAN_TEST(fertility, "fertility.obj", "")
+QP_SCAN_TEST(rocker, "rocker_arm.obj", "")
+QP_SCAN_TEST(eight, "eight.obj", "")
+QP_SCAN_TEST(pipe, "pipe.obj", "")
+QP_SCAN_TEST(bunny_holes, "bunny_original_holes.obj", "")
+QP_SCAN_TEST(camelhead, "camelhead.obj", "")
+QP_SCAN_TEST(mountain, "mountain_terrain.obj", "")
+QP_SCAN_TEST(fandisk, "fandisk.obj", "--feature-angle 40")
+QP_SCAN_TEST(springer, "springer_chess.obj", "--feature-angle 40")
+QP_SCAN_TEST(anchor, "anchor_cad.obj", "--feature-angle 40")
+QP_SCAN_TEST(igea, "igea_large.ply", "")
+QP_SCAN_TEST(gargoyle, "gargoyle_vcolor.ply", "")
+QP_SCAN_TEST(avocado_gltf, "avocado_gltf/Avocado.gltf", "")
+QP_SCAN_TEST(avocado_glb, "avocado.glb", "")
+QP_SCAN_TEST(banana, "ycb_banana/textured_simple_reoriented.obj", "")
+QP_SCAN_TEST(cube, "cube_quads.obj", "")
+QP_SCAN_TEST(tube, "tube_open.obj", "")
