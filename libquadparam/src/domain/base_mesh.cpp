@@ -100,6 +100,44 @@ BaseMesh build_base_mesh(const TriangleMesh& mesh, const SurfaceQuery& surface, 
       if (cp.found()) m.positions[v] = cp.point;
     });
   }
+  // tangential relaxation (Jacobi passes, per-vertex writes: deterministic at any thread count)
+  if (options.relaxation_passes > 0 && options.project) {
+    const int nv = m.n_vertices();
+    std::vector<std::vector<int>> nbr(nv);
+    std::map<std::uint64_t, int> edge_faces;
+    for (int f = 0; f < m.n_faces(); ++f) {
+      const auto fv = m.face(f);
+      for (std::size_t i = 0; i < fv.size(); ++i) {
+        const int a = fv[i], b = fv[(i + 1) % fv.size()];
+        ++edge_faces[key(a, b)];
+        nbr[a].push_back(b);
+      }
+    }
+    std::vector<std::uint8_t> fixed(nv, 0);
+    for (const auto& [k, n] : edge_faces)
+      if (n != 2) fixed[static_cast<int>(k >> 32)] = fixed[static_cast<int>(k & 0xffffffffu)] = 1;
+    for (const auto& e : m.sharp_edges) fixed[e[0]] = fixed[e[1]] = 1;
+    for (int v : m.sharp_vertices) fixed[v] = 1;
+    for (int v = 0; v < nv; ++v) {
+      const int kind = origin[v][0], idx = origin[v][1];
+      if (kind == 2 && coarse.vertex_tagged[idx]) fixed[v] = 1;
+      std::sort(nbr[v].begin(), nbr[v].end());
+      nbr[v].erase(std::unique(nbr[v].begin(), nbr[v].end()), nbr[v].end());
+    }
+    std::vector<Vec3> next(nv);
+    for (int pass = 0; pass < options.relaxation_passes; ++pass) {
+      tbb::parallel_for(0, nv, [&](int v) {
+        next[v] = m.positions[v];
+        if (fixed[v] || nbr[v].empty()) return;
+        Vec3 mean = Vec3::Zero();
+        for (int w : nbr[v]) mean += m.positions[w];
+        mean /= static_cast<double>(nbr[v].size());
+        const ClosestPoint cp = surface.closest_point(0.5 * (m.positions[v] + mean));
+        if (cp.found()) next[v] = cp.point;
+      });
+      m.positions.swap(next);
+    }
+  }
   std::map<std::uint64_t, int> cedge_index;
   for (int k = 0; k < static_cast<int>(cedges.size()); ++k) cedge_index[key(cedges[k][0], cedges[k][1])] = k;
   // constraint curves: every sharp coarse edge splits into two sharp M_H0 edges at its middle

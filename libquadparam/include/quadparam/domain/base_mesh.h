@@ -22,6 +22,10 @@ struct BaseMeshOptions {
   //! at the arc-length middle of their curve. true: every corner stays exactly on its input vertex
   //! and every region-border edge point at its border's middle.
   bool exact_corners = false;
+  //! Tangential relaxation of M_H0 after placement: passes of moving every untagged interior vertex
+  //! halfway to the mean of its neighbours, then back onto the input (closest point). Evens out the
+  //! quads (shape number) without leaving the surface; tagged vertices and boundaries stay. 0 = off.
+  int relaxation_passes = 3;
 };
 
 //! Result of build_base_mesh().

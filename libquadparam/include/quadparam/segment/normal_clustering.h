@@ -22,7 +22,7 @@ struct NormalClusteringOptions {
   int max_iterations = 50;
   //! ... or when fewer than this fraction of the faces changed in a pass (border faces flipping
   //! between two clusters, §6).
-  double min_change_fraction = 5e-3;
+  double min_change_fraction = 1e-2;
   //! Connected pieces smaller than this fraction of all faces (islands of scan noise) are merged
   //! into the neighbour with the longest common border whose mean normal is within
   //! merge_angle_deg; 0 = keep every piece.

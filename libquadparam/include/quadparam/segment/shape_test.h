@@ -14,19 +14,21 @@ namespace quadparam {
 
 //! Options of test_shapes(). §6 fixes the flatness tolerance and leaves the others open.
 struct ShapeTestOptions {
-  //! R3: every (smoothed) face normal within this angle (degrees) of the region's average normal.
-  //! 45 degrees: half the height-field limit, above the ~35 degree radius of the cells of the 26
-  //! cube directions, so regions produced by normal clustering pass.
-  double cone_angle_deg = 45;
+  //! R3: every (smoothed) face normal within this angle (degrees) of the region's average normal
+  //! (up to cone_outlier_fraction of the area). 60 degrees: a clear margin below the height-field
+  //! limit of 90 (orthographic texture cameras see every face at <= 60 degrees), above the ~35
+  //! degree radius of the cells of the 26 cube directions, so regions from normal clustering pass,
+  //! and tolerant of the small-scale normal noise of scans that 10 smoothing passes leave.
+  double cone_angle_deg = 60;
   //! R3: region vertices within this fraction of the model's bounding-box diagonal of the plane
   //! perpendicular to the average normal through the region's bounding-box centre (§6: 5 %).
   double flatness = 0.05;
   //! R2: boundary curves within this many average edge lengths (of the region) of the coarse edges,
   //! measured in the plane perpendicular to the average normal (so jaggedness of face boundaries,
-  //! about one edge length, is ignored, §6).
-  double boundary_tolerance = 3.0;
+  //! one or two edge lengths on scans, is ignored, §6).
+  double boundary_tolerance = 4.0;
   //! R2: interior angles of the coarse polygon may exceed 180 degrees by this much (degrees).
-  double convexity_slack_deg = 5;
+  double convexity_slack_deg = 10;
   //! R3: area fraction of the region whose normals may lie outside the cone (scan noise).
   double cone_outlier_fraction = 0.02;
 };

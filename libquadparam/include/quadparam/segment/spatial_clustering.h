@@ -17,7 +17,7 @@ struct SpatialClusteringOptions {
   //! Also stop when fewer than this fraction of the faces changed in a pass (faces on the border of
   //! two clusters flip back and forth, §6, and the batch form creeps towards its fixed point; the
   //! cleanup repairs what is left); 0 = only on no change.
-  double min_change_fraction = 1e-2;
+  double min_change_fraction = 2e-2;
 };
 
 //! Result of cluster_spatial().
