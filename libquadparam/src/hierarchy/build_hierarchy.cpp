@@ -284,18 +284,22 @@ void Resampler::project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelSt
     for (int f = 0; f < m.n_faces(); ++f)
       if (flag[f]) flipped.push_back(f);
   }
-  for (int pass = 0; pass < 20 && !flipped.empty(); ++pass) {
+  for (int pass = 0; pass < 40 && !flipped.empty(); ++pass) {
     std::vector<int> movers;
     for (int f : flipped)
-      for (int v : m.face(f)) {
-        if (fixed_[v] || on_curve_[v]) continue;
-        movers.push_back(v);
-        if (pass >= 5) // widen to the one-ring when the faces alone do not untangle
-          for (int k = adj.neighbour_offsets[v]; k < adj.neighbour_offsets[v + 1]; ++k)
-            if (!fixed_[adj.neighbours[k]] && !on_curve_[adj.neighbours[k]]) movers.push_back(adj.neighbours[k]);
-      }
+      for (int v : m.face(f)) movers.push_back(v);
+    // widen to the one-ring, then the two-ring, when the faces alone do not untangle
+    const int rings = pass >= 20 ? 2 : pass >= 5 ? 1 : 0;
+    for (int ring = 0; ring < rings; ++ring) {
+      const std::size_t n = movers.size();
+      for (std::size_t i = 0; i < n; ++i)
+        for (int k = adj.neighbour_offsets[movers[i]]; k < adj.neighbour_offsets[movers[i] + 1]; ++k)
+          movers.push_back(adj.neighbours[k]);
+    }
     std::sort(movers.begin(), movers.end());
     movers.erase(std::unique(movers.begin(), movers.end()), movers.end());
+    movers.erase(std::remove_if(movers.begin(), movers.end(), [&](int v) { return fixed_[v] || on_curve_[v]; }),
+                 movers.end());
     if (movers.empty()) break;
     const std::vector<Vec3> cur = out;
     std::vector<ClosestPoint> moved(movers.size());

@@ -124,6 +124,7 @@ SurfaceDistance measure_surface_distance(const TriangleMesh& input, const Surfac
   if (std::abs(vi) > 0 && is_closed(input) && is_closed(tm)) out.volume_ratio = signed_volume(tm) / vi;
   if (options.count_flips) {
     const std::vector<Vec3> vn = vertex_normals(input);
+    const std::vector<Vec3> fn = face_normals(input);
     std::vector<char> flipped(mesh.n_faces(), 0);
     tbb::parallel_for(tbb::blocked_range<int>(0, mesh.n_faces(), 512), [&](const tbb::blocked_range<int>& r) {
       for (int f = r.begin(); f != r.end(); ++f) {
@@ -137,7 +138,7 @@ SurfaceDistance measure_surface_distance(const TriangleMesh& input, const Surfac
         if (!c.found()) continue;
         const auto& t = input.triangles[c.triangle];
         const Vec3 n = (1 - c.u - c.v) * vn[t[0]] + c.u * vn[t[1]] + c.v * vn[t[2]];
-        flipped[f] = area.dot(n) < 0 ? 1 : 0;
+        flipped[f] = area.dot(n) < 0 && area.dot(fn[c.triangle]) < 0 ? 1 : 0;
       }
     });
     out.flipped_faces = static_cast<int>(std::count(flipped.begin(), flipped.end(), 1));

@@ -46,8 +46,9 @@ struct SurfaceDistance {
   //! Volume of the mesh over the input's (signed volumes, divergence theorem); NaN unless both are
   //! closed (no boundary edges) and the input's volume is non-zero.
   double volume_ratio = std::numeric_limits<double>::quiet_NaN();
-  //! Faces whose vector-area normal points against the input's interpolated vertex normal at the
-  //! closest input point to the face centroid (dot product < 0); -1 when not counted.
+  //! Faces whose vector-area normal points against the input's normal at the closest input point
+  //! to the face centroid: against both the interpolated vertex normal and the triangle's normal
+  //! there (dot products < 0; both, so that sharp creases do not count); -1 when not counted.
   int flipped_faces = -1;
 };
 
