@@ -55,19 +55,26 @@ void validate_asset_content(const AssetContent& content) {
     require(m.normals.size() == n && m.tangents.size() == n && m.uvs.size() == n,
             lk + "normals, tangents and uvs must have one entry per position");
     require(m.indices.size() % 3 == 0, lk + "index count is not a multiple of 3");
-    for (std::uint32_t i : m.indices) require(i < n, lk + "index out of range");
+    // Element loops test first and build the message only on failure.
+    bool ok = true;
+    for (std::uint32_t i : m.indices) ok = ok && i < n;
+    require(ok, lk + "index out of range");
     for (std::size_t i = 0; i < n; ++i)
-      require(finite(m.positions[i]) && finite(m.normals[i]) && finite(m.tangents[i]) && finite(m.uvs[i]),
-              lk + "non-finite vertex attribute");
+      ok = ok && finite(m.positions[i]) && finite(m.normals[i]) && finite(m.tangents[i]) && finite(m.uvs[i]);
+    require(ok, lk + "non-finite vertex attribute");
     require(m.vertex_source.empty() || m.vertex_source.size() == n, lk + "vertex_source size");
     require(m.triangle_face.empty() || m.triangle_face.size() == m.n_triangles(), lk + "triangle_face size");
-    for (int s : m.vertex_source) require(s >= 0, lk + "negative vertex_source");
+    for (int s : m.vertex_source) ok = ok && s >= 0;
+    require(ok, lk + "negative vertex_source");
   }
   const PolyMesh& b = content.base;
   if (b.n_faces() > 0) {
     require(b.face_offsets.back() == static_cast<int>(b.face_vertices.size()), "base face_offsets");
-    for (int v : b.face_vertices) require(v >= 0 && v < b.n_vertices(), "base face vertex out of range");
-    for (const auto& p : b.positions) require(finite(p), "base: non-finite position");
+    bool ok = true;
+    for (int v : b.face_vertices) ok = ok && v >= 0 && v < b.n_vertices();
+    require(ok, "base face vertex out of range");
+    for (const auto& p : b.positions) ok = ok && finite(p);
+    require(ok, "base: non-finite position");
     for (const auto& e : b.sharp_edges)
       require(e[0] >= 0 && e[0] < b.n_vertices() && e[1] >= 0 && e[1] < b.n_vertices(), "base sharp edge out of range");
     for (int v : b.sharp_vertices) require(v >= 0 && v < b.n_vertices(), "base sharp vertex out of range");

@@ -24,6 +24,7 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <span>
 #include <stdexcept>
 
 namespace quadparam {
@@ -141,8 +142,9 @@ class GltfBuilder {
 public:
   enum class Images { embedded, files };
 
-  GltfBuilder(const AssetContent& content, bool compress, Images images)
-      : content_(content), compress_(compress), images_(images) {}
+  // streams: every level of `content` converted by convert_level() (shared between the assets).
+  GltfBuilder(const AssetContent& content, const std::vector<LevelStreams>& streams, bool compress, Images images)
+      : content_(content), streams_(streams), compress_(compress), images_(images) {}
 
   // levels: the level indices this asset holds; lod_chain: finest node lists the others.
   void build(const std::vector<int>& levels, bool lod_chain, const std::string& bin_uri);
@@ -151,7 +153,7 @@ public:
   const std::vector<std::uint8_t>& bin() const { return bin_; }
 
 private:
-  int add_view(const std::vector<std::uint8_t>& bytes, int target, int stride);
+  int add_view(std::span<const std::uint8_t> bytes, int target, int stride);
   int add_vertex_view(const std::vector<std::uint8_t>& bytes, std::size_t count, int stride);
   int add_index_view(const std::vector<std::uint8_t>& bytes, std::size_t count, int index_size,
                      const std::vector<std::uint32_t>& indices);
@@ -160,6 +162,7 @@ private:
   int add_image(const std::string& name, const EncodedImage& image, const std::string& file_name);
 
   const AssetContent& content_;
+  const std::vector<LevelStreams>& streams_;
   bool compress_;
   Images images_;
   Json doc_;
@@ -167,7 +170,7 @@ private:
   std::size_t fallback_size_ = 0; // buffer 1 (compressed assets only)
 };
 
-int GltfBuilder::add_view(const std::vector<std::uint8_t>& bytes, int target, int stride) {
+int GltfBuilder::add_view(std::span<const std::uint8_t> bytes, int target, int stride) {
   pad_to(bin_, 4);
   Json view;
   view["buffer"] = 0;
@@ -257,11 +260,10 @@ Json GltfBuilder::add_mesh_primitive(const LevelStreams& s, int material, const 
   const std::size_t n = s.n_vertices();
   Json attributes;
   std::vector<std::uint8_t> bytes;
+  bytes.reserve(std::max(8 * n, 4 * s.indices.size()));
   if (!compress_) {
     auto float_view = [&](const std::vector<float>& v) {
-      bytes.resize(v.size() * sizeof(float));
-      std::memcpy(bytes.data(), v.data(), bytes.size());
-      return add_vertex_view(bytes, n, 0);
+      return add_view({reinterpret_cast<const std::uint8_t*>(v.data()), v.size() * sizeof(float)}, kArrayBuffer, 0);
     };
     Json pos{{"bufferView", float_view(s.positions)}, {"componentType", kFloat}, {"count", n}, {"type", "VEC3"}};
     pos["min"] = number_array({s.min[0], s.min[1], s.min[2]});
@@ -378,11 +380,13 @@ void GltfBuilder::build(const std::vector<int>& levels, bool lod_chain, const st
   doc_["bufferViews"] = Json::array();
   doc_["buffers"] = Json::array();
 
-  std::vector<LevelStreams> streams;
-  streams.reserve(levels.size());
-  for (int k : levels) streams.push_back(convert_level(content_.levels[k], content_.up_axis, content_.unit_scale));
   std::vector<const LevelStreams*> stream_ptrs;
-  for (const auto& s : streams) stream_ptrs.push_back(&s);
+  std::size_t reserve = 0;
+  for (int k : levels) {
+    stream_ptrs.push_back(&streams_[k]);
+    reserve += streams_[k].n_vertices() * 48 + streams_[k].indices.size() * 4 + 64 + content_.normal_maps[k].bytes.size();
+  }
+  bin_.reserve(reserve + content_.color.bytes.size() + 64);
   const PositionGrid grid = compress_ ? make_grid(stream_ptrs) : PositionGrid{};
 
   // Textures: 0 = colour atlas (shared), then one normal map per level of this asset.
@@ -404,7 +408,7 @@ void GltfBuilder::build(const std::vector<int>& levels, bool lod_chain, const st
     doc_["materials"].push_back(std::move(material));
     Json mesh;
     mesh["name"] = "level" + std::to_string(k);
-    mesh["primitives"] = Json::array({add_mesh_primitive(streams[i], static_cast<int>(i), grid)});
+    mesh["primitives"] = Json::array({add_mesh_primitive(streams_[k], static_cast<int>(i), grid)});
     doc_["meshes"].push_back(std::move(mesh));
   }
   for (std::size_t j = 0; j < order.size(); ++j) {
@@ -440,13 +444,13 @@ void GltfBuilder::build(const std::vector<int>& levels, bool lod_chain, const st
   }
 }
 
-std::vector<std::uint8_t> glb_container(const std::string& json, const std::vector<std::uint8_t>& bin) {
+// GLB header and JSON chunk (+ BIN chunk header); the BIN data and its padding follow.
+std::vector<std::uint8_t> glb_head(const std::string& json, const std::vector<std::uint8_t>& bin) {
   std::vector<std::uint8_t> out;
   const std::size_t json_len = (json.size() + 3) / 4 * 4;
   const std::size_t bin_len = (bin.size() + 3) / 4 * 4;
   const std::size_t total = 12 + 8 + json_len + (bin.empty() ? 0 : 8 + bin_len);
   if (total > 0xffffffffu) throw ProcessingError("glTF: GLB larger than 4 GiB");
-  out.reserve(total);
   append_pod(out, std::uint32_t(0x46546C67)); // "glTF"
   append_pod(out, std::uint32_t(2));
   append_pod(out, static_cast<std::uint32_t>(total));
@@ -457,10 +461,34 @@ std::vector<std::uint8_t> glb_container(const std::string& json, const std::vect
   if (!bin.empty()) {
     append_pod(out, static_cast<std::uint32_t>(bin_len));
     append_pod(out, std::uint32_t(0x004E4942)); // "BIN\0"
-    out.insert(out.end(), bin.begin(), bin.end());
-    pad_to(out, 4, 0);
   }
   return out;
+}
+
+std::size_t bin_padding(const std::vector<std::uint8_t>& bin) { return (4 - bin.size() % 4) % 4; }
+
+std::vector<std::uint8_t> glb_container(const std::string& json, const std::vector<std::uint8_t>& bin) {
+  std::vector<std::uint8_t> out = glb_head(json, bin);
+  out.reserve(out.size() + bin.size() + 4);
+  out.insert(out.end(), bin.begin(), bin.end());
+  out.insert(out.end(), bin_padding(bin), 0);
+  return out;
+}
+
+void write_glb_file(const std::filesystem::path& path, const std::string& json, const std::vector<std::uint8_t>& bin) {
+  const std::vector<std::uint8_t> head = glb_head(json, bin);
+  const char zeros[4] = {0, 0, 0, 0};
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (out) out.write(reinterpret_cast<const char*>(head.data()), static_cast<std::streamsize>(head.size()));
+  if (out) out.write(reinterpret_cast<const char*>(bin.data()), static_cast<std::streamsize>(bin.size()));
+  if (out) out.write(zeros, static_cast<std::streamsize>(bin_padding(bin)));
+  if (!out) throw ProcessingError("cannot write " + path.string());
+}
+
+std::vector<LevelStreams> convert_levels(const AssetContent& content, const std::vector<int>& levels) {
+  std::vector<LevelStreams> streams(content.levels.size());
+  for (int k : levels) streams[k] = convert_level(content.levels[k], content.up_axis, content.unit_scale);
+  return streams;
 }
 
 void write_file(const std::filesystem::path& path, const void* data, std::size_t size) {
@@ -491,9 +519,10 @@ std::vector<std::uint8_t> make_glb(const AssetContent& content, const GlbSelecti
     throw std::invalid_argument("glTF: this build has no meshoptimizer (EXT_meshopt_compression)");
   if (selection.level >= static_cast<int>(content.levels.size()) || selection.level < -1)
     throw std::invalid_argument("glTF: level " + std::to_string(selection.level) + " out of range");
-  GltfBuilder builder(content, selection.compress, GltfBuilder::Images::embedded);
-  if (selection.level < 0) builder.build(all_levels(content), true, "");
-  else builder.build({selection.level}, false, "");
+  const std::vector<int> levels = selection.level < 0 ? all_levels(content) : std::vector<int>{selection.level};
+  const std::vector<LevelStreams> streams = convert_levels(content, levels);
+  GltfBuilder builder(content, streams, selection.compress, GltfBuilder::Images::embedded);
+  builder.build(levels, selection.level < 0, "");
   return glb_container(builder.json().dump(), builder.bin());
 }
 
@@ -508,22 +537,26 @@ AssetFiles write_gltf_assets(const AssetContent& content, const std::filesystem:
     result.files.push_back(name);
     log_message(options.log, LogLevel::info, "glTF: wrote " + name + " (" + std::to_string(bytes) + " bytes)");
   };
+  const std::vector<LevelStreams> streams = convert_levels(content, all_levels(content));
   if (options.write_glb) {
-    const auto glb = make_glb(content, {-1, options.compress});
-    write_file(directory / "asset.glb", glb.data(), glb.size());
-    written("asset.glb", glb.size());
+    GltfBuilder builder(content, streams, options.compress, GltfBuilder::Images::embedded);
+    builder.build(all_levels(content), true, "");
+    const std::string json = builder.json().dump();
+    write_glb_file(directory / "asset.glb", json, builder.bin());
+    written("asset.glb", std::filesystem::file_size(directory / "asset.glb"));
   }
   if (options.write_lod_files) {
     std::filesystem::create_directories(directory / "lod");
     for (std::size_t k = 0; k < content.levels.size(); ++k) {
-      const auto glb = make_glb(content, {static_cast<int>(k), options.compress});
+      GltfBuilder builder(content, streams, options.compress, GltfBuilder::Images::embedded);
+      builder.build({static_cast<int>(k)}, false, "");
       const std::string name = "lod/level" + std::to_string(k) + ".glb";
-      write_file(directory / name, glb.data(), glb.size());
-      written(name, glb.size());
+      write_glb_file(directory / name, builder.json().dump(), builder.bin());
+      written(name, std::filesystem::file_size(directory / name));
     }
   }
   if (options.write_gltf) {
-    GltfBuilder builder(content, options.compress, GltfBuilder::Images::files);
+    GltfBuilder builder(content, streams, options.compress, GltfBuilder::Images::files);
     builder.build(all_levels(content), true, "asset.bin");
     const std::string text = builder.json().dump(1, '\t') + "\n";
     write_file(directory / "asset.bin", builder.bin().data(), builder.bin().size());

@@ -308,6 +308,9 @@ std::string make_usda(const AssetContent& content) {
   const bool base_has_creases = has_base && (!base.crease_lengths.empty() || !base.corner_indices.empty());
 
   UsdaText t;
+  std::size_t estimate = 1 << 16;
+  for (const LevelMesh& m : content.levels) estimate += m.n_vertices() * 120 + m.indices.size() * 16;
+  t.str().reserve(estimate);
   t.line(0, "#usda 1.0");
   t.line(0, "(");
   t.line(1, "defaultPrim = \"root\"");
@@ -354,14 +357,21 @@ std::string make_usda(const AssetContent& content) {
   return std::move(t.str());
 }
 
-std::vector<std::uint8_t> make_usdz(const AssetContent& content) {
-  const std::string layer = make_usda(content);
+namespace {
+// The usdz files: the root layer first, then the textures under textures/ (spans into `layer` and
+// `content`).
+std::vector<internal::ZipEntry> usdz_entries(const AssetContent& content, const std::string& layer) {
   std::vector<internal::ZipEntry> entries;
   entries.push_back({"asset.usda", {reinterpret_cast<const std::uint8_t*>(layer.data()), layer.size()}});
   entries.push_back({"textures/" + color_texture_name(content.color.mime_type), content.color.bytes});
   for (std::size_t k = 0; k < content.normal_maps.size(); ++k)
     entries.push_back({"textures/" + normal_texture_name(static_cast<int>(k)), content.normal_maps[k].bytes});
-  return internal::make_usdz_archive(entries);
+  return entries;
+}
+} // namespace
+
+std::vector<std::uint8_t> make_usdz(const AssetContent& content) {
+  return internal::make_usdz_archive(usdz_entries(content, make_usda(content)));
 }
 
 AssetFiles write_usd_assets(const AssetContent& content, const std::filesystem::path& directory,
@@ -373,13 +383,19 @@ AssetFiles write_usd_assets(const AssetContent& content, const std::filesystem::
     result.files.push_back(name);
     log_message(options.log, LogLevel::info, "USD: wrote " + name + " (" + std::to_string(bytes) + " bytes)");
   };
+  if (!options.write_usdz && !options.write_usda) return result;
+  const std::string layer = make_usda(content);
   if (options.write_usdz) {
-    const auto usdz = make_usdz(content);
-    write_bytes(directory / "asset.usdz", usdz.data(), usdz.size());
-    written("asset.usdz", usdz.size());
+    const std::filesystem::path path = directory / "asset.usdz";
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    internal::write_usdz_archive(usdz_entries(content, layer), [&](const std::uint8_t* data, std::size_t size) {
+      if (out) out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+    });
+    out.close();
+    if (!out) throw ProcessingError("cannot write " + path.string());
+    written("asset.usdz", std::filesystem::file_size(path));
   }
   if (options.write_usda) {
-    const std::string layer = make_usda(content);
     write_bytes(directory / "asset.usda", layer.data(), layer.size());
     written("asset.usda", layer.size());
     for (const std::string& name : write_texture_files(content, directory / "textures"))

@@ -18,14 +18,18 @@ constexpr std::uint16_t kPaddingId = 0x1986; // extra-field id OpenUSD uses for 
 constexpr std::uint16_t kDosTime = 0;        // 00:00:00
 constexpr std::uint16_t kDosDate = 0x21;     // 1980-01-01
 
-std::array<std::uint32_t, 256> make_crc_table() {
-  std::array<std::uint32_t, 256> table{};
+// Slicing-by-4 tables: t[0] is the classic byte table, t[j][i] = CRC of byte i followed by j zeros.
+using CrcTables = std::array<std::array<std::uint32_t, 256>, 4>;
+CrcTables make_crc_tables() {
+  CrcTables t{};
   for (std::uint32_t i = 0; i < 256; ++i) {
     std::uint32_t c = i;
     for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-    table[i] = c;
+    t[0][i] = c;
   }
-  return table;
+  for (std::uint32_t i = 0; i < 256; ++i)
+    for (int j = 1; j < 4; ++j) t[j][i] = (t[j - 1][i] >> 8) ^ t[0][t[j - 1][i] & 0xffu];
+  return t;
 }
 
 void put16(std::vector<std::uint8_t>& out, std::uint16_t v) {
@@ -45,29 +49,45 @@ struct Written {
 } // namespace
 
 std::uint32_t crc32(std::span<const std::uint8_t> data) {
-  static const std::array<std::uint32_t, 256> table = make_crc_table();
+  static const CrcTables t = make_crc_tables();
   std::uint32_t c = 0xFFFFFFFFu;
-  for (std::uint8_t b : data) c = table[(c ^ b) & 0xffu] ^ (c >> 8);
+  const std::uint8_t* p = data.data();
+  std::size_t n = data.size();
+  for (; n >= 4; n -= 4, p += 4) {
+    c ^= std::uint32_t(p[0]) | std::uint32_t(p[1]) << 8 | std::uint32_t(p[2]) << 16 | std::uint32_t(p[3]) << 24;
+    c = t[3][c & 0xffu] ^ t[2][(c >> 8) & 0xffu] ^ t[1][(c >> 16) & 0xffu] ^ t[0][c >> 24];
+  }
+  for (; n > 0; --n, ++p) c = t[0][(c ^ *p) & 0xffu] ^ (c >> 8);
   return c ^ 0xFFFFFFFFu;
 }
 
-std::vector<std::uint8_t> make_usdz_archive(const std::vector<ZipEntry>& entries) {
-  if (entries.size() >= 0xffff) throw ProcessingError("usdz: too many files for a zip32 archive");
+std::size_t usdz_archive_bound(const std::vector<ZipEntry>& entries) {
   std::size_t total = 22;
   for (const ZipEntry& e : entries) total += 30 + 46 + 2 * e.name.size() + kAlignment + 4 + e.data.size();
-  if (total > std::numeric_limits<std::uint32_t>::max()) throw ProcessingError("usdz: archive larger than 4 GiB");
+  return total;
+}
 
+void write_usdz_archive(const std::vector<ZipEntry>& entries, const ByteSink& sink) {
+  if (entries.size() >= 0xffff) throw ProcessingError("usdz: too many files for a zip32 archive");
+  if (usdz_archive_bound(entries) > std::numeric_limits<std::uint32_t>::max())
+    throw ProcessingError("usdz: archive larger than 4 GiB");
+
+  std::size_t position = 0; // bytes emitted so far
   std::vector<std::uint8_t> out;
-  out.reserve(total);
+  auto flush = [&] {
+    sink(out.data(), out.size());
+    position += out.size();
+    out.clear();
+  };
   std::vector<Written> written;
   for (const ZipEntry& e : entries) {
     Written w;
     w.crc = crc32(e.data);
     w.size = static_cast<std::uint32_t>(e.data.size());
-    w.header_offset = static_cast<std::uint32_t>(out.size());
+    w.header_offset = static_cast<std::uint32_t>(position + out.size());
     // Extra field padding so that the data starts on a 64-byte boundary; a padding field needs at
     // least its 4-byte header.
-    const std::size_t data_start = out.size() + 30 + e.name.size();
+    const std::size_t data_start = position + out.size() + 30 + e.name.size();
     std::size_t pad = (kAlignment - data_start % kAlignment) % kAlignment;
     if (pad > 0 && pad < 4) pad += kAlignment;
     put32(out, 0x04034b50u);
@@ -87,10 +107,12 @@ std::vector<std::uint8_t> make_usdz_archive(const std::vector<ZipEntry>& entries
       put16(out, static_cast<std::uint16_t>(pad - 4));
       out.insert(out.end(), pad - 4, 0);
     }
-    out.insert(out.end(), e.data.begin(), e.data.end());
+    flush();
+    sink(e.data.data(), e.data.size());
+    position += e.data.size();
     written.push_back(w);
   }
-  const auto directory_offset = static_cast<std::uint32_t>(out.size());
+  const auto directory_offset = static_cast<std::uint32_t>(position);
   for (std::size_t i = 0; i < entries.size(); ++i) {
     const ZipEntry& e = entries[i];
     const Written& w = written[i];
@@ -113,7 +135,7 @@ std::vector<std::uint8_t> make_usdz_archive(const std::vector<ZipEntry>& entries
     put32(out, w.header_offset);
     out.insert(out.end(), e.name.begin(), e.name.end());
   }
-  const auto directory_size = static_cast<std::uint32_t>(out.size() - directory_offset);
+  const auto directory_size = static_cast<std::uint32_t>(out.size());
   put32(out, 0x06054b50u);
   put16(out, 0);
   put16(out, 0);
@@ -122,6 +144,13 @@ std::vector<std::uint8_t> make_usdz_archive(const std::vector<ZipEntry>& entries
   put32(out, directory_size);
   put32(out, directory_offset);
   put16(out, 0); // comment length
+  flush();
+}
+
+std::vector<std::uint8_t> make_usdz_archive(const std::vector<ZipEntry>& entries) {
+  std::vector<std::uint8_t> out;
+  out.reserve(usdz_archive_bound(entries));
+  write_usdz_archive(entries, [&](const std::uint8_t* data, std::size_t size) { out.insert(out.end(), data, data + size); });
   return out;
 }
 

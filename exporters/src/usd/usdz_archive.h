@@ -1,6 +1,7 @@
 #pragma once
 // Private: the usdz container (an uncompressed zip archive) of the USD writer.
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <string>
 #include <vector>
@@ -22,5 +23,13 @@ std::uint32_t crc32(std::span<const std::uint8_t> data);
 //! extra field, id 0x1986), fixed DOS time stamps (1980-01-01 00:00) for deterministic bytes.
 //! \throw ProcessingError when the archive would exceed the 4 GiB / 65535-entry zip32 limits.
 std::vector<std::uint8_t> make_usdz_archive(const std::vector<ZipEntry>& entries);
+
+//! Receives consecutive pieces of an archive.
+using ByteSink = std::function<void(const std::uint8_t* data, std::size_t size)>;
+
+//! The same archive as make_usdz_archive(), handed to `sink` piece by piece (file data is passed
+//! through without copies).
+//! \throw ProcessingError as make_usdz_archive().
+void write_usdz_archive(const std::vector<ZipEntry>& entries, const ByteSink& sink);
 
 } // namespace quadparam::internal
