@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -30,6 +31,7 @@ bool same_domain(const Domain& a, const Domain& b) {
 int main(int argc, char** argv) {
   int threads = 0, target = 0, repeat = 1;
   bool check_threads = false, verbose = false;
+  int subdivide = 0; // 1-to-4 midpoint subdivisions of every input (to make a 1M-face scan)
   std::vector<std::string> files;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::atoi(argv[++i]);
@@ -37,6 +39,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--check-threads")) check_threads = true;
     else if (!std::strcmp(argv[i], "-v")) verbose = true;
+    else if (!std::strcmp(argv[i], "--subdivide") && i + 1 < argc) subdivide = std::atoi(argv[++i]);
     else files.push_back(argv[i]);
   }
   std::unique_ptr<tbb::global_control> gc;
@@ -53,7 +56,29 @@ int main(int argc, char** argv) {
       std::printf("%-28s load failed: %s\n", std::filesystem::path(file).filename().c_str(), e.what());
       continue;
     }
-    const TriangleMesh& mesh = lr.mesh;
+    TriangleMesh& mesh = lr.mesh;
+    for (int s = 0; s < subdivide; ++s) {
+      std::map<std::pair<int, int>, int> mid;
+      auto midpoint = [&](int a, int b) {
+        const auto k = std::minmax(a, b);
+        auto it = mid.find(k);
+        if (it != mid.end()) return it->second;
+        mesh.positions.push_back(0.5 * (mesh.positions[a] + mesh.positions[b]));
+        return mid[k] = static_cast<int>(mesh.positions.size()) - 1;
+      };
+      std::vector<std::array<int, 3>> tris;
+      for (const auto& t : mesh.triangles) {
+        const int ab = midpoint(t[0], t[1]), bc = midpoint(t[1], t[2]), ca = midpoint(t[2], t[0]);
+        tris.push_back({t[0], ab, ca});
+        tris.push_back({ab, t[1], bc});
+        tris.push_back({ca, bc, t[2]});
+        tris.push_back({ab, bc, ca});
+      }
+      mesh.triangles.swap(tris);
+      mesh.colors.clear();
+      mesh.corner_uvs.clear();
+      mesh.triangle_texture.clear();
+    }
     const TopologySummary in = summarize_topology(mesh, build_topology(mesh));
     DomainOptions opt;
     opt.target_patches = target;

@@ -172,7 +172,7 @@ CleanupResult cleanup_regions(const TriangleMesh& mesh, const MeshTopology& topo
                               const CleanupOptions& options) {
   CleanupResult out;
   const int n_tri = static_cast<int>(mesh.triangles.size());
-  const int min_faces = options.min_region_faces > 0 ? options.min_region_faces : std::max(1, n_tri / 1000);
+  const int min_faces = options.min_region_faces > 0 ? options.min_region_faces : std::max(8, n_tri / 1000);
   Cleaner cleaner(mesh, topology, normals, blocked, options);
   const std::span<const Vec3> raw_normals = normals; // R3 on the smoothed normals (see ShapeTestOptions)
   out.merges += merge_tiny_regions(topology, partition, min_faces, normals, options.shape.cone_angle_deg, blocked);

@@ -22,8 +22,8 @@ struct CleanupOptions {
   //! Rounds of test-and-split; after them failing R2/R3 regions are accepted as they are.
   int max_rounds = 8;
   //! Regions with fewer faces are merged into a compatible neighbour (merge_tiny_regions()) and
-  //! are never split for R2/R3 unless they have twice as many. 0 = automatic: faces / 1000 (1 = no
-  //! merging, below 2000 faces).
+  //! are never split for R2/R3 unless they have twice as many. 0 = automatic: max(8, faces / 1000)
+  //! (coarse meshes are not cut into single triangles).
   int min_region_faces = 0;
   //! Rounds of forced splitting of regions that are still not disks after max_rounds (R1 is
   //! required for a valid coarse mesh). Each round splits every such region into >= 2 pieces.
