@@ -178,8 +178,11 @@ private:
     } else if (!raw_.corner_uv.empty()) {
       raw_.corner_uv.insert(raw_.corner_uv.end(), corners_.size(), -1);
     }
-    if (current_material_ >= 0 && raw_.face_material.empty()) raw_.face_material.assign(face, -1);
-    if (!raw_.face_material.empty()) raw_.face_material.push_back(current_material_);
+    if (current_material_ >= 0 && !any_material_) {
+      raw_.face_material.assign(face, -1);
+      any_material_ = true;
+    }
+    if (any_material_) raw_.face_material.push_back(current_material_);
     raw_.face_offsets.push_back(static_cast<int>(raw_.corner_vertex.size()));
   }
 
@@ -313,6 +316,7 @@ private:
   std::vector<long long> corners_, uv_corners_;
   long long max_vertex_ref_ = -1, max_uv_ref_ = -1;
   int current_material_ = -1;
+  bool any_material_ = false;
   std::vector<std::string> material_names_;
   std::map<std::string, int> material_by_name_;
   std::vector<std::string> mtllibs_;

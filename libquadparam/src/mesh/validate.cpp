@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <numeric>
 #include <stdexcept>
@@ -18,6 +19,12 @@ namespace {
 
 std::string count_text(long long n, const char* one, const char* many) {
   return std::to_string(n) + " " + (n == 1 ? one : many);
+}
+
+std::string short_number(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", x);
+  return buf;
 }
 
 int find_root(std::vector<int>& parent, int x) {
@@ -65,6 +72,8 @@ private:
     if ((!m_.colors.empty() && m_.colors.size() != nv) || (!m_.corner_uvs.empty() && m_.corner_uvs.size() != nt) ||
         (!m_.triangle_texture.empty() && m_.triangle_texture.size() != nt))
       throw std::invalid_argument("validate_mesh: attribute arrays do not match the vertex/triangle counts");
+    for (int v : m_.file_vertex_to_vertex)
+      if (v < -1 || v >= static_cast<int>(nv)) throw std::invalid_argument("validate_mesh: file_vertex_to_vertex holds an invalid vertex");
     if (m_.file_vertex_to_vertex.empty()) {
       m_.file_vertex_to_vertex.resize(nv);
       std::iota(m_.file_vertex_to_vertex.begin(), m_.file_vertex_to_vertex.end(), 0);
@@ -87,8 +96,8 @@ private:
       for (int k = 0; k < 3; ++k) {
         if (!std::isfinite(p[k])) reject("vertex " + std::to_string(v) + " has a non-finite coordinate (NaN or Inf)");
         if (std::abs(p[k]) > options_.max_abs_coordinate)
-          reject("vertex " + std::to_string(v) + " has a coordinate of magnitude " + std::to_string(std::abs(p[k])) +
-                 " (limit " + std::to_string(options_.max_abs_coordinate) + ")");
+          reject("vertex " + std::to_string(v) + " has a coordinate of magnitude " + short_number(std::abs(p[k])) +
+                 " (limit " + short_number(options_.max_abs_coordinate) + ")");
       }
     }
     const auto box = bounding_box(m_.positions);
