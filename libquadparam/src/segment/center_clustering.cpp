@@ -8,6 +8,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
+#include <algorithm>
 #include <limits>
 
 namespace quadparam::internal {
@@ -36,13 +37,28 @@ CenterClusteringRun cluster_centers(std::span<const Vec3> data, std::span<const 
   std::vector<double> sums(3 * static_cast<std::size_t>(k));
   std::vector<int> counts(k);
   const int max_iter = std::max(1, options.max_iterations);
+  // Exact pruning (Elkan's bound): if an item is closer to its current centre c than half the
+  // distance from c to every other centre, c is its unique nearest centre and the search is skipped.
+  // The result is the one of the full search, so determinism is untouched.
+  std::vector<double> half_gap2(k, 0.0);
+  const bool prune = k <= 4096;
   for (int iter = 0; iter < max_iter; ++iter) {
     if (grid_mode) grid.build(centers);
+    if (prune) {
+      tbb::parallel_for(0, k, [&](int c) {
+        double m = std::numeric_limits<double>::infinity();
+        for (int j = 0; j < k; ++j)
+          if (j != c) m = std::min(m, (centers[c] - centers[j]).squaredNorm());
+        half_gap2[c] = 0.25 * m;
+      });
+    }
     const int changed = tbb::parallel_reduce(
         tbb::blocked_range<int>(0, n, 1024), 0,
         [&](const tbb::blocked_range<int>& range, int acc) {
           for (int i = range.begin(); i < range.end(); ++i) {
             const Vec3& d = data[items[i]];
+            const int prev = run.labels[i];
+            if (prune && prev >= 0 && (centers[prev] - d).squaredNorm() < half_gap2[prev]) continue;
             int best = -1;
             if (grid_mode) {
               best = grid.nearest(d, nullptr, run.labels[i]);
