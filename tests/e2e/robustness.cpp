@@ -27,6 +27,7 @@
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <thread>
+#include <tuple>
 #include <unistd.h>
 
 namespace fs = std::filesystem;
@@ -63,7 +64,21 @@ struct SpawnOptions {
   //! Send this signal after signal_after_s seconds (0: none).
   int signal = 0;
   double signal_after_s = 0;
+  //! If set: send the signal only once the child holds this file open (it is reading its input),
+  //! so the signal surely lands inside main, after the interrupt handler was installed.
+  fs::path signal_when_open;
 };
+
+//! Whether process pid has the file open (a link in /proc/pid/fd resolves to it).
+bool holds_open(pid_t pid, const fs::path& file) {
+  std::error_code ec;
+  const fs::path fd_dir = fs::path("/proc") / std::to_string(pid) / "fd";
+  for (auto it = fs::directory_iterator(fd_dir, ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
+    std::error_code e2;
+    if (fs::read_symlink(it->path(), e2) == file) return true;
+  }
+  return false;
+}
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -108,7 +123,8 @@ Proc run_quadparam(const std::vector<std::string>& args, const SpawnOptions& opt
     const pid_t w = ::wait4(pid, &status, WNOHANG, &ru);
     if (w == pid) break;
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (opt.signal != 0 && !r.signal_sent && elapsed >= opt.signal_after_s) {
+    if (opt.signal != 0 && !r.signal_sent && elapsed >= opt.signal_after_s &&
+        (opt.signal_when_open.empty() || holds_open(pid, opt.signal_when_open))) {
       ::kill(pid, opt.signal);
       r.signal_sent = true;
     }
@@ -116,7 +132,7 @@ Proc run_quadparam(const std::vector<std::string>& args, const SpawnOptions& opt
       r.timed_out = true;
       ::kill(pid, SIGKILL);
     }
-    std::this_thread::sleep_for(std::chrono::microseconds(500));
+    std::this_thread::sleep_for(std::chrono::microseconds(opt.signal_when_open.empty() ? 500 : 100));
   }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.max_rss_mb = ru.ru_maxrss / 1024;
@@ -380,6 +396,38 @@ TEST_CASE("valid but unkind meshes convert or are refused cleanly, within time a
   fs::remove_all(dir);
 }
 
+TEST_CASE("the domain does not depend on the scale or position of the input", "[e2e][robustness]") {
+  // Same shape at 1e-7 scale, unit scale, 1e6 scale and a 1e6 offset: every tolerance of the
+  // pipeline is relative to the model, so the coarse mesh must come out about the same.
+  const fs::path dir = qptest::temp_dir("robust-scale");
+  const Poly shape = from_triangles(qptest::make_torus(48, 24));
+  std::map<std::string, long long> coarse, quads;
+  for (const auto& [name, scale, offset] : std::vector<std::tuple<std::string, double, Vec3>>{
+           {"unit", 1.0, Vec3::Zero()}, {"1e-7", 1e-7, Vec3::Zero()}, {"1e6", 1e6, Vec3::Zero()},
+           {"offset1e6", 1.0, Vec3(1e6, 1e6, -1e6)}}) {
+    const fs::path in = dir / ("torus_" + name + ".obj");
+    write_poly_obj(in, transformed(shape, scale, offset));
+    const fs::path out = dir / ("out_" + name);
+    const Proc r = run_quadparam({"domain", in.string(), "-o", out.string(), "--quiet"});
+    INFO(name << ": exit " << r.exit_code << " " << r.err);
+    REQUIRE(r.exit_code == 0);
+    const std::string report = slurp(out / "report.json");
+    auto number_after = [&](const std::string& key) {
+      const auto at = report.find("\"" + key + "\"");
+      REQUIRE(at != std::string::npos);
+      return std::stoll(report.substr(report.find(':', at) + 1));
+    };
+    coarse[name] = number_after("coarse_faces");
+    quads[name] = number_after("quads");
+    std::printf("robustness: torus at %-10s coarse faces %lld, quads %lld\n", name.c_str(), coarse[name], quads[name]);
+  }
+  for (const auto& [name, n] : coarse) {
+    INFO(name << ": " << n << " coarse faces vs " << coarse["unit"] << " at unit scale");
+    CHECK(std::abs(static_cast<double>(n - coarse["unit"])) <= 0.25 * static_cast<double>(coarse["unit"]) + 2);
+  }
+  fs::remove_all(dir);
+}
+
 TEST_CASE("a failing run leaves an existing output folder exactly as it was", "[e2e][robustness]") {
   const fs::path dir = qptest::temp_dir("robust-failkeep");
   // Every face degenerate: valid syntax, nothing to parameterize.
@@ -585,23 +633,32 @@ TEST_CASE("SIGINT and SIGTERM during a run leave no partial files and exit non-z
 
   struct Case {
     int sig;
-    double at_s;
-    bool existing_outdir;
+    double at_s;           //!< seconds after the start (or after the input was opened)
+    bool existing_outdir;  //!< OUTDIR holds user files, run with --force
+    bool when_loading;     //!< wait until the run holds its input open
+    bool handled;          //!< the interrupt handler must have run (exit 128 + signal)
   };
-  const std::vector<Case> cases{{SIGINT, std::min(0.5, 0.5 * T), false},
-                                {SIGTERM, std::min(0.5, 0.5 * T), true},
-                                {SIGTERM, 0.5 * T, false},
-                                {SIGINT, 0.5 * T, true},
-                                {SIGINT, 0.9 * T, true},
-                                {SIGTERM, 0.9 * T, false}};
+  const std::vector<Case> cases{
+      {SIGINT, 0.0, false, true, true},         // while reading the input
+      {SIGTERM, 0.0, true, true, true},
+      {SIGTERM, 0.5 * T, false, false, true},   // midway
+      {SIGINT, 0.5 * T, true, false, true},
+      {SIGINT, 0.9 * T, true, false, true},     // late: while exporting
+      {SIGTERM, 0.9 * T, false, false, true},
+      {SIGINT, 0.02, false, false, false},      // at start-up, maybe before main: any death, nothing written
+  };
   int k = 0;
   for (const Case& c : cases) {
     const fs::path outdir = dir / ("out" + std::to_string(k++));
-    if (c.existing_outdir) {
-      fs::create_directories(outdir);
-      spit(outdir / "report.json", "{\"previous\": 1}\n");
-      spit(outdir / "mine.txt", "user file");
-    }
+    auto prepare = [&] {
+      fs::remove_all(outdir);
+      if (c.existing_outdir) {
+        fs::create_directories(outdir);
+        spit(outdir / "report.json", "{\"previous\": 1}\n");
+        spit(outdir / "mine.txt", "user file");
+      }
+    };
+    prepare();
     const auto before = snapshot(outdir);
     std::vector<std::string> args{"convert", input.string(), "-o", outdir.string(), "--force"};
     args.insert(args.end(), extra.begin(), extra.end());
@@ -613,23 +670,25 @@ TEST_CASE("SIGINT and SIGTERM during a run leave no partial files and exit non-z
       opt.timeout_s = ref_opt.timeout_s;
       opt.signal = c.sig;
       opt.signal_after_s = at;
-      if (!c.existing_outdir) fs::remove_all(outdir);
-      else if (snapshot(outdir) != before) {
-        fs::remove_all(outdir);
-        fs::create_directories(outdir);
-        spit(outdir / "report.json", "{\"previous\": 1}\n");
-        spit(outdir / "mine.txt", "user file");
-      }
+      if (c.when_loading) opt.signal_when_open = fs::canonical(input);
+      prepare();
       r = run_quadparam(args, opt);
       if (r.exit_code != 0 || r.term_signal != 0) break;
     }
-    INFO("signal " << c.sig << " after " << at << " s (run takes " << T << " s), existing outdir " << c.existing_outdir
-                   << ": exit " << r.exit_code << " term signal " << r.term_signal << " stderr " << r.err);
-    std::printf("robustness: signal %d after %.3f s: exit %d, term signal %d\n", c.sig, at, r.exit_code, r.term_signal);
+    INFO("signal " << c.sig << " after " << at << " s" << (c.when_loading ? " while loading" : "") << " (run takes "
+                   << T << " s), existing outdir " << c.existing_outdir << ": exit " << r.exit_code
+                   << " term signal " << r.term_signal << " stderr " << r.err);
+    std::printf("robustness: signal %d after %.3f s%s: exit %d, term signal %d\n", c.sig, at,
+                c.when_loading ? " (input open)" : "", r.exit_code, r.term_signal);
     REQUIRE(r.signal_sent);
-    CHECK(r.term_signal == 0); // handled: cleaned up and exited, not killed
-    CHECK(r.exit_code != 0);
-    CHECK(r.exit_code == 128 + c.sig);
+    CHECK_FALSE(r.timed_out);
+    CHECK((r.exit_code != 0 || r.term_signal != 0)); // never reported as success
+    if (c.handled) {
+      CHECK(r.term_signal == 0); // handled: cleaned up and exited, not killed
+      CHECK(r.exit_code == 128 + c.sig);
+    } else {
+      CHECK((r.term_signal == c.sig || r.exit_code == 128 + c.sig));
+    }
     CHECK(snapshot(outdir) == before); // absent, or exactly as before
     CHECK_FALSE(has_staging_leftover(outdir));
     fs::remove_all(outdir);
@@ -651,7 +710,9 @@ TEST_CASE("the committed fuzz corpus never crashes a reader", "[e2e][robustness]
     for (const auto& f : fs::directory_iterator(corpus / target)) {
       const fs::path in = dir / ("case" + e);
       fs::copy_file(f.path(), in, fs::copy_options::overwrite_existing);
-      const Proc r = run_quadparam({"info", in.string()}, SpawnOptions{60});
+      SpawnOptions opt;
+      opt.timeout_s = 60;
+      const Proc r = run_quadparam({"info", in.string()}, opt);
       INFO(f.path() << ": exit " << r.exit_code << " signal " << r.term_signal << " " << r.err);
       CHECK(r.term_signal == 0);
       CHECK_FALSE(r.timed_out);

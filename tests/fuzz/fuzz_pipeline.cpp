@@ -1,16 +1,19 @@
 // libFuzzer target: the whole pipeline on tiny meshes, through the library functions `quadparam
 // convert` calls, in its order: load + validate (as an OBJ written from the bytes) -> topology ->
-// surface queries -> the domain / hierarchy / export stages that are built into the library.
+// surface queries -> domain (build_domain) -> hierarchy (build_hierarchy), checking the invariants
+// of every result (indices in range, finite positions, all-quad base, 4x faces per level).
 //
 // Byte layout (any bytes decode to some mesh, so the fuzzer spends its time on geometry and
 // topology, not syntax): [0] vertex count 3..34, [1] scale exponent (1e-7 .. 1e7), [2] offset
 // exponent (0 or 1e0 .. 1e6), then 3 bytes per vertex (signed grid coordinates), then 3 bytes per
 // triangle (indices modulo the vertex count), at most 96 triangles; a last odd byte > 200 adds a
-// duplicate of the first face flipped.
+// duplicate of the first face flipped; the last byte also picks the seed (0..3).
 // Bad input must end in InputError, a stage that cannot cope in ProcessingError; anything else
 // (a crash, sanitizer report, other exception, hang) is a finding.
 #include "fuzz_common.h"
 
+#include "quadparam/domain/build_domain.h"
+#include "quadparam/hierarchy/build_hierarchy.h"
 #include "quadparam/mesh/surface_query.h"
 #include "quadparam/mesh/topology.h"
 
@@ -44,7 +47,22 @@ std::string decode_obj(const std::uint8_t* data, std::size_t size) {
   return obj.str();
 }
 
-void run_pipeline(const std::string& path) {
+//! Every index in range, every position finite.
+void check_poly(const quadparam::PolyMesh& m, const char* what) {
+  if (m.face_offsets.empty() || m.face_offsets.front() != 0 ||
+      m.face_offsets.back() != static_cast<int>(m.face_vertices.size()))
+    qpfuzz::finding(what, "face offsets");
+  for (int f = 0; f < m.n_faces(); ++f)
+    if (m.face_size(f) < 3) qpfuzz::finding(what, "face with fewer than 3 vertices");
+  for (int v : m.face_vertices)
+    if (v < 0 || v >= m.n_vertices()) qpfuzz::finding(what, "face vertex out of range");
+  for (const auto& p : m.positions)
+    if (!p.allFinite()) qpfuzz::finding(what, "non-finite position");
+  for (const auto& e : m.sharp_edges)
+    if (e[0] < 0 || e[1] < 0 || e[0] >= m.n_vertices() || e[1] >= m.n_vertices()) qpfuzz::finding(what, "sharp edge");
+}
+
+void run_pipeline(const std::string& path, std::uint64_t seed) {
   quadparam::LoadOptions lo;
   lo.load_textures = false;
   const quadparam::LoadResult loaded = quadparam::load_mesh(path, lo);
@@ -55,8 +73,30 @@ void run_pipeline(const std::string& path) {
   if (summary.faces != static_cast<int>(mesh.triangles.size())) qpfuzz::finding("topology", "face count");
   if (mesh.triangles.empty()) return;
   const quadparam::SurfaceQuery surface(mesh);
-  (void)surface;
-  // The domain, hierarchy, bake and export stages are appended here as they land in the library.
+
+  // Domain (§3-§4.1), as `quadparam convert` runs it with default options.
+  quadparam::DomainOptions dopt;
+  dopt.seed = seed;
+  const quadparam::Domain domain = quadparam::build_domain(mesh, dopt);
+  check_poly(domain.coarse, "domain.coarse");
+  check_poly(domain.base, "domain.base");
+  if (!domain.base.is_all_quads()) qpfuzz::finding("domain", "base domain is not all quads");
+  if (domain.triangle_region.size() != mesh.triangles.size()) qpfuzz::finding("domain", "triangle_region size");
+  if (domain.triangle_base_face.size() != mesh.triangles.size()) qpfuzz::finding("domain", "triangle_base_face size");
+  for (int r : domain.triangle_region)
+    if (r < 0 || r >= domain.coarse.n_faces()) qpfuzz::finding("domain", "triangle_region out of range");
+  for (int f : domain.triangle_base_face)
+    if (f < 0 || f >= domain.base.n_faces()) qpfuzz::finding("domain", "triangle_base_face out of range");
+
+  // Hierarchy (§4.2-§4.3), three levels.
+  quadparam::HierarchyOptions hopt;
+  hopt.levels = 3;
+  const quadparam::Hierarchy h = quadparam::build_hierarchy(mesh, surface, domain, hopt);
+  if (h.n_levels() != hopt.levels) qpfuzz::finding("hierarchy", "level count");
+  for (int k = 0; k < h.n_levels(); ++k) {
+    check_poly(h.levels[k], "hierarchy level");
+    if (k > 0 && h.levels[k].n_faces() != 4 * h.levels[k - 1].n_faces()) qpfuzz::finding("hierarchy", "refinement face count");
+  }
 }
 
 } // namespace
@@ -66,7 +106,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string path =
       qpfuzz::write_input(reinterpret_cast<const std::uint8_t*>(obj.data()), obj.size(), "tiny.obj");
   try {
-    run_pipeline(path);
+    run_pipeline(path, size > 0 ? data[size - 1] % 4 : 0);
   } catch (const quadparam::InputError&) {
   } catch (const quadparam::ProcessingError&) {
   } catch (const std::exception& e) {
