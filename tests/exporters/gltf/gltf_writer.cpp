@@ -451,3 +451,26 @@ TEST_CASE("glTF writer rejects inconsistent content", "[gltf]") {
   }
   SECTION("level out of range") { CHECK_THROWS_AS(make_glb(c, {7, false}), std::invalid_argument); }
 }
+
+TEST_CASE("asset helpers: Z-up rotation, face-varying UVs of the base domain, texture names", "[gltf]") {
+  // (x, y, z) of a Z-up input -> (x, z, -y): up (0,0,1) becomes +Y, a proper rotation.
+  CHECK(to_y_up(Vec3(1, 2, 3), UpAxis::z) == Vec3(1, 3, -2));
+  CHECK(to_y_up(Vec3(0, 0, 1), UpAxis::z) == Vec3(0, 1, 0));
+  CHECK(to_y_up(Vec3(1, 2, 3), UpAxis::y) == Vec3(1, 2, 3));
+  const Vec3f ex = to_y_up(Vec3f(1, 0, 0), UpAxis::z), ey = to_y_up(Vec3f(0, 1, 0), UpAxis::z),
+              ez = to_y_up(Vec3f(0, 0, 1), UpAxis::z);
+  CHECK(ex.cross(ey).dot(ez) == Approx(1.0f));
+  // The fixture's level 0 has one chart per base face with its 4 vertices stored as the grid
+  // (0,0), (1,0), (0,1), (1,1); the base face's corners run (0,0), (1,0), (1,1), (0,1).
+  const AssetContent c = qptest::make_test_asset({});
+  const auto uvs = face_varying_uvs(c.base, c.levels[0]);
+  REQUIRE(uvs.size() == c.base.face_vertices.size());
+  const int order[4] = {0, 1, 3, 2};
+  for (int f = 0; f < c.base.n_faces(); ++f)
+    for (int j = 0; j < 4; ++j) CHECK(uvs[4 * f + j] == c.levels[0].uvs[4 * f + order[j]]);
+  CHECK(color_texture_name("image/jpeg") == "atlas_color.jpg");
+  CHECK(normal_texture_name(3) == "atlas_normal_level3.png");
+  LevelMesh no_faces = c.levels[0];
+  no_faces.triangle_face.clear();
+  CHECK_THROWS_AS(face_varying_uvs(c.base, no_faces), std::invalid_argument);
+}
