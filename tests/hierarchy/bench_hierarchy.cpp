@@ -44,12 +44,18 @@ int main(int argc, char** argv) {
   }
   int domain_vertices = 0, levels = 4, samples = 200000;
   double feature_angle = 0;
+  int regularize_steps = HierarchyOptions{}.regularize_steps;
+  double projection_bound = HierarchyOptions{}.projection_bound;
+  int regularize_from = HierarchyOptions{}.regularize_from_level;
   for (int i = 3; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--domain-vertices") domain_vertices = std::atoi(argv[i + 1]);
     else if (a == "--levels") levels = std::atoi(argv[i + 1]);
     else if (a == "--samples") samples = std::atoi(argv[i + 1]);
     else if (a == "--feature-angle") feature_angle = std::atof(argv[i + 1]);
+    else if (a == "--regularize-steps") regularize_steps = std::atoi(argv[i + 1]);
+    else if (a == "--projection-bound") projection_bound = std::atof(argv[i + 1]);
+    else if (a == "--regularize-from") regularize_from = std::atoi(argv[i + 1]);
   }
   const fs::path outdir = argv[2];
   fs::create_directories(outdir);
@@ -78,6 +84,9 @@ int main(int argc, char** argv) {
   const double cpu0 = cpu();
   HierarchyOptions ho;
   ho.levels = levels;
+  ho.regularize_steps = regularize_steps;
+  ho.projection_bound = projection_bound;
+  ho.regularize_from_level = regularize_from;
   if (std::getenv("QP_VERBOSE"))
     ho.log = [](LogLevel, std::string_view m) { std::fprintf(stderr, "%.*s\n", int(m.size()), m.data()); };
   std::vector<ResamplingLevelStats> st;
@@ -93,6 +102,7 @@ int main(int argc, char** argv) {
   const double t_metrics = seconds_since(t0);
   for (int k = 0; k < h.n_levels(); ++k) write_poly_obj(outdir / ("level" + std::to_string(k) + ".obj"), h.levels[k]);
   write_hierarchy(outdir / "hierarchy.qph", h, &domain);
+  write_poly_obj(outdir / "domain.obj", domain.base);
   std::printf("{\"mesh\": \"%s\", \"input_faces\": %zu, \"faces_per_level\": [", argv[1], input.triangles.size());
   for (int k = 0; k < h.n_levels(); ++k) std::printf("%s%d", k ? ", " : "", h.levels[k].n_faces());
   std::printf("], \"hausdorff\": %.6g, \"in_to_mesh_max\": %.6g, \"mesh_to_in_max\": %.6g, \"rms\": %.6g, "

@@ -89,6 +89,12 @@ private:
   std::vector<CurveEdge> curve_edges_; // constraint edges of the current level
   std::vector<char> fixed_;            // current level: constraint vertex (not smoothed)
   std::vector<char> on_curve_;         // current level: position comes from a curve
+  std::vector<int> face_base_;         // current level: face -> base face
+  // base face -> base faces sharing a vertex with it (itself included), CSR; empty when the domain
+  // has no triangle_base_face map (then ray hits are not restricted)
+  std::vector<int> base_nbr_offsets_, base_nbr_;
+  bool restrict_hits_ = false;
+  bool hit_allowed(const PolyMesh& m, const PolyAdjacency& adj, int v, int triangle) const;
 };
 
 void Resampler::validate() const {
@@ -120,8 +126,37 @@ void Resampler::validate() const {
   }
 }
 
+bool Resampler::hit_allowed(const PolyMesh&, const PolyAdjacency& adj, int v, int triangle) const {
+  if (!restrict_hits_) return true;
+  const int bf = domain_.triangle_base_face[triangle];
+  for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) {
+    const int f = face_base_[adj.faces[k]];
+    for (int j = base_nbr_offsets_[f]; j < base_nbr_offsets_[f + 1]; ++j)
+      if (base_nbr_[j] == bf) return true;
+  }
+  return false;
+}
+
 void Resampler::setup_level0() {
   const PolyMesh& b = domain_.base;
+  face_base_.resize(b.n_faces());
+  for (int f = 0; f < b.n_faces(); ++f) face_base_[f] = f;
+  restrict_hits_ = domain_.triangle_base_face.size() == input_.triangles.size();
+  for (int t : domain_.triangle_base_face)
+    if (t < 0 || t >= b.n_faces()) restrict_hits_ = false;
+  if (restrict_hits_) {
+    const PolyAdjacency adj(b);
+    base_nbr_offsets_.assign(1, 0);
+    for (int f = 0; f < b.n_faces(); ++f) {
+      std::vector<int> nb;
+      for (int v : b.face(f))
+        for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) nb.push_back(adj.faces[k]);
+      std::sort(nb.begin(), nb.end());
+      nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+      base_nbr_.insert(base_nbr_.end(), nb.begin(), nb.end());
+      base_nbr_offsets_.push_back(static_cast<int>(base_nbr_.size()));
+    }
+  }
   std::unordered_map<std::uint64_t, int> sharp;
   for (std::size_t i = 0; i < b.sharp_edges.size(); ++i) sharp.emplace(edge_key(b.sharp_edges[i][0], b.sharp_edges[i][1]), static_cast<int>(i));
   curve_edges_.clear();
@@ -246,7 +281,9 @@ void Resampler::project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelSt
           for (int attempt = 0; attempt < 4; ++attempt) {
             const RayHit h = surface_.intersect(p[v], d, tnear, std::min(bound, best_t));
             if (!h.hit() || h.t > bound || h.t >= best_t) break;
-            if (input_face_normals_[h.triangle].dot(n) > 0) { // the sheet faces the same way
+            // the sheet faces the same way and belongs to the vertex's part of the domain (§4.2:
+            // input regions are height fields over their base faces)
+            if (input_face_normals_[h.triangle].dot(n) > 0 && hit_allowed(m, adj, v, h.triangle)) {
               best_t = h.t;
               out[v] = p[v] + h.t * d;
               n_in[v] = input_normal(h.triangle, h.u, h.v);
@@ -388,10 +425,16 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
     for (int v = 0; v < m.n_vertices(); ++v)
       if (adj.boundary[v]) fixed_[v] = 1;
     project(m, adj, st[0]);
-    if (L > 1) regularize(m, adj);
+    if (L > 1 && options_.regularize_from_level <= 0) regularize(m, adj);
   }
   for (int l = 0; l + 1 < L; ++l) {
     ops.push(levels[l]); // subdivideOnce
+    {
+      const std::vector<int>& parent = ops.steps.back()->face_parent();
+      std::vector<int> fb(parent.size());
+      for (std::size_t f = 0; f < fb.size(); ++f) fb[f] = face_base_[parent[f]];
+      face_base_ = std::move(fb);
+    }
     const internal::CatmullClarkStep& step = *ops.steps.back();
     refine_curve_edges(step);
     levels.push_back(step.refined());
@@ -402,7 +445,7 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
     for (int v = 0; v < m.n_vertices(); ++v)
       if (adj.boundary[v]) fixed_[v] = 1;
     project(m, adj, st[l + 1]);
-    regularize(m, adj);
+    if (l + 1 >= options_.regularize_from_level) regularize(m, adj);
     if (l + 2 == L) {
       // Alg. 3 step 7: the final projection puts the finest level on the input.
       ResamplingLevelStats final_stats;

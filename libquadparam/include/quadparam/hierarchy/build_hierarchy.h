@@ -16,6 +16,8 @@ struct HierarchyOptions {
   int levels = 4;                 //!< number of levels L (M_H0 .. M_H(L-1)), 1 .. 10
   int regularize_steps = 3;       //!< tangential Laplacian steps after each projection (regularize())
   double regularize_weight = 0.5; //!< Laplacian step size in (0, 1]
+  //! Levels coarser than this are not regularized (0: every level, as Alg. 3).
+  int regularize_from_level = 0;
   //! Ray hits farther than this many local edge lengths (mean length of the vertex's edges at the
   //! current level) are ignored; the vertex then falls back to its closest point on the input.
   double projection_bound = 2.0;
