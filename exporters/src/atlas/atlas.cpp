@@ -159,6 +159,7 @@ struct ChartWork {
   // patch_uv: per level, control vertex -> unit-density coordinates
   std::vector<std::unordered_map<int, Vec2>> grid;
   bool one_to_one = true;
+  double fill = 1; // finest projected area / bounding rectangle area (orthographic)
   int view_attempt = 0;
   double backfacing = 0;
   double input_area = 0;
@@ -178,16 +179,40 @@ public:
     validate();
     levels_.reserve(hier_.levels.size());
     for (const PolyMesh& m : hier_.levels) levels_.push_back(triangulate(m));
+    form_charts();
     group_triangles();
-    charts_.resize(static_cast<std::size_t>(n_base_));
-    for (int c = 0; c < n_base_; ++c) choose_camera(c);
+    charts_.assign(chart_faces_.size(), ChartWork{});
+    for (int c = 0; c < n_charts(); ++c) choose_camera(c);
+    // Blocks that fold along every view are dissolved into their quads.
+    bool dissolved = false;
+    std::vector<std::vector<int>> faces;
+    std::vector<std::array<int, 4>> corners;
+    for (int c = 0; c < n_charts(); ++c) {
+      if (chart_faces_[c].size() > 1 && !charts_[c].one_to_one) {
+        dissolved = true;
+        for (int b : chart_faces_[c]) {
+          faces.push_back({b});
+          corners.push_back(quad_corners(b));
+        }
+      } else {
+        faces.push_back(chart_faces_[c]);
+        corners.push_back(chart_corners_[c]);
+      }
+    }
+    if (dissolved) {
+      chart_faces_ = std::move(faces);
+      chart_corners_ = std::move(corners);
+      index_charts();
+      group_triangles();
+      charts_.assign(chart_faces_.size(), ChartWork{});
+      for (int c = 0; c < n_charts(); ++c) choose_camera(c);
+    }
     const double density = choose_density();
     AtlasLayout layout;
     layout.width = atlas_w_;
     layout.height = atlas_h_;
     layout.gutter = opt_.gutter;
-    layout.base_face_chart.resize(static_cast<std::size_t>(n_base_));
-    std::iota(layout.base_face_chart.begin(), layout.base_face_chart.end(), 0);
+    layout.base_face_chart = base_chart_;
     fill_charts(layout, density);
     for (int k = 0; k < static_cast<int>(levels_.size()); ++k) layout.levels.push_back(level_mesh(k));
     layout.stats.texel_density = density;
@@ -224,36 +249,149 @@ private:
       throw std::invalid_argument("build_atlas: triangle_base_face must be empty or one entry per input triangle");
   }
 
+  int n_charts() const { return static_cast<int>(chart_faces_.size()); }
+
+  std::array<int, 4> quad_corners(int b) const {
+    const auto fv = hier_.levels[0].face(b);
+    if (fv.size() != 4) return {-1, -1, -1, -1};
+    return {fv[0], fv[1], fv[2], fv[3]};
+  }
+
+  void index_charts() {
+    base_chart_.assign(static_cast<std::size_t>(n_base_), -1);
+    for (int c = 0; c < n_charts(); ++c)
+      for (int b : chart_faces_[c]) base_chart_[b] = c;
+  }
+
+  // Charts: 2 x 2 blocks of M_H0 quads around interior valence-4 vertices whose four quads lie in one
+  // region (the quads of one quadrangulated M_B face, §4.1), chosen greedily, flattest first; the
+  // remaining quads are charts of their own.
+  void form_charts() {
+    const PolyMesh& m0 = hier_.levels[0];
+    const bool blocks = opt_.block_charts;
+    std::vector<std::vector<int>> vf(static_cast<std::size_t>(m0.n_vertices()));
+    for (int f = 0; f < m0.n_faces(); ++f)
+      for (int v : m0.face(f)) vf[v].push_back(f);
+    struct Candidate {
+      double score;
+      int v;
+      std::array<int, 4> faces, corners;
+    };
+    std::vector<Candidate> cand;
+    const bool regions = domain_.base_face_region.size() == static_cast<std::size_t>(n_base_);
+    for (int v = 0; blocks && v < m0.n_vertices(); ++v) {
+      if (vf[v].size() != 4) continue;
+      bool ok = true;
+      for (int f : vf[v]) ok = ok && m0.face_size(f) == 4;
+      if (!ok) continue;
+      if (regions)
+        for (int f : vf[v]) ok = ok && domain_.base_face_region[f] == domain_.base_face_region[vf[v][0]];
+      if (!ok) continue;
+      // Walk the fan: face [v, a, c, b] is followed by the face starting [v, b, ...].
+      auto rot = [&](int f) {
+        const auto fv = m0.face(f);
+        int r = 0;
+        while (fv[r] != v) ++r;
+        return std::array<int, 4>{fv[r], fv[(r + 1) % 4], fv[(r + 2) % 4], fv[(r + 3) % 4]};
+      };
+      Candidate cd{0, v, {}, {}};
+      int f = vf[v][0];
+      for (int i = 0; i < 4 && ok; ++i) {
+        const auto q = rot(f);
+        cd.faces[i] = f;
+        cd.corners[i] = q[2];
+        int next = -1;
+        for (int g : vf[v])
+          if (rot(g)[1] == q[3]) next = g;
+        if (next < 0) ok = false;
+        f = next;
+      }
+      if (!ok || f != cd.faces[0]) continue;
+      std::array<int, 4> sorted = cd.faces;
+      std::sort(sorted.begin(), sorted.end());
+      if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) continue;
+      // Flatness: smallest cosine between the four quad normals and their mean.
+      Vec3 n[4], mean = Vec3::Zero();
+      for (int i = 0; i < 4; ++i) {
+        const auto fv = m0.face(cd.faces[i]);
+        n[i] = (m0.positions[fv[2]] - m0.positions[fv[0]]).cross(m0.positions[fv[3]] - m0.positions[fv[1]]);
+        n[i] = n[i].norm() > 0 ? Vec3(n[i].normalized()) : Vec3::Zero();
+        mean += n[i];
+      }
+      if (!(mean.norm() > 0)) continue;
+      mean.normalize();
+      cd.score = 1;
+      for (int i = 0; i < 4; ++i) cd.score = std::min(cd.score, n[i].dot(mean));
+      if (cd.score < opt_.block_min_cosine) continue;
+      cand.push_back(cd);
+    }
+    std::sort(cand.begin(), cand.end(), [](const Candidate& a, const Candidate& b) {
+      return a.score > b.score || (a.score == b.score && a.v < b.v);
+    });
+    std::vector<char> used(static_cast<std::size_t>(n_base_), 0);
+    std::vector<int> block_of(static_cast<std::size_t>(n_base_), -1);
+    std::vector<Candidate> chosen;
+    for (const Candidate& cd : cand) {
+      bool free = true;
+      for (int f : cd.faces) free = free && !used[f];
+      if (!free) continue;
+      for (int f : cd.faces) {
+        used[f] = 1;
+        block_of[f] = static_cast<int>(chosen.size());
+      }
+      chosen.push_back(cd);
+    }
+    // Charts in base-face order of their first face.
+    chart_faces_.clear();
+    chart_corners_.clear();
+    std::vector<char> emitted(chosen.size(), 0);
+    for (int b = 0; b < n_base_; ++b) {
+      if (block_of[b] < 0) {
+        chart_faces_.push_back({b});
+        chart_corners_.push_back(quad_corners(b));
+      } else if (!emitted[block_of[b]]) {
+        emitted[block_of[b]] = 1;
+        const Candidate& cd = chosen[block_of[b]];
+        chart_faces_.push_back({cd.faces.begin(), cd.faces.end()});
+        chart_corners_.push_back(cd.corners);
+      }
+    }
+    index_charts();
+  }
+
   void group_triangles() {
     // Per level: base face -> triangles (CSR, in triangle order).
     chart_tris_.resize(levels_.size());
     chart_first_.resize(levels_.size());
     for (std::size_t k = 0; k < levels_.size(); ++k) {
       auto& first = chart_first_[k];
-      first.assign(static_cast<std::size_t>(n_base_) + 1, 0);
+      first.assign(static_cast<std::size_t>(n_charts()) + 1, 0);
       const auto& lt = levels_[k];
-      for (std::size_t t = 0; t < lt.tris.size(); ++t) ++first[hier_.face_base[k][lt.tri_face[t]] + 1];
-      for (int c = 0; c < n_base_; ++c) first[c + 1] += first[c];
+      for (std::size_t t = 0; t < lt.tris.size(); ++t) ++first[chart_of(k, lt.tri_face[t]) + 1];
+      for (int c = 0; c < n_charts(); ++c) first[c + 1] += first[c];
       auto& list = chart_tris_[k];
       list.resize(lt.tris.size());
       std::vector<int> fill(first.begin(), first.end() - 1);
-      for (std::size_t t = 0; t < lt.tris.size(); ++t) list[fill[hier_.face_base[k][lt.tri_face[t]]]++] = static_cast<int>(t);
+      for (std::size_t t = 0; t < lt.tris.size(); ++t) list[fill[chart_of(k, lt.tri_face[t])]++] = static_cast<int>(t);
     }
     // Input triangles per base face: summed area vectors.
-    input_normal_sum_.assign(static_cast<std::size_t>(n_base_), Vec3::Zero());
-    input_tris_.assign(static_cast<std::size_t>(n_base_), {});
+    input_normal_sum_.assign(static_cast<std::size_t>(n_charts()), Vec3::Zero());
+    input_tris_.assign(static_cast<std::size_t>(n_charts()), {});
     if (!domain_.triangle_base_face.empty()) {
       for (std::size_t t = 0; t < input_.triangles.size(); ++t) {
         const int b = domain_.triangle_base_face[t];
         if (b < 0 || b >= n_base_) continue;
+        const int c = base_chart_[b];
         const auto& tr = input_.triangles[t];
         const Vec3 n = (input_.positions[tr[1]] - input_.positions[tr[0]]).cross(input_.positions[tr[2]] - input_.positions[tr[0]]);
         if (!n.allFinite()) continue;
-        input_normal_sum_[b] += n;
-        input_tris_[b].push_back(static_cast<int>(t));
+        input_normal_sum_[c] += n;
+        input_tris_[c].push_back(static_cast<int>(t));
       }
     }
   }
+
+  int chart_of(std::size_t k, int f) const { return base_chart_[hier_.face_base[k][f]]; }
 
   template <class F> void for_chart_tris(int c, F&& f) const {
     for (std::size_t k = 0; k < levels_.size(); ++k)
@@ -284,9 +422,9 @@ private:
     }
     if (level_sum.norm() > 0) candidates.push_back(level_sum.normalized());
     {
-      const auto fv = hier_.levels[0].face(c);
+      const auto fv = chart_corners_[c];
       const auto& P = hier_.levels[0].positions;
-      if (fv.size() == 4) {
+      if (fv[0] >= 0) {
         const Vec3 n = (P[fv[2]] - P[fv[0]]).cross(P[fv[3]] - P[fv[1]]);
         if (n.norm() > 0) candidates.push_back(n.normalized());
       }
@@ -338,6 +476,11 @@ private:
     }
     orthographic_basis(c);
     extents(c);
+    // Patches that cover too little of their rectangle use their own grid when that is allowed.
+    if (cw.one_to_one && cw.fill < opt_.min_orthographic_fill && patch_grid(c)) {
+      cw.projection = ChartProjection::patch_uv;
+      extents(c);
+    }
   }
 
   void orthographic_basis(int c) {
@@ -378,26 +521,48 @@ private:
     const Eigen::Matrix2d R = min_area_rectangle(pts);
     Eigen::Matrix2d L = R;
     cw.projection = ChartProjection::rectangle;
-    const auto fv = hier_.levels[0].face(c);
-    if (opt_.skewed_basis && fv.size() == 4) {
-      const auto& P = hier_.levels[0].positions;
-      const Vec2 p0 = E * P[fv[0]], p1 = E * P[fv[1]], p2 = E * P[fv[2]], p3 = E * P[fv[3]];
-      const Vec2 a = 0.5 * ((p1 - p0) + (p2 - p3));
-      const Vec2 b = 0.5 * ((p3 - p0) + (p2 - p1));
-      const double la = a.norm(), lb = b.norm();
-      const double s = la > 0 && lb > 0 ? cross2(a, b) / (la * lb) : 0;
-      if (s >= opt_.min_skew_sine) {
-        Eigen::Matrix2d B;
-        B.col(0) = a;
-        B.col(1) = b;
-        const Eigen::Matrix2d S = Eigen::Vector2d(la, lb).asDiagonal() * B.inverse();
-        if (fill_of(S) >= fill_of(R)) {
-          L = S;
-          cw.projection = ChartProjection::skewed;
+    if (opt_.skewed_basis) {
+      // Minimum-area enclosing parallelogram with both side pairs along hull edges (angle between
+      // the sides kept above asin(min_skew_sine)); the affine map sends it to a rectangle.
+      const std::vector<Vec2> hull = convex_hull(pts);
+      const std::size_t h = hull.size();
+      std::vector<Vec2> dir;
+      std::vector<double> width;
+      for (std::size_t i = 0; i < h && h >= 3; ++i) {
+        Vec2 d = hull[(i + 1) % h] - hull[i];
+        if (!(d.norm() > 0)) continue;
+        d.normalize();
+        const Vec2 n(-d.y(), d.x());
+        double lo = 1e300, hi = -1e300;
+        for (const Vec2& q : hull) {
+          lo = std::min(lo, n.dot(q));
+          hi = std::max(hi, n.dot(q));
         }
+        dir.push_back(d);
+        width.push_back(hi - lo);
+      }
+      double best = std::numeric_limits<double>::infinity();
+      Eigen::Matrix2d bestL = R;
+      for (std::size_t i = 0; i < dir.size(); ++i)
+        for (std::size_t j = i + 1; j < dir.size(); ++j) {
+          const double sn = std::abs(cross2(dir[i], dir[j]));
+          if (sn < opt_.min_skew_sine) continue;
+          const double area = width[i] * width[j] / sn;
+          if (area < best * (1 - 1e-12)) {
+            best = area;
+            Eigen::Matrix2d B;
+            B.col(0) = dir[i];
+            B.col(1) = cross2(dir[i], dir[j]) > 0 ? dir[j] : Vec2(-dir[j]);
+            bestL = B.inverse();
+          }
+        }
+      if (std::isfinite(best) && fill_of(bestL) > fill_of(R) * 1.001) {
+        L = bestL;
+        cw.projection = ChartProjection::skewed;
       }
     }
     cw.unit_map = F * L * E;
+    cw.fill = fill_of(L);
   }
 
   void extents(int c) {
@@ -425,8 +590,9 @@ private:
   // a regular 2^k x 2^k quad grid inside the patch.
   bool patch_grid(int c) {
     ChartWork& cw = charts_[c];
-    const auto fv0 = hier_.levels[0].face(c);
-    if (fv0.size() != 4) return false;
+    const int n0 = chart_faces_[c].size() == 1 ? 1 : (chart_faces_[c].size() == 4 ? 2 : 0);
+    const auto fv0 = chart_corners_[c];
+    if (n0 == 0 || fv0[0] < 0) return false;
     const auto& P0 = hier_.levels[0].positions;
     const double len_u = 0.5 * ((P0[fv0[1]] - P0[fv0[0]]).norm() + (P0[fv0[2]] - P0[fv0[3]]).norm());
     const double len_v = 0.5 * ((P0[fv0[3]] - P0[fv0[0]]).norm() + (P0[fv0[2]] - P0[fv0[1]]).norm());
@@ -438,7 +604,7 @@ private:
         const int f = levels_[k].tri_face[chart_tris_[k][i]];
         if (faces.empty() || faces.back() != f) faces.push_back(f);
       }
-      const long long n = 1LL << k;
+      const long long n = static_cast<long long>(n0) << k;
       if (static_cast<long long>(faces.size()) != n * n) return false;
       std::unordered_map<std::uint64_t, int> edge_face;
       std::unordered_map<int, int> uses;
@@ -584,8 +750,9 @@ private:
       cw.place_linear = A;
       cw.place_offset = b + Vec2(cw.x, cw.y);
       Chart ch;
-      ch.base_face = static_cast<int>(c);
-      ch.region = c < domain_.base_face_region.size() ? domain_.base_face_region[c] : -1;
+      ch.base_face = chart_faces_[c][0];
+      ch.base_faces = chart_faces_[c];
+      ch.region = static_cast<std::size_t>(ch.base_face) < domain_.base_face_region.size() ? domain_.base_face_region[ch.base_face] : -1;
       ch.projection = cw.projection;
       ch.view = cw.view;
       if (cw.projection != ChartProjection::patch_uv) {
@@ -606,7 +773,7 @@ private:
       ++st.charts;
       if (cw.projection == ChartProjection::skewed) ++st.skewed_charts;
       if (cw.projection == ChartProjection::rectangle) ++st.rectangle_charts;
-      if (cw.projection == ChartProjection::patch_uv) ++st.fallback_charts;
+      if (cw.projection == ChartProjection::patch_uv) (cw.one_to_one ? ++st.grid_charts : ++st.fallback_charts);
       if (cw.view_attempt > 0 || !cw.one_to_one) ++st.retried_charts;
       if (cw.backfacing > 0.01) ++st.occluded_charts;
     }
@@ -655,7 +822,7 @@ private:
     };
     for (std::size_t t = 0; t < nt; ++t) {
       const int f = lt.tri_face[t];
-      const int c = hier_.face_base[k][f];
+      const int c = chart_of(static_cast<std::size_t>(k), f);
       for (int i = 0; i < 3; ++i) out.indices.push_back(static_cast<std::uint32_t>(vertex_for(lt.tris[t][i], c)));
       out.triangle_face.push_back(f);
       out.triangle_chart.push_back(c);
@@ -705,6 +872,9 @@ private:
   int n_base_ = 0;
   std::vector<LevelTriangles> levels_;
   std::vector<std::vector<int>> chart_tris_, chart_first_;
+  std::vector<std::vector<int>> chart_faces_;     // chart -> faces of M_H0
+  std::vector<std::array<int, 4>> chart_corners_; // chart -> outer corners (level-0 vertices, ccw) or -1
+  std::vector<int> base_chart_;                   // face of M_H0 -> chart
   std::vector<Vec3> input_normal_sum_;
   std::vector<std::vector<int>> input_tris_;
   std::vector<ChartWork> charts_;

@@ -212,6 +212,21 @@ private:
     return tt;
   }
 
+  // Texels that need rays: centre inside a triangle, or an 8-neighbour of one (bilinear support).
+  static std::vector<char> ray_mask(const TexelTri& tt, int zw, int zh) {
+    std::vector<char> need(tt.inside.size(), 0);
+    for (int y = 0; y < zh; ++y)
+      for (int x = 0; x < zw; ++x) {
+        if (!tt.inside[static_cast<std::size_t>(y) * zw + x]) continue;
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int nx = x + dx, ny = y + dy;
+            if (nx >= 0 && ny >= 0 && nx < zw && ny < zh) need[static_cast<std::size_t>(ny) * zw + nx] = 1;
+          }
+      }
+    return need;
+  }
+
   Vec2 texel_pos(const LevelMesh& m, std::uint32_t v) const {
     return Vec2(static_cast<double>(m.uvs[v].x()) * W_, static_cast<double>(m.uvs[v].y()) * H_);
   }
@@ -310,6 +325,7 @@ private:
     // --- view rays from the finest level (colour, object normals, and view-normal maps) -------------
     const LevelMesh& fm = lay_.levels[fk];
     const TexelTri ft = rasterize(c, fk, zx, zy, zw, zh);
+    const std::vector<char> fneed = ray_mask(ft, zw, zh);
     const double fbound = bound_for(c, fk);
     std::vector<Ray> rays;
     std::vector<int> ray_texel;
@@ -317,7 +333,7 @@ private:
     ray_texel.reserve(nz * nsub);
     for (std::size_t li = 0; li < nz; ++li) {
       const int t = ft.tri[li];
-      if (t < 0) continue;
+      if (t < 0 || !fneed[li]) continue;
       const int x = zx + static_cast<int>(li % zw), y = zy + static_cast<int>(li / zw);
       const std::uint32_t* id = &fm.indices[3 * t];
       for (int s = 0; s < nsub; ++s) {
@@ -383,6 +399,7 @@ private:
         const LevelMesh& m = lay_.levels[k];
         const TexelTri tt = k == fk ? TexelTri{} : rasterize(c, k, zx, zy, zw, zh);
         const TexelTri& use = k == fk ? ft : tt;
+        const std::vector<char> kneed = k == fk ? std::vector<char>() : ray_mask(tt, zw, zh);
         const bool own_rays = opt_.normal_rays != NormalRays::view && k != fk;
         const bool face_rays = opt_.normal_rays == NormalRays::face_normal;
         std::vector<Vec3> nrm_sum;
@@ -395,7 +412,7 @@ private:
           kt.reserve(nz * nsub);
           for (std::size_t li = 0; li < nz; ++li) {
             const int t = use.tri[li];
-            if (t < 0) continue;
+            if (t < 0 || !kneed[li]) continue;
             const int x = zx + static_cast<int>(li % zw), y = zy + static_cast<int>(li / zw);
             const std::uint32_t* id = &m.indices[3 * t];
             for (int s = 0; s < nsub; ++s) {

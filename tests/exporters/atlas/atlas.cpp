@@ -70,6 +70,7 @@ TEST_CASE("sphere atlas: one chart per base quad, no overlap, UVs inside own cha
   const qpfix::Scene s = qpfix::make_sphere_scene(2, 4, 4);
   AtlasOptions opt;
   opt.atlas_size = 1024;
+  opt.min_orthographic_fill = 0; // orthographic everywhere (checked below)
   const AtlasLayout a = build_atlas(s.input, s.domain, s.hierarchy, opt);
   REQUIRE(a.charts.size() == 24);
   REQUIRE(a.levels.size() == 4);
@@ -215,6 +216,26 @@ TEST_CASE("a patch that folds along every view falls back to its own (u, v)", "[
   for (const LevelMesh& m : a.levels) {
     long long overlap = -1;
     atlas_coverage(m, a.width, a.height, &overlap);
+    CHECK(overlap == 0);
+  }
+}
+
+TEST_CASE("patches that cover their rectangle poorly use their grid: no overlap, higher coverage", "[atlas]") {
+  const qpfix::Scene s = qpfix::make_sphere_scene(2, 4, 4);
+  AtlasOptions ortho;
+  ortho.atlas_size = 1024;
+  ortho.min_orthographic_fill = 0;
+  AtlasOptions grid = ortho;
+  grid.min_orthographic_fill = 0.99;
+  const AtlasLayout a = build_atlas(s.input, s.domain, s.hierarchy, ortho);
+  const AtlasLayout b = build_atlas(s.input, s.domain, s.hierarchy, grid);
+  CHECK(a.stats.grid_charts == 0);
+  CHECK(b.stats.grid_charts == 24);
+  CHECK(b.stats.fallback_charts == 0);
+  CHECK(b.stats.utilization > a.stats.utilization);
+  for (const LevelMesh& m : b.levels) {
+    long long overlap = -1;
+    atlas_coverage(m, b.width, b.height, &overlap);
     CHECK(overlap == 0);
   }
 }

@@ -111,6 +111,7 @@ TEST_CASE("sphere: analytic colour field and normals within bounds", "[bake]") {
   const qpfix::Scene s = qpfix::make_sphere_scene(2, 4, 5);
   AtlasOptions ao;
   ao.atlas_size = 1024;
+  ao.min_orthographic_fill = 0;
   const AtlasLayout a = build_atlas(s.input, s.domain, s.hierarchy, ao);
   const SurfaceQuery sq(s.input);
   for (NormalRays mode : {NormalRays::face_normal, NormalRays::level_normal, NormalRays::view}) {

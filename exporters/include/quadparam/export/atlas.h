@@ -3,7 +3,10 @@
 //! \brief Per-patch orthographic charts, one texel density, packing into one atlas, and the
 //! triangulated levels with their atlas UVs and tangents (seed §6 "Texture mapping").
 //!
-//! Chart granularity: one chart per quad of M_H0 (the base domain). Reasons:
+//! Chart granularity: one chart per 2 x 2 block of M_H0 quads where four quads of one region meet at
+//! an interior vertex (typically the four children of one quad of the quadrangulated M_B, §4.1),
+//! otherwise one chart per quad of M_H0 (the base domain). Blocks that fold along every view are
+//! dissolved into their quads. Reasons:
 //! - every face of every level lies inside exactly one M_H0 quad (Hierarchy::face_base), so the
 //!   coarsest level's triangles never straddle two charts; a finer granularity would have to cut
 //!   level-0 triangles, a coarser one (regions of M_B) would give hexagon-like charts that fill at
@@ -12,7 +15,10 @@
 //!   §3.3), and, being a quarter of a quadrangulated M_B quad, it is close to a parallelogram once
 //!   projected: the affine (skewed) image basis below maps that parallelogram onto the chart
 //!   rectangle, so the patch covers nearly all of its rectangle;
-//! - seams stay on the domain's own edges, where the per-chart vertex split happens anyway.
+//! - seams stay on the domain's own edges, where the per-chart vertex split happens anyway;
+//! - blocks halve the chart count per side, so gutters (2G texels per chart and axis) cost half as
+//!   much: with single M_H0 quads a 2048 atlas of a ~4000-quad domain loses ~45 % to gutters and
+//!   packing, with blocks about a quarter.
 //!
 //! Camera of a chart: orthographic, looking along -view where view = the area-weighted average
 //! normal of the input triangles of the patch (Domain::triangle_base_face). Image basis: the
@@ -28,6 +34,12 @@
 //! still folds falls back to the patch's own (u, v): its level faces are laid out on their regular
 //! 2^k x 2^k grid (ChartProjection::patch_uv), and the baker casts along the surface normal there.
 //! Input triangles facing away from the chosen view (occluded texels) are measured per chart.
+//!
+//! Coverage: many M_H0 quads are kites or trapezoids (children of quadrangulated hexagons) that fill
+//! only 60-80 % of any enclosing parallelogram; charts below AtlasOptions::min_orthographic_fill use
+//! the patch grid instead, which fills its rectangle. Their texels are baked along the finest
+//! level's normals; coarser levels read the shared colour at the same patch parameter (the usual
+//! LOD correspondence) rather than along one view line.
 //!
 //! Units and frames: positions are model units (input frame); atlas texel coordinates have x to the
 //! right and y down, (0, 0) at the top-left corner of texel (0, 0); UVs are texel coordinates divided
@@ -46,9 +58,9 @@ namespace quadparam {
 
 //! How a chart maps the surface to the atlas.
 enum class ChartProjection {
-  skewed,    //!< orthographic along -view, affine basis from the patch's parallelogram
+  skewed,    //!< orthographic along -view, affine basis from the patch's enclosing parallelogram
   rectangle, //!< orthographic along -view, minimum-area bounding rectangle basis
-  patch_uv,  //!< fallback: the patch's own grid (u, v); not orthographic
+  patch_uv,  //!< the patch's own grid (u, v) (folded patches, or poor orthographic coverage); not orthographic
 };
 
 //! Name of a ChartProjection ("skewed", "rectangle", "patch_uv").
@@ -56,7 +68,8 @@ const char* to_string(ChartProjection projection);
 
 //! One chart: a patch of the domain with its camera and its place in the atlas.
 struct Chart {
-  int base_face = -1;            //!< the face of M_H0 (Domain::base) it covers
+  int base_face = -1;            //!< the first face of M_H0 (Domain::base) it covers
+  std::vector<int> base_faces;   //!< every face of M_H0 it covers (1, or 4 for a 2 x 2 block)
   int region = -1;               //!< the face of M_B containing it (-1 if unknown)
   ChartProjection projection = ChartProjection::skewed;
   Vec3 view = Vec3::UnitZ();     //!< unit, outward; the camera looks along -view (orthographic charts)
@@ -82,8 +95,15 @@ struct AtlasOptions {
   double texel_density = 0;     //!< texels per model unit; > 0 overrides atlas_size (the atlas grows to fit)
   int gutter = 2;               //!< padding texels on EACH side of every chart
   bool skewed_basis = true;     //!< allow the affine parallelogram basis (else minimum-area rectangles only)
-  double min_skew_sine = 0.5;   //!< below this sine of the parallelogram angle, use the rectangle basis
+  double min_skew_sine = 0.5;   //!< smallest sine of the parallelogram angle (texel spacing along its
+                                //!< long diagonal grows as sqrt(1 + cos))
   int max_atlas_size = 16384;   //!< largest atlas side accepted when texel_density is given
+  //! Orthographic charts whose finest level covers less than this fraction of their rectangle use
+  //! the patch's own grid (u, v) instead (ChartProjection::patch_uv); 0 = orthographic wherever it
+  //! is one-to-one.
+  double min_orthographic_fill = 0.85;
+  bool block_charts = true;     //!< merge 2 x 2 blocks of M_H0 quads (one region) into one chart
+  double block_min_cosine = 0.5;//!< a block's quad normals must be within acos(this) of their mean
   LogCallback log;              //!< optional messages
 };
 
@@ -93,6 +113,7 @@ struct AtlasStats {
   int skewed_charts = 0;        //!< charts with the affine parallelogram basis
   int rectangle_charts = 0;     //!< charts with the minimum-area rectangle basis
   int fallback_charts = 0;      //!< charts that folded along every view and use the patch (u, v)
+  int grid_charts = 0;          //!< one-to-one charts using the patch (u, v) for coverage (min_orthographic_fill)
   int retried_charts = 0;       //!< charts that folded along the input average normal (fixed by another view)
   int occluded_charts = 0;      //!< charts with more than 1 % of their input area facing away from the view
   double texel_density = 0;     //!< texels per model unit
@@ -104,7 +125,7 @@ struct AtlasStats {
 struct AtlasLayout {
   int width = 0, height = 0;          //!< atlas size in texels
   int gutter = 0;                     //!< padding texels on each side of every chart
-  std::vector<Chart> charts;          //!< one per face of M_H0
+  std::vector<Chart> charts;          //!< one per patch (a quad of M_H0 or a 2 x 2 block of them)
   std::vector<int> base_face_chart;   //!< face of M_H0 -> chart
   std::vector<LevelMesh> levels;      //!< levels[k] = hierarchy level k triangulated, k = 0 coarsest
   AtlasStats stats;

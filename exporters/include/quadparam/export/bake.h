@@ -6,7 +6,8 @@
 //! background.
 //!
 //! Per texel of a chart (gutters included):
-//! - colour (and object-space normal): the texel's view line, i.e. a ray along -Chart::view through
+//! - colour (and object-space normal), for texels inside a chart triangle and their 8-neighbours
+//!   (the bilinear support; other texels are dilated): the texel's view line, i.e. a ray along -Chart::view through
 //!   the texel centre on the chart's image plane, started just outside the finest level's surface
 //!   (at the finest triangle under the texel, or the nearest one for gutter texels) and bounded to a
 //!   slab around it; the first hit on the input gives the colour (barycentric vertex colour, or the
