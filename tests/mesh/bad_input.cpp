@@ -79,6 +79,7 @@ std::vector<Case> make_corpus(const fs::path& dir) {
   add("obj malformed number", "badnum.obj", "v 0 abc 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
   add("obj texture index out of range", "vt.obj", std::string(tri_obj) + "vt 0 0\nf 1/1 2/2 3/3\n");
   add("obj comments only", "comments.obj", "# nothing here\n# at all\n");
+  add("obj index beyond 64 bits", "bigindex.obj", std::string(tri_obj) + "f 1 2 99999999999999999999\n");
 
   // ---- PLY ----
   const std::string ply_head = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
@@ -164,6 +165,8 @@ std::vector<Case> make_corpus(const fs::path& dir) {
   // ---- glTF / GLB ----
   add("gltf invalid JSON", "json.gltf", "{\"asset\": {\"version\": \"2.0\"}, \"meshes\": [");
   add("gltf not version 2", "version.gltf", "{\"asset\": {\"version\": \"1.0\"}}");
+  add("gltf JSON nested a million deep", "deep.gltf", "{\"asset\":{\"version\":\"2.0\"},\"x\":" + std::string(1000000, '[') +
+                                                          std::string(1000000, ']') + "}");
   {
     qptest::GltfBuilder b = cube_gltf();
     b.doc["accessors"][0]["count"] = 9; // 9 VEC3 > 8 in the view
@@ -339,6 +342,11 @@ TEST_CASE("unkind but valid meshes load (exit 0)", "[mesh][robustness]") {
   add("fin.obj", "v 0 0 0\nv 1 0 0\nv 0.5 1 0\nv 0.5 -1 0\nv 0.5 0 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n");
   add("duplicate_flipped.obj", std::string(tri_obj) + "v 1 1 0\nf 1 2 3\nf 1 3 2\nf 2 4 3\nf 2 4 3\n");
   add("ngon.obj", "v 0 0 0\nv 2 0 0\nv 3 1 0\nv 2 2 0\nv 0 2 0\nv -1 1 0\nf 1 2 3 4 5 6\n");
+  {
+    std::string big = std::string(tri_obj) + "v 1 1 0\nf";
+    for (int k = 0; k < 100000; ++k) big += k % 2 ? " 2" : " 1";
+    add("huge_polygon.obj", big + "\nf 2 4 3\n");
+  }
   add("some_small_faces.obj", std::string(tri_obj) + "f 1 2\nf 1 2 3\n");
   add("mixed_degenerate.ply", "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
                              "element face 3\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n2 0 0\n"

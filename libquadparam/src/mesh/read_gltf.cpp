@@ -257,9 +257,30 @@ private:
     } else {
       json_text = b;
     }
+    check_nesting(json_text);
     root_ = json::parse(json_text.begin(), json_text.end(), nullptr, /*allow_exceptions=*/false);
     if (root_.is_discarded()) fail("invalid JSON");
     if (!root_.is_object()) fail("glTF root is not a JSON object");
+  }
+
+  //! Rejects JSON nested deeper than any glTF needs before the parser builds it.
+  void check_nesting(std::string_view text) const {
+    int depth = 0;
+    bool in_string = false, escaped = false;
+    for (char c : text) {
+      if (in_string) {
+        if (escaped) escaped = false;
+        else if (c == '\\') escaped = true;
+        else if (c == '"') in_string = false;
+        continue;
+      }
+      if (c == '"') in_string = true;
+      else if (c == '[' || c == '{') {
+        if (++depth > 64) fail("JSON is nested too deeply");
+      } else if (c == ']' || c == '}') {
+        --depth;
+      }
+    }
   }
 
   void check_asset() {
