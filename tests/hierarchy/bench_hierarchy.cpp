@@ -47,6 +47,7 @@ int main(int argc, char** argv) {
   int regularize_steps = HierarchyOptions{}.regularize_steps;
   double projection_bound = HierarchyOptions{}.projection_bound;
   int regularize_from = HierarchyOptions{}.regularize_from_level;
+  int untangle = HierarchyOptions{}.untangle_passes;
   for (int i = 3; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--domain-vertices") domain_vertices = std::atoi(argv[i + 1]);
@@ -56,6 +57,7 @@ int main(int argc, char** argv) {
     else if (a == "--regularize-steps") regularize_steps = std::atoi(argv[i + 1]);
     else if (a == "--projection-bound") projection_bound = std::atof(argv[i + 1]);
     else if (a == "--regularize-from") regularize_from = std::atoi(argv[i + 1]);
+    else if (a == "--untangle") untangle = std::atoi(argv[i + 1]);
   }
   const fs::path outdir = argv[2];
   fs::create_directories(outdir);
@@ -87,6 +89,7 @@ int main(int argc, char** argv) {
   ho.regularize_steps = regularize_steps;
   ho.projection_bound = projection_bound;
   ho.regularize_from_level = regularize_from;
+  ho.untangle_passes = untangle;
   if (std::getenv("QP_VERBOSE"))
     ho.log = [](LogLevel, std::string_view m) { std::fprintf(stderr, "%.*s\n", int(m.size()), m.data()); };
   std::vector<ResamplingLevelStats> st;

@@ -1,9 +1,10 @@
 // Progressive resampling, Alg. 3 (§4.2), with constrained resampling of feature and boundary curves
 // by arc length (§5), followed by the multiresolution analysis of §4.3 (multires.cpp).
 // Boier-Martin, Rushmeier & Jin, SGP 2004. project() is the normal-shooting / closest-point scheme
-// of [31] (rays both ways, nearest consistent hit within a bound, closest point as fallback, no
-// move that flips a face); regularize() is tangential Laplacian smoothing [37] with constraint
-// vertices fixed.
+// of [31] (rays both ways, nearest hit within a bound that faces the same way and lies in the
+// vertex's part of the domain, closest point as fallback; vertices of faces that end up against the
+// input normal are untangled by moving them to the projected centroid of their neighbours);
+// regularize() is tangential Laplacian smoothing [37] with constraint vertices fixed.
 #include "quadparam/hierarchy/build_hierarchy.h"
 
 #include "quadparam/hierarchy/multires.h"
@@ -321,7 +322,7 @@ void Resampler::project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelSt
     for (int f = 0; f < m.n_faces(); ++f)
       if (flag[f]) flipped.push_back(f);
   }
-  for (int pass = 0; pass < 40 && !flipped.empty(); ++pass) {
+  for (int pass = 0; pass < options_.untangle_passes && !flipped.empty(); ++pass) {
     std::vector<int> movers;
     for (int f : flipped)
       for (int v : m.face(f)) movers.push_back(v);

@@ -18,6 +18,9 @@ struct HierarchyOptions {
   double regularize_weight = 0.5; //!< Laplacian step size in (0, 1]
   //! Levels coarser than this are not regularized (0: every level, as Alg. 3).
   int regularize_from_level = 0;
+  //! Passes that move the vertices of faces pointing against the input normal to the projected
+  //! centroid of their neighbours (the one-ring joins after 5 passes, the two-ring after 20).
+  int untangle_passes = 40;
   //! Ray hits farther than this many local edge lengths (mean length of the vertex's edges at the
   //! current level) are ignored; the vertex then falls back to its closest point on the input.
   double projection_bound = 2.0;
@@ -38,7 +41,8 @@ struct ResamplingLevelStats {
 //!
 //! Alg. 3: project / regularize M_H0, then per level subdivideOnce (OpenSubdiv, boundaries
 //! interpolated, constraint edges infinitely sharp), project (normal shooting both ways, nearest hit
-//! within the bound whose input normal faces the same way, else the closest point; the vertices
+//! within the bound whose input normal faces the same way and whose triangle belongs to a base face
+//! next to the vertex's (domain.triangle_base_face, when given), else the closest point; the vertices
 //! of faces that then point against the input normal move to the projected centroid of their
 //! neighbours), regularize (tangential Laplacian, constraint vertices fixed); a final projection puts the
 //! finest control points on the input. Vertices on constraint edges are resampled from
