@@ -1,6 +1,7 @@
 // Benchmark and report driver for build_domain (not a test): for each mesh file, prints input faces,
 // coarse faces, M_H0 quads, regular %, mean shape number, wall time and a topology comparison.
-// usage: bench_domain [--threads N] [--target N] [--repeat N] [--check-threads] files...
+// usage: bench_domain [--threads N] [--target N] [--extract N] [--subdivide N] [--repeat N]
+//                     [--check-threads] [-v] files...
 #include "poly_checks.h"
 #include "quadparam/domain/build_domain.h"
 #include "quadparam/mesh/load.h"
@@ -30,12 +31,14 @@ bool same_domain(const Domain& a, const Domain& b) {
 
 int main(int argc, char** argv) {
   int threads = 0, target = 0, repeat = 1;
+  long long extract = 0;
   bool check_threads = false, verbose = false;
   int subdivide = 0; // 1-to-4 midpoint subdivisions of every input (to make a 1M-face scan)
   std::vector<std::string> files;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--target") && i + 1 < argc) target = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--extract") && i + 1 < argc) extract = std::atoll(argv[++i]);
     else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--check-threads")) check_threads = true;
     else if (!std::strcmp(argv[i], "-v")) verbose = true;
@@ -82,6 +85,7 @@ int main(int argc, char** argv) {
     const TopologySummary in = summarize_topology(mesh, build_topology(mesh));
     DomainOptions opt;
     opt.target_patches = target;
+    opt.extract_faces = extract;
     Domain d;
     double best = 1e300;
     try {
