@@ -351,3 +351,30 @@ TEST_CASE("glTF triangle strips and fans; points skipped", "[mesh][load]") {
   CHECK(noted);
   for (const std::string& rep : r.report.repairs) CHECK(rep.find("reoriented") == std::string::npos);
 }
+
+TEST_CASE("PLY: per-face texcoord lists and per-vertex s/t with a TextureFile", "[mesh][load]") {
+  const fs::path dir = qptest::temp_dir("load_ply_tex");
+  write_image((dir / "tex.png").string(), checker(8, 4));
+  const std::string head = "ply\nformat ascii 1.0\ncomment TextureFile tex.png\nelement vertex 4\nproperty float x\nproperty float y\n"
+                           "property float z\n";
+  qptest::write_text(dir / "face.ply", head + "element face 2\nproperty list uchar int vertex_indices\nproperty list uchar float texcoord\n"
+                                              "end_header\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n"
+                                              "3 0 1 2 6 0 0 1 0 1 1\n3 0 2 3 6 0 0 1 1 0 0.25\n");
+  const LoadResult f = load_mesh((dir / "face.ply").string());
+  REQUIRE(f.mesh.has_uvs());
+  REQUIRE(f.mesh.has_texture());
+  CHECK(f.mesh.textures[0].width == 8);
+  REQUIRE(f.mesh.n_triangles() == 2);
+  // v flipped to the glTF convention.
+  CHECK(f.mesh.corner_uvs[0][1].isApprox(Vec2f(1, 1)));
+  CHECK(f.mesh.corner_uvs[1][2].x() == Approx(0.0));
+  CHECK(f.mesh.corner_uvs[1][2].y() == Approx(0.75));
+  qptest::write_text(dir / "vert.ply", "ply\nformat ascii 1.0\ncomment TextureFile tex.png\nelement vertex 3\nproperty float x\n"
+                                       "property float y\nproperty float z\nproperty float s\nproperty float t\nelement face 1\n"
+                                       "property list uchar int vertex_indices\nend_header\n0 0 0 0 0\n1 0 0 1 0\n0 1 0 0 1\n3 0 1 2\n");
+  const LoadResult v = load_mesh((dir / "vert.ply").string());
+  REQUIRE(v.mesh.has_uvs());
+  CHECK(v.mesh.has_texture());
+  CHECK(v.mesh.corner_uvs[0][0].isApprox(Vec2f(0, 1)));
+  CHECK(v.mesh.corner_uvs[0][2].isApprox(Vec2f(0, 0)));
+}
