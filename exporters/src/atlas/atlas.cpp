@@ -715,7 +715,7 @@ private:
     if (!lo_pack.success)
       throw ProcessingError("atlas: " + std::to_string(charts_.size()) + " charts with gutter " +
                             std::to_string(opt_.gutter) + " do not fit in " + std::to_string(S) + " texels");
-    for (int it = 0; it < 32 && hi - lo > 1e-4 * lo; ++it) {
+    for (int it = 0; it < 32 && hi - lo > 2e-3 * lo; ++it) {
       const double mid = 0.5 * (lo + hi);
       PackResult p = pack_rectangles(rects_at(mid), S, S);
       if (p.success) { lo = mid; lo_pack = std::move(p); }

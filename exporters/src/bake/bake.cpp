@@ -272,6 +272,46 @@ private:
     return std::max(0.75 * longest, 1e-3 * diag_);
   }
 
+  // Casts rays and keeps, per ray, the first hit on a part of the input facing the ray's origin:
+  // hits on back faces (the far side of a thin part, seen from inside) are stepped over, up to
+  // three times.
+  void cast_front(std::vector<Ray>& rays, std::vector<RayHit>& hits) {
+    hits.assign(rays.size(), RayHit{});
+    sq_.intersect(rays, hits);
+    rays_ += static_cast<long long>(rays.size());
+    std::vector<std::size_t> again;
+    for (int pass = 0; pass < 3; ++pass) {
+      again.clear();
+      for (std::size_t i = 0; i < hits.size(); ++i) {
+        if (!hits[i].hit()) continue;
+        const auto& tr = in_.triangles[hits[i].triangle];
+        const Vec3 fn = (in_.positions[tr[1]] - in_.positions[tr[0]]).cross(in_.positions[tr[2]] - in_.positions[tr[0]]);
+        if (fn.dot(rays[i].dir) < 0) continue; // front face
+        again.push_back(i);
+      }
+      if (again.empty()) break;
+      std::vector<Ray> r2(again.size());
+      std::vector<RayHit> h2(again.size());
+      for (std::size_t j = 0; j < again.size(); ++j) {
+        const Ray& r = rays[again[j]];
+        r2[j] = r;
+        r2[j].tnear = hits[again[j]].t + 1e-6 * (r.tfar - r.tnear);
+      }
+      sq_.intersect(r2, h2);
+      rays_ += static_cast<long long>(r2.size());
+      for (std::size_t j = 0; j < again.size(); ++j) {
+        rays[again[j]] = r2[j];
+        hits[again[j]] = h2[j];
+      }
+    }
+    for (std::size_t i = 0; i < hits.size(); ++i) { // still on a back face: treated as a miss
+      if (!hits[i].hit()) continue;
+      const auto& tr = in_.triangles[hits[i].triangle];
+      const Vec3 fn = (in_.positions[tr[1]] - in_.positions[tr[0]]).cross(in_.positions[tr[2]] - in_.positions[tr[0]]);
+      if (fn.dot(rays[i].dir) >= 0) hits[i] = RayHit{};
+    }
+  }
+
   Vec3 input_color(const RayHit& h) const {
     const auto& tr = in_.triangles[h.triangle];
     const double b0 = 1 - h.u - h.v, b1 = h.u, b2 = h.v;
@@ -358,9 +398,8 @@ private:
         ray_texel.push_back(static_cast<int>(li));
       }
     }
-    std::vector<RayHit> hits(rays.size());
-    sq_.intersect(rays, hits);
-    rays_ += static_cast<long long>(rays.size());
+    std::vector<RayHit> hits;
+    cast_front(rays, hits);
 
     // Per texel: colour and input normal (mean over hitting subsamples).
     std::vector<Vec3> tex_color(nz, Vec3::Zero()), tex_normal(nz, Vec3::Zero());
@@ -431,9 +470,8 @@ private:
               kt.push_back(static_cast<int>(li));
             }
           }
-          std::vector<RayHit> kh(kr.size());
-          sq_.intersect(kr, kh);
-          rays_ += static_cast<long long>(kr.size());
+          std::vector<RayHit> kh;
+          cast_front(kr, kh);
           nrm_sum.assign(nz, Vec3::Zero());
           nrm_hits.assign(nz, 0);
           for (std::size_t r = 0; r < kh.size(); ++r) {

@@ -1,8 +1,11 @@
 // Benchmark (not a test): times the atlas and the bake of a converted scan.
-// usage: bench_bake INPUT HIERARCHY.qph [atlas_size=2048] [levels_to_bake=all|1] [threads=0]
+// usage: bench_bake INPUT HIERARCHY.qph [atlas_size=2048] [coarsest_only 0|1] [threads=0]
+//        [normal_rays face|level|view] [out.glb]
 // Prints one line per phase; PNG encoding is not part of the bake.
 #include "quadparam/export/atlas.h"
 #include "quadparam/export/bake.h"
+#include "quadparam/export/gltf_writer.h"
+#include "quadparam/mesh/image_io.h"
 #include "quadparam/hierarchy/hierarchy_io.h"
 #include "quadparam/mesh/load.h"
 #include "quadparam/mesh/surface_query.h"
@@ -10,6 +13,7 @@
 #include <tbb/global_control.h>
 
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -29,10 +33,15 @@ int main(int argc, char** argv) {
   if (threads > 0) gc = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
   using clock = std::chrono::steady_clock;
   auto t = clock::now();
+  std::clock_t cpu = std::clock();
+  // Wall time and process CPU time (on a shared machine CPU / cores bounds the unloaded wall time).
   auto lap = [&](const char* what) {
     const auto now = clock::now();
-    std::printf("%-10s %.3f s\n", what, std::chrono::duration<double>(now - t).count());
+    const std::clock_t c = std::clock();
+    std::printf("%-10s %.3f s wall, %.3f s cpu\n", what, std::chrono::duration<double>(now - t).count(),
+                double(c - cpu) / CLOCKS_PER_SEC);
     t = now;
+    cpu = c;
   };
   const LoadResult in = load_mesh(argv[1]);
   const HierarchyFile hf = read_hierarchy(argv[2]);
@@ -76,7 +85,10 @@ int main(int argc, char** argv) {
     LevelMesh coarsest = layout.levels.front();
     layout.levels = {coarsest, finest};
   }
-  const BakeResult r = bake_textures(in.mesh, sq, layout, {});
+  BakeOptions bo;
+  const std::string mode = argc > 6 ? argv[6] : "face";
+  bo.normal_rays = mode == "view" ? NormalRays::view : mode == "level" ? NormalRays::level_normal : NormalRays::face_normal;
+  const BakeResult r = bake_textures(in.mesh, sq, layout, bo);
   lap("bake");
   std::printf("atlas %dx%d charts %d (skewed %d, rectangle %d, grid %d, fallback %d, retried %d, occluded %d) "
               "utilization %.4f rectangle_fill %.4f density %.2f\n",
@@ -87,5 +99,18 @@ int main(int argc, char** argv) {
   std::printf("bake rays %lld covered %lld missed %lld dilated %lld seconds %.3f maps %zu\n", r.stats.rays,
               r.stats.covered_texels, r.stats.missed_texels, r.stats.dilated_texels, r.stats.seconds,
               r.normal_per_level.size());
+  if (argc > 7) { // asset for evalbake.py (all levels must have been baked)
+    AssetContent content;
+    content.base = hf.hierarchy.levels[0];
+    content.color.bytes = encode_image(r.color, "png");
+    content.color.mime_type = "image/png";
+    for (const Image& im : r.normal_per_level) content.normal_maps.push_back({encode_image(im, "png"), "image/png"});
+    content.levels = layout.levels;
+    const auto bytes = make_glb(content);
+    std::FILE* f = std::fopen(argv[7], "wb");
+    std::fwrite(bytes.data(), 1, bytes.size(), f);
+    std::fclose(f);
+    lap("glb");
+  }
   return 0;
 }

@@ -22,6 +22,8 @@
 //!   the colour ray's (view), or a ray along level k's interpolated normal (the usual "cage" bake), or
 //!   along level k's triangle normal (default: the closest-point correspondence between level k and
 //!   the input, hence the smallest normal error when level k is compared with the input).
+//! - only hits on input faces that face the ray's origin count (back faces, e.g. the far side of a
+//!   thin part reached from inside, are stepped over);
 //! - a texel whose rays all miss is flagged, counted (when its centre is inside a chart triangle)
 //!   and filled from its neighbours.
 //! Dilation: inside each chart rectangle, invalid texels are filled ring by ring from valid
