@@ -12,9 +12,8 @@
 //!   level-0 triangles, a coarser one (regions of M_B) would give hexagon-like charts that fill at
 //!   most ~75 % of any rectangle;
 //! - an M_H0 quad lies inside one region of M_B, so it is a height field along its average normal (R3,
-//!   §3.3), and, being a quarter of a quadrangulated M_B quad, it is close to a parallelogram once
-//!   projected: the affine (skewed) image basis below maps that parallelogram onto the chart
-//!   rectangle, so the patch covers nearly all of its rectangle;
+//!   §3.3), and its image is a quadrilateral: the affine (skewed) image basis below maps its
+//!   enclosing parallelogram onto the chart rectangle, or its own grid fills the rectangle;
 //! - seams stay on the domain's own edges, where the per-chart vertex split happens anyway;
 //! - blocks halve the chart count per side, so gutters (2G texels per chart and axis) cost half as
 //!   much: with single M_H0 quads a 2048 atlas of a ~4000-quad domain loses ~45 % to gutters and
@@ -22,11 +21,11 @@
 //!
 //! Camera of a chart: orthographic, looking along -view where view = the area-weighted average
 //! normal of the input triangles of the patch (Domain::triangle_base_face). Image basis: the
-//! parallelogram spanned by the patch's four projected level-0 corners (skewed basis), or the
-//! minimum-area bounding rectangle of all projected level vertices when that parallelogram is too
-//! skewed (sine of its angle below AtlasOptions::min_skew_sine) or skewing is disabled. Both are linear
-//! maps of the image plane, so one texel sees the same view line from every level: the colour bake
-//! is exact for all levels at once.
+//! minimum-area enclosing parallelogram of all projected level vertices (sides along convex-hull
+//! edges, sine of its angle >= AtlasOptions::min_skew_sine) mapped onto a rectangle (skewed basis)
+//! when it covers the patch better than the minimum-area bounding rectangle, else that rectangle
+//! (image axes = its sides). Both are linear maps of the image plane, so one texel sees the same view
+//! line from every level: for orthographic charts the colour bake is exact for all levels at once.
 //!
 //! One-to-one test: a chart is one-to-one when every level's triangles keep their orientation once
 //! projected (no folded texels, hence no UV overlap). Charts failing it retry with other views (the
