@@ -87,6 +87,7 @@ struct SurfaceQuery::Impl {
   std::vector<Vec3> positions;
   std::vector<std::array<int, 3>> triangles;
   Vec3 centre = Vec3::Zero();
+  bool stream_supported = false; // Embree built with ray streams (rtcIntersect1M)
 
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
@@ -111,10 +112,9 @@ struct SurfaceQuery::Impl {
     return h;
   }
 
-  RayHit cast(const Vec3& origin, const Vec3& dir, double tnear, double tfar) const {
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    RTCRayHit rh;
+  void fill(RTCRayHit& rh, const Ray& ray) const { fill(rh, ray.origin, ray.dir, ray.tnear, ray.tfar); }
+
+  void fill(RTCRayHit& rh, const Vec3& origin, const Vec3& dir, double tnear, double tfar) const {
     const Vec3 o = origin - centre;
     rh.ray.org_x = static_cast<float>(o.x());
     rh.ray.org_y = static_cast<float>(o.y());
@@ -130,6 +130,13 @@ struct SurfaceQuery::Impl {
     rh.ray.flags = 0;
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  }
+
+  RayHit cast(const Vec3& origin, const Vec3& dir, double tnear, double tfar) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    RTCRayHit rh;
+    fill(rh, origin, dir, tnear, tfar);
     rtcIntersect1(scene, &ctx, &rh);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return {};
     return refine(static_cast<int>(rh.hit.primID), origin, dir);
@@ -144,6 +151,7 @@ SurfaceQuery::SurfaceQuery(const TriangleMesh& mesh) : impl_(std::make_unique<Im
   im.centre = 0.5 * (box[0] + box[1]);
   im.device = rtcNewDevice("verbose=0");
   if (!im.device) throw ProcessingError("Embree: cannot create a device");
+  im.stream_supported = rtcGetDeviceProperty(im.device, RTC_DEVICE_PROPERTY_RAY_STREAM_SUPPORTED) != 0;
   im.scene = rtcNewScene(im.device);
   rtcSetSceneBuildQuality(im.scene, RTC_BUILD_QUALITY_HIGH);
   rtcSetSceneFlags(im.scene, RTC_SCENE_FLAG_ROBUST);
@@ -184,9 +192,30 @@ void SurfaceQuery::intersect(std::span<const Ray> rays, std::span<RayHit> hits) 
     std::fill(hits.begin(), hits.end(), RayHit{});
     return;
   }
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rays.size(), 256), [&](const auto& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i)
-      hits[i] = impl_->cast(rays[i].origin, rays[i].dir, rays[i].tnear, rays[i].tfar);
+  if (!impl_->stream_supported) {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rays.size(), 256), [&](const auto& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i)
+        hits[i] = impl_->cast(rays[i].origin, rays[i].dir, rays[i].tnear, rays[i].tfar);
+    });
+    return;
+  }
+  // Stream API in blocks of 256 neighbouring rays, flagged coherent (bake rays of one chart are
+  // parallel and adjacent); every hit is refined in double precision as in the single-ray path.
+  constexpr std::size_t block = 256;
+  tbb::parallel_for(std::size_t(0), (rays.size() + block - 1) / block, [&](std::size_t b) {
+    const std::size_t begin = b * block, end = std::min(rays.size(), begin + block);
+    RTCRayHit packet[block];
+    for (std::size_t i = begin; i < end; ++i) impl_->fill(packet[i - begin], rays[i]);
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    rtcIntersect1M(impl_->scene, &ctx, packet, static_cast<unsigned>(end - begin), sizeof(RTCRayHit));
+    for (std::size_t i = begin; i < end; ++i) {
+      const RTCRayHit& rh = packet[i - begin];
+      hits[i] = rh.hit.geomID == RTC_INVALID_GEOMETRY_ID
+                    ? RayHit{}
+                    : impl_->refine(static_cast<int>(rh.hit.primID), rays[i].origin, rays[i].dir);
+    }
   });
 }
 
