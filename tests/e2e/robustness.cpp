@@ -581,6 +581,15 @@ TEST_CASE("-o onto the input's folder never replaces an input file", "[e2e][robu
     CHECK(r.term_signal == 0);
     CHECK(slurp(d / "atlas_color.png") == texture);
     CHECK(slurp(d / "spot.obj") == obj);
+    // The texture in a sub-folder, -o that sub-folder: still an input file.
+    fs::create_directories(d / "tex");
+    fs::rename(d / "atlas_color.png", d / "tex" / "atlas_color.png");
+    spit(d / "spot.mtl", "newmtl spot\nKd 1 1 1\nmap_Kd tex/atlas_color.png\n");
+    const Proc r2 = run_quadparam({"convert", (d / "spot.obj").string(), "-o", (d / "tex").string(), "--force",
+                                   "--atlas-size", "256", "--levels", "2", "--quiet"});
+    INFO("texture in a sub-folder: exit " << r2.exit_code << " " << r2.err);
+    CHECK(r2.term_signal == 0);
+    CHECK(slurp(d / "tex" / "atlas_color.png") == texture);
   }
   SECTION("a glTF buffer named like an output (asset.bin) is an input too") {
     const fs::path d = dir / "gltf";
@@ -605,6 +614,17 @@ TEST_CASE("-o onto the input's folder never replaces an input file", "[e2e][robu
     INFO("exit " << r.exit_code << " " << r.err);
     CHECK(r.term_signal == 0);
     CHECK(slurp(d / "asset.bin") == bin);
+    // The buffer in a sub-folder ("data/asset.bin"), -o that sub-folder: still an input file.
+    fs::create_directories(d / "data");
+    fs::rename(d / "asset.bin", d / "data" / "asset.bin");
+    std::string gltf = slurp(d / "cube.gltf");
+    gltf.replace(gltf.find("\"asset.bin\""), 11, "\"data/asset.bin\"");
+    spit(d / "cube.gltf", gltf);
+    const Proc r2 = run_quadparam({"convert", (d / "cube.gltf").string(), "-o", (d / "data").string(), "--force",
+                                   "--formats", "gltf", "--atlas-size", "256", "--levels", "2", "--quiet"});
+    INFO("buffer in a sub-folder: exit " << r2.exit_code << " " << r2.err);
+    CHECK(r2.term_signal == 0);
+    CHECK(slurp(d / "data" / "asset.bin") == bin);
   }
   fs::remove_all(dir);
 }
