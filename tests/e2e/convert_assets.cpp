@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 namespace fs = std::filesystem;
@@ -88,7 +89,9 @@ json eval_json(const std::string& cmd) {
   const auto r = qptest::run_command("/usr/bin/python3 " + cmd, 900);
   INFO(cmd << "\n" << r.err);
   REQUIRE(r.exit_code == 0);
-  return json::parse(r.out);
+  // Python's json writes NaN / Infinity (e.g. the shape number of a degenerate quad): read as null.
+  static const std::regex non_finite(R"((-?Infinity|NaN)(?=[,}\]\s]))");
+  return json::parse(std::regex_replace(r.out, non_finite, "null"));
 }
 
 //! Cross-checks report.json against ../shared/eval: HD and RMS within 10 %, |1 - volume ratio|
