@@ -511,7 +511,7 @@ TEST_CASE("the input is never opened for writing and a read-only input converts"
   fs::remove_all(dir);
 }
 
-TEST_CASE("-o onto the input's folder never replaces an input file", "[e2e][robustness]") {
+TEST_CASE("an output folder on the input's folder never replaces an input file", "[e2e][robustness]") {
   const fs::path dir = qptest::temp_dir("robust-clash");
   const std::string cube_obj = [] {
     const fs::path tmp = qptest::temp_dir("cube");
@@ -579,7 +579,7 @@ TEST_CASE("-o onto the input's folder never replaces an input file", "[e2e][robu
                                   "256", "--levels", "2", "--quiet"});
     INFO("exit " << r.exit_code << " " << r.err);
     CHECK(r.term_signal == 0);
-    CHECK(slurp(d / "atlas_color.png") == texture);
+    CHECK((slurp(d / "atlas_color.png") == texture));
     CHECK(slurp(d / "spot.obj") == obj);
     // The texture in a sub-folder, -o that sub-folder: still an input file.
     fs::create_directories(d / "tex");
@@ -589,7 +589,7 @@ TEST_CASE("-o onto the input's folder never replaces an input file", "[e2e][robu
                                    "--atlas-size", "256", "--levels", "2", "--quiet"});
     INFO("texture in a sub-folder: exit " << r2.exit_code << " " << r2.err);
     CHECK(r2.term_signal == 0);
-    CHECK(slurp(d / "tex" / "atlas_color.png") == texture);
+    CHECK((slurp(d / "tex" / "atlas_color.png") == texture)); // (no binary dump)
   }
   SECTION("a glTF buffer named like an output (asset.bin) is an input too") {
     const fs::path d = dir / "gltf";
@@ -613,7 +613,7 @@ TEST_CASE("-o onto the input's folder never replaces an input file", "[e2e][robu
                                   "--atlas-size", "256", "--levels", "2", "--quiet"});
     INFO("exit " << r.exit_code << " " << r.err);
     CHECK(r.term_signal == 0);
-    CHECK(slurp(d / "asset.bin") == bin);
+    CHECK((slurp(d / "asset.bin") == bin));
     // The buffer in a sub-folder ("data/asset.bin"), -o that sub-folder: still an input file.
     fs::create_directories(d / "data");
     fs::rename(d / "asset.bin", d / "data" / "asset.bin");
@@ -624,7 +624,7 @@ TEST_CASE("-o onto the input's folder never replaces an input file", "[e2e][robu
                                    "--formats", "gltf", "--atlas-size", "256", "--levels", "2", "--quiet"});
     INFO("buffer in a sub-folder: exit " << r2.exit_code << " " << r2.err);
     CHECK(r2.term_signal == 0);
-    CHECK(slurp(d / "data" / "asset.bin") == bin);
+    CHECK((slurp(d / "data" / "asset.bin") == bin)); // (no binary dump)
   }
   fs::remove_all(dir);
 }
