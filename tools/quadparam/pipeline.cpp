@@ -63,14 +63,20 @@ std::vector<std::string> output_names(const RunSettings& s) {
     names.push_back("asset.bin");
   }
   if (wants(s, "usdz")) names.push_back("asset.usdz");
-  if (wants(s, "usda")) names.push_back("asset.usda");
+  if (wants(s, "usda")) {
+    names.push_back("asset.usda");
+    names.push_back(std::string("textures/") + (s.texture_format == "jpg" ? "atlas_color.jpg" : "atlas_color.png"));
+    for (int k = 0; k < s.levels; ++k) names.push_back("textures/atlas_normal_level" + std::to_string(k) + ".png");
+  }
   return names;
 }
 
-//! Files the run must never replace: the input, the feature file and, when OUTDIR is the input's
-//! folder, every existing file there whose name an output would take.
-std::vector<fs::path> protected_inputs(const RunSettings& s) {
+//! Files the run must never replace: every file the loader read (the mesh, its materials,
+//! textures and buffers), the feature file and, when OUTDIR is the input's folder, every existing
+//! file there whose name an output would take.
+std::vector<fs::path> protected_inputs(const RunSettings& s, const LoadReport& report) {
   std::vector<fs::path> files{fs::path(s.mesh)};
+  for (const auto& f : report.files_read) files.emplace_back(f);
   if (!s.features_file.empty()) files.emplace_back(s.features_file);
   std::error_code ec;
   const fs::path in_dir = fs::absolute(fs::path(s.mesh), ec).parent_path();
@@ -131,7 +137,7 @@ int run_pipeline(const RunSettings& s) {
   report["input"] = input_block(loaded, topology);
   timings["load"] = t_load.seconds();
 
-  OutputDir out(s.outdir, s.force, protected_inputs(s), output_names(s));
+  OutputDir out(s.outdir, s.force, protected_inputs(s, loaded.report), output_names(s));
 
   try {
     // --- domain: clustering, cleanup, coarse mesh, quadrangulation (§3-§4.1) -------------------

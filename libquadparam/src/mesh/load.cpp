@@ -39,7 +39,16 @@ bool is_contained_relative_path(std::string_view p) {
   return true;
 }
 
+namespace {
+thread_local std::vector<std::string>* files_read_sink = nullptr; // set for the duration of load_mesh
+} // namespace
+
+void note_file_read(const std::string& path) {
+  if (files_read_sink) files_read_sink->push_back(path);
+}
+
 FileData read_file(const std::string& path, std::uint64_t max_bytes) {
+  note_file_read(path);
   std::error_code ec;
   const fs::file_status st = fs::status(path, ec);
   if (ec || !fs::exists(st)) throw InputError(path, "no such file");
@@ -111,6 +120,11 @@ TriangleMesh triangulate(detail::RawMesh& raw) {
 
 LoadResult load_mesh(const std::string& path, const LoadOptions& options) {
   const std::string ext = lower_extension(path);
+  std::vector<std::string> files_read;
+  struct SinkGuard {
+    explicit SinkGuard(std::vector<std::string>* s) { detail::files_read_sink = s; }
+    ~SinkGuard() { detail::files_read_sink = nullptr; }
+  } sink_guard(&files_read);
   try {
     std::string format;
     if (ext == ".obj") format = "obj";
@@ -137,6 +151,9 @@ LoadResult load_mesh(const std::string& path, const LoadOptions& options) {
     r.report.file_vertices = static_cast<long long>(raw.positions.size());
     r.report.file_faces = raw.stored_faces;
     r.report.repairs = std::move(raw.repairs);
+    std::sort(files_read.begin(), files_read.end());
+    files_read.erase(std::unique(files_read.begin(), files_read.end()), files_read.end());
+    r.report.files_read = files_read;
     if (raw.n_faces() == 0) {
       if (raw.stored_faces > 0) throw InputError(path, "no faces with 3 or more vertices");
       throw InputError(path, "no faces");

@@ -41,6 +41,10 @@ struct FileData {
 //! max_bytes).
 FileData read_file(const std::string& path, std::uint64_t max_bytes);
 
+//! Records a file the current load_mesh() call reads (mesh, material, buffers, textures), so that
+//! the caller can protect every input file from being overwritten. read_file() records by itself.
+void note_file_read(const std::string& path);
+
 RawMesh read_obj(const FileData& file, const LoadOptions& options);
 RawMesh read_ply(const FileData& file, const LoadOptions& options);
 RawMesh read_off(const FileData& file, const LoadOptions& options);

@@ -295,6 +295,7 @@ private:
           continue;
         }
         try {
+          note_file_read(tp.string());
           raw_.textures[m] = read_image(tp.string());
           texture_cache.emplace(tp.string(), static_cast<int>(m));
         } catch (const InputError& e) {

@@ -429,6 +429,7 @@ private:
         raw_.textures[0].source = tp.string();
       } else {
         try {
+          note_file_read(tp.string());
           raw_.textures[0] = read_image(tp.string());
         } catch (const InputError& e) {
           raw_.repairs.push_back("texture unreadable (" + std::string(e.what()) + "): ignored");

@@ -24,10 +24,12 @@ ShapeTest test_shapes(const TriangleMesh& mesh, const MeshTopology& topology, co
   std::vector<Vec3> normal_sum(n_reg, Vec3::Zero());
   const std::vector<double> face_area = face_areas(mesh);
   std::vector<double> edge_sum(n_reg, 0.0);
+  std::vector<double> area_sum(n_reg, 0.0);
   std::vector<Vec3> lo(n_reg, Vec3::Constant(1e300)), hi(n_reg, Vec3::Constant(-1e300));
   for (int t = 0; t < n_tri; ++t) {
     const int r = partition.triangle_region[t];
     normal_sum[r] += normals[t] * face_area[t];
+    area_sum[r] += face_area[t];
     for (int i = 0; i < 3; ++i) {
       const Vec3& p = mesh.positions[mesh.triangles[t][i]];
       lo[r] = lo[r].cwiseMin(p);
@@ -38,7 +40,8 @@ ShapeTest test_shapes(const TriangleMesh& mesh, const MeshTopology& topology, co
   std::vector<Vec3> h(n_reg);
   for (int r = 0; r < n_reg; ++r) {
     const double len = normal_sum[r].norm();
-    h[r] = len > 1e-12 ? Vec3(normal_sum[r] / len) : Vec3::UnitZ();
+    // Relative to the region's area, so the test does not depend on the model's scale.
+    h[r] = len > 1e-9 * area_sum[r] && len > 0 ? Vec3(normal_sum[r] / len) : Vec3::UnitZ();
   }
   std::vector<double> min_dot(n_reg, 1.0), max_height(n_reg, 0.0), area(n_reg, 0.0), outside(n_reg, 0.0);
   const std::vector<double> areas = face_areas(mesh);

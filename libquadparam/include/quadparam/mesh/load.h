@@ -33,6 +33,8 @@ struct LoadOptions {
 struct LoadReport {
   std::string file;             //!< path as given
   std::string format;           //!< "obj", "ply", "off", "stl", "gltf", "glb"
+  //! Every file read (the mesh, OBJ materials and textures, glTF buffers and images), sorted.
+  std::vector<std::string> files_read;
   long long file_vertices = 0;  //!< vertices as stored in the file
   long long file_faces = 0;     //!< faces (polygons) as stored in the file
   long long file_triangles = 0; //!< triangles after triangulating the stored faces
