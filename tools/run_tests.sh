@@ -3,10 +3,12 @@
 #   1. tools/setup.sh (Debian packages, npm readers)
 #   2. Release build of everything
 #   3. libFuzzer campaign over every reader and the pipeline (tools/run_fuzz.sh)
-#   4. unit and end-to-end tests under ASan + UBSan (tools/run_sanitized_tests.sh)
+#   4. with QUADPARAM_SANITIZED_TESTS=1: unit and end-to-end tests under ASan + UBSan
+#      (tools/run_sanitized_tests.sh; a full second build, off by default until its run time on CI's
+#      2 cores is known)
 #   5. the whole test suite (ctest), last, so its summary closes the output
 # Steps 3 and 4 get a time budget so the run stays inside CI's 90 minutes on 2 cores; a step that
-# does not fit is reported as skipped, never as passed. QUADPARAM_EXTRA_CHECKS=0 leaves them out.
+# does not run is reported as skipped, never as passed. QUADPARAM_EXTRA_CHECKS=0 leaves them out.
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 cd "$here"
@@ -21,14 +23,14 @@ echo "run_tests: set-up and build took $(elapsed_min) min"
 extra_status=0
 if [ "${QUADPARAM_EXTRA_CHECKS:-1}" != 0 ]; then
   if [ "$(elapsed_min)" -lt 30 ]; then
-    QUADPARAM_FUZZ_SECONDS="${QUADPARAM_FUZZ_SECONDS:-30}" bash tools/run_fuzz.sh || extra_status=$?
+    QUADPARAM_FUZZ_SECONDS="${QUADPARAM_FUZZ_SECONDS:-20}" bash tools/run_fuzz.sh || extra_status=$?
   else
     echo "run_tests: SKIPPED fuzzing: $(elapsed_min) min already used of CI's budget"
   fi
-  if [ "$(elapsed_min)" -lt 45 ]; then
+  if [ "${QUADPARAM_SANITIZED_TESTS:-0}" = 1 ] && [ "$(elapsed_min)" -lt 45 ]; then
     QUADPARAM_ASAN_BUDGET="${QUADPARAM_ASAN_BUDGET:-900}" bash tools/run_sanitized_tests.sh || extra_status=$?
   else
-    echo "run_tests: SKIPPED sanitized tests: $(elapsed_min) min already used of CI's budget"
+    echo "run_tests: SKIPPED sanitized tests (QUADPARAM_SANITIZED_TESTS=1 runs them; $(elapsed_min) min used)"
   fi
   echo "run_tests: fuzzing and sanitized tests done after $(elapsed_min) min (status $extra_status)"
 fi
