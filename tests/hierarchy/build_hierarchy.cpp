@@ -11,6 +11,8 @@
 #include "test_domains.h"
 
 #include <catch2/catch.hpp>
+
+#include <memory>
 #include <tbb/global_control.h>
 
 #include <cmath>
@@ -152,20 +154,34 @@ TEST_CASE("build_hierarchy rejects bad options and domains", "[hierarchy]") {
   CHECK_THROWS_AS(build_hierarchy(sphere, query, empty), ProcessingError);
 }
 
+namespace {
+//! A shared scan with its default domain and hierarchy (tests below).
+struct FittedScan {
+  TriangleMesh input;
+  std::unique_ptr<SurfaceQuery> query;
+  Hierarchy hierarchy;
+  TopologySummary topology;
+};
+FittedScan fit_shared_scan(const char* name) {
+  FittedScan f;
+  f.input = load_mesh(qptest::shared_data(name).string()).mesh;
+  f.query = std::make_unique<SurfaceQuery>(f.input);
+  f.hierarchy = build_hierarchy(f.input, *f.query, build_domain(f.input));
+  f.topology = summarize_topology(f.input, build_topology(f.input));
+  return f;
+}
+} // namespace
+
 TEST_CASE("hierarchies of real scans keep the input's topology at every level", "[hierarchy][shared]") {
   for (const char* name : {"fertility.obj", "camelhead.obj"}) {
     INFO(name);
-    const TriangleMesh input = load_mesh(qptest::shared_data(name).string()).mesh;
-    const SurfaceQuery query(input);
-    const Domain domain = build_domain(input);
-    const Hierarchy h = build_hierarchy(input, query, domain);
-    const TopologySummary si = summarize_topology(input, build_topology(input));
-    for (const PolyMesh& level : h.levels) {
+    const FittedScan f = fit_shared_scan(name);
+    for (const PolyMesh& level : f.hierarchy.levels) {
       const TopologySummary s = summary_of(level);
       CHECK(s.non_manifold_edges == 0);
       CHECK(s.non_manifold_vertices == 0);
-      CHECK(s.genus == si.genus);
-      CHECK(s.boundary_loops == si.boundary_loops);
+      CHECK(s.genus == f.topology.genus);
+      CHECK(s.boundary_loops == f.topology.boundary_loops);
     }
   }
 }
@@ -175,15 +191,11 @@ TEST_CASE("hierarchies of real scans keep the input's topology at every level", 
 TEST_CASE("quality targets: hierarchies of real scans meet the distance bounds", "[hierarchy][shared][quality][!mayfail]") {
   for (const char* name : {"fertility.obj", "camelhead.obj"}) {
     INFO(name);
-    const TriangleMesh input = load_mesh(qptest::shared_data(name).string()).mesh;
-    const SurfaceQuery query(input);
-    const Domain domain = build_domain(input);
-    const Hierarchy h = build_hierarchy(input, query, domain);
-    const TopologySummary si = summarize_topology(input, build_topology(input));
-    const SurfaceDistance d = measure_surface_distance(input, query, h.finest());
+    const FittedScan f = fit_shared_scan(name);
+    const SurfaceDistance d = measure_surface_distance(f.input, *f.query, f.hierarchy.finest());
     CHECK(d.hausdorff <= 0.0025);
     CHECK(d.rms <= 0.0005);
     CHECK(d.flipped_faces == 0);
-    if (si.boundary_loops == 0) CHECK(std::abs(1 - d.volume_ratio) <= 0.0005);
+    if (f.topology.boundary_loops == 0) CHECK(std::abs(1 - d.volume_ratio) <= 0.0005);
   }
 }
