@@ -14,7 +14,7 @@ public:
   void stage(const std::string& name);
   //! Ends the current stage; prints its time.
   void done();
-  //! A free-form warning line (also under --quiet? no: warnings are printed unless quiet).
+  //! A warning line ("Warning: ..."); nothing with --quiet.
   void warn(const std::string& message);
 
 private:
