@@ -302,8 +302,15 @@ std::vector<Case> make_corpus(const fs::path& dir) {
 }
 
 std::string shell_run(const fs::path& input) {
-  // 4 GB of address space: a reader that believed a lying header would fail to allocate.
-  return "ulimit -v 4000000; \"" + qptest::quadparam_exe().string() + "\" info \"" + input.string() + "\"";
+  // 4 GB of address space: a reader that believed a lying header would fail to allocate. Not under
+  // AddressSanitizer, which reserves terabytes of shadow memory (its own allocator reports
+  // oversized allocations instead).
+#ifdef QUADPARAM_SANITIZED
+  const std::string limit;
+#else
+  const std::string limit = "ulimit -v 4000000; ";
+#endif
+  return limit + "\"" + qptest::quadparam_exe().string() + "\" info \"" + input.string() + "\"";
 }
 
 } // namespace
