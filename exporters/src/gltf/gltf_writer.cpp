@@ -154,6 +154,8 @@ public:
 
 private:
   int add_view(std::span<const std::uint8_t> bytes, int target, int stride);
+  int add_meshopt_view(const std::vector<std::uint8_t>& encoded, std::size_t raw_size, std::size_t count, int stride,
+                       const char* mode, int target, bool view_stride);
   int add_vertex_view(const std::vector<std::uint8_t>& bytes, std::size_t count, int stride);
   int add_index_view(const std::vector<std::uint8_t>& bytes, std::size_t count, int index_size,
                      const std::vector<std::uint32_t>& indices);
@@ -183,32 +185,41 @@ int GltfBuilder::add_view(std::span<const std::uint8_t> bytes, int target, int s
   return static_cast<int>(doc_["bufferViews"].size()) - 1;
 }
 
-int GltfBuilder::add_vertex_view(const std::vector<std::uint8_t>& bytes, std::size_t count, int stride) {
-  if (!compress_) return add_view(bytes, kArrayBuffer, 0);
 #ifdef QUADPARAM_HAS_MESHOPT
-  std::vector<std::uint8_t> encoded(meshopt_encodeVertexBufferBound(count, static_cast<std::size_t>(stride)));
-  encoded.resize(meshopt_encodeVertexBuffer(encoded.data(), encoded.size(), bytes.data(), count,
-                                            static_cast<std::size_t>(stride)));
+// One EXT_meshopt_compression bufferView: the encoded data in buffer 0, the uncompressed size
+// reserved in the data-less fallback buffer 1.
+int GltfBuilder::add_meshopt_view(const std::vector<std::uint8_t>& encoded, std::size_t raw_size, std::size_t count,
+                                  int stride, const char* mode, int target, bool view_stride) {
   pad_to(bin_, 4);
   Json ext;
   ext["buffer"] = 0;
   ext["byteOffset"] = bin_.size();
   ext["byteLength"] = encoded.size();
   ext["byteStride"] = stride;
-  ext["mode"] = "ATTRIBUTES";
+  ext["mode"] = mode;
   ext["count"] = count;
   bin_.insert(bin_.end(), encoded.begin(), encoded.end());
   fallback_size_ = (fallback_size_ + 3) / 4 * 4;
   Json view;
   view["buffer"] = 1;
   view["byteOffset"] = fallback_size_;
-  view["byteLength"] = bytes.size();
-  view["byteStride"] = stride;
-  view["target"] = kArrayBuffer;
+  view["byteLength"] = raw_size;
+  if (view_stride) view["byteStride"] = stride;
+  view["target"] = target;
   view["extensions"]["EXT_meshopt_compression"] = std::move(ext);
-  fallback_size_ += bytes.size();
+  fallback_size_ += raw_size;
   doc_["bufferViews"].push_back(std::move(view));
   return static_cast<int>(doc_["bufferViews"].size()) - 1;
+}
+#endif
+
+int GltfBuilder::add_vertex_view(const std::vector<std::uint8_t>& bytes, std::size_t count, int stride) {
+  if (!compress_) return add_view(bytes, kArrayBuffer, 0);
+#ifdef QUADPARAM_HAS_MESHOPT
+  std::vector<std::uint8_t> encoded(meshopt_encodeVertexBufferBound(count, static_cast<std::size_t>(stride)));
+  encoded.resize(meshopt_encodeVertexBuffer(encoded.data(), encoded.size(), bytes.data(), count,
+                                            static_cast<std::size_t>(stride)));
+  return add_meshopt_view(encoded, bytes.size(), count, stride, "ATTRIBUTES", kArrayBuffer, true);
 #else
   (void)count;
   (void)stride;
@@ -224,25 +235,7 @@ int GltfBuilder::add_index_view(const std::vector<std::uint8_t>& bytes, std::siz
   for (std::uint32_t i : indices) n_vertices = std::max<std::size_t>(n_vertices, std::size_t(i) + 1);
   std::vector<std::uint8_t> encoded(meshopt_encodeIndexBufferBound(count, n_vertices));
   encoded.resize(meshopt_encodeIndexBuffer(encoded.data(), encoded.size(), indices.data(), count));
-  pad_to(bin_, 4);
-  Json ext;
-  ext["buffer"] = 0;
-  ext["byteOffset"] = bin_.size();
-  ext["byteLength"] = encoded.size();
-  ext["byteStride"] = index_size;
-  ext["mode"] = "TRIANGLES";
-  ext["count"] = count;
-  bin_.insert(bin_.end(), encoded.begin(), encoded.end());
-  fallback_size_ = (fallback_size_ + 3) / 4 * 4;
-  Json view;
-  view["buffer"] = 1;
-  view["byteOffset"] = fallback_size_;
-  view["byteLength"] = bytes.size();
-  view["target"] = kElementArrayBuffer;
-  view["extensions"]["EXT_meshopt_compression"] = std::move(ext);
-  fallback_size_ += bytes.size();
-  doc_["bufferViews"].push_back(std::move(view));
-  return static_cast<int>(doc_["bufferViews"].size()) - 1;
+  return add_meshopt_view(encoded, bytes.size(), count, index_size, "TRIANGLES", kElementArrayBuffer, false);
 #else
   (void)count;
   (void)index_size;
