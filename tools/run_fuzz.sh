@@ -3,6 +3,11 @@
 #   tools/run_fuzz.sh [TARGET...]     targets: obj ply off stl gltf glb features pipeline (default all)
 # Environment: QUADPARAM_FUZZ_SECONDS  seconds per target (default 60)
 #              QUADPARAM_FUZZ_BUILD    build folder (default <repo>/build-fuzz)
+#              QUADPARAM_FUZZ_REPRODUCIBLE=1  CI mode: a fixed seed (QUADPARAM_FUZZ_SEED, default 1),
+#                 an empty work corpus and a fixed number of executions per target, the time budget
+#                 only a cap. The same commit then fuzzes the same inputs on every machine (a slower
+#                 one runs a prefix of the same sequence), so a CI result is reproducible locally;
+#                 open-ended campaigns (the default mode, a random seed) are for finding new bugs.
 # Builds with clang-14 -fsanitize=fuzzer,address,undefined (QUADPARAM_FUZZ=ON), then per target:
 #  1. replays the committed corpus tests/fuzz/corpus/<target>/ (seeds + every crash found so far,
 #     i.e. the regression cases) and the generated seeds once;
@@ -35,6 +40,14 @@ export QUADPARAM_FUZZ_SCRATCH="$scratch"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:symbolize=1:allocator_may_return_null=0${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1${UBSAN_OPTIONS:+:$UBSAN_OPTIONS}"
 
+# Executions per target in reproducible mode: about 20-30 s each on one core of CI's machines.
+runs_of() {
+  case "$1" in
+    pipeline) echo 800 ;;
+    gltf|glb) echo 200000 ;;
+    *) echo 300000 ;;
+  esac
+}
 max_len_of() {
   case "$1" in
     features) echo 4096 ;;
@@ -58,6 +71,7 @@ for t in "${targets[@]}"; do
   [ -x "$bin" ] || { echo "run_fuzz: no target '$t' ($bin)" >&2; exit 1; }
   work="$build/fuzz/work/$t"
   artifacts="$build/fuzz/artifacts/$t"
+  [ "${QUADPARAM_FUZZ_REPRODUCIBLE:-0}" = 1 ] && rm -rf "$work"
   mkdir -p "$work" "$artifacts"
   dirs=("$work")
   [ -d "$here/tests/fuzz/corpus/$t" ] && dirs+=("$here/tests/fuzz/corpus/$t")
@@ -66,12 +80,18 @@ for t in "${targets[@]}"; do
   log="$build/fuzz/$t.log"
   common=(-max_len="$max_len" -rss_limit_mb=2048 -malloc_limit_mb=1024 -timeout=10
           -artifact_prefix="$artifacts/" -print_final_stats=1 -close_fd_mask=1)
-  echo "== fuzz $t: replay corpus, then ${seconds} s"
+  budget=(-max_total_time="$seconds")
+  if [ "${QUADPARAM_FUZZ_REPRODUCIBLE:-0}" = 1 ]; then
+    budget=(-seed="${QUADPARAM_FUZZ_SEED:-1}" -runs="$(runs_of "$t")" -max_total_time=$((seconds * 3)))
+    echo "== fuzz $t: replay corpus, then ${budget[*]}"
+  else
+    echo "== fuzz $t: replay corpus, then ${seconds} s"
+  fi
   result=ok
   if ! "$bin" "${common[@]}" -runs=0 "${dirs[@]}" >"$log.replay" 2>&1; then
     result="corpus-replay-failed"
     tail -40 "$log.replay" >&2
-  elif ! "$bin" "${common[@]}" -max_total_time="$seconds" "${dirs[@]}" >"$log" 2>&1; then
+  elif ! "$bin" "${common[@]}" "${budget[@]}" "${dirs[@]}" >"$log" 2>&1; then
     result="finding"
     grep -E "ERROR|SUMMARY|FUZZ FINDING|Test unit written" "$log" >&2 || tail -40 "$log" >&2
   fi

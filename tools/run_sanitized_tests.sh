@@ -53,9 +53,17 @@ cmake --build "$build" -j"$(nproc)"
 
 start=$(date +%s)
 status=0
+log="$build/sanitized_tests.log"
+set +e
 timeout --signal=TERM "$budget" ctest --test-dir "$build" --output-on-failure -j"$(nproc)" --timeout 600 \
-  -E "SIGINT and SIGTERM during a run|byte-deterministic|shared_data_tests" "$@" || status=$?
+  -E "SIGINT and SIGTERM during a run|byte-deterministic|shared_data_tests" "$@" 2>&1 | tee "$log"
+status=${PIPESTATUS[0]}
+set -e
 elapsed=$(( $(date +%s) - start ))
+{
+  grep -E "tests passed|\(Failed\)|\(SEGFAULT\)|\(Timeout\)|\(Subprocess aborted\)|\*\*\*Exception" "$log" || true
+  echo "sanitized test run took ${elapsed} s (budget ${budget} s), status ${status}"
+} >"$build/sanitized_summary.txt"
 echo "run_sanitized_tests: sanitized test run took ${elapsed} s (budget ${budget} s), status ${status}"
 if [ "$status" -eq 124 ]; then
   echo "run_sanitized_tests: over the time budget" >&2

@@ -23,7 +23,8 @@ echo "run_tests: set-up and build took $(elapsed_min) min"
 extra_status=0
 if [ "${QUADPARAM_EXTRA_CHECKS:-1}" != 0 ]; then
   if [ "$(elapsed_min)" -lt 30 ]; then
-    QUADPARAM_FUZZ_SECONDS="${QUADPARAM_FUZZ_SECONDS:-20}" bash tools/run_fuzz.sh || extra_status=$?
+    QUADPARAM_FUZZ_REPRODUCIBLE="${QUADPARAM_FUZZ_REPRODUCIBLE:-1}" QUADPARAM_FUZZ_SECONDS="${QUADPARAM_FUZZ_SECONDS:-20}" \
+      bash tools/run_fuzz.sh || extra_status=$?
   else
     echo "run_tests: SKIPPED fuzzing: $(elapsed_min) min already used of CI's budget"
   fi
@@ -37,5 +38,9 @@ fi
 
 status=0
 ctest --test-dir build --output-on-failure -j"$(nproc)" --timeout 1800 || status=$?
+# The fuzz and sanitizer results again, so that the end of the output says why a run failed.
+[ -f build-fuzz/fuzz/summary.txt ] && { echo "run_tests: fuzz summary"; cat build-fuzz/fuzz/summary.txt; }
+[ -f build-asan/sanitized_summary.txt ] && { echo "run_tests: sanitized tests"; cat build-asan/sanitized_summary.txt; }
+echo "run_tests: ctest status $status, fuzzing/sanitizer status $extra_status"
 echo "run_tests: finished after $(elapsed_min) min"
 [ "$status" -eq 0 ] && [ "$extra_status" -eq 0 ]

@@ -102,6 +102,9 @@ std::vector<Case> make_corpus(const fs::path& dir) {
   add("ply face index out of range", "prange.ply", ply_head + "0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n");
   add("ply negative face index", "pneg.ply", ply_head + "0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n");
   add("ply NaN ascii", "pnan.ply", ply_head + "0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n");
+  add("ply ascii list count 1e30 for a uchar", "pcount30.ply", ply_head + "0 0 0\n1 0 0\n0 1 0\n1e30 0 1 2\n");
+  add("ply ascii list count 256 for a uchar", "pcount256.ply", ply_head + "0 0 0\n1 0 0\n0 1 0\n256 0 1 2\n");
+  add("ply ascii index 1e19 for an int", "pidx19.ply", ply_head + "0 0 0\n1 0 0\n0 1 0\n3 0 1 10000000000000000000\n");
   {
     // Binary: a valid cube, then lies and truncations at every section.
     const fs::path valid = dir / "valid_bin.ply";

@@ -51,6 +51,22 @@ bool parse_type(std::string_view s, PlyType& t) {
 
 bool is_integer(PlyType t) { return t != PlyType::f32 && t != PlyType::f64; }
 
+// The values an integer property of type t can hold in a binary file; an ascii file must stay inside
+// them too, so that a list count or index never exceeds what the header's type allows.
+bool in_integer_range(PlyType t, double v) {
+  switch (t) {
+  case PlyType::i8: return v >= -128.0 && v <= 127.0;
+  case PlyType::u8: return v >= 0.0 && v <= 255.0;
+  case PlyType::i16: return v >= -32768.0 && v <= 32767.0;
+  case PlyType::u16: return v >= 0.0 && v <= 65535.0;
+  case PlyType::i32: return v >= -2147483648.0 && v <= 2147483647.0;
+  case PlyType::u32: return v >= 0.0 && v <= 4294967295.0;
+  case PlyType::f32:
+  case PlyType::f64: return true;
+  }
+  return false;
+}
+
 struct PlyProperty {
   std::string name;
   bool is_list = false;
@@ -131,6 +147,8 @@ public:
     if (!parse_double(tok, v)) throw InputError(path_, std::string("bad number '") + excerpt(tok) + "' in " + what);
     if (is_integer(t) && (v != std::floor(v) || !std::isfinite(v)))
       throw InputError(path_, std::string("non-integer value '") + excerpt(tok) + "' for an integer property in " + what);
+    if (!in_integer_range(t, v))
+      throw InputError(path_, std::string("value '") + excerpt(tok) + "' is out of range for its integer type in " + what);
     return v;
   }
 
