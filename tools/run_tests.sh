@@ -3,9 +3,8 @@
 #   1. tools/setup.sh (Debian packages, npm readers)
 #   2. Release build of everything
 #   3. libFuzzer campaign over every reader and the pipeline (tools/run_fuzz.sh)
-#   4. with QUADPARAM_SANITIZED_TESTS=1: unit and end-to-end tests under ASan + UBSan
-#      (tools/run_sanitized_tests.sh; a full second build, off by default until its run time on CI's
-#      2 cores is known)
+#   4. unit and end-to-end tests under ASan + UBSan (tools/run_sanitized_tests.sh: a second, sanitized
+#      build, ~10 min, and ~7 min of tests on 2 cores; QUADPARAM_SANITIZED_TESTS=0 leaves it out)
 #   5. the whole test suite (ctest), last, so its summary closes the output
 # Steps 3 and 4 get a time budget so the run stays inside CI's 90 minutes on 2 cores; a step that
 # does not run is reported as skipped, never as passed. QUADPARAM_EXTRA_CHECKS=0 leaves them out.
@@ -28,10 +27,10 @@ if [ "${QUADPARAM_EXTRA_CHECKS:-1}" != 0 ]; then
   else
     echo "run_tests: SKIPPED fuzzing: $(elapsed_min) min already used of CI's budget"
   fi
-  if [ "${QUADPARAM_SANITIZED_TESTS:-0}" = 1 ] && [ "$(elapsed_min)" -lt 45 ]; then
+  if [ "${QUADPARAM_SANITIZED_TESTS:-1}" = 1 ] && [ "$(elapsed_min)" -lt 45 ]; then
     QUADPARAM_ASAN_BUDGET="${QUADPARAM_ASAN_BUDGET:-900}" bash tools/run_sanitized_tests.sh || extra_status=$?
   else
-    echo "run_tests: SKIPPED sanitized tests (QUADPARAM_SANITIZED_TESTS=1 runs them; $(elapsed_min) min used)"
+    echo "run_tests: SKIPPED sanitized tests (QUADPARAM_SANITIZED_TESTS=${QUADPARAM_SANITIZED_TESTS:-1}; $(elapsed_min) min used)"
   fi
   echo "run_tests: fuzzing and sanitized tests done after $(elapsed_min) min (status $extra_status)"
 fi
