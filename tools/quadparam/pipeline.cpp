@@ -165,10 +165,15 @@ int run_pipeline(const RunSettings& s) {
       hierarchy_options.levels = s.levels;
       hierarchy_options.log = progress_log(progress);
       const Hierarchy hierarchy = build_hierarchy(mesh, surface, domain, hierarchy_options);
+      // level{k}.obj and hierarchy.qph are independent files: written in parallel.
+      std::vector<std::string> level_paths;
       for (int k = 0; k < hierarchy.n_levels(); ++k)
-        write_obj(out.stage("level" + std::to_string(k) + ".obj").string(), hierarchy.levels[k],
-                  "quadparam control mesh M_H" + std::to_string(k));
-      write_hierarchy(out.stage("hierarchy.qph"), hierarchy, &domain);
+        level_paths.push_back(out.stage("level" + std::to_string(k) + ".obj").string());
+      const auto qph_path = out.stage("hierarchy.qph");
+      tbb::parallel_for(0, hierarchy.n_levels() + 1, [&](int k) {
+        if (k == hierarchy.n_levels()) write_hierarchy(qph_path, hierarchy, &domain);
+        else write_obj(level_paths[k], hierarchy.levels[k], "quadparam control mesh M_H" + std::to_string(k));
+      });
       SurfaceDistanceOptions distance_options;
       distance_options.seed = s.seed;
       const SurfaceDistance distance = measure_surface_distance(mesh, surface, hierarchy.finest(), distance_options);

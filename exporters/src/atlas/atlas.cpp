@@ -8,6 +8,7 @@
 #include "quadparam/export/pack.h"
 
 #include <Eigen/Dense>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -182,7 +183,7 @@ public:
     form_charts();
     group_triangles();
     charts_.assign(chart_faces_.size(), ChartWork{});
-    for (int c = 0; c < n_charts(); ++c) choose_camera(c);
+    choose_cameras();
     // Blocks that fold along every view are dissolved into their quads.
     bool dissolved = false;
     std::vector<std::vector<int>> faces;
@@ -205,7 +206,7 @@ public:
       index_charts();
       group_triangles();
       charts_.assign(chart_faces_.size(), ChartWork{});
-      for (int c = 0; c < n_charts(); ++c) choose_camera(c);
+      choose_cameras();
     }
     const double density = choose_density();
     AtlasLayout layout;
@@ -214,7 +215,8 @@ public:
     layout.gutter = opt_.gutter;
     layout.base_face_chart = base_chart_;
     fill_charts(layout, density);
-    for (int k = 0; k < static_cast<int>(levels_.size()); ++k) layout.levels.push_back(level_mesh(k));
+    layout.levels.resize(levels_.size());
+    tbb::parallel_for(0, static_cast<int>(levels_.size()), [&](int k) { layout.levels[k] = level_mesh(k); });
     layout.stats.texel_density = density;
     layout.stats.utilization = atlas_coverage(layout.levels.back(), atlas_w_, atlas_h_);
     double rect_area = 0;
@@ -406,6 +408,11 @@ private:
       worst = std::min(worst, levels_[k].tri_normal[t].dot(view));
     });
     return worst;
+  }
+
+  // Every chart's camera, in parallel: choose_camera(c) writes charts_[c] only.
+  void choose_cameras() {
+    tbb::parallel_for(0, n_charts(), [&](int c) { choose_camera(c); });
   }
 
   void choose_camera(int c) {

@@ -59,6 +59,7 @@ Vec3 sample_texture(const Image& img, double u, double v) {
 struct TexelTri {
   std::vector<int> tri;       // -1: none
   std::vector<char> inside;   // centre inside a triangle of the chart
+  std::vector<Vec3> bary;     // barycentrics of the texel centre in tri, clamped to the triangle
 };
 
 class Baker {
@@ -143,6 +144,7 @@ private:
     TexelTri tt;
     tt.tri.assign(static_cast<std::size_t>(zw) * zh, -1);
     tt.inside.assign(tt.tri.size(), 0);
+    tt.bary.assign(tt.tri.size(), Vec3::Zero());
     for (int i = chart_first_[k][c]; i < chart_first_[k][c + 1]; ++i) {
       const int t = chart_tris_[k][i];
       Vec2 p[3];
@@ -165,6 +167,7 @@ private:
           if (w0 >= eps && w1 >= eps && w2 >= eps) {
             tt.tri[li] = t;
             tt.inside[li] = 1;
+            tt.bary[li] = Vec3(std::max(w0, 0.0), std::max(w1, 0.0), std::max(w2, 0.0));
           }
         }
     }
@@ -208,6 +211,13 @@ private:
       for (std::size_t f = 0; f < frontier.size(); ++f) tt.tri[frontier[f]] = chosen[f];
       for (std::size_t f = 0; f < frontier.size(); ++f) push_neighbours(frontier[f], next);
       frontier.swap(next);
+    }
+    // Texels outside every triangle: the closest point of their nearest triangle.
+    for (std::size_t li = 0; li < tt.tri.size(); ++li) {
+      if (tt.tri[li] < 0 || tt.inside[li]) continue;
+      const Vec2 q(zx + static_cast<double>(li % zw) + 0.5, zy + static_cast<double>(li / zw) + 0.5);
+      Vec3 raw;
+      barycentrics(m, tt.tri[li], q, raw, tt.bary[li]);
     }
     return tt;
   }
@@ -378,8 +388,8 @@ private:
       const std::uint32_t* id = &fm.indices[3 * t];
       for (int s = 0; s < nsub; ++s) {
         const Vec2 q = Vec2(x, y) + sub_offset(s);
-        Vec3 raw, cl;
-        barycentrics(fm, t, q, raw, cl);
+        Vec3 raw, cl = ft.bary[li];
+        if (ss != 1) barycentrics(fm, t, q, raw, cl);
         Vec3 Q = interp3(fm.positions, id, cl);
         Ray r;
         if (ortho) {
@@ -455,8 +465,8 @@ private:
             const int x = zx + static_cast<int>(li % zw), y = zy + static_cast<int>(li / zw);
             const std::uint32_t* id = &m.indices[3 * t];
             for (int s = 0; s < nsub; ++s) {
-              Vec3 raw, cl;
-              barycentrics(m, t, Vec2(x, y) + sub_offset(s), raw, cl);
+              Vec3 raw, cl = use.bary[li];
+              if (ss != 1) barycentrics(m, t, Vec2(x, y) + sub_offset(s), raw, cl);
               const Vec3 Q = interp3(m.positions, id, cl);
               Vec3 n = face_rays ? Vec3((m.positions[id[1]] - m.positions[id[0]]).cross(m.positions[id[2]] - m.positions[id[0]]).cast<double>())
                                  : interp3(m.normals, id, cl);
@@ -494,8 +504,7 @@ private:
           }
           const int x = zx + static_cast<int>(li % zw), y = zy + static_cast<int>(li / zw);
           const std::uint32_t* id = &m.indices[3 * t];
-          Vec3 raw, cl;
-          barycentrics(m, t, Vec2(x + 0.5, y + 0.5), raw, cl);
+          const Vec3& cl = use.bary[li];
           Vec3 N = interp3(m.normals, id, cl);
           N = N.norm() > 0 ? Vec3(N.normalized()) : ch.view;
           Vec3 T = interp3(m.tangents, id, cl);

@@ -240,13 +240,18 @@ std::string normalized_format(std::string format) {
 void write_opened(ImageOutput& out, const std::string& name, const Image& image, const std::string& format,
                   const ImageWriteOptions& options, const std::string& what) {
   const bool jpg = format == "jpg";
-  ImageSpec spec(image.width, image.height, jpg ? 3 : 4, TypeDesc::UINT8);
+  // An opaque image is written as RGB: a quarter less to compress and store (every baked atlas is).
+  bool opaque = true;
+  for (std::size_t i = 3; opaque && i < image.rgba.size(); i += 4) opaque = image.rgba[i] == 255;
+  ImageSpec spec(image.width, image.height, jpg || opaque ? 3 : 4, TypeDesc::UINT8);
   spec.attribute("oiio:ColorSpace", "sRGB");
   if (jpg) {
     spec.attribute("Compression", "jpeg:" + std::to_string(std::clamp(options.jpeg_quality, 1, 100)));
   } else {
-    spec.alpha_channel = 3;
-    spec.attribute("oiio:UnassociatedAlpha", 1);
+    if (!opaque) {
+      spec.alpha_channel = 3;
+      spec.attribute("oiio:UnassociatedAlpha", 1);
+    }
     spec.attribute("png:compressionLevel", std::clamp(options.png_compression, 0, 9));
   }
   if (!out.open(name, spec)) throw ProcessingError(what + ": cannot write image: " + one_line(out.geterror()));

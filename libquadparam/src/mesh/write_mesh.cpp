@@ -1,6 +1,7 @@
-// OBJ / PLY writers for the domain and hierarchy outputs. Deterministic formatting (%.9g).
+// OBJ / PLY writers for the domain and hierarchy outputs. Deterministic formatting (%.9g, through std::to_chars).
 #include "quadparam/mesh/write_mesh.h"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -34,15 +35,46 @@ void close_checked(File& f, const std::string& path) {
 
 void write_obj(const std::string& path, const PolyMesh& mesh, const std::string& header_comment) {
   File f = open_for_write(path);
-  std::vector<char> buffer(1 << 20);
-  std::setvbuf(f.get(), buffer.data(), _IOFBF, buffer.size());
-  if (!header_comment.empty()) std::fprintf(f.get(), "# %s\n", header_comment.c_str());
-  for (const Vec3& p : mesh.positions) std::fprintf(f.get(), "v %.9g %.9g %.9g\n", p.x(), p.y(), p.z());
-  for (int fi = 0; fi < mesh.n_faces(); ++fi) {
-    std::fputc('f', f.get());
-    for (int v : mesh.face(fi)) std::fprintf(f.get(), " %d", v + 1);
-    std::fputc('\n', f.get());
+  // Formatted with std::to_chars (general, 9 significant digits: the same bytes as printf's %.9g,
+  // several times faster), one buffer flushed per MiB.
+  std::string out;
+  out.reserve(1 << 20);
+  auto flush = [&](bool force) {
+    if (force || out.size() >= (1u << 20) - 256) {
+      std::fwrite(out.data(), 1, out.size(), f.get());
+      out.clear();
+    }
+  };
+  char num[64];
+  auto put_double = [&](double x) {
+    const auto r = std::to_chars(num, num + sizeof num, x, std::chars_format::general, 9);
+    out.append(num, r.ptr);
+  };
+  auto put_int = [&](int x) {
+    const auto r = std::to_chars(num, num + sizeof num, x);
+    out.append(num, r.ptr);
+  };
+  if (!header_comment.empty()) out += "# " + header_comment + "\n";
+  for (const Vec3& p : mesh.positions) {
+    out += "v ";
+    put_double(p.x());
+    out += ' ';
+    put_double(p.y());
+    out += ' ';
+    put_double(p.z());
+    out += '\n';
+    flush(false);
   }
+  for (int fi = 0; fi < mesh.n_faces(); ++fi) {
+    out += 'f';
+    for (int v : mesh.face(fi)) {
+      out += ' ';
+      put_int(v + 1);
+    }
+    out += '\n';
+    flush(false);
+  }
+  flush(true);
   close_checked(f, path);
 }
 
