@@ -169,7 +169,7 @@ TEST_CASE("PLY: ascii, binary little and big endian, uchar/float/RGBA colours", 
   const fs::path dir = qptest::temp_dir("load_ply");
   const TriangleMesh torus = qptest::make_torus(20, 10);
   for (auto enc : {qptest::PlyEncoding::ascii, qptest::PlyEncoding::binary_le, qptest::PlyEncoding::binary_be}) {
-    const fs::path p = dir / ("t" + std::to_string(int(enc)) + ".ply");
+    const fs::path p = dir / std::string("t").append(std::to_string(int(enc))).append(".ply");
     qptest::write_ply(p, torus, enc);
     const LoadResult r = load_mesh(p.string());
     INFO(int(enc));
@@ -181,7 +181,7 @@ TEST_CASE("PLY: ascii, binary little and big endian, uchar/float/RGBA colours", 
   const TriangleMesh grid = qptest::make_grid(5, 3);
   for (auto enc : {qptest::PlyEncoding::ascii, qptest::PlyEncoding::binary_le, qptest::PlyEncoding::binary_be})
     for (auto col : {qptest::PlyColor::uchar_rgb, qptest::PlyColor::uchar_rgba, qptest::PlyColor::float_rgb}) {
-      const fs::path p = dir / ("g" + std::to_string(int(enc)) + std::to_string(int(col)) + ".ply");
+      const fs::path p = dir / std::string("g").append(std::to_string(int(enc))).append(std::to_string(int(col))).append(".ply");
       qptest::write_ply(p, grid, enc, col);
       const LoadResult r = load_mesh(p.string());
       INFO(int(enc) << " " << int(col));

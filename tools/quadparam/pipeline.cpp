@@ -26,6 +26,7 @@
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -219,21 +220,28 @@ int run_pipeline(const RunSettings& s) {
       content.levels = std::move(layout.levels);
       const auto textures = write_texture_files(content, out.staging());
       out.adopt(textures);
-      if (wants(s, "glb") || wants(s, "gltf")) {
-        GltfOptions gltf_options;
-        gltf_options.write_glb = wants(s, "glb");
-        gltf_options.write_lod_files = wants(s, "glb");
-        gltf_options.write_gltf = wants(s, "gltf");
-        gltf_options.write_texture_files = false; // written once above
-        gltf_options.compress = s.compress;
-        out.adopt(write_gltf_assets(content, out.staging(), gltf_options).files);
-      }
-      if (wants(s, "usdz") || wants(s, "usda")) {
-        UsdOptions usd_options;
-        usd_options.write_usdz = wants(s, "usdz");
-        usd_options.write_usda = wants(s, "usda");
-        out.adopt(write_usd_assets(content, out.staging(), usd_options).files);
-      }
+      // glTF and USD files are independent: written concurrently, adopted in a fixed order.
+      std::vector<std::string> gltf_files, usd_files;
+      tbb::parallel_invoke(
+          [&] {
+            if (!wants(s, "glb") && !wants(s, "gltf")) return;
+            GltfOptions gltf_options;
+            gltf_options.write_glb = wants(s, "glb");
+            gltf_options.write_lod_files = wants(s, "glb");
+            gltf_options.write_gltf = wants(s, "gltf");
+            gltf_options.write_texture_files = false; // written once above
+            gltf_options.compress = s.compress;
+            gltf_files = write_gltf_assets(content, out.staging(), gltf_options).files;
+          },
+          [&] {
+            if (!wants(s, "usdz") && !wants(s, "usda")) return;
+            UsdOptions usd_options;
+            usd_options.write_usdz = wants(s, "usdz");
+            usd_options.write_usda = wants(s, "usda");
+            usd_files = write_usd_assets(content, out.staging(), usd_options).files;
+          });
+      out.adopt(gltf_files);
+      out.adopt(usd_files);
       timings["export"] = t_export.seconds();
     }
   } catch (const InputError& e) {

@@ -253,6 +253,7 @@ void write_opened(ImageOutput& out, const std::string& name, const Image& image,
       spec.attribute("oiio:UnassociatedAlpha", 1);
     }
     spec.attribute("png:compressionLevel", std::clamp(options.png_compression, 0, 9));
+    if (options.png_filter > 0) spec.attribute("png:filter", options.png_filter & 0xF8);
   }
   if (!out.open(name, spec)) throw ProcessingError(what + ": cannot write image: " + one_line(out.geterror()));
   const OIIO::stride_t xstride = 4;
