@@ -498,12 +498,18 @@ private:
     E.row(0) = e1.transpose();
     E.row(1) = e2.transpose();
     // Projected points of every level (y up, (e1, e2) frame).
+    // Each vertex once (a vertex is a corner of up to six triangles): the same point set, so the
+    // same hull, rectangle and extents, with a fraction of the sorting.
     std::vector<Vec2> pts;
-    std::vector<char> seen;
+    std::vector<int> ids;
     for (std::size_t k = 0; k < levels_.size(); ++k) {
       const auto& P = hier_.levels[k].positions;
+      ids.clear();
       for (int i = chart_first_[k][c]; i < chart_first_[k][c + 1]; ++i)
-        for (int v : levels_[k].tris[chart_tris_[k][i]]) pts.push_back(E * P[v]);
+        for (int v : levels_[k].tris[chart_tris_[k][i]]) ids.push_back(v);
+      std::sort(ids.begin(), ids.end());
+      ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+      for (int v : ids) pts.push_back(E * P[v]);
     }
     const Eigen::Matrix2d F = Eigen::Vector2d(1, -1).asDiagonal();
     auto fill_of = [&](const Eigen::Matrix2d& L) {

@@ -75,10 +75,27 @@ public:
     L_ = static_cast<int>(lay_.levels.size());
     diag_ = bounding_box_diagonal(in_.positions);
     vnormals_ = vertex_normals(in_);
+    // Face normals (area vectors) of the input, for the front-face test of every hit, and unit face
+    // normals of every level triangle, for the rays of the tangent-space maps.
+    in_face_normal_.resize(in_.triangles.size());
+    tbb::parallel_for(std::size_t{0}, in_.triangles.size(), [&](std::size_t t) {
+      const auto& tr = in_.triangles[t];
+      in_face_normal_[t] = (in_.positions[tr[1]] - in_.positions[tr[0]]).cross(in_.positions[tr[2]] - in_.positions[tr[0]]);
+    });
     res_.stats.has_color_source = in_.has_colors() || (in_.has_uvs() && !in_.textures.empty()) || !in_.texture_fallback_color.empty();
     // Chart -> triangles, per level.
     chart_first_.resize(L_);
     chart_tris_.resize(L_);
+    level_face_normal_.resize(L_);
+    for (int k = 0; k < L_; ++k) {
+      const LevelMesh& m = lay_.levels[k];
+      level_face_normal_[k].resize(m.n_triangles());
+      tbb::parallel_for(std::size_t{0}, m.n_triangles(), [&](std::size_t t) {
+        const std::uint32_t* id = &m.indices[3 * t];
+        const Vec3 n = (m.positions[id[1]] - m.positions[id[0]]).cross(m.positions[id[2]] - m.positions[id[0]]).cast<double>();
+        level_face_normal_[k][t] = n.norm() > 0 ? Vec3(n.normalized()) : Vec3::Zero();
+      });
+    }
     const int nc = static_cast<int>(lay_.charts.size());
     for (int k = 0; k < L_; ++k) {
       const LevelMesh& m = lay_.levels[k];
@@ -90,17 +107,25 @@ public:
       chart_tris_[k].resize(m.triangle_chart.size());
       for (std::size_t t = 0; t < m.triangle_chart.size(); ++t) chart_tris_[k][fill[m.triangle_chart[t]]++] = static_cast<int>(t);
     }
+    // The maps and their valid masks, allocated and cleared in parallel (one task per map).
     const Vec3f dc = opt_.default_color;
-    res_.color = blank_image(W_, H_, to_byte(dc.x()), to_byte(dc.y()), to_byte(dc.z()));
-    color_valid_.assign(static_cast<std::size_t>(W_) * H_, 0);
-    if (opt_.normal_maps) {
-      res_.normal_per_level.assign(L_, blank_image(W_, H_, 128, 128, 255));
-      normal_valid_.assign(L_, std::vector<std::uint8_t>(static_cast<std::size_t>(W_) * H_, 0));
-    }
-    if (opt_.object_space_normals) {
-      res_.object_normal = blank_image(W_, H_, 128, 128, 255);
-      object_valid_.assign(static_cast<std::size_t>(W_) * H_, 0);
-    }
+    const std::size_t n_texels = static_cast<std::size_t>(W_) * H_;
+    const int n_normal = opt_.normal_maps ? L_ : 0;
+    res_.normal_per_level.resize(n_normal);
+    normal_valid_.resize(n_normal);
+    tbb::parallel_for(-2, n_normal, [&](int k) {
+      if (k == -2) {
+        res_.color = blank_image(W_, H_, to_byte(dc.x()), to_byte(dc.y()), to_byte(dc.z()));
+        color_valid_.assign(n_texels, 0);
+      } else if (k == -1) {
+        if (!opt_.object_space_normals) return;
+        res_.object_normal = blank_image(W_, H_, 128, 128, 255);
+        object_valid_.assign(n_texels, 0);
+      } else {
+        res_.normal_per_level[k] = blank_image(W_, H_, 128, 128, 255);
+        normal_valid_[k].assign(n_texels, 0);
+      }
+    });
     missed_normal_ = std::vector<std::atomic<long long>>(static_cast<std::size_t>(L_));
     tbb::parallel_for(0, nc, [&](int c) { bake_chart(c); }, tbb::simple_partitioner());
     res_.stats.rays = rays_.load();
@@ -294,9 +319,7 @@ private:
       again.clear();
       for (std::size_t i = 0; i < hits.size(); ++i) {
         if (!hits[i].hit()) continue;
-        const auto& tr = in_.triangles[hits[i].triangle];
-        const Vec3 fn = (in_.positions[tr[1]] - in_.positions[tr[0]]).cross(in_.positions[tr[2]] - in_.positions[tr[0]]);
-        if (fn.dot(rays[i].dir) < 0) continue; // front face
+        if (in_face_normal_[hits[i].triangle].dot(rays[i].dir) < 0) continue; // front face
         again.push_back(i);
       }
       if (again.empty()) break;
@@ -316,9 +339,7 @@ private:
     }
     for (std::size_t i = 0; i < hits.size(); ++i) { // still on a back face: treated as a miss
       if (!hits[i].hit()) continue;
-      const auto& tr = in_.triangles[hits[i].triangle];
-      const Vec3 fn = (in_.positions[tr[1]] - in_.positions[tr[0]]).cross(in_.positions[tr[2]] - in_.positions[tr[0]]);
-      if (fn.dot(rays[i].dir) >= 0) hits[i] = RayHit{};
+      if (in_face_normal_[hits[i].triangle].dot(rays[i].dir) >= 0) hits[i] = RayHit{};
     }
   }
 
@@ -468,9 +489,14 @@ private:
               Vec3 raw, cl = use.bary[li];
               if (ss != 1) barycentrics(m, t, Vec2(x, y) + sub_offset(s), raw, cl);
               const Vec3 Q = interp3(m.positions, id, cl);
-              Vec3 n = face_rays ? Vec3((m.positions[id[1]] - m.positions[id[0]]).cross(m.positions[id[2]] - m.positions[id[0]]).cast<double>())
-                                 : interp3(m.normals, id, cl);
-              n = n.norm() > 0 ? Vec3(n.normalized()) : ch.view;
+              Vec3 n;
+              if (face_rays) {
+                n = level_face_normal_[k][t];
+                if (n.isZero()) n = ch.view;
+              } else {
+                n = interp3(m.normals, id, cl);
+                n = n.norm() > 0 ? Vec3(n.normalized()) : ch.view;
+              }
               Ray r;
               r.origin = Q + bound * n;
               r.dir = -n;
@@ -532,11 +558,17 @@ private:
 
   void fill_background() {
     // Texels of chart rectangles that stayed invalid (no chart data at all) are left to this pass too.
-    if (opt_.color) dilated_ += dilate_image(res_.color, color_valid_, 0, 0, W_, H_);
+    // One task per map.
+    tbb::parallel_for(-2, static_cast<int>(res_.normal_per_level.size()), [&](int k) {
+      if (k == -2) {
+        if (opt_.color) dilated_ += dilate_image(res_.color, color_valid_, 0, 0, W_, H_);
+      } else if (k == -1) {
+        if (opt_.object_space_normals) dilate_image(res_.object_normal, object_valid_, 0, 0, W_, H_);
+      } else {
+        dilate_image(res_.normal_per_level[k], normal_valid_[k], 0, 0, W_, H_);
+      }
+    });
     res_.stats.dilated_texels = dilated_.load();
-    for (int k = 0; k < static_cast<int>(res_.normal_per_level.size()); ++k)
-      dilate_image(res_.normal_per_level[k], normal_valid_[k], 0, 0, W_, H_);
-    if (opt_.object_space_normals) dilate_image(res_.object_normal, object_valid_, 0, 0, W_, H_);
   }
 
   const TriangleMesh& in_;
@@ -546,6 +578,8 @@ private:
   int W_ = 0, H_ = 0, L_ = 0;
   double diag_ = 1;
   std::vector<Vec3> vnormals_;
+  std::vector<Vec3> in_face_normal_;                 // area vectors of the input triangles
+  std::vector<std::vector<Vec3>> level_face_normal_; // unit normals of each level's triangles (0: degenerate)
   std::vector<std::vector<int>> chart_first_, chart_tris_;
   BakeResult res_;
   std::vector<std::uint8_t> color_valid_, object_valid_;
