@@ -18,7 +18,8 @@ fi
 if [[ " $* " == *" igea_1m.ply "* ]] && [ ! -f "$work/igea_1m.ply" ]; then
   "$build/tests/bench/bench_make_dense" "$data/igea_large.ply" "$work/igea_1m.ply" 1 >/dev/null
 fi
-printf "%-34s %9s %7s %7s %7s %7s %7s %7s %8s\n" scan faces load domain hier bake export total rss_mb
+# metrics: the distance measures and level files, which run beside the bake (not part of the sum).
+printf "%-34s %9s %7s %7s %7s %7s %7s %7s %7s %8s\n" scan faces load domain hier bake metrics export total rss_mb
 for scan in "$@"; do
   input="$data/$scan"
   [ "$scan" = igea_1m.ply ] && input="$work/igea_1m.ply"
@@ -33,7 +34,7 @@ for scan in "$@"; do
 import json, sys
 r = json.load(open(sys.argv[1])); t = r.get("timings_s", {})
 g = lambda k: "%.2f" % t[k] if k in t else "-"
-print("%-34s %9d %7s %7s %7s %7s %7s %7s %8s" % (sys.argv[2], r["input"]["triangles"], g("load"), g("domain"),
-      g("hierarchy"), g("bake"), g("export"), g("total"), sys.argv[3]))
+print("%-34s %9d %7s %7s %7s %7s %7s %7s %7s %8s" % (sys.argv[2], r["input"]["triangles"], g("load"), g("domain"),
+      g("hierarchy"), g("bake"), g("metrics"), g("export"), g("total"), sys.argv[3]))
 PY
 done

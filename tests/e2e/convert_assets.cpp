@@ -15,7 +15,7 @@ using nlohmann::json;
 
 namespace {
 
-std::string q(const fs::path& p) { return "\"" + p.string() + "\""; }
+std::string q(const fs::path& p) { return std::string(1, '"').append(p.string()).append(1, '"'); }
 
 json read_json(const fs::path& p) {
   std::ifstream in(p);
@@ -70,7 +70,7 @@ void check_report_keys(const json& r) {
   for (const char* k : {"levels", "faces_per_level", "hausdorff", "mean_distance", "rms", "volume_ratio", "flipped_faces"})
     CHECK(r["hierarchy"].contains(k));
   for (const char* k : {"width", "height", "charts", "utilization", "missed_texels"}) CHECK(r["atlas"].contains(k));
-  for (const char* k : {"load", "domain", "hierarchy", "bake", "export", "total"}) CHECK(r["timings_s"].contains(k));
+  for (const char* k : {"load", "domain", "hierarchy", "bake", "metrics", "export", "total"}) CHECK(r["timings_s"].contains(k));
   CHECK(r.contains("peak_rss_mb"));
 }
 

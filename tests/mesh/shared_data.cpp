@@ -91,7 +91,7 @@ TEST_CASE("every shared model loads with the README's counts", "[mesh][load][sha
 
 TEST_CASE("quadparam info --json on a shared model has the input block's keys", "[mesh][info][shared]") {
   const std::string path = qptest::shared_data("cube_quads.obj").string();
-  const auto r = qptest::run_command("\"" + qptest::quadparam_exe().string() + "\" info \"" + path + "\" --json", 60);
+  const auto r = qptest::run_command(std::string("\"").append(qptest::quadparam_exe().string()).append("\" info \"").append(path).append("\" --json"), 60);
   REQUIRE(r.exit_code == 0);
   for (const char* key : {"\"file\"", "\"vertices\":8", "\"faces\":6", "\"triangles\":12", "\"boundary_loops\":0", "\"genus\":0",
                           "\"genus_per_component\":[0]", "\"components\":1", "\"bbox_diagonal\"", "\"repairs\":[]", "\"edges\":18",
@@ -99,8 +99,8 @@ TEST_CASE("quadparam info --json on a shared model has the input block's keys", 
     INFO(key);
     CHECK(r.out.find(key) != std::string::npos);
   }
-  const auto t = qptest::run_command("\"" + qptest::quadparam_exe().string() + "\" info \"" +
-                                         qptest::shared_data("gargoyle_vcolor.ply").string() + "\"",
+  const auto t = qptest::run_command(std::string("\"").append(qptest::quadparam_exe().string()).append("\" info \"").append(
+                                         qptest::shared_data("gargoyle_vcolor.ply").string()).append("\""),
                                      60);
   REQUIRE(t.exit_code == 0);
   CHECK(t.out.find("vertex colours:  yes") != std::string::npos);

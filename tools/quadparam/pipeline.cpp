@@ -27,6 +27,7 @@
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -166,35 +167,56 @@ int run_pipeline(const RunSettings& s) {
       hierarchy_options.levels = s.levels;
       hierarchy_options.log = progress_log(progress);
       const Hierarchy hierarchy = build_hierarchy(mesh, surface, domain, hierarchy_options);
-      // level{k}.obj and hierarchy.qph are independent files: written in parallel.
+      timings["hierarchy"] = t_hier.seconds();
+      // The hierarchy's files (level{k}.obj, hierarchy.qph) and its distance measures need nothing
+      // from the atlas and the bake: they run beside them, filling the cores the atlas's serial
+      // parts leave idle. timings_s.metrics is that side task's own duration (concurrent with bake).
       std::vector<std::string> level_paths;
       for (int k = 0; k < hierarchy.n_levels(); ++k)
         level_paths.push_back(out.stage("level" + std::to_string(k) + ".obj").string());
       const auto qph_path = out.stage("hierarchy.qph");
-      tbb::parallel_for(0, hierarchy.n_levels() + 1, [&](int k) {
-        if (k == hierarchy.n_levels()) write_hierarchy(qph_path, hierarchy, &domain);
-        else write_obj(level_paths[k], hierarchy.levels[k], "quadparam control mesh M_H" + std::to_string(k));
+      SurfaceDistance distance;
+      double side_seconds = 0;
+      tbb::task_group side;
+      side.run([&] {
+        Timer t_side;
+        tbb::parallel_for(0, hierarchy.n_levels() + 1, [&](int k) {
+          if (k == hierarchy.n_levels()) write_hierarchy(qph_path, hierarchy, &domain);
+          else write_obj(level_paths[k], hierarchy.levels[k], "quadparam control mesh M_H" + std::to_string(k));
+        });
+        SurfaceDistanceOptions distance_options;
+        distance_options.seed = s.seed;
+        distance = measure_surface_distance(mesh, surface, hierarchy.finest(), distance_options);
+        side_seconds = t_side.seconds();
       });
-      SurfaceDistanceOptions distance_options;
-      distance_options.seed = s.seed;
-      const SurfaceDistance distance = measure_surface_distance(mesh, surface, hierarchy.finest(), distance_options);
-      report["hierarchy"] = hierarchy_block(hierarchy, distance);
-      timings["hierarchy"] = t_hier.seconds();
 
       // --- atlas + bake: per-patch orthographic charts, packed, baked with rays (§6) -----------
       progress.stage("bake");
       Timer t_bake;
-      AtlasOptions atlas_options;
-      atlas_options.atlas_size = s.atlas_size;
-      atlas_options.texel_density = s.texel_density;
-      atlas_options.gutter = s.gutter;
-      atlas_options.log = progress_log(progress);
-      AtlasLayout layout = build_atlas(mesh, domain, hierarchy, atlas_options);
-      BakeOptions bake_options;
-      bake_options.log = progress_log(progress);
-      BakeResult baked = bake_textures(mesh, surface, layout, bake_options);
+      AtlasLayout layout;
+      BakeResult baked;
+      try {
+        AtlasOptions atlas_options;
+        atlas_options.atlas_size = s.atlas_size;
+        atlas_options.texel_density = s.texel_density;
+        atlas_options.gutter = s.gutter;
+        atlas_options.log = progress_log(progress);
+        layout = build_atlas(mesh, domain, hierarchy, atlas_options);
+        BakeOptions bake_options;
+        bake_options.log = progress_log(progress);
+        baked = bake_textures(mesh, surface, layout, bake_options);
+      } catch (...) {
+        try { // the side task uses this frame's objects; the bake's error is the one reported
+          side.wait();
+        } catch (...) {
+        }
+        throw;
+      }
+      side.wait(); // rethrows what the side task threw
+      report["hierarchy"] = hierarchy_block(hierarchy, distance);
       report["atlas"] = atlas_block(layout, baked);
       timings["bake"] = t_bake.seconds();
+      timings["metrics"] = side_seconds;
 
       // --- export: textures, glTF 2.0 with LODs, USD ------------------------------------------
       progress.stage("export");

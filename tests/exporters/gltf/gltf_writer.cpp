@@ -29,7 +29,7 @@ namespace fs = std::filesystem;
 // Validator result lines, one JSON object per file.
 std::vector<Json> validate(const std::vector<fs::path>& files) {
   std::string args;
-  for (const auto& f : files) args += " " + f.string();
+  for (const auto& f : files) args.append(1, ' ').append(f.string());
   std::istringstream lines(qptest::run_node_script("validate_gltf.mjs", args));
   std::vector<Json> reports;
   for (std::string line; std::getline(lines, line);)
