@@ -340,6 +340,78 @@ TEST_CASE("hostile input: exit 2, one line naming the file, bounded time and mem
   }
 }
 
+TEST_CASE("hostile feature-edge files: exit 2, one line naming the file, nothing written", "[mesh][robustness]") {
+  // `quadparam domain cube.obj --features F -o OUT` for generated broken feature-edge files F (format:
+  // read_features.h); the cube's file vertices 0..7, edge 0-1 exists, 0-6 is a diagonal of no face.
+  const fs::path dir = qptest::temp_dir("bad_features");
+  const fs::path cube = dir / "cube.obj";
+  qptest::write_text(cube, "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n"
+                           "f 1 2 3 4\nf 5 8 7 6\nf 1 5 6 2\nf 2 6 7 3\nf 3 7 8 4\nf 4 8 5 1\n");
+  std::vector<std::pair<std::string, std::string>> bad = {
+      {"one index", "0\n"},
+      {"not a number", "0 x\n"},
+      {"three indices", "0 1 2\n"},
+      {"index out of range", "0 99\n"},
+      {"negative index", "-1 2\n"},
+      {"index 2^31", "2147483648 1\n"},
+      {"index beyond 64 bits", "99999999999999999999 1\n"},
+      {"exponent notation", "1e3 2\n"},
+      {"vertex paired with itself", "0 0\n"},
+      {"pair that is not an edge", "0 1\n0 6\n"},
+      {"NUL inside a line", std::string("0 1\n0\0 1\n", 9)},
+      {"valid line then a truncated one", "0 1\n1"},
+      {"a 2 MB line of digits", std::string(2u << 20, '7') + " 1\n"},
+  };
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) bad.emplace_back(std::string("random bytes ").append(std::to_string(seed)), random_bytes(512, seed));
+  std::vector<std::pair<std::string, fs::path>> cases;
+  for (std::size_t i = 0; i < bad.size(); ++i) {
+    const fs::path f = dir / std::string("features").append(std::to_string(i)).append(".txt");
+    qptest::write_text(f, bad[i].second);
+    cases.emplace_back(bad[i].first, f);
+  }
+  fs::create_directories(dir / "a_directory.txt");
+  cases.emplace_back("a directory", dir / "a_directory.txt");
+  cases.emplace_back("a missing file", dir / "missing.txt");
+  CHECK(cases.size() >= 19);
+#ifdef QUADPARAM_SANITIZED
+  const std::string limit;
+#else
+  const std::string limit = "ulimit -v 4000000; ";
+#endif
+  auto quoted = [](const fs::path& p) { return std::string(1, '"').append(p.string()).append(1, '"'); };
+  auto domain_cmd = [&](const fs::path& f, const fs::path& out) {
+    return std::string(limit).append(quoted(qptest::quadparam_exe())).append(" domain ").append(quoted(cube))
+        .append(" --features ").append(quoted(f)).append(" -o ").append(quoted(out)).append(" --quiet");
+  };
+  for (const auto& [name, f] : cases) {
+    INFO(name << " (" << f.string() << ")");
+    const fs::path out = dir / "out";
+    fs::remove_all(out);
+    const qptest::RunResult r = qptest::run_command(domain_cmd(f, out), 30);
+    INFO("stderr: " << r.err);
+    CHECK_FALSE(r.signaled);
+    CHECK(r.exit_code == 2);
+    REQUIRE_FALSE(r.err.empty());
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+    CHECK(r.err.rfind(std::string("Error: ").append(f.string()).append(": "), 0) == 0);
+    CHECK_FALSE(fs::exists(out));
+  }
+  // Valid feature files: comments, blank lines, CRLF, tabs, an empty file.
+  for (const std::string& text : {std::string(""), std::string("# only a comment\n\n"), std::string("0 1\r\n1 2 # edge\n"),
+                                 std::string("\t0\t1\t\n")}) {
+    INFO("valid: " << text);
+    const fs::path f = dir / "valid.txt";
+    qptest::write_text(f, text);
+    const fs::path out = dir / "out_valid";
+    fs::remove_all(out);
+    const qptest::RunResult r = qptest::run_command(domain_cmd(f, out), 60);
+    INFO("stderr: " << r.err);
+    CHECK(r.exit_code == 0);
+    CHECK(fs::exists(out / "domain.obj"));
+  }
+  fs::remove_all(dir);
+}
+
 TEST_CASE("unkind but valid meshes load (exit 0)", "[mesh][robustness]") {
   const fs::path dir = qptest::temp_dir("unkind_input");
   std::vector<fs::path> files;

@@ -69,6 +69,8 @@ FeatureEdges read_feature_edges(const std::string& path, const TriangleMesh& mes
     if (a < 0 || b < 0 || a >= n_file || b >= n_file)
       throw InputError(path, "line " + std::to_string(line_no) + ": vertex index out of range (the input has " +
                                  std::to_string(n_file) + " vertices)");
+    if (a == b)
+      throw InputError(path, "line " + std::to_string(line_no) + ": vertex " + std::to_string(a) + " paired with itself");
     const int va = mesh.file_vertex_to_vertex[static_cast<std::size_t>(a)];
     const int vb = mesh.file_vertex_to_vertex[static_cast<std::size_t>(b)];
     if (va < 0 || vb < 0 || va == vb) {
