@@ -1,5 +1,5 @@
-// Hostile and broken input, generated here, run through the real command line (`quadparam info`)
-// under an address-space limit: every case must exit 2 with exactly one "Error: <file>: ..." line
+// Hostile and broken input, generated here, run through the real command line (`quadparam info` and
+// `quadparam convert`, which must leave no output folder) under an address-space limit: every case must exit 2 with exactly one "Error: <file>: ..." line
 // on stderr, never a signal, within a few seconds. Valid but unkind meshes must load (exit 0).
 #include "quadparam/mesh/image_io.h"
 
@@ -304,7 +304,7 @@ std::vector<Case> make_corpus(const fs::path& dir) {
   return cases;
 }
 
-std::string shell_run(const fs::path& input) {
+std::string shell_run(const fs::path& input, const fs::path& convert_out = {}) {
   // 4 GB of address space: a reader that believed a lying header would fail to allocate. Not under
   // AddressSanitizer, which reserves terabytes of shadow memory (its own allocator reports
   // oversized allocations instead).
@@ -313,19 +313,32 @@ std::string shell_run(const fs::path& input) {
 #else
   const std::string limit = "ulimit -v 4000000; ";
 #endif
-  return limit + "\"" + qptest::quadparam_exe().string() + "\" info \"" + input.string() + "\"";
+  std::string cmd = std::string(limit).append(1, '"').append(qptest::quadparam_exe().string()).append(1, '"');
+  if (convert_out.empty()) return cmd.append(" info \"").append(input.string()).append(1, '"');
+  return cmd.append(" convert \"").append(input.string()).append("\" -o \"").append(convert_out.string()).append("\" --quiet");
 }
 
 } // namespace
 
-TEST_CASE("hostile input: exit 2, one line naming the file, bounded time and memory", "[mesh][robustness]") {
+TEST_CASE("hostile input: exit 2, one line naming the file, bounded time and memory, no output", "[mesh][robustness]") {
   const fs::path dir = qptest::temp_dir("bad_input");
   const std::vector<Case> cases = make_corpus(dir);
   CHECK(cases.size() >= 40);
-  for (const Case& c : cases) {
-    INFO(c.name << " (" << c.path.string() << ")");
+  // Through `quadparam info`, and through `quadparam convert`, which must also leave no OUTDIR (the
+  // convert pass only in the normal build: under the sanitizers the info pass covers the same
+  // readers, and the sanitized suite keeps its time budget).
+#ifdef QUADPARAM_SANITIZED
+  const std::vector<bool> passes = {false};
+#else
+  const std::vector<bool> passes = {false, true};
+#endif
+  const fs::path out = dir / "convert_out";
+  for (const Case& c : cases)
+    for (const bool convert : passes) {
+    INFO(c.name << " (" << c.path.string() << ")" << (convert ? " via convert" : " via info"));
+    fs::remove_all(out);
     const auto t0 = std::chrono::steady_clock::now();
-    const qptest::RunResult r = qptest::run_command(shell_run(c.path), 30);
+    const qptest::RunResult r = qptest::run_command(shell_run(c.path, convert ? out : fs::path()), 30);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     INFO("stderr: " << r.err << " stdout: " << r.out.substr(0, 200));
     CHECK_FALSE(r.signaled);
@@ -336,7 +349,8 @@ TEST_CASE("hostile input: exit 2, one line naming the file, bounded time and mem
     REQUIRE_FALSE(r.err.empty());
     CHECK(r.err.back() == '\n');
     CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
-    CHECK(r.err.rfind("Error: " + c.path.string() + ": ", 0) == 0);
+    CHECK(r.err.rfind(std::string("Error: ").append(c.path.string()).append(": "), 0) == 0);
+    CHECK_FALSE(fs::exists(out));
   }
 }
 
