@@ -304,18 +304,24 @@ std::vector<Case> make_corpus(const fs::path& dir) {
   return cases;
 }
 
-std::string shell_run(const fs::path& input, const fs::path& convert_out = {}) {
-  // 4 GB of address space: a reader that believed a lying header would fail to allocate. Not under
-  // AddressSanitizer, which reserves terabytes of shadow memory (its own allocator reports
-  // oversized allocations instead).
+std::string quoted(const fs::path& p) { return std::string(1, '"').append(p.string()).append(1, '"'); }
+
+//! A shell command running quadparam with args. 4 GB of address space: a reader that believed a
+//! lying header would fail to allocate. Not under AddressSanitizer, which reserves terabytes of
+//! shadow memory (its own allocator reports oversized allocations instead).
+std::string limited_quadparam(const std::string& args) {
 #ifdef QUADPARAM_SANITIZED
-  const std::string limit;
+  std::string cmd;
 #else
-  const std::string limit = "ulimit -v 4000000; ";
+  std::string cmd = "ulimit -v 4000000; ";
 #endif
-  std::string cmd = std::string(limit).append(1, '"').append(qptest::quadparam_exe().string()).append(1, '"');
-  if (convert_out.empty()) return cmd.append(" info \"").append(input.string()).append(1, '"');
-  return cmd.append(" convert \"").append(input.string()).append("\" -o \"").append(convert_out.string()).append("\" --quiet");
+  return cmd.append(quoted(qptest::quadparam_exe())).append(1, ' ').append(args);
+}
+
+//! `quadparam info INPUT`, or `quadparam convert INPUT -o CONVERT_OUT` when convert_out is given.
+std::string shell_run(const fs::path& input, const fs::path& convert_out = {}) {
+  if (convert_out.empty()) return limited_quadparam(std::string("info ").append(quoted(input)));
+  return limited_quadparam(std::string("convert ").append(quoted(input)).append(" -o ").append(quoted(convert_out)).append(" --quiet"));
 }
 
 } // namespace
@@ -387,15 +393,9 @@ TEST_CASE("hostile feature-edge files: exit 2, one line naming the file, nothing
   cases.emplace_back("a directory", dir / "a_directory.txt");
   cases.emplace_back("a missing file", dir / "missing.txt");
   CHECK(cases.size() >= 19);
-#ifdef QUADPARAM_SANITIZED
-  const std::string limit;
-#else
-  const std::string limit = "ulimit -v 4000000; ";
-#endif
-  auto quoted = [](const fs::path& p) { return std::string(1, '"').append(p.string()).append(1, '"'); };
   auto domain_cmd = [&](const fs::path& f, const fs::path& out) {
-    return std::string(limit).append(quoted(qptest::quadparam_exe())).append(" domain ").append(quoted(cube))
-        .append(" --features ").append(quoted(f)).append(" -o ").append(quoted(out)).append(" --quiet");
+    return limited_quadparam(std::string("domain ").append(quoted(cube)).append(" --features ").append(quoted(f))
+                                 .append(" -o ").append(quoted(out)).append(" --quiet"));
   };
   for (const auto& [name, f] : cases) {
     INFO(name << " (" << f.string() << ")");

@@ -75,13 +75,9 @@ public:
     L_ = static_cast<int>(lay_.levels.size());
     diag_ = bounding_box_diagonal(in_.positions);
     vnormals_ = vertex_normals(in_);
-    // Face normals (area vectors) of the input, for the front-face test of every hit, and unit face
-    // normals of every level triangle, for the rays of the tangent-space maps.
-    in_face_normal_.resize(in_.triangles.size());
-    tbb::parallel_for(std::size_t{0}, in_.triangles.size(), [&](std::size_t t) {
-      const auto& tr = in_.triangles[t];
-      in_face_normal_[t] = (in_.positions[tr[1]] - in_.positions[tr[0]]).cross(in_.positions[tr[2]] - in_.positions[tr[0]]);
-    });
+    // Unit face normals of the input, for the front-face test of every hit (only their sign against
+    // the ray matters), and of every level triangle, for the rays of the tangent-space maps.
+    in_face_normal_ = face_normals(in_);
     res_.stats.has_color_source = in_.has_colors() || (in_.has_uvs() && !in_.textures.empty()) || !in_.texture_fallback_color.empty();
     // Chart -> triangles, per level.
     chart_first_.resize(L_);
@@ -578,7 +574,7 @@ private:
   int W_ = 0, H_ = 0, L_ = 0;
   double diag_ = 1;
   std::vector<Vec3> vnormals_;
-  std::vector<Vec3> in_face_normal_;                 // area vectors of the input triangles
+  std::vector<Vec3> in_face_normal_;                 // unit normals of the input triangles (0: degenerate)
   std::vector<std::vector<Vec3>> level_face_normal_; // unit normals of each level's triangles (0: degenerate)
   std::vector<std::vector<int>> chart_first_, chart_tris_;
   BakeResult res_;

@@ -46,16 +46,20 @@ std::vector<Vec3> sample_surface(const TriangleMesh& m, int samples, std::uint64
   return pts;
 }
 
+// The closest point of q's surface to p. Most points lie within a small fraction of the diagonal
+// of the other surface: a query bounded by 2 % of it visits far fewer BVH nodes, and when it finds a
+// point that point is the global closest one. Points farther away are asked again without a bound.
+// Same result either way.
+ClosestPoint closest_near_first(const SurfaceQuery& q, const Vec3& p, double diag) {
+  const ClosestPoint c = q.closest_point(p, 0.02 * diag);
+  return c.found() ? c : q.closest_point(p);
+}
+
 DirectedDistance directed(const std::vector<Vec3>& pts, const SurfaceQuery& q, double diag) {
   std::vector<double> d(pts.size());
-  // Most points lie within a small fraction of the diagonal of the other surface: a query bounded
-  // by that radius visits far fewer BVH nodes, and when it finds a point that point is the global
-  // closest one. Points farther away are asked again without a bound. Same distances either way.
-  const double near_radius = 0.02 * diag;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pts.size(), 1024), [&](const auto& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
-      ClosestPoint c = q.closest_point(pts[i], near_radius);
-      if (!c.found()) c = q.closest_point(pts[i]);
+      const ClosestPoint c = closest_near_first(q, pts[i], diag);
       d[i] = c.found() ? c.distance : 0.0;
     }
   });
@@ -139,8 +143,7 @@ SurfaceDistance measure_surface_distance(const TriangleMesh& input, const Surfac
           area += (mesh.positions[fv[i]] - mesh.positions[fv[0]]).cross(mesh.positions[fv[i + 1]] - mesh.positions[fv[0]]);
         for (int v : fv) centroid += mesh.positions[v];
         centroid /= static_cast<double>(fv.size());
-        ClosestPoint c = input_query.closest_point(centroid, 0.02 * diag); // see directed()
-        if (!c.found()) c = input_query.closest_point(centroid);
+        const ClosestPoint c = closest_near_first(input_query, centroid, diag);
         if (!c.found()) continue;
         const auto& t = input.triangles[c.triangle];
         const Vec3 n = (1 - c.u - c.v) * vn[t[0]] + c.u * vn[t[1]] + c.v * vn[t[2]];
