@@ -1,5 +1,6 @@
 # exporters: baking, atlas packing, glTF and USD writers (quadparam::export). Each part lists its
-# files in src/<part>/sources.cmake; tinygltf, OIIO and Embree stay inside the .cpp files.
+# files in src/<part>/sources.cmake; tinygltf stays inside the .cpp files (images and rays go through
+# the library: quadparam/mesh/image_io.h, quadparam/mesh/surface_query.h).
 foreach(part bake atlas gltf usd)
   include(${CMAKE_CURRENT_SOURCE_DIR}/src/${part}/sources.cmake)
 endforeach()
@@ -13,7 +14,7 @@ target_include_directories(quadparam_export
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(quadparam_export
   PUBLIC quadparam
-  PRIVATE TBB::tbb quadparam_oiio quadparam_tinygltf nlohmann_json::nlohmann_json)
+  PRIVATE TBB::tbb quadparam_tinygltf nlohmann_json::nlohmann_json)
 if(QUADPARAM_USE_MESHOPT)
   target_link_libraries(quadparam_export PRIVATE quadparam_meshopt)
   target_compile_definitions(quadparam_export PRIVATE QUADPARAM_HAS_MESHOPT=1)

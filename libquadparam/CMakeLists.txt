@@ -16,9 +16,20 @@ target_include_directories(quadparam
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(quadparam
   PUBLIC Eigen3::Eigen
-  PRIVATE TBB::tbb OpenMeshCore OpenMeshTools quadparam_opensubdiv embree quadparam_oiio quadparam_tinygltf)
+  PRIVATE TBB::tbb OpenMeshCore OpenMeshTools quadparam_opensubdiv embree quadparam_tinygltf ${CMAKE_DL_LIBS})
 quadparam_target_defaults(quadparam)
 
+# Image codecs: OpenImageIO behind a module opened on first use (src/internal/image_backend.h), built
+# into the library's own directory, where the library looks for it, and installed beside it.
+add_library(quadparam_image_oiio MODULE ${QP_IMAGE_MODULE_SOURCES})
+target_include_directories(quadparam_image_oiio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(quadparam_image_oiio PRIVATE Eigen3::Eigen quadparam_oiio)
+set_target_properties(quadparam_image_oiio PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
+  LIBRARY_OUTPUT_DIRECTORY $<TARGET_FILE_DIR:quadparam>)
+quadparam_target_defaults(quadparam_image_oiio)
+add_dependencies(quadparam quadparam_image_oiio)
+
+install(TARGETS quadparam_image_oiio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS quadparam EXPORT quadparamTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

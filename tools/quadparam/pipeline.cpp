@@ -33,6 +33,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -112,6 +113,10 @@ int run_pipeline(const RunSettings& s) {
   const int n_threads = s.threads > 0 ? s.threads : static_cast<int>(tbb::info::default_concurrency());
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, n_threads);
   Timer total;
+  // convert always writes images: load the image codecs (about half a second of shared-library
+  // start-up) on a plain thread while the mesh loads; joined when run_pipeline returns.
+  std::jthread image_codecs;
+  if (s.convert) image_codecs = std::jthread([] { preload_image_io(); });
   Progress progress(s.quiet, s.convert ? 5 : 2);
   json report;
   json timings;

@@ -8,9 +8,11 @@
 #include "quadparam/export/pack.h"
 
 #include <Eigen/Dense>
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -904,32 +906,38 @@ AtlasLayout build_atlas(const TriangleMesh& input, const Domain& domain, const H
 
 double atlas_coverage(const LevelMesh& mesh, int width, int height, long long* overlap_texels) {
   if (width <= 0 || height <= 0) throw std::invalid_argument("atlas_coverage: size must be positive");
+  // Per texel: 0, 1 or 2 (= two or more) triangles containing its centre. Triangles in parallel;
+  // the saturating count is order-independent, so the result does not depend on the schedule.
   std::vector<std::uint8_t> count(static_cast<std::size_t>(width) * height, 0);
-  for (std::size_t t = 0; t < mesh.n_triangles(); ++t) {
-    Vec2 p[3];
-    for (int i = 0; i < 3; ++i) {
-      const Vec2f& uv = mesh.uvs[mesh.indices[3 * t + i]];
-      p[i] = Vec2(uv.x() * static_cast<double>(width), uv.y() * static_cast<double>(height));
-    }
-    const double d = cross2(p[1] - p[0], p[2] - p[0]);
-    if (std::abs(d) < 1e-14) continue;
-    const int x0 = std::max(0, static_cast<int>(std::floor(std::min({p[0].x(), p[1].x(), p[2].x()}) - 0.5)));
-    const int x1 = std::min(width - 1, static_cast<int>(std::ceil(std::max({p[0].x(), p[1].x(), p[2].x()}) - 0.5)));
-    const int y0 = std::max(0, static_cast<int>(std::floor(std::min({p[0].y(), p[1].y(), p[2].y()}) - 0.5)));
-    const int y1 = std::min(height - 1, static_cast<int>(std::ceil(std::max({p[0].y(), p[1].y(), p[2].y()}) - 0.5)));
-    for (int y = y0; y <= y1; ++y)
-      for (int x = x0; x <= x1; ++x) {
-        const Vec2 q(x + 0.5, y + 0.5);
-        const double w1 = cross2(q - p[0], p[2] - p[0]) / d;
-        const double w2 = cross2(p[1] - p[0], q - p[0]) / d;
-        const double w0 = 1 - w1 - w2;
-        const double eps = 1e-6; // strictly inside: texel centres on shared edges count once at most
-        if (w0 > eps && w1 > eps && w2 > eps) {
-          std::uint8_t& c = count[static_cast<std::size_t>(y) * width + x];
-          if (c < 255) ++c;
-        }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.n_triangles(), 4096), [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t t = range.begin(); t < range.end(); ++t) {
+      Vec2 p[3];
+      for (int i = 0; i < 3; ++i) {
+        const Vec2f& uv = mesh.uvs[mesh.indices[3 * t + i]];
+        p[i] = Vec2(uv.x() * static_cast<double>(width), uv.y() * static_cast<double>(height));
       }
-  }
+      const double d = cross2(p[1] - p[0], p[2] - p[0]);
+      if (std::abs(d) < 1e-14) continue;
+      const int x0 = std::max(0, static_cast<int>(std::floor(std::min({p[0].x(), p[1].x(), p[2].x()}) - 0.5)));
+      const int x1 = std::min(width - 1, static_cast<int>(std::ceil(std::max({p[0].x(), p[1].x(), p[2].x()}) - 0.5)));
+      const int y0 = std::max(0, static_cast<int>(std::floor(std::min({p[0].y(), p[1].y(), p[2].y()}) - 0.5)));
+      const int y1 = std::min(height - 1, static_cast<int>(std::ceil(std::max({p[0].y(), p[1].y(), p[2].y()}) - 0.5)));
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x) {
+          const Vec2 q(x + 0.5, y + 0.5);
+          const double w1 = cross2(q - p[0], p[2] - p[0]) / d;
+          const double w2 = cross2(p[1] - p[0], q - p[0]) / d;
+          const double w0 = 1 - w1 - w2;
+          const double eps = 1e-6; // strictly inside: texel centres on shared edges count once at most
+          if (w0 > eps && w1 > eps && w2 > eps) {
+            std::atomic_ref<std::uint8_t> c(count[static_cast<std::size_t>(y) * width + x]);
+            std::uint8_t v = c.load(std::memory_order_relaxed);
+            while (v < 2 && !c.compare_exchange_weak(v, static_cast<std::uint8_t>(v + 1), std::memory_order_relaxed)) {
+            }
+          }
+        }
+    }
+  });
   long long covered = 0, overlap = 0;
   for (std::uint8_t c : count) {
     covered += c > 0;

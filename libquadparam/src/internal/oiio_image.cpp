@@ -1,10 +1,13 @@
 // OpenImageIO adapter: the library's only image reader/writer (quadparam/mesh/image_io.h).
 // Not from the paper; it serves the colour sources of §6 (textures baked onto the patches).
+// Built as the loadable module libquadparam_image_oiio.so, which the library opens on first use
+// (image_backend.cpp): OpenImageIO pulls in some 260 shared libraries whose start-up costs about half
+// a second, which commands without images should not pay and `convert` overlaps with loading.
 // Rules: sizes are checked against ImageReadOptions before the pixel buffer is allocated; alpha is
 // kept unassociated both ways (OIIO would premultiply PNG alpha on read and un-premultiply on write);
 // float (linear) data is encoded to sRGB; in-memory data is decoded through an IOMemReader proxy
 // (or a private temporary file when a format plugin does not take proxies).
-#include "quadparam/mesh/image_io.h"
+#include "internal/image_backend.h"
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
@@ -221,21 +224,6 @@ void check_png(std::span<const std::uint8_t> b, const std::string& what, const I
   if (!has_idat) throw InputError(what, "corrupt PNG (no image data)");
 }
 
-void check_image_arg(const Image& image) {
-  if (image.empty() ||
-      image.rgba.size() != static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height) * 4)
-    throw std::invalid_argument("image_io: image is empty or its rgba buffer does not match width*height*4");
-}
-
-//! "png" or "jpg" from a format name or extension; throws std::invalid_argument otherwise.
-std::string normalized_format(std::string format) {
-  format = lower(std::move(format));
-  if (!format.empty() && format[0] == '.') format.erase(0, 1);
-  if (format == "png") return "png";
-  if (format == "jpg" || format == "jpeg") return "jpg";
-  throw std::invalid_argument("image_io: unsupported image format '" + format + "' (png or jpg)");
-}
-
 //! Writes through an already created output (file or proxy already attached).
 void write_opened(ImageOutput& out, const std::string& name, const Image& image, const std::string& format,
                   const ImageWriteOptions& options, const std::string& what) {
@@ -265,9 +253,7 @@ void write_opened(ImageOutput& out, const std::string& name, const Image& image,
   if (!out.close()) throw ProcessingError(what + ": cannot write image: " + one_line(out.geterror()));
 }
 
-} // namespace
-
-Image read_image(const std::string& path, const ImageReadOptions& options) {
+Image oiio_read_image(const std::string& path, const ImageReadOptions& options) {
   std::error_code ec;
   const fs::file_status st = fs::status(path, ec);
   if (ec || !fs::exists(st)) throw InputError(path, "no such image file");
@@ -294,7 +280,7 @@ Image read_image(const std::string& path, const ImageReadOptions& options) {
   return image;
 }
 
-Image decode_image(std::span<const std::uint8_t> bytes, const std::string& what, const ImageReadOptions& options) {
+Image oiio_decode_image(std::span<const std::uint8_t> bytes, const std::string& what, const ImageReadOptions& options) {
   if (bytes.empty()) throw InputError(what, "empty image data");
   std::string ext = sniff_extension(bytes);
   if (ext == ".png") check_png(bytes, what, options);
@@ -329,9 +315,8 @@ Image decode_image(std::span<const std::uint8_t> bytes, const std::string& what,
   return image;
 }
 
-std::vector<std::uint8_t> encode_image(const Image& image, const std::string& format, const ImageWriteOptions& options) {
-  check_image_arg(image);
-  const std::string fmt = normalized_format(format);
+// image is valid and fmt is "png" or "jpg" (checked by the library's encode_image()).
+std::vector<std::uint8_t> oiio_encode_image(const Image& image, const std::string& fmt, const ImageWriteOptions& options) {
   const std::string name = "encoded." + fmt;
   auto out = ImageOutput::create(name);
   if (!out) throw ProcessingError("image_io: no " + fmt + " writer: " + one_line(OIIO::geterror()));
@@ -355,15 +340,12 @@ std::vector<std::uint8_t> encode_image(const Image& image, const std::string& fo
   return bytes;
 }
 
-void write_image(const std::string& path, const Image& image, const ImageWriteOptions& options) {
-  check_image_arg(image);
-  const std::string fmt = normalized_format(fs::path(path).extension().string());
-  const std::vector<std::uint8_t> bytes = encode_image(image, fmt, options);
-  std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  if (!f) throw ProcessingError(path + ": cannot open for writing");
-  f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  f.close();
-  if (!f) throw ProcessingError(path + ": cannot write image (disk full?)");
-}
+constexpr internal::ImageBackend backend{internal::ImageBackend::abi, &oiio_read_image, &oiio_decode_image,
+                                         &oiio_encode_image};
 
+} // namespace
 } // namespace quadparam
+
+extern "C" QUADPARAM_IMAGE_BACKEND_EXPORT const quadparam::internal::ImageBackend* quadparam_image_backend() {
+  return &quadparam::backend;
+}

@@ -6,7 +6,8 @@
 //! at the top. Any format OpenImageIO reads is accepted; grey and grey+alpha images are expanded,
 //! RGB gets an opaque alpha, extra channels are dropped, high-bit-depth integer data is rescaled
 //! and floating-point (linear) data is encoded to sRGB. The implementation is the only file that
-//! includes OpenImageIO (src/internal/oiio_image.cpp).
+//! includes OpenImageIO (src/internal/oiio_image.cpp, a module loaded on first use: see
+//! src/internal/image_backend.h).
 //!
 //! Untrusted input: the size an image header claims is checked against ImageReadOptions before
 //! anything is allocated for the pixels.
@@ -42,6 +43,11 @@ struct ImageWriteOptions {
   //! JPEG quality 1 .. 100.
   int jpeg_quality = 92;
 };
+
+//! Loads the image codecs now instead of on the first image call (they take about half a second to
+//! load; a tool may call this on a worker thread while it reads its input). Never throws: a failure
+//! is reported by the first image call. Thread-safe; later calls return at once.
+void preload_image_io();
 
 //! Reads an image file of any format OpenImageIO supports and converts it to RGBA8 sRGB.
 //! \param path file to read; Image::source is set to it.
