@@ -1,5 +1,9 @@
-foreach(stage quad_quality surface_distance)
+foreach(stage quad_quality surface_distance self_intersection)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}.cpp)
     quadparam_add_test(test_${stage} ${stage}.cpp)
   endif()
 endforeach()
+# The distance measure's tests also check its private numpy-compatible generator (metrics/numpy_random.h).
+if(TARGET test_surface_distance)
+  target_include_directories(test_surface_distance PRIVATE ${PROJECT_SOURCE_DIR}/libquadparam/src)
+endif()

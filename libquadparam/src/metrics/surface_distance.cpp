@@ -1,42 +1,68 @@
 // Metro-style surface distances (Cignoni, Rocchini & Scopigno 1998 [11]) and the quality measures
 // of §6 (Hausdorff distance, volume ratio) plus flipped faces. Closest points through SurfaceQuery
-// (Embree); sampling seeded, queries parallel with per-point writes, sums in index order.
+// (Embree); queries parallel with per-point writes, sums in index order.
+//
+// The samples are drawn as ../shared/eval/meshdist.py draws them with numpy (metrics/numpy_random.h),
+// so that both measures see the same points and differ only by their closest-point arithmetic:
+// one numpy.random.default_rng(seed + 1) stream, the input sampled first, then the mesh; per
+// surface p = area / area.sum(), choice(len(T), n, p), n values r1, n values r2, the point
+// V0 (1 - sqrt r1) + V1 sqrt r1 (1 - r2) + V2 sqrt r1 r2, then the vertices used by a triangle in
+// index order; every floating-point step in numpy's order (compiled without FMA contraction).
 #include "quadparam/metrics/surface_distance.h"
+
+#include "metrics/numpy_random.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
-#include <random>
+#include <stdexcept>
 #include <unordered_map>
 
 namespace quadparam {
 
 namespace {
 
-// Area-weighted samples plus the vertices used by faces.
-std::vector<Vec3> sample_surface(const TriangleMesh& m, int samples, std::uint64_t seed) {
-  std::vector<Vec3> pts;
-  std::vector<double> cdf(m.triangles.size());
-  double acc = 0;
-  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
-    const auto& tr = m.triangles[t];
-    acc += 0.5 * (m.positions[tr[1]] - m.positions[tr[0]]).cross(m.positions[tr[2]] - m.positions[tr[0]]).norm();
-    cdf[t] = acc;
+using internal::NumpyPcg64;
+
+// Triangle areas as numpy computes 0.5 * norm(cross(V1 - V0, V2 - V0), axis=1).
+std::vector<double> triangle_areas(const TriangleMesh& m) {
+  std::vector<double> area(m.triangles.size());
+  for (std::size_t t = 0; t < area.size(); ++t) {
+    const Vec3& p0 = m.positions[m.triangles[t][0]];
+    const Vec3& p1 = m.positions[m.triangles[t][1]];
+    const Vec3& p2 = m.positions[m.triangles[t][2]];
+    const double a0 = p1.x() - p0.x(), a1 = p1.y() - p0.y(), a2 = p1.z() - p0.z();
+    const double b0 = p2.x() - p0.x(), b1 = p2.y() - p0.y(), b2 = p2.z() - p0.z();
+    const double c0 = a1 * b2 - a2 * b1, c1 = a2 * b0 - a0 * b2, c2 = a0 * b1 - a1 * b0;
+    area[t] = 0.5 * std::sqrt(c0 * c0 + c1 * c1 + c2 * c2);
   }
+  return area;
+}
+
+// Area-weighted samples plus the vertices used by triangles, drawn from rng (numpy's order). A
+// surface of zero area gets no samples and draws nothing.
+std::vector<Vec3> sample_surface(const TriangleMesh& m, int samples, NumpyPcg64& rng) {
+  std::vector<Vec3> pts;
+  std::vector<double> p = triangle_areas(m);
+  const double total = internal::numpy_sum(p);
   pts.reserve(static_cast<std::size_t>(samples) + m.positions.size());
-  if (acc > 0) {
-    std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<double> u01(0.0, 1.0);
-    for (int i = 0; i < samples; ++i) {
-      const double x = u01(rng) * acc;
-      std::size_t t = static_cast<std::size_t>(std::upper_bound(cdf.begin(), cdf.end(), x) - cdf.begin());
-      t = std::min(t, cdf.size() - 1);
-      const double r1 = u01(rng), r2 = u01(rng);
-      const double s = std::sqrt(r1);
-      const auto& tr = m.triangles[t];
-      pts.push_back((1 - s) * m.positions[tr[0]] + s * (1 - r2) * m.positions[tr[1]] + s * r2 * m.positions[tr[2]]);
+  if (total > 0 && std::isfinite(total) && samples > 0) {
+    for (double& x : p) x /= total;
+    const auto n = static_cast<std::size_t>(samples);
+    const std::vector<std::size_t> face = internal::numpy_choice(rng, p, n);
+    std::vector<double> r1(n), r2(n);
+    for (double& r : r1) r = rng.random();
+    for (double& r : r2) r = rng.random();
+    for (std::size_t i = 0; i < n; ++i) {
+      const double s = std::sqrt(r1[i]);
+      const double u = 1 - s, v = s * (1 - r2[i]), w = s * r2[i];
+      const auto& tr = m.triangles[face[i]];
+      const Vec3 &a = m.positions[tr[0]], &b = m.positions[tr[1]], &c = m.positions[tr[2]];
+      pts.emplace_back(a.x() * u + b.x() * v + c.x() * w, a.y() * u + b.y() * v + c.y() * w,
+                       a.z() * u + b.z() * v + c.z() * w);
     }
   }
   std::vector<char> used(m.positions.size(), 0);
@@ -44,6 +70,42 @@ std::vector<Vec3> sample_surface(const TriangleMesh& m, int samples, std::uint64
   for (std::size_t v = 0; v < m.positions.size(); ++v)
     if (used[v]) pts.push_back(m.positions[v]);
   return pts;
+}
+
+// x as read back from its shortest text of `digits` significant digits (std::to_chars general, the
+// bytes of printf's %.<digits>g), the way write_obj stores positions.
+double round_trip(double x, int digits) {
+  char buf[64];
+  const auto w = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::general, digits);
+  double y = x;
+  std::from_chars(buf, w.ptr, y);
+  return y;
+}
+
+void check_face_indices(const PolyMesh& mesh) {
+  for (int v : mesh.face_vertices)
+    if (v < 0 || v >= mesh.n_vertices()) throw std::invalid_argument("surface distance: face index out of range");
+}
+
+// The mesh as sampled and queried: its fan triangulation (0, i, i+1), as triangulate() and meshio
+// fan a polygon, with positions as write_obj stores them when options.mesh_digits > 0.
+TriangleMesh measured_mesh(TriangleMesh tm, const SurfaceDistanceOptions& options) {
+  if (options.mesh_digits < 0 || options.mesh_digits > 17)
+    throw std::invalid_argument("surface distance: mesh_digits must be in [0, 17]");
+  if (options.mesh_digits > 0)
+    for (Vec3& p : tm.positions)
+      for (int k = 0; k < 3; ++k) p[k] = round_trip(p[k], options.mesh_digits);
+  return tm;
+}
+
+// One numpy.random.default_rng(seed + 1) stream: the input's samples, then the mesh's.
+SurfaceSamples draw_samples(const TriangleMesh& input, const TriangleMesh& mesh, const SurfaceDistanceOptions& options) {
+  if (options.samples < 0) throw std::invalid_argument("surface distance: samples must be >= 0");
+  NumpyPcg64 rng(static_cast<internal::uint128>(options.seed) + 1);
+  SurfaceSamples out;
+  out.input = sample_surface(input, options.samples, rng);
+  out.mesh = sample_surface(mesh, options.samples, rng);
+  return out;
 }
 
 // The closest point of q's surface to p. Most points lie within a small fraction of the diagonal
@@ -112,25 +174,32 @@ double signed_volume(const TriangleMesh& m) {
   return v / 6.0;
 }
 
+SurfaceSamples surface_distance_samples(const TriangleMesh& input, const PolyMesh& mesh,
+                                        const SurfaceDistanceOptions& options) {
+  check_face_indices(mesh);
+  return draw_samples(input, measured_mesh(triangulate(mesh), options), options);
+}
+
 SurfaceDistance measure_surface_distance(const TriangleMesh& input, const SurfaceQuery& input_query,
                                          const PolyMesh& mesh, const SurfaceDistanceOptions& options) {
   if (input.triangles.empty()) throw std::invalid_argument("surface distance: the input has no triangles");
   if (mesh.n_faces() <= 0) throw std::invalid_argument("surface distance: the mesh has no faces");
   if (options.samples < 0) throw std::invalid_argument("surface distance: samples must be >= 0");
-  for (int v : mesh.face_vertices)
-    if (v < 0 || v >= mesh.n_vertices()) throw std::invalid_argument("surface distance: face index out of range");
+  check_face_indices(mesh);
   SurfaceDistance out;
   out.bbox_diagonal = bounding_box_diagonal(input.positions);
   const double diag = out.bbox_diagonal > 0 ? out.bbox_diagonal : 1.0;
-  const TriangleMesh tm = triangulate(mesh);
+  const TriangleMesh given = triangulate(mesh);
+  const TriangleMesh tm = measured_mesh(given, options);
   const SurfaceQuery mesh_query(tm);
-  out.input_to_mesh = directed(sample_surface(input, options.samples, options.seed), mesh_query, diag);
-  out.mesh_to_input = directed(sample_surface(tm, options.samples, options.seed + 1), input_query, diag);
+  const SurfaceSamples points = draw_samples(input, tm, options);
+  out.input_to_mesh = directed(points.input, mesh_query, diag);
+  out.mesh_to_input = directed(points.mesh, input_query, diag);
   out.hausdorff = std::max(out.input_to_mesh.max, out.mesh_to_input.max);
   out.mean = std::max(out.input_to_mesh.mean, out.mesh_to_input.mean);
   out.rms = std::max(out.input_to_mesh.rms, out.mesh_to_input.rms);
   const double vi = signed_volume(input);
-  if (std::abs(vi) > 0 && is_closed(input) && is_closed(tm)) out.volume_ratio = signed_volume(tm) / vi;
+  if (std::abs(vi) > 0 && is_closed(input) && is_closed(given)) out.volume_ratio = signed_volume(given) / vi;
   if (options.count_flips) {
     const std::vector<Vec3> vn = vertex_normals(input);
     const std::vector<Vec3> fn = face_normals(input);

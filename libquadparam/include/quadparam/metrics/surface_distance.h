@@ -4,11 +4,23 @@
 //! [11]): Hausdorff, mean and RMS distance both ways; volume ratio; flipped faces.
 //! \cite boier-martin-2004
 //!
-//! Sampling: each surface gets `samples` area-weighted random points (seeded std::mt19937_64, one
-//! triangle by area, uniform barycentrics by the square-root rule) plus all its vertices used by a
-//! face; every point's unsigned distance to the other surface is its closest-point distance
-//! (Embree). Polygons are triangulated as fans (0, i, i+1). Distances are fractions of the input's
-//! bounding-box diagonal. Deterministic at any thread count (per-point writes, sums in index order).
+//! Sampling: each surface gets `samples` area-weighted random points (one triangle by area, uniform
+//! barycentrics by the square-root rule) plus all its vertices used by a triangle, in index order;
+//! every point's unsigned distance to the other surface is its closest-point distance (Embree).
+//! Polygons are triangulated as fans (0, i, i+1). Distances are fractions of the input's
+//! bounding-box diagonal. Deterministic at any thread count (sampling is sequential; per-point
+//! writes, sums in index order).
+//!
+//! The random points are numpy's, bit for bit: those that ../shared/eval/meshdist.py draws with
+//! numpy.random.default_rng(seed + 1) (PCG64 seeded through SeedSequence), the input first, then
+//! the mesh, each with choice(len(T), n, p=area/area.sum()), n values r1, n values r2 and the point
+//! V0 (1 - sqrt r1) + V1 sqrt r1 (1 - r2) + V2 sqrt r1 r2. So this measure and an independent
+//! one that reads the same triangles (the input file; the mesh as written to OBJ) can be compared
+//! sample for sample: they differ by their closest-point arithmetic only (and by the vertex points
+//! where a reader duplicates vertices, e.g. per (v, vt) pair, which repeats positions).
+//! The triangles sampled are input.triangles as given (for a file read by load_mesh: the file's
+//! faces fanned (0, i, i+1) in file order, unless validation repaired them) and the mesh's faces
+//! fanned in face order.
 
 #include "quadparam/mesh/poly_mesh.h"
 #include "quadparam/mesh/surface_query.h"
@@ -16,13 +28,21 @@
 
 #include <cstdint>
 #include <limits>
+#include <vector>
 
 namespace quadparam {
 
 //! Options of measure_surface_distance().
 struct SurfaceDistanceOptions {
   int samples = 200000;      //!< area-weighted samples per surface (vertices come on top), >= 0
-  std::uint64_t seed = 0;    //!< sampling seed
+  //! Sampling seed: the points are those of numpy.random.default_rng(seed + 1), so the default 0
+  //! draws what meshdist.py (default_rng(1)) draws. quadparam convert passes its --seed here.
+  std::uint64_t seed = 0;
+  //! When > 0, the mesh's positions are measured as read back from this many significant digits
+  //! (std::to_chars general format, the bytes of printf's %.<digits>g): 9 is how write_obj stores
+  //! them, so that the distances are those of the mesh written to OBJ (the volume ratio and the
+  //! flipped faces use the mesh as given). 0: as given. At most 17.
+  int mesh_digits = 9;
   bool count_flips = true;   //!< compute SurfaceDistance::flipped_faces
   LogCallback log;           //!< may be empty
 };
@@ -54,9 +74,21 @@ struct SurfaceDistance {
 
 //! Measures mesh against input. \param input_query a SurfaceQuery built on input
 //! \pre mesh indices in range; options.samples >= 0
-//! \throw std::invalid_argument if input or mesh has no faces or samples < 0
+//! \throw std::invalid_argument if input or mesh has no faces, samples < 0 or mesh_digits outside [0, 17]
 SurfaceDistance measure_surface_distance(const TriangleMesh& input, const SurfaceQuery& input_query,
                                          const PolyMesh& mesh, const SurfaceDistanceOptions& options = {});
+
+//! The points measure_surface_distance() measures, in its order (input points, then mesh points).
+struct SurfaceSamples {
+  std::vector<Vec3> input; //!< options.samples area-weighted points of the input, then its vertices
+  std::vector<Vec3> mesh;  //!< the same for the mesh (fan-triangulated, rounded per mesh_digits)
+};
+
+//! The random points (and vertices) measure_surface_distance() would measure, same seed semantics.
+//! A surface of zero total area gets no random points (and draws no random numbers).
+//! \throw std::invalid_argument if samples < 0, mesh_digits outside [0, 17] or a face index is out of range
+SurfaceSamples surface_distance_samples(const TriangleMesh& input, const PolyMesh& mesh,
+                                        const SurfaceDistanceOptions& options = {});
 
 //! Signed volume enclosed by a triangle mesh (divergence theorem; meaningful when closed).
 double signed_volume(const TriangleMesh& mesh);
