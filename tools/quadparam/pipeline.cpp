@@ -20,6 +20,7 @@
 #include "quadparam/mesh/surface_query.h"
 #include "quadparam/mesh/topology.h"
 #include "quadparam/mesh/write_mesh.h"
+#include "quadparam/metrics/self_intersection.h"
 #include "quadparam/metrics/surface_distance.h"
 
 #include <nlohmann/json.hpp>
@@ -181,6 +182,7 @@ int run_pipeline(const RunSettings& s) {
         level_paths.push_back(out.stage("level" + std::to_string(k) + ".obj").string());
       const auto qph_path = out.stage("hierarchy.qph");
       SurfaceDistance distance;
+      SelfIntersections self_intersections;
       double side_seconds = 0;
       tbb::task_group side;
       side.run([&] {
@@ -192,6 +194,7 @@ int run_pipeline(const RunSettings& s) {
         SurfaceDistanceOptions distance_options;
         distance_options.seed = s.seed;
         distance = measure_surface_distance(mesh, surface, hierarchy.finest(), distance_options);
+        self_intersections = count_self_intersections(hierarchy.finest());
         side_seconds = t_side.seconds();
       });
 
@@ -218,7 +221,7 @@ int run_pipeline(const RunSettings& s) {
         throw;
       }
       side.wait(); // rethrows what the side task threw
-      report["hierarchy"] = hierarchy_block(hierarchy, distance);
+      report["hierarchy"] = hierarchy_block(hierarchy, distance, self_intersections);
       report["atlas"] = atlas_block(layout, baked);
       timings["bake"] = t_bake.seconds();
       timings["metrics"] = side_seconds;

@@ -32,7 +32,8 @@ json domain_block(const quadparam::Domain& domain) {
   return j;
 }
 
-json hierarchy_block(const quadparam::Hierarchy& h, const quadparam::SurfaceDistance& d) {
+json hierarchy_block(const quadparam::Hierarchy& h, const quadparam::SurfaceDistance& d,
+                     const quadparam::SelfIntersections& si) {
   json j;
   j["levels"] = h.n_levels();
   json faces = json::array();
@@ -43,6 +44,7 @@ json hierarchy_block(const quadparam::Hierarchy& h, const quadparam::SurfaceDist
   j["rms"] = d.rms;
   j["volume_ratio"] = std::isfinite(d.volume_ratio) ? json(d.volume_ratio) : json(nullptr);
   j["flipped_faces"] = d.flipped_faces;
+  j["self_intersections"] = si.faces; // faces of level{L-1} crossing a face they share no vertex with
   j["input_to_finest"] = {{"max", d.input_to_mesh.max}, {"mean", d.input_to_mesh.mean}, {"rms", d.input_to_mesh.rms}};
   j["finest_to_input"] = {{"max", d.mesh_to_input.max}, {"mean", d.mesh_to_input.mean}, {"rms", d.mesh_to_input.rms}};
   return j;

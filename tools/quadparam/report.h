@@ -4,6 +4,7 @@
 #include "quadparam/export/atlas.h"
 #include "quadparam/export/bake.h"
 #include "quadparam/hierarchy/hierarchy.h"
+#include "quadparam/metrics/self_intersection.h"
 #include "quadparam/metrics/surface_distance.h"
 
 #include <nlohmann/json.hpp>
@@ -15,7 +16,8 @@ namespace qp_tool {
 nlohmann::json domain_block(const quadparam::Domain& domain);
 //! levels, faces_per_level, hausdorff, mean_distance, rms, volume_ratio (null for open inputs),
 //! flipped_faces; distances as fractions of the input's bounding-box diagonal.
-nlohmann::json hierarchy_block(const quadparam::Hierarchy& hierarchy, const quadparam::SurfaceDistance& distance);
+nlohmann::json hierarchy_block(const quadparam::Hierarchy& hierarchy, const quadparam::SurfaceDistance& distance,
+                               const quadparam::SelfIntersections& self_intersections);
 //! width, height, charts, utilization, missed_texels.
 nlohmann::json atlas_block(const quadparam::AtlasLayout& layout, const quadparam::BakeResult& baked);
 

@@ -1,0 +1,38 @@
+#pragma once
+//! \file self_intersection.h
+//! \brief Self-intersections of a polygon mesh (a hierarchy level), for the quality report (§6
+//! lists flips and self-intersections among what a resampled level must avoid).
+//!
+//! Method: every polygon is fanned into triangles; each edge (polygon edges once, plus the fan
+//! diagonals) is cast as a segment against the mesh (Embree, through SurfaceQuery) and every
+//! polygon it pierces that shares no vertex with the polygon that cast it marks both. Two non-coplanar triangles intersect exactly when an
+//! edge of one pierces the other, so this finds every such pair; coplanar overlaps and pairs of
+//! faces that share a vertex (folds around one vertex) are not counted.
+//! Deterministic: the result depends only on the mesh.
+
+#include "quadparam/mesh/poly_mesh.h"
+
+namespace quadparam {
+
+//! Options of count_self_intersections().
+struct SelfIntersectionOptions {
+  //! Ends of each edge segment left out, as a fraction of the edge length (touching at a shared
+  //! vertex is not an intersection).
+  double end_margin = 1e-6;
+  //! Hits a segment may step past (each re-cast goes on beyond the previous hit) before the rest
+  //! of it is ignored.
+  int max_skips = 16;
+};
+
+//! Result of count_self_intersections().
+struct SelfIntersections {
+  long long faces = 0; //!< polygons that intersect a polygon they share no vertex with
+  long long edges_tested = 0; //!< edge segments cast
+};
+
+//! Counts the polygons of mesh that intersect another polygon they share no vertex with.
+//! \pre face indices in range.
+//! \throw std::invalid_argument when an index is out of range.
+SelfIntersections count_self_intersections(const PolyMesh& mesh, const SelfIntersectionOptions& options = {});
+
+} // namespace quadparam
