@@ -1,7 +1,7 @@
 quadparam_add_test(test_mesh_core triangle_mesh.cpp topology.cpp)
 quadparam_add_test(test_surface_query surface_query.cpp)
 quadparam_add_test(test_image_io image_io.cpp)
-quadparam_add_test(test_mesh_load load.cpp validate.cpp mesh_files.cpp LIBS nlohmann_json::nlohmann_json)
+quadparam_add_test(test_mesh_load load.cpp validate.cpp normals.cpp mesh_files.cpp LIBS nlohmann_json::nlohmann_json)
 quadparam_add_test(test_mesh_shared shared_data.cpp)
 quadparam_add_test(test_mesh_bad_input bad_input.cpp mesh_files.cpp LIBS nlohmann_json::nlohmann_json)
 # The CLI tests run the quadparam executable.

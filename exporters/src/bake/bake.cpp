@@ -74,7 +74,15 @@ public:
     H_ = lay_.height;
     L_ = static_cast<int>(lay_.levels.size());
     diag_ = bounding_box_diagonal(in_.positions);
+    // The input's own normals where it has them (the normal baked is "the input's interpolated
+    // normal at the hit"), the geometric vertex normals elsewhere.
     vnormals_ = vertex_normals(in_);
+    if (in_.has_normals() && in_.normals.size() == in_.positions.size())
+      for (std::size_t v = 0; v < in_.normals.size(); ++v) {
+        const Vec3 n = in_.normals[v].cast<double>();
+        const double len = n.norm();
+        if (len > 0 && std::isfinite(len)) vnormals_[v] = n / len;
+      }
     // Unit face normals of the input, for the front-face test of every hit (only their sign against
     // the ray matters), and of every level triangle, for the rays of the tangent-space maps.
     in_face_normal_ = face_normals(in_);

@@ -7,6 +7,7 @@
 #include "raw_mesh.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <new>
@@ -78,9 +79,65 @@ std::string lower_extension(const std::string& path) {
   return ext;
 }
 
+//! One normal per file vertex from the normals on its face corners (RawMesh::corner_normal): the
+//! mean of the corners' unit normals, each weighted by the corner's interior angle in its polygon,
+//! so that neither the triangulation nor the number of faces on each side of a hard edge biases it
+//! (the unweighted mean where every angle vanishes). A vertex whose corner normals are all zero or
+//! non-finite gets a zero normal (validation replaces it by the geometric one). Empty, with a note
+//! in raw.repairs, when some vertex used by a face has no normal on any corner: a partial normal
+//! field is not kept.
+std::vector<Vec3f> vertex_normals_from_corners(detail::RawMesh& raw) {
+  if (raw.corner_normal.empty() || raw.normals.empty()) return {};
+  const std::size_t nv = raw.positions.size();
+  std::vector<Vec3> weighted(nv, Vec3::Zero()), plain(nv, Vec3::Zero());
+  std::vector<char> used(nv, 0), has(nv, 0);
+  const int nf = raw.n_faces();
+  for (int f = 0; f < nf; ++f) {
+    const int b = raw.face_offsets[f], e = raw.face_offsets[f + 1];
+    for (int k = b; k < e; ++k) {
+      const auto v = static_cast<std::size_t>(raw.corner_vertex[k]);
+      used[v] = 1;
+      const int ni = k < static_cast<int>(raw.corner_normal.size()) ? raw.corner_normal[k] : -1;
+      if (ni < 0 || ni >= static_cast<int>(raw.normals.size())) continue;
+      has[v] = 1;
+      const Vec3 n = raw.normals[static_cast<std::size_t>(ni)].cast<double>();
+      const double len = n.norm();
+      if (!(len > 0) || !std::isfinite(len)) continue;
+      const Vec3& p = raw.positions[v];
+      const Vec3 a = raw.positions[static_cast<std::size_t>(raw.corner_vertex[k == b ? e - 1 : k - 1])] - p;
+      const Vec3 c = raw.positions[static_cast<std::size_t>(raw.corner_vertex[k + 1 == e ? b : k + 1])] - p;
+      double angle = std::atan2(a.cross(c).norm(), a.dot(c));
+      if (!std::isfinite(angle)) angle = 0;
+      weighted[v] += angle * (n / len);
+      plain[v] += n / len;
+    }
+  }
+  long long n_used = 0, n_has = 0;
+  for (std::size_t v = 0; v < nv; ++v) {
+    n_used += used[v];
+    n_has += used[v] && has[v];
+  }
+  if (n_has < n_used) {
+    if (n_has > 0)
+      raw.repairs.push_back("vertex normals on only " + std::to_string(n_has) + " of " + std::to_string(n_used) +
+                            " vertices: normals ignored");
+    return {};
+  }
+  std::vector<Vec3f> out(nv, Vec3f::Zero());
+  for (std::size_t v = 0; v < nv; ++v) {
+    const Vec3& n = weighted[v].norm() > 0 ? weighted[v] : plain[v];
+    const double len = n.norm();
+    if (len > 0 && std::isfinite(len)) out[v] = (n / len).cast<float>();
+  }
+  return out;
+}
+
 //! Fan-triangulates the stored polygons into an unwelded TriangleMesh on the file vertices.
 TriangleMesh triangulate(detail::RawMesh& raw) {
   TriangleMesh m;
+  m.normals = vertex_normals_from_corners(raw);
+  raw.normals = {};
+  raw.corner_normal = {};
   m.positions = std::move(raw.positions);
   m.colors = std::move(raw.colors);
   const int nf = raw.n_faces();
@@ -151,6 +208,7 @@ LoadResult load_mesh(const std::string& path, const LoadOptions& options) {
     r.report.file_vertices = static_cast<long long>(raw.positions.size());
     r.report.file_faces = raw.stored_faces;
     r.report.repairs = std::move(raw.repairs);
+    raw.repairs.clear(); // triangulate() may add notes
     std::sort(files_read.begin(), files_read.end());
     files_read.erase(std::unique(files_read.begin(), files_read.end()), files_read.end());
     r.report.files_read = files_read;
@@ -159,6 +217,7 @@ LoadResult load_mesh(const std::string& path, const LoadOptions& options) {
       throw InputError(path, "no faces");
     }
     TriangleMesh tri = triangulate(raw);
+    r.report.repairs.insert(r.report.repairs.end(), raw.repairs.begin(), raw.repairs.end());
     r.report.file_triangles = static_cast<long long>(tri.triangles.size());
 
     ValidateOptions vo;

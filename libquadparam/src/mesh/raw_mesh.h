@@ -21,6 +21,12 @@ struct RawMesh {
   std::vector<int> face_offsets{0}; //!< CSR offsets into corner_vertex, one more than faces
   std::vector<int> corner_vertex;   //!< file vertex index of each face corner (validated)
   std::vector<int> corner_uv;       //!< uv index per corner, -1 none; empty when the file has no uvs
+  //! Shading normal pool, as stored (not normalized, may hold zero or non-finite vectors): OBJ vn,
+  //! or one per file vertex (PLY nx/ny/nz, glTF NORMAL already under the node transform).
+  std::vector<Vec3f> normals;
+  //! Normal index per corner, -1 none; empty when the file has no normals. triangulate() (load.cpp)
+  //! turns these into one normal per file vertex (angle-weighted mean over its corners).
+  std::vector<int> corner_normal;
   std::vector<int> face_material;   //!< material per face, -1 none; empty when there are no materials
   std::vector<Image> textures;      //!< per material: colour texture (may be empty)
   std::vector<Vec3f> fallback_colors; //!< per material: constant colour (sRGB)

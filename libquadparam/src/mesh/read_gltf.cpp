@@ -4,11 +4,14 @@
 // Rules: all triangle primitives (modes 4, 5, 6) of every mesh instanced by the scene's node tree
 // are merged under their world transforms (winding reversed under mirroring transforms); points and
 // lines are skipped with a note; TEXCOORD_0 becomes per-corner UVs (already v down), COLOR_0 (linear)
-// becomes sRGB vertex colour, a material's baseColorTexture its texture and baseColorFactor its
-// constant colour. URIs must stay inside the input's folder (no absolute paths, no "..", no
-// schemes); data URIs must be base64. An accessor must fit inside its buffer view and the view
-// inside its buffer; strides are 4..252 and multiples of 4; sparse accessors, Draco and meshopt
-// compression are rejected as unsupported. The node graph must be a forest (no cycles, one parent).
+// becomes sRGB vertex colour, NORMAL the vertex normal (under the inverse transpose of the world
+// transform, like the positions under the transform; float, or normalized byte/short with
+// KHR_mesh_quantization; kept only if every primitive has it), a material's baseColorTexture its
+// texture and baseColorFactor its constant colour. URIs must stay inside the input's folder (no
+// absolute paths, no "..", no schemes); data URIs must be base64. An accessor must fit inside its
+// buffer view and the view inside its buffer; strides are 4..252 and multiples of 4; sparse
+// accessors, Draco and meshopt compression are rejected as unsupported. The node graph must be a
+// forest (no cycles, one parent).
 #include "raw_mesh.h"
 
 #include "quadparam/mesh/image_io.h"
@@ -75,6 +78,17 @@ bool decode_base64(std::string_view in, std::string& out) {
     }
   }
   return true;
+}
+
+//! The matrix that maps normals under the linear map m: the inverse transpose, computed as the
+//! cofactor matrix (det(m) m^-T) times the sign of det(m), which needs no division and stays
+//! finite for singular m. Only directions matter: the result is not normalized.
+Eigen::Matrix3d normal_matrix(const Eigen::Matrix3d& m) {
+  Eigen::Matrix3d c;
+  c.col(0) = m.col(1).cross(m.col(2));
+  c.col(1) = m.col(2).cross(m.col(0));
+  c.col(2) = m.col(0).cross(m.col(1));
+  return m.determinant() < 0 ? Eigen::Matrix3d(-c) : c;
 }
 
 //! Percent-decoding of a URI reference; false on a malformed escape or an embedded NUL.
@@ -572,8 +586,21 @@ private:
         any_color_ = true;
       }
       has_color_.resize(static_cast<std::size_t>(base + pos.count), icol >= 0 ? 1 : 0);
+      const long long inrm = attr_index("NORMAL");
+      if (inrm >= 0) {
+        const AccessorView nrm = quantized_ ? accessor(inrm, {5126, 5120, 5122}, {3}, "NORMAL") : accessor(inrm, {5126}, {3}, "NORMAL");
+        if (nrm.count != pos.count) fail(what + ": NORMAL count differs from POSITION count");
+        if (nrm.component_type != 5126 && !nrm.normalized) fail(what + ": NORMAL integers must be normalized");
+        const Eigen::Matrix3d nm = normal_matrix(world.topLeftCorner<3, 3>());
+        prim_normals_.resize(static_cast<std::size_t>(base), Vec3f::Zero());
+        for (long long i = 0; i < nrm.count; ++i)
+          prim_normals_.push_back((nm * Eigen::Vector3d(nrm.get(i, 0), nrm.get(i, 1), nrm.get(i, 2))).cast<float>());
+        any_normal_ = true;
+      }
+      has_normal_.resize(static_cast<std::size_t>(base + pos.count), inrm >= 0 ? 1 : 0);
       if (any_uv_) prim_uvs_.resize(static_cast<std::size_t>(base + pos.count), Vec2f(0, 0));
       if (any_color_) prim_colors_.resize(static_cast<std::size_t>(base + pos.count), Vec3f(1, 1, 1));
+      if (any_normal_) prim_normals_.resize(static_cast<std::size_t>(base + pos.count), Vec3f::Zero());
 
       // Material.
       long long material = -1;
@@ -637,6 +664,17 @@ private:
       for (std::size_t c = 0; c < raw_.corner_vertex.size(); ++c) {
         const int v = raw_.corner_vertex[c];
         raw_.corner_uv[c] = has_uv_[static_cast<std::size_t>(v)] ? v : -1;
+      }
+    }
+    if (any_normal_) {
+      // Corners of primitives without NORMAL have none: triangulate() then drops every normal.
+      prim_normals_.resize(nv, Vec3f::Zero());
+      has_normal_.resize(nv, 0);
+      raw_.normals = std::move(prim_normals_);
+      raw_.corner_normal.resize(raw_.corner_vertex.size());
+      for (std::size_t c = 0; c < raw_.corner_vertex.size(); ++c) {
+        const int v = raw_.corner_vertex[c];
+        raw_.corner_normal[c] = has_normal_[static_cast<std::size_t>(v)] ? v : -1;
       }
     }
     bool any_material = false;
@@ -738,8 +776,9 @@ private:
   RawMesh raw_;
   std::vector<Vec2f> prim_uvs_;
   std::vector<Vec3f> prim_colors_;
-  std::vector<char> has_uv_, has_color_;
-  bool any_uv_ = false, any_color_ = false;
+  std::vector<Vec3f> prim_normals_;
+  std::vector<char> has_uv_, has_color_, has_normal_;
+  bool any_uv_ = false, any_color_ = false, any_normal_ = false;
   std::vector<int> face_material_;
   std::set<long long> used_materials_;
   long long skipped_primitives_ = 0;

@@ -1,17 +1,22 @@
 // Wavefront OBJ reader (bounded, our own): v (with optional "r g b" vertex colours), vt (flipped to
-// the glTF convention v' = 1 - v), f (polygons, negative relative indices, v/vt/vn forms), mtllib /
-// usemtl with the .mtl file's Kd and map_Kd (one texture per material: each face keeps its own
-// material as its colour source, as photogrammetry tools write them). Not from the paper: it feeds
-// the input mesh of §3 and the colour sources baked in §6.
+// the glTF convention v' = 1 - v), vn (shading normals), f (polygons, negative relative indices,
+// v/vt/vn forms), mtllib / usemtl with the .mtl file's Kd and map_Kd (one texture per material:
+// each face keeps its own material as its colour source, as photogrammetry tools write them). Not
+// from the paper: it feeds the input mesh of §3 and the colour sources baked in §6.
 // Rules: index 0 and relative indices before the first element are rejected; out-of-range indices
 // are rejected once the whole file is read (forward references are legal); faces with fewer than
 // three corners are dropped and counted; texture files are only read from the input's folder.
+// Normals never make a file unreadable: a malformed vn line is kept as an invalid normal (replaced
+// by the geometric one in validation), and a normal index outside the vn list (or before its start)
+// drops every normal of the file with a note. OBJ normals are per corner, our vertices per position:
+// load.cpp gives each vertex the angle-weighted mean of its corners' normals.
 #include "raw_mesh.h"
 
 #include "quadparam/mesh/image_io.h"
 
 #include <algorithm>
 #include <filesystem>
+#include <limits>
 #include <map>
 
 namespace quadparam::detail {
@@ -74,10 +79,11 @@ public:
       if (!tk.next(tag)) continue;
       if (tag == "v") read_vertex(tk);
       else if (tag == "vt") read_uv(tk);
+      else if (tag == "vn") read_normal(tk);
       else if (tag == "f" || tag == "fo") read_face(tk);
       else if (tag == "usemtl") current_material_ = material_index(std::string(tk.rest()));
       else if (tag == "mtllib") mtllibs_.emplace_back(tk.rest());
-      // vn, g, o, s, l, p, curves and unknown statements carry nothing we use.
+      // g, o, s, l, p, curves and unknown statements carry nothing we use.
     }
     finish();
     return std::move(raw_);
@@ -122,6 +128,33 @@ private:
     raw_.uvs.emplace_back(static_cast<float>(v[0]), static_cast<float>(1.0 - v[1]));
   }
 
+  void read_normal(Tokens& tk) {
+    double v[3];
+    int n = 0;
+    bool ok = true;
+    std::string_view tok;
+    while (n < 3 && tk.next(tok)) ok &= parse_double(tok, v[n++]);
+    if (raw_.normals.size() >= static_cast<std::size_t>(max_elements)) fail("too many normals");
+    if (!ok || n < 3) {
+      raw_.normals.emplace_back(std::numeric_limits<float>::quiet_NaN(), 0.f, 0.f); // invalid: replaced later
+      ++malformed_normals_;
+      return;
+    }
+    raw_.normals.emplace_back(static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2]));
+  }
+
+  //! A normal index (1-based or negative) as a 0-based index, or -1 when it points before the first
+  //! normal or beyond any count we accept (the file's normals are then dropped, see finish()).
+  long long resolve_normal(std::string_view tok, std::string_view corner) {
+    long long i;
+    if (!parse_int(tok, i) || i == 0) fail("bad normal index in '" + excerpt(corner) + "'");
+    const long long count = static_cast<long long>(raw_.normals.size());
+    if (i < 0) i = i < -count ? -1 : count + i;
+    else i = i > max_elements ? -1 : i - 1;
+    if (i < 0) bad_normal_ref_ = true;
+    return i;
+  }
+
   //! Resolves a 1-based or negative OBJ index against count elements read so far; returns 0-based
   //! (possibly >= count for a forward reference, checked in finish()).
   long long resolve(std::string_view tok, long long count, const char* what) {
@@ -140,7 +173,8 @@ private:
     ++raw_.stored_faces;
     corners_.clear();
     uv_corners_.clear();
-    bool all_uv = true;
+    normal_corners_.clear();
+    bool all_uv = true, any_normal = false;
     std::string_view tok;
     while (tk.next(tok)) {
       const std::size_t s1 = tok.find('/');
@@ -153,11 +187,14 @@ private:
         if (!ttok.empty()) uv_corners_.push_back(resolve(ttok, static_cast<long long>(raw_.uvs.size()), "texture coordinate"));
         else all_uv = false;
         if (s2 != std::string_view::npos && !rest.substr(s2 + 1).empty()) {
-          long long dummy;
-          if (!parse_int(rest.substr(s2 + 1), dummy) || dummy == 0) fail("bad normal index in '" + excerpt(tok) + "'");
+          normal_corners_.push_back(resolve_normal(rest.substr(s2 + 1), tok));
+          any_normal = true;
+        } else {
+          normal_corners_.push_back(-1);
         }
       } else {
         all_uv = false;
+        normal_corners_.push_back(-1);
       }
     }
     if (corners_.size() < 3) {
@@ -178,6 +215,15 @@ private:
     } else if (!raw_.corner_uv.empty()) {
       raw_.corner_uv.insert(raw_.corner_uv.end(), corners_.size(), -1);
     }
+    if (any_normal && !normals_started_) {
+      raw_.corner_normal.assign(raw_.corner_vertex.size() - corners_.size(), -1); // earlier faces: none
+      normals_started_ = true;
+    }
+    if (normals_started_)
+      for (long long c : normal_corners_) {
+        max_normal_ref_ = std::max(max_normal_ref_, c);
+        raw_.corner_normal.push_back(static_cast<int>(c));
+      }
     if (current_material_ >= 0 && !any_material_) {
       raw_.face_material.assign(face, -1);
       any_material_ = true;
@@ -265,6 +311,14 @@ private:
     }
     if (!raw_.corner_uv.empty() && raw_.corner_uv.size() < raw_.corner_vertex.size())
       raw_.corner_uv.resize(raw_.corner_vertex.size(), -1);
+    // Normals: optional, so a broken reference drops them instead of rejecting the file.
+    if (!raw_.corner_normal.empty() && (bad_normal_ref_ || max_normal_ref_ >= static_cast<long long>(raw_.normals.size()))) {
+      raw_.repairs.push_back("normal index out of range (" + std::to_string(raw_.normals.size()) + " normals): normals ignored");
+      raw_.corner_normal.clear();
+    }
+    if (raw_.corner_normal.empty()) raw_.normals.clear();
+    else if (malformed_normals_ > 0)
+      raw_.repairs.push_back(std::to_string(malformed_normals_) + " malformed vn lines: those normals count as invalid");
     // Materials: the library files, then one texture per used material.
     if (!raw_.face_material.empty()) {
       for (const std::string& lib : mtllibs_) read_mtllib(lib);
@@ -314,8 +368,10 @@ private:
   std::vector<Vec3f> vertex_colors_;
   std::vector<char> vertex_has_color_;
   long long colored_ = 0;
-  std::vector<long long> corners_, uv_corners_;
-  long long max_vertex_ref_ = -1, max_uv_ref_ = -1;
+  std::vector<long long> corners_, uv_corners_, normal_corners_;
+  long long max_vertex_ref_ = -1, max_uv_ref_ = -1, max_normal_ref_ = -1;
+  long long malformed_normals_ = 0;
+  bool bad_normal_ref_ = false, normals_started_ = false;
   int current_material_ = -1;
   bool any_material_ = false;
   std::vector<std::string> material_names_;

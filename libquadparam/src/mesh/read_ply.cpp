@@ -1,7 +1,9 @@
 // PLY reader (bounded, our own): ascii, binary_little_endian and binary_big_endian; vertex x/y/z of
 // any scalar type, per-vertex colour (red/green/blue[/alpha] as uchar, ushort or float), per-vertex
-// texture coordinates (s/t, u/v, texture_u/texture_v) or per-face "texcoord" lists with a
-// "comment TextureFile" image, face lists (vertex_indices / vertex_index). Other elements are skipped.
+// normals (nx/ny/nz or normal_x/normal_y/normal_z, any scalar type, values taken as they are: only
+// their direction matters), per-vertex texture coordinates (s/t, u/v, texture_u/texture_v) or
+// per-face "texcoord" lists with a "comment TextureFile" image, face lists (vertex_indices /
+// vertex_index). Other elements are skipped.
 // Not from the paper: it feeds the input mesh of §3 and the colour sources baked in §6.
 // Rules: every element count is checked against the bytes left in the file before anything is
 // reserved; negative and out-of-range indices are rejected; faces with fewer than 3 corners are
@@ -312,8 +314,12 @@ private:
     const bool colored = ir >= 0 && ig >= 0 && ib >= 0;
     const int iu = find_prop(e, {"s", "u", "texture_u", "texture_s"}), iv = find_prop(e, {"t", "v", "texture_v", "texture_t"});
     const bool textured = iu >= 0 && iv >= 0;
+    const int inx = find_prop(e, {"nx", "normal_x"}), iny = find_prop(e, {"ny", "normal_y"}),
+              inz = find_prop(e, {"nz", "normal_z"});
+    const bool has_normals = inx >= 0 && iny >= 0 && inz >= 0;
     raw_.positions.resize(static_cast<std::size_t>(e.count));
     if (colored) raw_.colors.resize(static_cast<std::size_t>(e.count));
+    if (has_normals) raw_.normals.resize(static_cast<std::size_t>(e.count));
     if (textured) raw_.uvs.resize(static_cast<std::size_t>(e.count));
     std::vector<double> vals(e.props.size());
     float color_scale = 1.0f;
@@ -340,6 +346,9 @@ private:
         max_float_color = std::max(max_float_color, c.maxCoeff());
         raw_.colors[static_cast<std::size_t>(i)] = c;
       }
+      if (has_normals)
+        raw_.normals[static_cast<std::size_t>(i)] =
+            Vec3f(static_cast<float>(vals[inx]), static_cast<float>(vals[iny]), static_cast<float>(vals[inz]));
       if (textured) raw_.uvs[static_cast<std::size_t>(i)] = Vec2f(static_cast<float>(vals[iu]), static_cast<float>(1.0 - vals[iv]));
     }
     if (colored) {
@@ -424,6 +433,7 @@ private:
            " vertices)");
     if (raw_.dropped_small_faces > 0)
       raw_.repairs.push_back("dropped " + std::to_string(raw_.dropped_small_faces) + " faces with fewer than 3 vertices");
+    if (!raw_.normals.empty()) raw_.corner_normal = raw_.corner_vertex; // one normal per vertex
     if (face_texcoords_) {
       raw_.uvs = std::move(face_uvs_);
     } else if (vertex_uvs_) {

@@ -2,6 +2,11 @@
 // it establishes what §3 assumes of its input, an oriented 2-manifold triangle mesh, possibly with
 // boundary and several components. Steps 1-11 as numbered in validate.h; every pass is O(n log n)
 // (sorting of corner keys, a hash grid for welding, union-find over corners and triangles).
+// Optional file normals (TriangleMesh::normals) follow every vertex change: welded vertices take the
+// angle-weighted mean of their normals, split copies keep theirs, dropped vertices lose theirs; a
+// last step (finish_normals) makes them unit length, replaces zero / non-finite ones by the
+// geometric vertex normal and negates a component's normals if they mostly point against its
+// (repaired) orientation.
 #include "quadparam/mesh/validate.h"
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
@@ -60,6 +65,7 @@ public:
     make_manifold_and_orient();
     drop_tiny_components();
     drop_unreferenced();
+    finish_normals();
     check_with_openmesh();
     return {std::move(m_), std::move(repairs_)};
   }
@@ -69,7 +75,8 @@ private:
 
   void check_arguments() {
     const std::size_t nv = m_.positions.size(), nt = m_.triangles.size();
-    if ((!m_.colors.empty() && m_.colors.size() != nv) || (!m_.corner_uvs.empty() && m_.corner_uvs.size() != nt) ||
+    if ((!m_.colors.empty() && m_.colors.size() != nv) || (!m_.normals.empty() && m_.normals.size() != nv) ||
+        (!m_.corner_uvs.empty() && m_.corner_uvs.size() != nt) ||
         (!m_.triangle_texture.empty() && m_.triangle_texture.size() != nt))
       throw std::invalid_argument("validate_mesh: attribute arrays do not match the vertex/triangle counts");
     for (int v : m_.file_vertex_to_vertex)
@@ -105,8 +112,52 @@ private:
     box_min_ = box[0];
   }
 
+  //! Interior angle of triangle tri at its corner i (0 where an edge has no length).
+  double corner_angle(const std::array<int, 3>& tri, int i) const {
+    const Vec3& p = m_.positions[tri[i]];
+    const Vec3 a = m_.positions[tri[(i + 1) % 3]] - p, b = m_.positions[tri[(i + 2) % 3]] - p;
+    return std::atan2(a.cross(b).norm(), a.dot(b));
+  }
+
+  //! The normals after the vertex map (old -> new, -1 dropped) of remap_vertices(): a new vertex
+  //! that several old ones map to takes the mean of their valid (finite, non-zero) unit normals,
+  //! each weighted by the angles of its triangle corners (the plain mean if those all vanish); zero
+  //! when none of them has a valid normal.
+  std::vector<Vec3f> remapped_normals(const std::vector<int>& map, int n_new) const {
+    std::vector<int> count(n_new, 0);
+    bool merges = false;
+    for (int n : map)
+      if (n >= 0) merges |= ++count[n] > 1;
+    std::vector<Vec3f> out(n_new, Vec3f::Zero());
+    if (!merges) {
+      for (std::size_t old = 0; old < map.size(); ++old)
+        if (map[old] >= 0) out[map[old]] = m_.normals[old];
+      return out;
+    }
+    std::vector<double> angle(m_.positions.size(), 0.0);
+    for (const auto& tri : m_.triangles)
+      for (int i = 0; i < 3; ++i) angle[tri[i]] += corner_angle(tri, i);
+    std::vector<Vec3> weighted(n_new, Vec3::Zero()), plain(n_new, Vec3::Zero());
+    for (std::size_t old = 0; old < map.size(); ++old) {
+      const int n = map[old];
+      if (n < 0) continue;
+      const Vec3 v = m_.normals[old].cast<double>();
+      const double len = v.norm();
+      if (!(len > 0) || !std::isfinite(len)) continue;
+      if (std::isfinite(angle[old])) weighted[n] += angle[old] * (v / len);
+      plain[n] += v / len;
+    }
+    for (int n = 0; n < n_new; ++n) {
+      const Vec3& v = weighted[n].norm() > 0 ? weighted[n] : plain[n];
+      const double len = v.norm();
+      if (len > 0 && std::isfinite(len)) out[n] = (v / len).cast<float>();
+    }
+    return out;
+  }
+
   //! Applies a vertex map (old -> new, all valid) to triangles and file_vertex_to_vertex.
   void remap_vertices(const std::vector<int>& map, int n_new) {
+    if (!m_.normals.empty()) m_.normals = remapped_normals(map, n_new); // reads the old triangles
     for (auto& tri : m_.triangles)
       for (int& v : tri) v = map[v];
     for (int& v : m_.file_vertex_to_vertex)
@@ -431,6 +482,7 @@ private:
         root_vertex[r] = static_cast<int>(m_.positions.size());
         m_.positions.push_back(m_.positions[v]);
         if (!m_.colors.empty()) m_.colors.push_back(m_.colors[v]);
+        if (!m_.normals.empty()) m_.normals.push_back(m_.normals[v]);
         ++copies;
         if (!counted[v]) {
           counted[v] = 1;
@@ -489,6 +541,47 @@ private:
     if (n_new == nv) return;
     remap_vertices(map, n_new);
     repairs_.push_back("dropped " + count_text(nv - n_new, "unreferenced vertex", "unreferenced vertices"));
+  }
+
+  // After step 11: unit normals; zero / non-finite ones become the geometric vertex normal; the
+  // normals of a connected component whose normals mostly point against its faces (the sum of the
+  // dot products with the geometric vertex normals is negative) are negated, so that they agree
+  // with the orientation chosen in step 8 (e.g. a file whose winding was inverted and repaired).
+  void finish_normals() {
+    if (m_.normals.empty()) return;
+    const int nv = static_cast<int>(m_.positions.size());
+    const std::vector<Vec3> geometric = vertex_normals(m_);
+    long long replaced = 0;
+    for (int v = 0; v < nv; ++v) {
+      const Vec3 n = m_.normals[v].cast<double>();
+      const double len = n.norm();
+      if (len > 0 && std::isfinite(len)) {
+        m_.normals[v] = (n / len).cast<float>();
+      } else {
+        m_.normals[v] = geometric[v].cast<float>();
+        ++replaced;
+      }
+    }
+    std::vector<int> parent(nv);
+    std::iota(parent.begin(), parent.end(), 0);
+    for (const auto& tri : m_.triangles) {
+      unite(parent, tri[0], tri[1]);
+      unite(parent, tri[0], tri[2]);
+    }
+    std::vector<double> agreement(nv, 0.0);
+    for (int v = 0; v < nv; ++v) agreement[find_root(parent, v)] += m_.normals[v].cast<double>().dot(geometric[v]);
+    long long negated = 0;
+    for (int v = 0; v < nv; ++v)
+      if (parent[v] == v && agreement[v] < 0) ++negated;
+    if (negated)
+      for (int v = 0; v < nv; ++v)
+        if (agreement[find_root(parent, v)] < 0) m_.normals[v] = -m_.normals[v];
+    if (replaced)
+      repairs_.push_back("replaced " + count_text(replaced, "invalid vertex normal", "invalid vertex normals") +
+                         " (zero length or not finite) by geometric ones");
+    if (negated)
+      repairs_.push_back("negated the vertex normals of " + count_text(negated, "component", "components") +
+                         " to agree with the orientation of their triangles");
   }
 
   //! Independent check of the invariant with OpenMesh, whose add_face refuses complex edges and

@@ -200,6 +200,74 @@ TEST_CASE("bumpy sphere: the coarsest level's normal map is several times better
   CHECK(with < 1.0);
 }
 
+TEST_CASE("authored normals: the maps reproduce the input's own normals, not its geometric ones", "[bake]") {
+  // The input sphere's file normals are tilted away from the radial (geometric) direction by a known
+  // smooth field of up to ~25 degrees; both the tangent-space map of the coarsest level and the
+  // object-space map must give that field back.
+  qpfix::Scene s = qpfix::make_sphere_scene(2, 4, 5);
+  auto field = [](const Vec3& p) {
+    const Vec3 u = p.normalized();
+    const Vec3 w(std::sin(3 * u.y()), std::sin(3 * u.z() + 1), std::sin(3 * u.x() + 2));
+    return Vec3((u + 0.3 * (w - u * u.dot(w))).normalized());
+  };
+  for (const Vec3& p : s.input.positions) s.input.normals.push_back((field(p) * 2.0).cast<float>()); // not unit length
+  REQUIRE(s.input.has_normals());
+  const std::vector<Vec3> geometric = vertex_normals(s.input);
+  AtlasOptions ao;
+  ao.atlas_size = 1024;
+  ao.min_orthographic_fill = 0;
+  const AtlasLayout a = build_atlas(s.input, s.domain, s.hierarchy, ao);
+  const SurfaceQuery sq(s.input);
+  BakeOptions bo;
+  bo.object_space_normals = true;
+  const BakeResult r = bake_textures(s.input, sq, a, bo);
+  CHECK(r.stats.missed_texels == 0);
+  auto interpolate = [&](const RayHit& h, auto&& per_vertex) {
+    const auto& tr = s.input.triangles[h.triangle];
+    return Vec3(((1 - h.u - h.v) * per_vertex(tr[0]) + h.u * per_vertex(tr[1]) + h.v * per_vertex(tr[2])).normalized());
+  };
+  auto authored = [&](int v) { return Vec3(s.input.normals[v].cast<double>().normalized()); };
+  auto geom = [&](int v) { return geometric[v]; };
+  // Tangent space, coarsest level, at the closest-point correspondent (ray along the triangle normal).
+  const LevelMesh& m = a.levels.front();
+  double with = 0, without = 0, authored_vs_geometric = 0, object_space = 0;
+  int cnt = 0;
+  for (std::size_t t = 0; t < m.n_triangles(); ++t) {
+    const std::uint32_t* id = &m.indices[3 * t];
+    const Vec3 fn = (m.positions[id[1]] - m.positions[id[0]]).cross(m.positions[id[2]] - m.positions[id[0]]).cast<double>().normalized();
+    for (double f1 = 0.1; f1 < 1; f1 += 0.2)
+      for (double f2 = 0.1; f1 + f2 < 1; f2 += 0.2) {
+        const Sample p = at(m, t, Vec3(1 - f1 - f2, f1, f2));
+        const RayHit h = sq.intersect(p.position + 0.5 * fn, -fn, 0, 1.0);
+        REQUIRE(h.hit());
+        const Vec3 truth = interpolate(h, authored);
+        with += angle_deg(mapped_normal(r.normal_per_level[0], p), truth);
+        without += angle_deg(p.normal, truth);
+        authored_vs_geometric += angle_deg(interpolate(h, geom), truth);
+        ++cnt;
+      }
+  }
+  // Object space, finest level (its surface is within a fraction of a degree of the input's).
+  const LevelMesh& fm = a.levels.back();
+  int ocnt = 0;
+  for (std::size_t t = 0; t < fm.n_triangles(); t += 5) {
+    const Sample p = at(fm, t, Vec3(0.2, 0.3, 0.5));
+    const Vec3 on = (bilinear(r.object_normal, p.uv) / 255.0 * 2 - Vec3::Ones()).normalized();
+    object_space += angle_deg(on, field(p.position));
+    ++ocnt;
+  }
+  with /= cnt;
+  without /= cnt;
+  authored_vs_geometric /= cnt;
+  object_space /= ocnt;
+  INFO("coarsest level: with map " << with << " without " << without << "; authored vs geometric " << authored_vs_geometric
+                                   << "; object-space map " << object_space);
+  REQUIRE(authored_vs_geometric > 5.0); // the field is far from the geometric normals
+  CHECK(with < 1.0);
+  CHECK(with * 5 < without);
+  CHECK(object_space < 1.5);
+}
+
 TEST_CASE("no visible seams: both sides of a patch border read the same colour", "[bake]") {
   const qpfix::Scene s = qpfix::make_sphere_scene(2, 4, 5);
   AtlasOptions ao;

@@ -22,6 +22,8 @@
 //!   the colour ray's (view), or a ray along level k's interpolated normal (the usual "cage" bake), or
 //!   along level k's triangle normal (default: the closest-point correspondence between level k and
 //!   the input, hence the smallest normal error when level k is compared with the input).
+//!   The input's smooth normal interpolates its own vertex normals (TriangleMesh::normals) where
+//!   the file has them, else its geometric vertex_normals(); the object-space map bakes the same.
 //! - only hits on input faces that face the ray's origin count (back faces, e.g. the far side of a
 //!   thin part reached from inside, are stepped over);
 //! - a texel whose rays all miss is flagged, counted (when its centre is inside a chart triangle)
@@ -88,7 +90,7 @@ struct BakeResult {
 };
 
 //! Bakes the atlas textures of a layout from the input mesh.
-//! \param input the input mesh (positions, triangles, colours / texture).
+//! \param input the input mesh (positions, triangles, colours / texture, optional normals).
 //! \param surface ray queries over the same input mesh.
 //! \param layout the atlas from build_atlas() for this input.
 //! \pre layout has at least one level and a positive size; supersample is 1 or 2.

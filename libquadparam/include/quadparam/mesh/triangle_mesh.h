@@ -32,6 +32,17 @@ struct TriangleMesh {
   //! Optional per-vertex colour, sRGB-encoded in [0,1]; empty or one per vertex.
   std::vector<Vec3f> colors;
 
+  //! Optional per-vertex shading normals as stored in the input file (OBJ vn, PLY nx/ny/nz, glTF
+  //! NORMAL under the node's inverse-transpose); empty or one per vertex. After load_mesh() /
+  //! validate_mesh() every entry is a unit vector: where welding merges vertices, or where an OBJ
+  //! vertex gets different vn on its corners, the vertex takes the angle-weighted mean of those
+  //! normals (each corner weighted by its interior angle, so the result does not depend on how the
+  //! faces are triangulated); a non-finite or zero-length normal is replaced by the geometric
+  //! vertex_normals() of that vertex; when a connected component's normals mostly point against its
+  //! (repaired) orientation, they are negated; when the file has normals on some vertices only, none
+  //! are kept. Empty when the file has none: use vertex_normals() then.
+  std::vector<Vec3f> normals;
+
   //! Optional per-corner texture coordinates; empty or one triple per triangle. glTF convention:
   //! (0,0) is the top-left corner of the image, u to the right, v down, in image widths/heights.
   std::vector<std::array<Vec2f, 3>> corner_uvs;
@@ -50,6 +61,7 @@ struct TriangleMesh {
   std::size_t n_vertices() const { return positions.size(); }
   std::size_t n_triangles() const { return triangles.size(); }
   bool has_colors() const { return !colors.empty(); }
+  bool has_normals() const { return !normals.empty(); }
   bool has_uvs() const { return !corner_uvs.empty(); }
   bool has_texture() const {
     for (const Image& t : textures)
