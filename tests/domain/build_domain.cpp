@@ -1,5 +1,5 @@
 // build_domain end to end on procedural meshes: cube (seed Fig. 10), open cylinder, bad input,
-// determinism at 1 and 2 threads, constraints.
+// determinism at 1 and 2 threads, constraints (a box with feature curves: no degenerate quads).
 #include "poly_checks.h"
 #include "quadparam/domain/build_domain.h"
 #include "quadparam/metrics/quad_quality.h"
@@ -136,6 +136,45 @@ TEST_CASE("feature constraints become sharp coarse edges", "[domain]") {
   CHECK(d.coarse.sharp_edges.size() == 12);
   CHECK(d.coarse.sharp_vertices.size() == 8); // three curves meet at every corner
   check_valid(cube, d);
+}
+
+TEST_CASE("box with feature constraints and more patches than sides: no degenerate quad", "[domain]") {
+  // The twelve cube edges are constraint curves; with more patches than sides, region borders meet
+  // the curves at T-junctions, so the regions across have corners of 180 degrees along a straight
+  // curve (tagged, never collapsed). A piece of the quadrangulation with such a corner made M_H0
+  // quads of zero area (shape number 2.5e5).
+  for (const auto& [n, target] :
+       {std::pair{12, 40}, std::pair{12, 60}, std::pair{12, 80}, std::pair{16, 40}}) {
+    INFO("grid " << n << ", target " << target);
+    const TriangleMesh cube = qptest::make_cube_grid(n);
+    DomainOptions opt;
+    opt.feature_angle_deg = 40;
+    opt.target_patches = target;
+    const Domain d = build_domain(cube, opt);
+    check_valid(cube, d);
+    CHECK(d.coarse.n_faces() > 6);
+    const QuadQuality q = measure_quad_quality(d.base);
+    CHECK(q.shape_max < 10);
+    CHECK(q.shape_mean < 1.5);
+    for (int f = 0; f < d.base.n_faces(); ++f) {
+      const auto fv = d.base.face(f);
+      const auto& p = d.base.positions;
+      // every corner turns the same way as the outward normal (positive area, nothing folded)
+      const Vec3 c = 0.25 * (p[fv[0]] + p[fv[1]] + p[fv[2]] + p[fv[3]]);
+      for (int i = 0; i < 4; ++i) {
+        const Vec3 a = p[fv[(i + 1) % 4]] - p[fv[i]], b = p[fv[(i + 3) % 4]] - p[fv[i]];
+        CHECK(a.cross(b).dot(c) > 1e-4 * (a.squaredNorm() + b.squaredNorm()));
+      }
+    }
+    // constraint vertices stay on the cube's edges
+    for (const auto& e : d.base.sharp_edges)
+      for (int v : e) {
+        int on_face = 0;
+        for (int k = 0; k < 3; ++k)
+          on_face += std::abs(std::abs(d.base.positions[v][k]) - 0.5) < 1e-9 ? 1 : 0;
+        CHECK(on_face >= 2);
+      }
+  }
 }
 
 TEST_CASE("bad input gives a valid domain or a ProcessingError", "[domain]") {

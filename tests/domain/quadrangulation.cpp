@@ -4,7 +4,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 using namespace quadparam;
 
@@ -85,4 +87,119 @@ TEST_CASE("valence preference makes diagonal endpoints regular", "[domain]") {
   const auto f0 = q.mesh.face(0);
   CHECK(std::min(f0.front(), f0.back()) == 1);
   CHECK(std::max(f0.front(), f0.back()) == 4);
+}
+
+namespace {
+PolyMesh polygon(const std::vector<Vec3>& corners) {
+  PolyMesh m;
+  std::vector<int> f;
+  for (const Vec3& p : corners) {
+    f.push_back(static_cast<int>(m.positions.size()));
+    m.positions.push_back(p);
+  }
+  m.add_face(f);
+  return m;
+}
+
+// Newell normal of a face (twice its area vector)
+Vec3 area_vector(const PolyMesh& m, int f) {
+  const auto fv = m.face(f);
+  Vec3 n = Vec3::Zero();
+  for (std::size_t i = 0; i < fv.size(); ++i)
+    n += m.positions[fv[i]].cross(m.positions[fv[(i + 1) % fv.size()]]);
+  return 0.5 * n;
+}
+
+// Every piece convex about the polygon's normal with corners in [12, 168] degrees, and the pieces
+// tile the polygon (their areas add up: no piece reaches outside).
+void check_pieces_inside(const PolyMesh& poly, const Quadrangulation& q) {
+  const Vec3 n = area_vector(poly, 0).normalized();
+  double area = 0;
+  for (int f = 0; f < q.mesh.n_faces(); ++f) {
+    const auto fv = q.mesh.face(f);
+    const int s = static_cast<int>(fv.size());
+    INFO("piece " << f << " of " << s << " corners");
+    for (int i = 0; i < s; ++i) {
+      const Vec3& p = q.mesh.positions[fv[i]];
+      const Vec3 a = q.mesh.positions[fv[(i + 1) % s]] - p, b = q.mesh.positions[fv[(i + s - 1) % s]] - p;
+      const double angle = std::atan2(a.cross(b).dot(n), a.dot(b)) * 180 / M_PI; // < 0: reflex
+      CHECK(angle >= 12 - 1e-9);
+      CHECK(angle <= 168 + 1e-9);
+    }
+    area += area_vector(q.mesh, f).dot(n);
+  }
+  CHECK(area == Approx(area_vector(poly, 0).norm()));
+}
+} // namespace
+
+TEST_CASE("flat corners along a straight curve are split by diagonals from them", "[domain]") {
+  SECTION("a quad with a T-junction corner: two triangles") {
+    const PolyMesh m = polygon({{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {1, 1, 0}});
+    const Quadrangulation q = quadrangulate(m);
+    CHECK(q.triangles == 2);
+    CHECK(q.quads == 0);
+    CHECK(q.diagonals == 1);
+    const auto f0 = q.mesh.face(0);
+    CHECK(std::find(f0.begin(), f0.end(), 1) != f0.end()); // the diagonal starts at the flat corner
+    CHECK(std::find(f0.begin(), f0.end(), 3) != f0.end());
+    check_pieces_inside(m, q);
+  }
+  SECTION("a pentagon with two adjacent flat corners: three triangles") {
+    // one quad and one triangle would keep a flat corner in a piece (one diagonal has two ends)
+    const PolyMesh m = polygon({{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {3, 0, 0}, {1.5, 1.2, 0}});
+    const Quadrangulation q = quadrangulate(m);
+    CHECK(q.triangles == 3);
+    CHECK(q.diagonals == 2);
+    check_pieces_inside(m, q);
+  }
+  SECTION("a hexagon with one flat corner: two quads split at it") {
+    const PolyMesh m = polygon({{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {2.5, 1, 0}, {1, 1.6, 0}, {-0.5, 1, 0}});
+    const Quadrangulation q = quadrangulate(m);
+    CHECK(q.quads == 2);
+    CHECK(q.triangles == 0);
+    check_pieces_inside(m, q);
+  }
+}
+
+TEST_CASE("a reflex corner is split and no piece reaches outside the polygon", "[domain]") {
+  // A coarse pentagon of fandisk (feature angle 60) whose corner 1 is reflex, where a feature curve
+  // bends: the lowest shape number quad leaves the triangle (4, 0, 1) -- outside the polygon,
+  // in its notch. Its Catmull-Clark face point then lies across the polygon's border and projects
+  // onto the curve: M_H0 quads of zero area.
+  const PolyMesh m = polygon({{2.51946, 13.2110, -2.32945},
+                              {2.42790, 13.1952, -2.32666},
+                              {2.42790, 13.0807, -2.30648},
+                              {1.88930, 13.2903, -2.34340},
+                              {2.31570, 13.5387, -2.38720}});
+  const Quadrangulation q = quadrangulate(m);
+  CHECK(q.quads + q.triangles == q.mesh.n_faces());
+  check_pieces_inside(m, q);
+  for (int f = 0; f < q.mesh.n_faces(); ++f) {
+    const auto fv = q.mesh.face(f);
+    auto has = [&](int v) { return std::find(fv.begin(), fv.end(), v) != fv.end(); };
+    const bool notch = fv.size() == 3 && has(0) && has(1) && has(2);
+    CHECK_FALSE(notch);
+  }
+  SECTION("the plain rule (test off) cuts the notch triangle, as the paper's rule alone does") {
+    QuadrangulationOptions plain;
+    plain.min_corner_angle_deg = 0;
+    const Quadrangulation p = quadrangulate(m, plain);
+    REQUIRE(p.mesh.n_faces() == 2);
+    const auto tri = p.mesh.face(p.mesh.face_size(0) == 3 ? 0 : 1);
+    std::vector<int> sorted(tri.begin(), tri.end());
+    std::sort(sorted.begin(), sorted.end());
+    CHECK(sorted == std::vector<int>{0, 1, 2});
+  }
+}
+
+TEST_CASE("convex polygons keep the plain rule's split", "[domain]") {
+  // the admissibility test changes nothing where every piece of the plain rule is admissible
+  for (int n = 4; n <= 10; ++n) {
+    const PolyMesh m = regular_polygon(n);
+    QuadrangulationOptions plain;
+    plain.min_corner_angle_deg = 0;
+    const Quadrangulation a = quadrangulate(m), b = quadrangulate(m, plain);
+    CHECK(a.mesh.face_vertices == b.mesh.face_vertices);
+    CHECK(a.mesh.face_offsets == b.mesh.face_offsets);
+  }
 }

@@ -74,3 +74,52 @@ TEST_CASE("quality targets: domain size and quality on the shared scans", "[shar
     }
   }
 }
+
+// CAD models with feature constraints (§5): tagged corners along the curves (T-junctions, bends)
+// once gave M_H0 quads of zero area (fandisk --feature-angle 40/60: shape numbers up to 2e6;
+// anchor_cad: 1e6). Now every quad has a bounded shape number, and on fandisk every quad has
+// positive area: one of its two diagonals splits it into two triangles that both turn with it
+// (convex, or one reflex corner; a quad folded over, or collapsed onto a line, has none).
+TEST_CASE("CAD models with feature constraints: no degenerate quads in M_H0", "[shared][domain]") {
+  struct Case {
+    const char* file;
+    double feature_angle;
+    double max_shape;
+    bool positive_area;
+  };
+  for (const Case& c : {Case{"fandisk.obj", 40, 15, true}, Case{"fandisk.obj", 60, 15, true},
+                        Case{"anchor_cad.obj", 40, 20, false}, Case{"anchor_cad.obj", 60, 20, false}}) {
+    INFO(c.file << " --feature-angle " << c.feature_angle);
+    const auto path = qptest::shared_data(c.file);
+    REQUIRE(std::filesystem::exists(path));
+    LoadOptions lo;
+    lo.load_textures = false;
+    const TriangleMesh mesh = load_mesh(path.string(), lo).mesh;
+    DomainOptions opt;
+    opt.feature_angle_deg = c.feature_angle;
+    const Domain d = build_domain(mesh, opt);
+    REQUIRE(d.base.is_all_quads());
+    const auto t = qptest::poly_topology(d.base);
+    CHECK(t.manifold);
+    const TopologySummary in = summarize_topology(mesh, build_topology(mesh));
+    CHECK(t.genus == in.genus);
+    CHECK(t.components == in.components);
+    const QuadQuality q = measure_quad_quality(d.base);
+    CHECK(q.shape_max < c.max_shape);
+    CHECK(q.shape_mean < 1.5);
+    if (!c.positive_area) continue;
+    int not_positive = 0;
+    for (int f = 0; f < d.base.n_faces(); ++f) {
+      const auto fv = d.base.face(f);
+      const auto& p = d.base.positions;
+      Vec3 n = Vec3::Zero();
+      for (int i = 0; i < 4; ++i) n += p[fv[i]].cross(p[fv[(i + 1) % 4]]);
+      auto tri = [&](int a, int b, int e) { return (p[fv[b]] - p[fv[a]]).cross(p[fv[e]] - p[fv[a]]).dot(n); };
+      const double eps = 1e-6 * n.squaredNorm();
+      const bool split02 = tri(0, 1, 2) > eps && tri(0, 2, 3) > eps;
+      const bool split13 = tri(1, 2, 3) > eps && tri(1, 3, 0) > eps;
+      if (!split02 && !split13) ++not_positive;
+    }
+    CHECK(not_positive == 0);
+  }
+}

@@ -1,6 +1,8 @@
 // M_H0 of §4.1: "one step of subdivision leads to a quadrilateral base mesh with a predominant
 // number of regular vertices", vertices on the input (§4.2: "the vertices of M_B lie on the input
 // mesh"); data along tagged edges follows the constraint curves by arc length (§5 "Resampling").
+// Added here: a repair of faces that the placement folds or collapses (closest points across a
+// feature edge or on another sheet of the surface), see untangle().
 #include "quadparam/domain/base_mesh.h"
 
 #include "internal/subdivision.h"
@@ -19,26 +21,219 @@ std::uint64_t key(int a, int b) {
   return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
 }
 
-// Closest point on triangle (Ericson, Real-Time Collision Detection 5.1.5), squared distance.
-double point_triangle_d2(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+// Closest point on triangle (Ericson, Real-Time Collision Detection 5.1.5).
+Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
   const Vec3 ab = b - a, ac = c - a, ap = p - a;
   const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return ap.squaredNorm();
+  if (d1 <= 0 && d2 <= 0) return a;
   const Vec3 bp = p - b;
   const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return bp.squaredNorm();
+  if (d3 >= 0 && d4 <= d3) return b;
   const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (p - (a + ab * (d1 / (d1 - d3)))).squaredNorm();
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
   const Vec3 cp = p - c;
   const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return cp.squaredNorm();
+  if (d6 >= 0 && d5 <= d6) return c;
   const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (p - (a + ac * (d2 / (d2 - d6)))).squaredNorm();
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
   const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
-    return (p - (b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))))).squaredNorm();
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
   const double denom = 1.0 / (va + vb + vc);
-  return (p - (a + ab * (vb * denom) + ac * (vc * denom))).squaredNorm();
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+double point_triangle_d2(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  return (p - closest_on_triangle(p, a, b, c)).squaredNorm();
+}
+
+// Closest points on the input for the repair of folded faces (untangle below): unrestricted, or
+// restricted to the regions of the vertex's own faces. A face of M_H0 covers part of one region
+// (one face of M_B), so its vertices lie on that region or on its border; the unrestricted closest
+// point can lie on another region -- across a feature edge next to a thin polygon, or on a nearby
+// part of the surface (a thin limb, a fold) -- and then the quads around the vertex fold onto a
+// line. The restricted query falls back to the triangles of the allowed regions, one by one.
+class RegionProjector {
+public:
+  RegionProjector(const TriangleMesh& mesh, const SurfaceQuery& surface,
+                  const std::vector<int>& triangle_region, int n_regions, const PolyMesh& base,
+                  const std::vector<int>& face_region)
+      : mesh_(mesh), surface_(surface), triangle_region_(triangle_region) {
+    region_triangles_.resize(n_regions);
+    for (int t = 0; t < static_cast<int>(triangle_region.size()); ++t) {
+      const int r = triangle_region[t];
+      if (r >= 0 && r < n_regions) region_triangles_[r].push_back(t);
+    }
+    allowed_.resize(base.n_vertices());
+    for (int f = 0; f < base.n_faces(); ++f)
+      for (int v : base.face(f)) allowed_[v].push_back(face_region[f]);
+    for (auto& a : allowed_) {
+      std::sort(a.begin(), a.end());
+      a.erase(std::unique(a.begin(), a.end()), a.end());
+    }
+  }
+
+  //! Closest point to p on the input (p itself if the input has none).
+  Vec3 closest(const Vec3& p) const {
+    const ClosestPoint cp = surface_.closest_point(p);
+    return cp.found() ? cp.point : p;
+  }
+  //! Closest point to p on the regions around vertex v (p itself if the input has none).
+  Vec3 project(int v, const Vec3& p) const {
+    const ClosestPoint cp = surface_.closest_point(p);
+    const auto& allowed = allowed_[v];
+    if (allowed.empty()) return cp.found() ? cp.point : p;
+    if (cp.found() && std::binary_search(allowed.begin(), allowed.end(), triangle_region_[cp.triangle]))
+      return cp.point;
+    double best = std::numeric_limits<double>::infinity();
+    Vec3 out = cp.found() ? cp.point : p;
+    for (int r : allowed)
+      for (int t : region_triangles_[r]) {
+        const auto& tri = mesh_.triangles[t];
+        const Vec3 q =
+            closest_on_triangle(p, mesh_.positions[tri[0]], mesh_.positions[tri[1]], mesh_.positions[tri[2]]);
+        const double d = (q - p).squaredNorm();
+        if (d < best) { // ties: the lowest region, then triangle index (deterministic)
+          best = d;
+          out = q;
+        }
+      }
+    return out;
+  }
+
+private:
+  const TriangleMesh& mesh_;
+  const SurfaceQuery& surface_;
+  const std::vector<int>& triangle_region_;
+  std::vector<std::vector<int>> region_triangles_;
+  std::vector<std::vector<int>> allowed_;
+};
+
+// Shape number of a quad (DESIGN.md) with orientation: a corner whose edges turn the wrong way
+// about the reference normal n (folded over) counts as degenerate (1e6).
+double oriented_quad_shape(const Vec3* p, const Vec3& n) {
+  double sum = 0;
+  for (int i = 0; i < 4; ++i) {
+    const Vec3 a = p[(i + 1) % 4] - p[i], b = p[(i + 3) % 4] - p[i];
+    const double cross = a.cross(b).dot(n);
+    sum += cross > 1e-300 ? std::min(1e6, (a.squaredNorm() + b.squaredNorm()) / (2 * cross)) : 1e6;
+  }
+  return 0.25 * sum;
+}
+
+// Last step of the placement (§4.1 asks for vertices on the input and a quad mesh that the
+// resampling of §4.2 can start from): faces that came out folded or nearly degenerate (oriented
+// shape number above options.untangle_shape) get their free vertices moved to the best of a few
+// positions on the input: where they are, the projection of the mean of their neighbours, of the
+// halfway point, of their subdivided position, or of the exact placement (a corner on its input
+// vertex, a border's edge point at the border's middle, a face point at its corners' mean), onto
+// the whole input or only the vertex's regions. Face points first, then untagged corners (each
+// an independent set: no two in one face, so they move in parallel), then edge points in index
+// order; a move must lower the worst shape number of the faces around the vertex. Only where no
+// position on the input removes a fold or a collapse and the subdivided position does, a face
+// point keeps that position, off the input by less than its face's size.
+void untangle(PolyMesh& m, const std::vector<std::array<int, 2>>& origin, const CoarseMesh& coarse,
+              const std::vector<int>& face_coarse_face, const RegionProjector& projector,
+              const std::vector<Vec3>& subdivided, const std::vector<Vec3>& exact,
+              const BaseMeshOptions& options) {
+  const int nv = m.n_vertices(), nf = m.n_faces();
+  // orientation of every face: the normal of its diagonals as subdivided, unless that points
+  // against the normal (Newell's) of its coarse polygon, the region's side of the surface
+  std::vector<Vec3> coarse_normal(coarse.mesh.n_faces(), Vec3::Zero());
+  for (int c = 0; c < coarse.mesh.n_faces(); ++c) {
+    const auto cv = coarse.mesh.face(c);
+    Vec3 n = Vec3::Zero();
+    for (std::size_t i = 0; i < cv.size(); ++i)
+      n += coarse.mesh.positions[cv[i]].cross(coarse.mesh.positions[cv[(i + 1) % cv.size()]]);
+    if (n.norm() > 0) coarse_normal[c] = n.normalized();
+  }
+  std::vector<Vec3> face_normal(nf);
+  std::vector<std::vector<int>> vertex_faces(nv), nbr(nv);
+  for (int f = 0; f < nf; ++f) {
+    const auto fv = m.face(f);
+    const Vec3 d = (subdivided[fv[2]] - subdivided[fv[0]]).cross(subdivided[fv[3]] - subdivided[fv[1]]);
+    // the face's own normal where it agrees with its coarse polygon's (curved regions), else the
+    // polygon's
+    face_normal[f] = coarse_normal[face_coarse_face[f]];
+    if (d.norm() > 0 && (face_normal[f].squaredNorm() == 0 || d.dot(face_normal[f]) > 0))
+      face_normal[f] = d.normalized();
+    for (int i = 0; i < 4; ++i) {
+      vertex_faces[fv[i]].push_back(f);
+      nbr[fv[i]].push_back(fv[(i + 1) % 4]);
+      nbr[fv[(i + 1) % 4]].push_back(fv[i]);
+    }
+  }
+  for (auto& n : nbr) {
+    std::sort(n.begin(), n.end());
+    n.erase(std::unique(n.begin(), n.end()), n.end());
+  }
+  // vertices that stay: tagged corners, sharp edges' points (arc-length middles), boundaries
+  std::vector<std::uint8_t> fixed(nv, 0);
+  std::map<std::uint64_t, int> edge_faces;
+  for (int f = 0; f < nf; ++f) {
+    const auto fv = m.face(f);
+    for (int i = 0; i < 4; ++i) ++edge_faces[key(fv[i], fv[(i + 1) % 4])];
+  }
+  for (const auto& [k, n] : edge_faces)
+    if (n != 2) fixed[static_cast<int>(k >> 32)] = fixed[static_cast<int>(k & 0xffffffffu)] = 1;
+  for (const auto& e : m.sharp_edges) fixed[e[0]] = fixed[e[1]] = 1;
+  for (int v : m.sharp_vertices) fixed[v] = 1;
+  for (int v = 0; v < nv; ++v)
+    if (origin[v][0] == 2 && (options.exact_corners || coarse.vertex_tagged[origin[v][1]])) fixed[v] = 1;
+  auto shape = [&](int f, int v, const Vec3& p) {
+    const auto fv = m.face(f);
+    Vec3 q[4];
+    for (int i = 0; i < 4; ++i) q[i] = fv[i] == v ? p : m.positions[fv[i]];
+    return oriented_quad_shape(q, face_normal[f]);
+  };
+  auto worst_around = [&](int v, const Vec3& p) {
+    double w = 0;
+    for (int f : vertex_faces[v]) w = std::max(w, shape(f, v, p));
+    return w;
+  };
+  const double limit = options.untangle_shape;
+  const double degenerate = 100; // a corner nearly flat or folded over
+  auto improve = [&](int v) {
+    const Vec3 cur = m.positions[v];
+    double best = worst_around(v, cur);
+    if (best <= limit) return;
+    Vec3 mean = Vec3::Zero();
+    for (int w : nbr[v]) mean += m.positions[w];
+    mean /= static_cast<double>(std::max<std::size_t>(nbr[v].size(), 1));
+    const Vec3 half = 0.5 * (cur + mean);
+    const Vec3 cands[8] = {projector.closest(mean),          projector.closest(half),
+                           projector.closest(subdivided[v]), projector.closest(exact[v]),
+                           projector.project(v, mean),       projector.project(v, half),
+                           projector.project(v, subdivided[v]), projector.project(v, exact[v])};
+    Vec3 pick = cur;
+    for (const Vec3& c : cands) {
+      const double w = worst_around(v, c);
+      if (w < best) {
+        best = w;
+        pick = c;
+      }
+    }
+    if (best > degenerate && origin[v][0] == 0 && worst_around(v, subdivided[v]) <= degenerate)
+      pick = subdivided[v];
+    m.positions[v] = pick;
+  };
+  for (int round = 0; round < 4; ++round) {
+    std::vector<std::uint8_t> on_bad(nv, 0);
+    bool any = false;
+    for (int f = 0; f < nf; ++f) {
+      const auto fv = m.face(f);
+      const Vec3 q[4] = {m.positions[fv[0]], m.positions[fv[1]], m.positions[fv[2]], m.positions[fv[3]]};
+      if (oriented_quad_shape(q, face_normal[f]) > limit)
+        for (int v : fv)
+          if (!fixed[v]) on_bad[v] = any = 1;
+    }
+    if (!any) break;
+    for (const int kind : {0, 2})
+      tbb::parallel_for(0, nv, [&](int v) {
+        if (on_bad[v] && origin[v][0] == kind) improve(v);
+      });
+    for (int v = 0; v < nv; ++v)
+      if (on_bad[v] && origin[v][0] == 1) improve(v);
+  }
 }
 
 } // namespace
@@ -60,16 +255,21 @@ BaseMesh build_base_mesh(const TriangleMesh& mesh, const SurfaceQuery& surface, 
     if (origin[v][0] == 2) vertex_child[origin[v][1]] = v;
     if (origin[v][0] == 1) edge_child[origin[v][1]] = v;
   }
-  // place vertices
+  // place vertices; exact: the placement with every corner on its input vertex, every border
+  // edge point at its border's middle, face and diagonal points at their coarse corners' mean
+  // (the last two are not on the input)
   std::vector<std::uint8_t> project(m.n_vertices(), 0);
+  std::vector<Vec3> exact(m.n_vertices());
   for (int v = 0; v < m.n_vertices(); ++v) {
     const int kind = origin[v][0], idx = origin[v][1];
     if (kind == 2) {
-      if (options.exact_corners || coarse.vertex_tagged[idx]) m.positions[v] = quads.mesh.positions[idx];
+      exact[v] = quads.mesh.positions[idx];
+      if (options.exact_corners || coarse.vertex_tagged[idx]) m.positions[v] = exact[v];
       else project[v] = 1;
     } else if (kind == 1) {
       const auto it = arc_of.find(key(cedges[idx][0], cedges[idx][1]));
-      if (it == arc_of.end() || (!options.exact_corners && !coarse.edge_sharp[it->second])) {
+      if (it == arc_of.end()) {
+        exact[v] = 0.5 * (quads.mesh.positions[cedges[idx][0]] + quads.mesh.positions[cedges[idx][1]]);
         project[v] = 1;
         continue;
       }
@@ -88,11 +288,22 @@ BaseMesh build_base_mesh(const TriangleMesh& mesh, const SurfaceQuery& surface, 
         }
         acc += len;
       }
-      m.positions[v] = mid;
+      exact[v] = mid;
+      if (!options.exact_corners && !coarse.edge_sharp[it->second]) project[v] = 1;
+      else m.positions[v] = mid;
     } else {
+      const auto qv = quads.mesh.face(idx);
+      exact[v] = Vec3::Zero();
+      for (int c : qv) exact[v] += quads.mesh.positions[c];
+      exact[v] /= static_cast<double>(qv.size());
       project[v] = 1;
     }
   }
+  // faces -> coarse faces
+  const auto& fparent = step.face_parent();
+  out.face_coarse_face.resize(m.n_faces());
+  for (int f = 0; f < m.n_faces(); ++f) out.face_coarse_face[f] = quads.face_parent[fparent[f]];
+  const std::vector<Vec3> subdivided = m.positions;
   if (options.project) {
     tbb::parallel_for(0, m.n_vertices(), [&](int v) {
       if (!project[v]) return;
@@ -137,6 +348,11 @@ BaseMesh build_base_mesh(const TriangleMesh& mesh, const SurfaceQuery& surface, 
       });
       m.positions.swap(next);
     }
+  }
+  if (options.project && options.untangle_shape > 0) {
+    const RegionProjector projector(mesh, surface, triangle_region, coarse.mesh.n_faces(), m,
+                                    out.face_coarse_face);
+    untangle(m, origin, coarse, out.face_coarse_face, projector, subdivided, exact, options);
   }
   std::map<std::uint64_t, int> cedge_index;
   for (int k = 0; k < static_cast<int>(cedges.size()); ++k) cedge_index[key(cedges[k][0], cedges[k][1])] = k;
@@ -183,10 +399,6 @@ BaseMesh build_base_mesh(const TriangleMesh& mesh, const SurfaceQuery& surface, 
     out.curves.push_back(std::move(first));
     out.curves.push_back(std::move(second));
   }
-  // faces -> coarse faces
-  const auto& fparent = step.face_parent();
-  out.face_coarse_face.resize(m.n_faces());
-  for (int f = 0; f < m.n_faces(); ++f) out.face_coarse_face[f] = quads.face_parent[fparent[f]];
   // input triangles -> nearest M_H0 face of their region
   std::vector<std::vector<int>> region_faces(coarse.mesh.n_faces());
   for (int f = 0; f < m.n_faces(); ++f) region_faces[out.face_coarse_face[f]].push_back(f);

@@ -26,6 +26,14 @@ struct BaseMeshOptions {
   //! halfway to the mean of its neighbours, then back onto the input (closest point). Evens out the
   //! quads (shape number) without leaving the surface; tagged vertices and boundaries stay. 0 = off.
   int relaxation_passes = 3;
+  //! Repair after placement: faces of M_H0 whose shape number (DESIGN.md; a corner that turns
+  //! the wrong way, folded over, counts as degenerate) is above this get their untagged vertices
+  //! moved, one independent set at a time, to the best of a few positions on the input
+  //! (projections of the neighbours' mean, of the halfway point, of the subdivided position and of
+  //! the exact_corners placement, onto the whole input or only the regions of the vertex's faces),
+  //! each move lowering the worst shape number around the vertex. A face point whose faces stay
+  //! folded or collapsed at every such position but not at its subdivided one keeps that. 0 = off.
+  double untangle_shape = 4;
 };
 
 //! Result of build_base_mesh().

@@ -15,6 +15,12 @@ struct QuadrangulationOptions {
   //! endpoint whose valence moves towards regular (4 inside, 2 on a boundary) lowers the cost by
   //! this much per step, one moving away raises it. 0 = shape number only (the paper's rule).
   double valence_weight = 0.5;
+  //! Admissible pieces: every corner's interior angle (orientation from the polygon's normal, so
+  //! reflex corners count as > 180 degrees) lies in [min, 180 - min] degrees, and the diagonal runs
+  //! inside the polygon. A nearly flat or reflex corner of a piece gives quads of almost zero area
+  //! in M_H0 (its Catmull-Clark face point lies on or beyond the piece's border). 0 = off (the
+  //! plain rule, as the paper).
+  double min_corner_angle_deg = 12;
 };
 
 //! Result of quadrangulate().
@@ -22,16 +28,20 @@ struct Quadrangulation {
   PolyMesh mesh;                //!< same vertices and tags as the input, faces split by diagonals
   std::vector<int> face_parent; //!< face of mesh -> face of the coarse mesh it splits
   int quads = 0;                //!< quads produced
-  int triangles = 0;            //!< triangles left by odd-sided faces
+  int triangles = 0;            //!< triangles: one per odd face, more where flat or reflex corners need them
   int other = 0;                //!< faces left unsplit (every diagonal already an edge; rare)
   int diagonals = 0;            //!< diagonals inserted
   int irregular_vertices = 0;   //!< vertices of the result with irregular valence
 };
 
-//! Splits every face greedily: repeatedly cut off the quad (4 consecutive corners) of lowest shape
-//! number (DESIGN.md) plus the valence term, until a quad or triangle remains (§4.1). Faces are
-//! processed in index order, valences updated as diagonals are added. A diagonal that already is
-//! an edge of the mesh is never used (it would make the mesh non-manifold).
+//! Splits every face greedily: repeatedly cut off the admissible quad (4 consecutive corners) of
+//! lowest shape number (DESIGN.md) plus the valence term, until a quad or triangle remains (§4.1).
+//! When the rule gets stuck (no admissible cut, or an inadmissible last piece), the whole face is
+//! split at once into quads and triangles along inside diagonals, fewest inadmissible corners
+//! first, then fewest triangles, then lowest summed shape number; so a face may give more than one
+//! triangle (a quad with a flat corner gives two). Faces are processed in index order, valences
+//! updated as diagonals are added. A diagonal that already is an edge of the mesh is never used
+//! (it would make the mesh non-manifold).
 Quadrangulation quadrangulate(const PolyMesh& coarse, const QuadrangulationOptions& options = {});
 
 //! Shape number of a quad (p0, p1, p2, p3): the mean over its corners of (|a|^2 + |b|^2) / (2 |a x b|)
