@@ -212,6 +212,9 @@ int run_pipeline(const RunSettings& s) {
         layout = build_atlas(mesh, domain, hierarchy, atlas_options);
         BakeOptions bake_options;
         bake_options.log = progress_log(progress);
+        // glTF NORMAL is the asset's shading normal (glTF 2.0); OBJ / PLY normals of scans are often
+        // estimated by the scanning software: those inputs bake their geometry's smooth normals.
+        bake_options.use_input_normals = loaded.report.format == "gltf" || loaded.report.format == "glb";
         baked = bake_textures(mesh, surface, layout, bake_options);
       } catch (...) {
         try { // the side task uses this frame's objects; the bake's error is the one reported

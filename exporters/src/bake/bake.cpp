@@ -74,10 +74,11 @@ public:
     H_ = lay_.height;
     L_ = static_cast<int>(lay_.levels.size());
     diag_ = bounding_box_diagonal(in_.positions);
-    // The input's own normals where it has them (the normal baked is "the input's interpolated
-    // normal at the hit"), the geometric vertex normals elsewhere.
+    // The input's own normals where it has them and BakeOptions::use_input_normals asks for them
+    // (the normal baked is "the input's interpolated normal at the hit"), the geometric vertex
+    // normals elsewhere.
     vnormals_ = vertex_normals(in_);
-    if (in_.has_normals() && in_.normals.size() == in_.positions.size())
+    if (opt_.use_input_normals && in_.has_normals() && in_.normals.size() == in_.positions.size())
       for (std::size_t v = 0; v < in_.normals.size(); ++v) {
         const Vec3 n = in_.normals[v].cast<double>();
         const double len = n.norm();

@@ -62,6 +62,12 @@ struct BakeOptions {
   bool normal_maps = true;          //!< bake one tangent-space normal map per level
   bool object_space_normals = false;//!< also bake an object-space normal map (level independent)
   NormalRays normal_rays = NormalRays::face_normal; //!< hits used by the tangent-space maps
+  //! Bake the input's own vertex normals (TriangleMesh::normals) where it has them; false: the
+  //! smooth normals of its geometry (vertex_normals()). `quadparam convert` sets it for glTF input,
+  //! whose NORMAL attribute is the asset's shading normal by the glTF 2.0 specification; for OBJ vn
+  //! and PLY nx/ny/nz, which scanning software often estimates from the points, it bakes the
+  //! geometry's own normals.
+  bool use_input_normals = true;
   //! Largest distance from a level surface to the input along a ray, model units; 0 = automatic
   //! (per chart and level: 0.75 x its longest triangle edge, at least 1e-3 x the input diagonal).
   double ray_bound = 0;
