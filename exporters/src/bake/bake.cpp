@@ -312,39 +312,61 @@ private:
     return std::max(0.75 * longest, 1e-3 * diag_);
   }
 
-  // Casts rays and keeps, per ray, the first hit on a part of the input facing the ray's origin:
-  // hits on back faces (the far side of a thin part, seen from inside) are stepped over, up to
-  // three times.
-  void cast_front(std::vector<Ray>& rays, std::vector<RayHit>& hits) {
-    hits.assign(rays.size(), RayHit{});
-    sq_.intersect(rays, hits);
-    rays_ += static_cast<long long>(rays.size());
+  // Each ray starts ON a level surface (origin) and points into it (dir = minus the surface's
+  // outward direction, tfar = the bound). It is cast both ways from the origin and keeps the
+  // nearest hit, either way, on a part of the input oriented like the level (input face normal
+  // against dir): the input sheet the level approximates there, not a part lying over it (e.g. a
+  // separate piece resting on the surface) nor the far side of a thin part. Hits on parts of the
+  // other orientation are stepped over, up to three times per direction.
+  void cast_nearest(const std::vector<Ray>& rays, std::vector<RayHit>& hits) {
+    const std::size_t n = rays.size();
+    std::vector<Ray> both(2 * n);
+    // Each way starts a little (1e-3 of the bound) behind the surface point, so that a point lying
+    // on the input (the finest level's vertices do) is hit by at least one of the two.
+    std::vector<double> back(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      back[i] = 1e-3 * rays[i].tfar;
+      both[2 * i] = rays[i];
+      both[2 * i].origin = rays[i].origin - back[i] * rays[i].dir;
+      both[2 * i].tfar = rays[i].tfar + back[i];
+      both[2 * i + 1] = both[2 * i];
+      both[2 * i + 1].origin = rays[i].origin + back[i] * rays[i].dir;
+      both[2 * i + 1].dir = -rays[i].dir;
+    }
+    std::vector<RayHit> bh(both.size());
+    sq_.intersect(both, bh);
+    rays_ += static_cast<long long>(both.size());
+    // Accepted: the hit face's normal opposes the logical (inward) direction of its ray.
+    auto accepted = [&](std::size_t j) {
+      return in_face_normal_[bh[j].triangle].dot(rays[j / 2].dir) < 0;
+    };
     std::vector<std::size_t> again;
     for (int pass = 0; pass < 3; ++pass) {
       again.clear();
-      for (std::size_t i = 0; i < hits.size(); ++i) {
-        if (!hits[i].hit()) continue;
-        if (in_face_normal_[hits[i].triangle].dot(rays[i].dir) < 0) continue; // front face
-        again.push_back(i);
-      }
+      for (std::size_t j = 0; j < bh.size(); ++j)
+        if (bh[j].hit() && !accepted(j)) again.push_back(j);
       if (again.empty()) break;
       std::vector<Ray> r2(again.size());
       std::vector<RayHit> h2(again.size());
-      for (std::size_t j = 0; j < again.size(); ++j) {
-        const Ray& r = rays[again[j]];
-        r2[j] = r;
-        r2[j].tnear = hits[again[j]].t + 1e-6 * (r.tfar - r.tnear);
+      for (std::size_t k = 0; k < again.size(); ++k) {
+        const Ray& r = both[again[k]];
+        r2[k] = r;
+        r2[k].tnear = bh[again[k]].t + 1e-6 * (r.tfar - r.tnear);
       }
       sq_.intersect(r2, h2);
       rays_ += static_cast<long long>(r2.size());
-      for (std::size_t j = 0; j < again.size(); ++j) {
-        rays[again[j]] = r2[j];
-        hits[again[j]] = h2[j];
+      for (std::size_t k = 0; k < again.size(); ++k) {
+        both[again[k]] = r2[k];
+        bh[again[k]] = h2[k];
       }
     }
-    for (std::size_t i = 0; i < hits.size(); ++i) { // still on a back face: treated as a miss
-      if (!hits[i].hit()) continue;
-      if (in_face_normal_[hits[i].triangle].dot(rays[i].dir) >= 0) hits[i] = RayHit{};
+    hits.assign(n, RayHit{});
+    for (std::size_t i = 0; i < n; ++i) {
+      const bool in_ok = bh[2 * i].hit() && accepted(2 * i);
+      const bool out_ok = bh[2 * i + 1].hit() && accepted(2 * i + 1);
+      // distance from the surface point, |t - back| either way
+      if (in_ok && (!out_ok || std::abs(bh[2 * i].t - back[i]) <= std::abs(bh[2 * i + 1].t - back[i]))) hits[i] = bh[2 * i];
+      else if (out_ok) hits[i] = bh[2 * i + 1];
     }
   }
 
@@ -420,22 +442,22 @@ private:
         Ray r;
         if (ortho) {
           Q += to_world * (q - ch.texel(Q)); // onto the texel's view line
-          r.origin = Q + fbound * ch.view;
+          r.origin = Q;
           r.dir = -ch.view;
         } else {
           Vec3 n = interp3(fm.normals, id, cl);
           n = n.norm() > 0 ? Vec3(n.normalized()) : ch.view;
-          r.origin = Q + fbound * n;
+          r.origin = Q;
           r.dir = -n;
         }
         r.tnear = 0;
-        r.tfar = 2 * fbound;
+        r.tfar = fbound;
         rays.push_back(r);
         ray_texel.push_back(static_cast<int>(li));
       }
     }
     std::vector<RayHit> hits;
-    cast_front(rays, hits);
+    cast_nearest(rays, hits);
 
     // Per texel: colour and input normal (mean over hitting subsamples).
     std::vector<Vec3> tex_color(nz, Vec3::Zero()), tex_normal(nz, Vec3::Zero());
@@ -503,16 +525,16 @@ private:
                 n = n.norm() > 0 ? Vec3(n.normalized()) : ch.view;
               }
               Ray r;
-              r.origin = Q + bound * n;
+              r.origin = Q;
               r.dir = -n;
               r.tnear = 0;
-              r.tfar = 2 * bound;
+              r.tfar = bound;
               kr.push_back(r);
               kt.push_back(static_cast<int>(li));
             }
           }
           std::vector<RayHit> kh;
-          cast_front(kr, kh);
+          cast_nearest(kr, kh);
           nrm_sum.assign(nz, Vec3::Zero());
           nrm_hits.assign(nz, 0);
           for (std::size_t r = 0; r < kh.size(); ++r) {

@@ -8,9 +8,9 @@
 //! Per texel of a chart (gutters included):
 //! - colour (and object-space normal), for texels inside a chart triangle and their 8-neighbours
 //!   (the bilinear support; other texels are dilated): the texel's view line, i.e. a ray along -Chart::view through
-//!   the texel centre on the chart's image plane, started just outside the finest level's surface
-//!   (at the finest triangle under the texel, or the nearest one for gutter texels) and bounded to a
-//!   slab around it; the first hit on the input gives the colour (barycentric vertex colour, or the
+//!   the texel centre on the chart's image plane, cast both ways from the finest level's surface
+//!   (at the finest triangle under the texel, or the nearest one for gutter texels) within a bound;
+//!   the nearest accepted hit (below) gives the colour (barycentric vertex colour, or the
 //!   input texture sampled bilinearly at the hit's interpolated UV, sRGB). Because the chart map is
 //!   linear, every level's UVs see the same view line: the colour atlas is exact for all levels.
 //!   patch_uv charts cast along the finest level's interpolated normal instead.
@@ -24,8 +24,10 @@
 //!   the input, hence the smallest normal error when level k is compared with the input).
 //!   The input's smooth normal interpolates its own vertex normals (TriangleMesh::normals) where
 //!   the file has them, else its geometric vertex_normals(); the object-space map bakes the same.
-//! - only hits on input faces that face the ray's origin count (back faces, e.g. the far side of a
-//!   thin part reached from inside, are stepped over);
+//! - every ray is cast both ways from its point on the level surface and keeps the nearest hit on an
+//!   input face oriented like the level (its normal against the ray's inward direction): the sheet
+//!   the level approximates there, not a separate part lying over it (the avocado's stone over its
+//!   cut face) nor the far side of a thin part; faces of the other orientation are stepped over;
 //! - a texel whose rays all miss is flagged, counted (when its centre is inside a chart triangle)
 //!   and filled from its neighbours.
 //! Dilation: inside each chart rectangle, invalid texels are filled ring by ring from valid
@@ -68,8 +70,9 @@ struct BakeOptions {
   //! and PLY nx/ny/nz, which scanning software often estimates from the points, it bakes the
   //! geometry's own normals.
   bool use_input_normals = true;
-  //! Largest distance from a level surface to the input along a ray, model units; 0 = automatic
-  //! (per chart and level: 0.75 x its longest triangle edge, at least 1e-3 x the input diagonal).
+  //! Largest distance from a level surface to the input along a ray (each way), model units;
+  //! 0 = automatic (per chart and level: 0.75 x its longest triangle edge, at least 1e-3 x the input
+  //! diagonal).
   double ray_bound = 0;
   Vec3f default_color = Vec3f(1, 1, 1); //!< sRGB colour where the input has no colour source
   bool fill_background = true;      //!< fill texels outside every chart from the charts
