@@ -74,6 +74,7 @@ public:
     H_ = lay_.height;
     L_ = static_cast<int>(lay_.levels.size());
     diag_ = bounding_box_diagonal(in_.positions);
+    texel_world_ = lay_.stats.texel_density > 0 ? 1.0 / lay_.stats.texel_density : 0.0;
     // The input's own normals where it has them and BakeOptions::use_input_normals asks for them
     // (the normal baked is "the input's interpolated normal at the hit"), the geometric vertex
     // normals elsewhere.
@@ -313,61 +314,81 @@ private:
   }
 
   // Each ray starts ON a level surface (origin) and points into it (dir = minus the surface's
-  // outward direction, tfar = the bound). It is cast both ways from the origin and keeps the
-  // nearest hit, either way, on a part of the input oriented like the level (input face normal
-  // against dir): the input sheet the level approximates there, not a part lying over it (e.g. a
-  // separate piece resting on the surface) nor the far side of a thin part. Hits on parts of the
-  // other orientation are stepped over, up to three times per direction.
+  // outward direction, tfar = the bound). It keeps the nearest hit, either way from the origin, on a
+  // part of the input oriented like the level (input face normal against dir): the input sheet the
+  // level approximates there, not a part lying over it (e.g. a separate piece resting on the
+  // surface) nor the far side of a thin part. The outward way is cast first (level triangles are
+  // chords, mostly inside the surface, so it usually hits at once); the inward way only where the
+  // outward hit is missing or more than a texel away, and only as far as it. Hits on parts of the
+  // other orientation are stepped over, up to three times per way. Each way starts a little (1e-3
+  // of the bound) behind the origin, so that a point lying on the input is hit by at least one.
   void cast_nearest(const std::vector<Ray>& rays, std::vector<RayHit>& hits) {
     const std::size_t n = rays.size();
-    std::vector<Ray> both(2 * n);
-    // Each way starts a little (1e-3 of the bound) behind the surface point, so that a point lying
-    // on the input (the finest level's vertices do) is hit by at least one of the two.
     std::vector<double> back(n);
+    std::vector<Ray> first(n), second, second_logical;
     for (std::size_t i = 0; i < n; ++i) {
       back[i] = 1e-3 * rays[i].tfar;
-      both[2 * i] = rays[i];
-      both[2 * i].origin = rays[i].origin - back[i] * rays[i].dir;
-      both[2 * i].tfar = rays[i].tfar + back[i];
-      both[2 * i + 1] = both[2 * i];
-      both[2 * i + 1].origin = rays[i].origin + back[i] * rays[i].dir;
-      both[2 * i + 1].dir = -rays[i].dir;
+      first[i] = rays[i]; // outward: from just inside the surface point, along -dir
+      first[i].origin = rays[i].origin + back[i] * rays[i].dir;
+      first[i].dir = -rays[i].dir;
+      first[i].tfar = rays[i].tfar + back[i];
     }
-    std::vector<RayHit> bh(both.size());
-    sq_.intersect(both, bh);
-    rays_ += static_cast<long long>(both.size());
-    // Accepted: the hit face's normal opposes the logical (inward) direction of its ray.
-    auto accepted = [&](std::size_t j) {
-      return in_face_normal_[bh[j].triangle].dot(rays[j / 2].dir) < 0;
-    };
+    std::vector<RayHit> first_hits;
+    cast_accepted(first, first_hits, rays);
+    // Inward only where the outward hit is missing or more than a texel away, and only as far as
+    // it: a nearer hit inside could otherwise only move the sample by less than a texel.
+    std::vector<std::size_t> need;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double reach = first_hits[i].hit() ? std::abs(first_hits[i].t - back[i]) : rays[i].tfar;
+      if (first_hits[i].hit() && reach <= texel_world_) continue;
+      Ray r = rays[i];
+      r.origin = rays[i].origin - back[i] * rays[i].dir;
+      r.tfar = std::min(rays[i].tfar, reach) + back[i];
+      second.push_back(r);
+      second_logical.push_back(rays[i]);
+      need.push_back(i);
+    }
+    std::vector<RayHit> second_cast;
+    cast_accepted(second, second_cast, second_logical);
+    hits = std::move(first_hits);
+    for (std::size_t k = 0; k < need.size(); ++k) {
+      const std::size_t i = need[k];
+      const RayHit& h = second_cast[k];
+      if (!h.hit()) continue;
+      // distance from the surface point, |t - back| either way
+      if (!hits[i].hit() || std::abs(h.t - back[i]) < std::abs(hits[i].t - back[i])) hits[i] = h;
+    }
+  }
+
+  // Casts rs; a hit counts when its input face's normal opposes logical[i].dir (see cast_nearest);
+  // other hits are stepped over up to three times; hits still not counted become misses.
+  void cast_accepted(std::vector<Ray>& rs, std::vector<RayHit>& hs, const std::vector<Ray>& logical) {
+    hs.assign(rs.size(), RayHit{});
+    sq_.intersect(rs, hs);
+    rays_ += static_cast<long long>(rs.size());
+    auto accepted = [&](std::size_t j) { return in_face_normal_[hs[j].triangle].dot(logical[j].dir) < 0; };
     std::vector<std::size_t> again;
     for (int pass = 0; pass < 3; ++pass) {
       again.clear();
-      for (std::size_t j = 0; j < bh.size(); ++j)
-        if (bh[j].hit() && !accepted(j)) again.push_back(j);
+      for (std::size_t j = 0; j < hs.size(); ++j)
+        if (hs[j].hit() && !accepted(j)) again.push_back(j);
       if (again.empty()) break;
       std::vector<Ray> r2(again.size());
       std::vector<RayHit> h2(again.size());
       for (std::size_t k = 0; k < again.size(); ++k) {
-        const Ray& r = both[again[k]];
+        const Ray& r = rs[again[k]];
         r2[k] = r;
-        r2[k].tnear = bh[again[k]].t + 1e-6 * (r.tfar - r.tnear);
+        r2[k].tnear = hs[again[k]].t + 1e-6 * (r.tfar - r.tnear);
       }
       sq_.intersect(r2, h2);
       rays_ += static_cast<long long>(r2.size());
       for (std::size_t k = 0; k < again.size(); ++k) {
-        both[again[k]] = r2[k];
-        bh[again[k]] = h2[k];
+        rs[again[k]] = r2[k];
+        hs[again[k]] = h2[k];
       }
     }
-    hits.assign(n, RayHit{});
-    for (std::size_t i = 0; i < n; ++i) {
-      const bool in_ok = bh[2 * i].hit() && accepted(2 * i);
-      const bool out_ok = bh[2 * i + 1].hit() && accepted(2 * i + 1);
-      // distance from the surface point, |t - back| either way
-      if (in_ok && (!out_ok || std::abs(bh[2 * i].t - back[i]) <= std::abs(bh[2 * i + 1].t - back[i]))) hits[i] = bh[2 * i];
-      else if (out_ok) hits[i] = bh[2 * i + 1];
-    }
+    for (std::size_t j = 0; j < hs.size(); ++j)
+      if (hs[j].hit() && !accepted(j)) hs[j] = RayHit{};
   }
 
   Vec3 input_color(const RayHit& h) const {
@@ -604,6 +625,7 @@ private:
   const BakeOptions& opt_;
   int W_ = 0, H_ = 0, L_ = 0;
   double diag_ = 1;
+  double texel_world_ = 0; // one texel's size on the surface, model units (1 / texel density)
   std::vector<Vec3> vnormals_;
   std::vector<Vec3> in_face_normal_;                 // unit normals of the input triangles (0: degenerate)
   std::vector<std::vector<Vec3>> level_face_normal_; // unit normals of each level's triangles (0: degenerate)
