@@ -114,10 +114,10 @@ int run_pipeline(const RunSettings& s) {
   const int n_threads = s.threads > 0 ? s.threads : static_cast<int>(tbb::info::default_concurrency());
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, n_threads);
   Timer total;
-  // convert always writes images: load the image codecs (about half a second of shared-library
-  // start-up) on a plain thread while the mesh loads; joined when run_pipeline returns.
+  // convert always writes images: the image codecs (about half a second of shared-library start-up)
+  // load on a plain thread beside the domain stage, started once the mesh is read (the dynamic
+  // loader's lock would stall the reader); joined when run_pipeline returns.
   std::jthread image_codecs;
-  if (s.convert) image_codecs = std::jthread([] { preload_image_io(); });
   Progress progress(s.quiet, s.convert ? 5 : 2);
   json report;
   json timings;
@@ -137,6 +137,7 @@ int run_pipeline(const RunSettings& s) {
     return 2;
   }
   const TriangleMesh& mesh = loaded.mesh;
+  if (s.convert) image_codecs = std::jthread([] { preload_image_io(); });
   if (features.dropped > 0)
     progress.warn(s.features_file + ": " + std::to_string(features.dropped) +
                   " feature edges dropped (their vertices were merged or removed by repairs)");

@@ -9,6 +9,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -314,81 +315,58 @@ private:
   }
 
   // Each ray starts ON a level surface (origin) and points into it (dir = minus the surface's
-  // outward direction, tfar = the bound). It keeps the nearest hit, either way from the origin, on a
+  // outward direction, tfar = the bound). It keeps the hit nearest to the origin, either way, on a
   // part of the input oriented like the level (input face normal against dir): the input sheet the
   // level approximates there, not a part lying over it (e.g. a separate piece resting on the
-  // surface) nor the far side of a thin part. The outward way is cast first (level triangles are
-  // chords, mostly inside the surface, so it usually hits at once); the inward way only where the
-  // outward hit is missing or more than a texel away, and only as far as it. Hits on parts of the
-  // other orientation are stepped over, up to three times per way. Each way starts a little (1e-3
-  // of the bound) behind the origin, so that a point lying on the input is hit by at least one.
+  // surface) nor the far side of a thin part. One ray runs from the bound outside down to the bound
+  // inside; hits of the other orientation are stepped over; an accepted hit farther outside than a
+  // texel and a tenth of the bound is kept as a candidate and the ray goes on past it, below the
+  // origin only as far as the best candidate is above it; at most six steps per ray.
   void cast_nearest(const std::vector<Ray>& rays, std::vector<RayHit>& hits) {
     const std::size_t n = rays.size();
-    std::vector<double> back(n);
-    std::vector<Ray> first(n), second, second_logical;
+    std::vector<Ray> rs(n);
+    std::vector<double> at(n); // t of the origin along the physical ray
     for (std::size_t i = 0; i < n; ++i) {
-      back[i] = 1e-3 * rays[i].tfar;
-      first[i] = rays[i]; // outward: from just inside the surface point, along -dir
-      first[i].origin = rays[i].origin + back[i] * rays[i].dir;
-      first[i].dir = -rays[i].dir;
-      first[i].tfar = rays[i].tfar + back[i];
+      at[i] = rays[i].tfar;
+      rs[i] = rays[i];
+      rs[i].origin = rays[i].origin - at[i] * rays[i].dir;
+      rs[i].tnear = 0;
+      rs[i].tfar = 2 * at[i];
     }
-    std::vector<RayHit> first_hits;
-    cast_accepted(first, first_hits, rays);
-    // Inward only where the outward hit is missing or more than a texel away, and only as far as
-    // it: a nearer hit inside could otherwise only move the sample by less than a texel.
-    std::vector<std::size_t> need;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double reach = first_hits[i].hit() ? std::abs(first_hits[i].t - back[i]) : rays[i].tfar;
-      if (first_hits[i].hit() && reach <= texel_world_) continue;
-      Ray r = rays[i];
-      r.origin = rays[i].origin - back[i] * rays[i].dir;
-      r.tfar = std::min(rays[i].tfar, reach) + back[i];
-      second.push_back(r);
-      second_logical.push_back(rays[i]);
-      need.push_back(i);
-    }
-    std::vector<RayHit> second_cast;
-    cast_accepted(second, second_cast, second_logical);
-    hits = std::move(first_hits);
-    for (std::size_t k = 0; k < need.size(); ++k) {
-      const std::size_t i = need[k];
-      const RayHit& h = second_cast[k];
-      if (!h.hit()) continue;
-      // distance from the surface point, |t - back| either way
-      if (!hits[i].hit() || std::abs(h.t - back[i]) < std::abs(hits[i].t - back[i])) hits[i] = h;
-    }
-  }
-
-  // Casts rs; a hit counts when its input face's normal opposes logical[i].dir (see cast_nearest);
-  // other hits are stepped over up to three times; hits still not counted become misses.
-  void cast_accepted(std::vector<Ray>& rs, std::vector<RayHit>& hs, const std::vector<Ray>& logical) {
-    hs.assign(rs.size(), RayHit{});
-    sq_.intersect(rs, hs);
-    rays_ += static_cast<long long>(rs.size());
-    auto accepted = [&](std::size_t j) { return in_face_normal_[hs[j].triangle].dot(logical[j].dir) < 0; };
-    std::vector<std::size_t> again;
-    for (int pass = 0; pass < 3; ++pass) {
-      again.clear();
-      for (std::size_t j = 0; j < hs.size(); ++j)
-        if (hs[j].hit() && !accepted(j)) again.push_back(j);
-      if (again.empty()) break;
-      std::vector<Ray> r2(again.size());
-      std::vector<RayHit> h2(again.size());
-      for (std::size_t k = 0; k < again.size(); ++k) {
-        const Ray& r = rs[again[k]];
-        r2[k] = r;
-        r2[k].tnear = hs[again[k]].t + 1e-6 * (r.tfar - r.tnear);
+    hits.assign(n, RayHit{});
+    std::vector<double> best(n, std::numeric_limits<double>::infinity()); // |t - at| of hits[i]
+    std::vector<std::size_t> active(n);
+    for (std::size_t i = 0; i < n; ++i) active[i] = i;
+    std::vector<Ray> batch;
+    std::vector<RayHit> bh;
+    for (int step = 0; step < 6 && !active.empty(); ++step) {
+      batch.resize(active.size());
+      for (std::size_t k = 0; k < active.size(); ++k) batch[k] = rs[active[k]];
+      bh.assign(active.size(), RayHit{});
+      sq_.intersect(batch, bh);
+      rays_ += static_cast<long long>(batch.size());
+      std::vector<std::size_t> again;
+      for (std::size_t k = 0; k < active.size(); ++k) {
+        const std::size_t i = active[k];
+        const RayHit& h = bh[k];
+        if (!h.hit()) continue;
+        const bool ok = in_face_normal_[h.triangle].dot(rays[i].dir) < 0;
+        if (ok) {
+          const double d = std::abs(h.t - at[i]);
+          if (d < best[i]) {
+            best[i] = d;
+            hits[i] = h;
+          }
+          // Done when the hit is near the origin or beyond it (nothing nearer can follow).
+          if (h.t >= at[i] - std::max(texel_world_, 0.1 * rays[i].tfar)) continue;
+        }
+        Ray& r = rs[i];
+        r.tnear = h.t + 1e-6 * (r.tfar - r.tnear);
+        r.tfar = std::min(r.tfar, at[i] + best[i]); // below the origin: no farther than the best
+        if (r.tnear < r.tfar) again.push_back(i);
       }
-      sq_.intersect(r2, h2);
-      rays_ += static_cast<long long>(r2.size());
-      for (std::size_t k = 0; k < again.size(); ++k) {
-        rs[again[k]] = r2[k];
-        hs[again[k]] = h2[k];
-      }
+      active.swap(again);
     }
-    for (std::size_t j = 0; j < hs.size(); ++j)
-      if (hs[j].hit() && !accepted(j)) hs[j] = RayHit{};
   }
 
   Vec3 input_color(const RayHit& h) const {

@@ -21,7 +21,7 @@ struct SelfIntersectionOptions {
   double end_margin = 1e-6;
   //! Hits a segment may step past (each re-cast goes on beyond the previous hit) before the rest
   //! of it is ignored.
-  int max_skips = 16;
+  int max_skips = 3;
 };
 
 //! Result of count_self_intersections().
