@@ -8,9 +8,9 @@
 //! Per texel of a chart (gutters included):
 //! - colour (and object-space normal), for texels inside a chart triangle and their 8-neighbours
 //!   (the bilinear support; other texels are dilated): the texel's view line, i.e. a ray along -Chart::view through
-//!   the texel centre on the chart's image plane, cast both ways from the finest level's surface
-//!   (at the finest triangle under the texel, or the nearest one for gutter texels) within a bound;
-//!   the nearest accepted hit (below) gives the colour (barycentric vertex colour, or the
+//!   the texel centre on the chart's image plane, through the finest level's surface (at the finest
+//!   triangle under the texel, or the nearest one for gutter texels), within a bound either way;
+//!   the accepted hit nearest to that surface point (below) gives the colour (barycentric vertex colour, or the
 //!   input texture sampled bilinearly at the hit's interpolated UV, sRGB). Because the chart map is
 //!   linear, every level's UVs see the same view line: the colour atlas is exact for all levels.
 //!   patch_uv charts cast along the finest level's interpolated normal instead.
@@ -24,10 +24,12 @@
 //!   the input, hence the smallest normal error when level k is compared with the input).
 //!   The input's smooth normal interpolates its own vertex normals (TriangleMesh::normals) where
 //!   the file has them, else its geometric vertex_normals(); the object-space map bakes the same.
-//! - every ray is cast both ways from its point on the level surface and keeps the nearest hit on an
-//!   input face oriented like the level (its normal against the ray's inward direction): the sheet
-//!   the level approximates there, not a separate part lying over it (the avocado's stone over its
-//!   cut face) nor the far side of a thin part; faces of the other orientation are stepped over;
+//! - every ray runs from the bound outside its point on the level surface to the bound inside and
+//!   keeps the hit nearest to that point on an input face oriented like the level (its normal
+//!   against the ray's inward direction): the sheet the level approximates there, not a separate
+//!   part lying over it (the avocado's stone over its cut face) nor the far side of a thin part;
+//!   faces of the other orientation are stepped over, and an accepted hit farther outside than a
+//!   texel and a tenth of the bound is only a candidate (the ray goes on past it);
 //! - a texel whose rays all miss is flagged, counted (when its centre is inside a chart triangle)
 //!   and filled from its neighbours.
 //! Dilation: inside each chart rectangle, invalid texels are filled ring by ring from valid
