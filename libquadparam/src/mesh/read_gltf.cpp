@@ -650,6 +650,16 @@ private:
     }
   }
 
+  // Per corner: its vertex where that vertex carries the attribute (has[v]), else -1.
+  std::vector<int> corner_index(const std::vector<char>& has) const {
+    std::vector<int> out(raw_.corner_vertex.size());
+    for (std::size_t c = 0; c < out.size(); ++c) {
+      const int v = raw_.corner_vertex[c];
+      out[c] = has[static_cast<std::size_t>(v)] ? v : -1;
+    }
+    return out;
+  }
+
   void finish_attributes() {
     const std::size_t nv = raw_.positions.size();
     if (any_color_) {
@@ -660,22 +670,14 @@ private:
       prim_uvs_.resize(nv, Vec2f(0, 0));
       has_uv_.resize(nv, 0);
       raw_.uvs = std::move(prim_uvs_);
-      raw_.corner_uv.resize(raw_.corner_vertex.size());
-      for (std::size_t c = 0; c < raw_.corner_vertex.size(); ++c) {
-        const int v = raw_.corner_vertex[c];
-        raw_.corner_uv[c] = has_uv_[static_cast<std::size_t>(v)] ? v : -1;
-      }
+      raw_.corner_uv = corner_index(has_uv_);
     }
     if (any_normal_) {
       // Corners of primitives without NORMAL have none: triangulate() then drops every normal.
       prim_normals_.resize(nv, Vec3f::Zero());
       has_normal_.resize(nv, 0);
       raw_.normals = std::move(prim_normals_);
-      raw_.corner_normal.resize(raw_.corner_vertex.size());
-      for (std::size_t c = 0; c < raw_.corner_vertex.size(); ++c) {
-        const int v = raw_.corner_vertex[c];
-        raw_.corner_normal[c] = has_normal_[static_cast<std::size_t>(v)] ? v : -1;
-      }
+      raw_.corner_normal = corner_index(has_normal_);
     }
     bool any_material = false;
     for (int m : face_material_) any_material |= m >= 0;
