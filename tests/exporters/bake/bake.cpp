@@ -63,6 +63,23 @@ Vec3 mapped_normal(const Image& map, const Sample& s) {
 
 double angle_deg(const Vec3& a, const Vec3& b) { return std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * 180 / M_PI; }
 
+// Calls visit(sample, hit) for a barycentric grid of spacing `step` (first point at step / 2) on
+// every triangle of m, hit = its correspondent on the input along the triangle normal (the
+// closest-point pairing the face-normal rays use); every correspondent must exist.
+template <class Visit> void for_each_correspondent(const LevelMesh& m, const SurfaceQuery& sq, double step, Visit&& visit) {
+  for (std::size_t t = 0; t < m.n_triangles(); ++t) {
+    const std::uint32_t* id = &m.indices[3 * t];
+    const Vec3 fn = (m.positions[id[1]] - m.positions[id[0]]).cross(m.positions[id[2]] - m.positions[id[0]]).cast<double>().normalized();
+    for (double f1 = step / 2; f1 < 1; f1 += step)
+      for (double f2 = step / 2; f1 + f2 < 1; f2 += step) {
+        const Sample p = at(m, t, Vec3(1 - f1 - f2, f1, f2));
+        const RayHit h = sq.intersect(p.position + 0.5 * fn, -fn, 0, 1.0);
+        REQUIRE(h.hit());
+        visit(p, h);
+      }
+  }
+}
+
 } // namespace
 
 TEST_CASE("cube with per-face colours: every chart texel holds its face colour exactly", "[bake]") {
@@ -177,22 +194,13 @@ TEST_CASE("bumpy sphere: the coarsest level's normal map is several times better
   const LevelMesh& m = a.levels.front();
   double with = 0, without = 0;
   int cnt = 0;
-  for (std::size_t t = 0; t < m.n_triangles(); ++t) {
-    const std::uint32_t* id = &m.indices[3 * t];
-    const Vec3 fn = (m.positions[id[1]] - m.positions[id[0]]).cross(m.positions[id[2]] - m.positions[id[0]]).cast<double>().normalized();
-    for (double f1 = 0.05; f1 < 1; f1 += 0.1)
-      for (double f2 = 0.05; f1 + f2 < 1; f2 += 0.1) {
-        const Sample p = at(m, t, Vec3(1 - f1 - f2, f1, f2));
-        // correspondent on the input along the triangle normal (closest-point pairing)
-        const RayHit h = sq.intersect(p.position + 0.5 * fn, -fn, 0, 1.0);
-        REQUIRE(h.hit());
-        const auto& tr = s.input.triangles[h.triangle];
-        const Vec3 truth = ((1 - h.u - h.v) * vn[tr[0]] + h.u * vn[tr[1]] + h.v * vn[tr[2]]).normalized();
-        with += angle_deg(mapped_normal(r.normal_per_level[0], p), truth);
-        without += angle_deg(p.normal, truth);
-        ++cnt;
-      }
-  }
+  for_each_correspondent(m, sq, 0.1, [&](const Sample& p, const RayHit& h) {
+    const auto& tr = s.input.triangles[h.triangle];
+    const Vec3 truth = ((1 - h.u - h.v) * vn[tr[0]] + h.u * vn[tr[1]] + h.v * vn[tr[2]]).normalized();
+    with += angle_deg(mapped_normal(r.normal_per_level[0], p), truth);
+    without += angle_deg(p.normal, truth);
+    ++cnt;
+  });
   with /= cnt;
   without /= cnt;
   INFO("coarsest level: with map " << with << " without " << without);
@@ -232,21 +240,13 @@ TEST_CASE("authored normals: the maps reproduce the input's own normals, not its
   const LevelMesh& m = a.levels.front();
   double with = 0, without = 0, authored_vs_geometric = 0, object_space = 0;
   int cnt = 0;
-  for (std::size_t t = 0; t < m.n_triangles(); ++t) {
-    const std::uint32_t* id = &m.indices[3 * t];
-    const Vec3 fn = (m.positions[id[1]] - m.positions[id[0]]).cross(m.positions[id[2]] - m.positions[id[0]]).cast<double>().normalized();
-    for (double f1 = 0.1; f1 < 1; f1 += 0.2)
-      for (double f2 = 0.1; f1 + f2 < 1; f2 += 0.2) {
-        const Sample p = at(m, t, Vec3(1 - f1 - f2, f1, f2));
-        const RayHit h = sq.intersect(p.position + 0.5 * fn, -fn, 0, 1.0);
-        REQUIRE(h.hit());
-        const Vec3 truth = interpolate(h, authored);
-        with += angle_deg(mapped_normal(r.normal_per_level[0], p), truth);
-        without += angle_deg(p.normal, truth);
-        authored_vs_geometric += angle_deg(interpolate(h, geom), truth);
-        ++cnt;
-      }
-  }
+  for_each_correspondent(m, sq, 0.2, [&](const Sample& p, const RayHit& h) {
+    const Vec3 truth = interpolate(h, authored);
+    with += angle_deg(mapped_normal(r.normal_per_level[0], p), truth);
+    without += angle_deg(p.normal, truth);
+    authored_vs_geometric += angle_deg(interpolate(h, geom), truth);
+    ++cnt;
+  });
   // Object space, finest level (its surface is within a fraction of a degree of the input's).
   const LevelMesh& fm = a.levels.back();
   int ocnt = 0;
