@@ -298,6 +298,30 @@ private:
             std::find(faces_[f].begin(), faces_[f].end(), keep) != faces_[f].end())
           ok = false;
       if (!ok) continue;
+      std::vector<int> epath = arcs_[e].path; // from input vertex of edges_[e][0] to edges_[e][1]
+      if (edges_[e][0] != gone) std::reverse(epath.begin(), epath.end()); // now gone -> keep
+      // the joined borders stay close to their new chords
+      for (int e2 : vedges[gone]) {
+        if (e2 == e || !edge_alive_[e2] || !ok) continue;
+        const Vec3 p0 = mesh_.positions[arcs_[e2].path[edges_[e2][0] == gone ? arcs_[e2].path.size() - 1 : 0]];
+        const Vec3 p1 = mesh_.positions[epath.back()];
+        const Vec3 d = p1 - p0;
+        const double dd = d.squaredNorm();
+        // jaggedness of a couple of input edges is no deviation
+        double path_len = 0;
+        int path_edges = 0;
+        for (const std::vector<int>* path : {&arcs_[e2].path, &epath})
+          for (std::size_t k = 1; k < path->size(); ++k, ++path_edges)
+            path_len += (mesh_.positions[(*path)[k]] - mesh_.positions[(*path)[k - 1]]).norm();
+        const double lim = std::max(opt_.max_path_deviation * std::sqrt(dd), 2.0 * path_len / std::max(path_edges, 1));
+        for (const std::vector<int>* path : {&arcs_[e2].path, &epath})
+          for (int v : *path) {
+            const Vec3 q = mesh_.positions[v];
+            const double t = dd > 0 ? std::clamp((q - p0).dot(d) / dd, 0.0, 1.0) : 0.0;
+            if ((q - (p0 + t * d)).norm() > lim) ok = false;
+          }
+      }
+      if (!ok) continue;
       // do it: faces on e drop `gone`; others rename gone -> keep; edges rename; paths concatenate
       for (int f : vfaces[gone]) {
         auto& fv = faces_[f];
@@ -319,8 +343,6 @@ private:
         if (std::find(vfaces[keep].begin(), vfaces[keep].end(), f) == vfaces[keep].end()) vfaces[keep].push_back(f);
       }
       vfaces[gone].clear();
-      std::vector<int> epath = arcs_[e].path; // from input vertex of edges_[e][0] to edges_[e][1]
-      if (edges_[e][0] != gone) std::reverse(epath.begin(), epath.end()); // now gone -> keep
       for (int e2 : vedges[gone]) {
         if (e2 == e || !edge_alive_[e2]) continue;
         auto& p = arcs_[e2].path;

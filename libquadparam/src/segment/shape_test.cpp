@@ -93,7 +93,6 @@ ShapeTest test_shapes(const TriangleMesh& mesh, const MeshTopology& topology, co
       if (cross < -slack * e0.norm() * e1.norm()) s.convex = false;
     }
     const double avg_edge = edge_sum[r] / (3.0 * std::max(a.faces[r], 1));
-    const double tol = options.boundary_tolerance * avg_edge;
     s.boundary_close = true;
     const int len = static_cast<int>(loop.size());
     for (int i = 0; i < m && s.boundary_close; ++i) {
@@ -101,6 +100,17 @@ ShapeTest test_shapes(const TriangleMesh& mesh, const MeshTopology& topology, co
       const Vec2 p0 = poly[i], p1 = poly[(i + 1) % m];
       const Vec2 d = p1 - p0;
       const double dd = d.squaredNorm();
+      // The tolerance counts in edges of this curve where they are shorter than the region's mean:
+      // on coarse models with long, thin triangles the region's mean edge can exceed the region
+      // itself, and a curve running far round a rim (a coarse edge cutting across a hole) would
+      // pass.
+      double curve_len = 0;
+      int curve_edges = 0;
+      for (int k = k0; k != k1; k = (k + 1) % len, ++curve_edges)
+        curve_len += (mesh.positions[internal::edge_from(mesh, loop[(k + 1) % len])] -
+                      mesh.positions[internal::edge_from(mesh, loop[k])]).norm();
+      const double curve_edge = curve_edges > 0 ? curve_len / curve_edges : avg_edge;
+      const double tol = options.boundary_tolerance * std::min(avg_edge, curve_edge);
       for (int k = (k0 + 1) % len; k != k1; k = (k + 1) % len) {
         const Vec2 q = proj(internal::edge_from(mesh, loop[k]));
         const double t = dd > 0 ? std::clamp((q - p0).dot(d) / dd, 0.0, 1.0) : 0.0;

@@ -30,6 +30,11 @@ struct CoarseMeshOptions {
   //! A corner joining two constraint edges becomes a sharp vertex when the curve turns by more
   //! than this (degrees); corners on 1 or >= 3 constraint edges always are.
   double sharp_turn_deg = 60;
+  //! A collapse joins the two region borders at the removed corner into one edge; it is refused
+  //! when a vertex of the joined border lies farther than this fraction of the new edge's length
+  //! from it, and farther than two of the border's mean input edge lengths (a chain of collapses
+  //! would otherwise let one coarse edge run far round a rim).
+  double max_path_deviation = 0.25;
 };
 
 //! The coarse mesh M_B and its embedding in the input.
