@@ -76,6 +76,43 @@ TEST_CASE("the finest level of a quad cube over a sphere lies on the sphere", "[
   CHECK(s.non_manifold_edges == 0);
 }
 
+TEST_CASE("the coverage pass pulls the finest level onto a spike the projection misses", "[hierarchy]") {
+  // an icosphere with one vertex raised to a spike of height 0.3: the cube domain's projected
+  // vertices land on the spike's flanks at best, so the finest level cuts its tip off
+  TriangleMesh spiky = qptest::make_icosphere(4);
+  int tip = 0;
+  for (int v = 0; v < static_cast<int>(spiky.positions.size()); ++v)
+    if (spiky.positions[v].dot(Vec3(0.3, 0.5, 0.8).normalized()) > spiky.positions[tip].dot(Vec3(0.3, 0.5, 0.8).normalized()))
+      tip = v;
+  spiky.positions[tip] *= 1.3;
+  const SurfaceQuery query(spiky);
+  const Domain domain = qptest::sphere_cube_domain(1.0);
+  HierarchyOptions off;
+  off.cover_passes = 0;
+  const Hierarchy plain = build_hierarchy(spiky, query, domain, off);
+  std::vector<ResamplingLevelStats> stats;
+  const Hierarchy covered = build_hierarchy(spiky, query, domain, {}, &stats);
+  auto distance_to = [](const PolyMesh& m, const Vec3& p) {
+    const TriangleMesh t = triangulate(m);
+    return SurfaceQuery(t).closest_point(p).distance;
+  };
+  CHECK(distance_to(plain.finest(), spiky.positions[tip]) > 0.05);
+  CHECK(distance_to(covered.finest(), spiky.positions[tip]) < 1e-9); // a level vertex sits on the tip
+  CHECK(stats.back().covered > 0);
+  // every finest vertex still lies on the input, no face folds, the fit is closer both ways
+  for (const Vec3& p : covered.finest().positions) CHECK(query.closest_point(p).distance < 1e-9);
+  const SurfaceDistance dp = measure_surface_distance(spiky, query, plain.finest());
+  const SurfaceDistance dc = measure_surface_distance(spiky, query, covered.finest());
+  CHECK(dc.flipped_faces == 0);
+  CHECK(dc.input_to_mesh.max < 0.5 * dp.input_to_mesh.max);
+  CHECK(dc.hausdorff < 0.5 * dp.hausdorff); // measured: 0.088 without the pass, 0.036 with it
+  CHECK(summary_of(covered.finest()).genus == 0);
+  CHECK(summary_of(covered.finest()).non_manifold_edges == 0);
+  // and deterministically so
+  const Hierarchy again = build_hierarchy(spiky, query, domain);
+  CHECK(again.finest().positions == covered.finest().positions);
+}
+
 TEST_CASE("boundary vertices are resampled from the curves by arc length", "[hierarchy]") {
   const int nq = 8, nu = 64;
   const TriangleMesh input = qptest::make_open_cylinder(nu, 16, 0.5, 1.0);
@@ -140,6 +177,12 @@ TEST_CASE("build_hierarchy rejects bad options and domains", "[hierarchy]") {
   CHECK_THROWS_AS(build_hierarchy(sphere, query, domain, o), std::invalid_argument);
   o = {};
   o.projection_bound = 0;
+  CHECK_THROWS_AS(build_hierarchy(sphere, query, domain, o), std::invalid_argument);
+  o = {};
+  o.cover_passes = -1;
+  CHECK_THROWS_AS(build_hierarchy(sphere, query, domain, o), std::invalid_argument);
+  o = {};
+  o.cover_distance = -0.1;
   CHECK_THROWS_AS(build_hierarchy(sphere, query, domain, o), std::invalid_argument);
   Domain bad = domain;
   bad.base.face_vertices[0] = 99;

@@ -98,7 +98,9 @@ TEST_CASE("moving a coarse control point re-synthesizes the finer levels locally
   CHECK(e.levels[0].positions[v] == target);
   CHECK(e.details == h.details);
   CHECK(max_difference(e.finest().positions, h.finest().positions) > 0.01);
-  // locality: a level-1 move changes the finest level near the point and not on the far side
+  // locality: a level-1 move changes the finest level near the point and not on the far side (a
+  // level-1 vertex of the cube domain reaches up to about 130 degrees round the sphere through its
+  // two-ring of level-1 faces: "far" is beyond 135 degrees)
   Hierarchy l1 = h;
   const Vec3 dir = h.levels[1].positions[v].normalized();
   const std::vector<Vec3> p1{h.levels[1].positions[v] * 1.2};
@@ -108,7 +110,7 @@ TEST_CASE("moving a coarse control point re-synthesizes the finer levels locally
     const bool moved = (l1.finest().positions[i] - h.finest().positions[i]).norm() > 1e-9;
     const double c = h.finest().positions[i].normalized().dot(dir);
     if (moved && c > 0.95) ++moved_near;
-    if (moved && c < -0.5) ++moved_far;
+    if (moved && c < -0.7) ++moved_far;
   }
   CHECK(moved_near > 0);
   CHECK(moved_far == 0);

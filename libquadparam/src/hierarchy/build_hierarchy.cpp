@@ -78,6 +78,7 @@ private:
   void apply_curves(PolyMesh& m, ResamplingLevelStats& st);
   void project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st);
   void regularize(PolyMesh& m, const PolyAdjacency& adj);
+  void cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st);
   void refine_curve_edges(const internal::CatmullClarkStep& step);
 
   const TriangleMesh& input_;
@@ -106,6 +107,8 @@ void Resampler::validate() const {
   if (!(options_.regularize_weight > 0 && options_.regularize_weight <= 1))
     throw std::invalid_argument("build_hierarchy: regularize_weight must be in (0, 1]");
   if (!(options_.projection_bound > 0)) throw std::invalid_argument("build_hierarchy: projection_bound must be > 0");
+  if (options_.cover_passes < 0 || !(options_.cover_distance >= 0))
+    throw std::invalid_argument("build_hierarchy: cover_passes and cover_distance must be >= 0");
   if (b.n_faces() <= 0) throw ProcessingError("build_hierarchy: the base domain has no faces");
   if (input_.triangles.empty()) throw std::invalid_argument("build_hierarchy: the input has no triangles");
   if (b.face_offsets.empty() || b.face_offsets.front() != 0 ||
@@ -404,6 +407,169 @@ void Resampler::regularize(PolyMesh& m, const PolyAdjacency& adj) {
   }
 }
 
+// Coverage of the input by the finest level (after Alg. 3's final projection). Every level vertex
+// lies on the input, but the input between them need not lie on the level: a protrusion tip or a
+// rim that no vertex reached is bridged. Input samples (vertices and triangle centroids) farther
+// than the limit from the level pull the nearest free vertex of the nearest level face that faces
+// their way onto themselves; level faces whose fan-triangle centroids are farther than the limit
+// from the input pull their vertex nearest to that centroid's closest input point. Farthest first,
+// one move per one-ring per pass, no move that folds a face or nearly merges two vertices; a
+// vertex that moved keeps its new place. Each pass measures against an Embree scene of the level
+// (after the first, only the samples still uncovered or next to a move).
+void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st) {
+  const double limit = options_.cover_distance * bounding_box_diagonal(input_.positions);
+  std::vector<Vec3> sample_point = input_.positions, sample_normal = input_vertex_normals_;
+  for (std::size_t t = 0; t < input_.triangles.size(); ++t) {
+    const auto& tri = input_.triangles[t];
+    sample_point.push_back((input_.positions[tri[0]] + input_.positions[tri[1]] + input_.positions[tri[2]]) / 3.0);
+    sample_normal.push_back(input_face_normals_[t]);
+  }
+  const int n_in = static_cast<int>(sample_point.size());
+  const int n_f = m.n_faces();
+  std::vector<char> movable(m.n_vertices(), 0);
+  for (int v = 0; v < m.n_vertices(); ++v) movable[v] = !fixed_[v] && !on_curve_[v] && !adj.boundary[v];
+  // A pull moves level vertex v onto input point target; key orders equal distances (input
+  // samples first, then level faces, by index), so the result does not depend on thread timing.
+  struct Pull {
+    double distance = 0;
+    int key = -1;
+    int v = -1;
+    Vec3 target = Vec3::Zero();
+  };
+  auto nearest_movable = [&](int f, const Vec3& q) {
+    int best = -1;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (int v : m.face(f)) {
+      const double d = (m.positions[v] - q).squaredNorm();
+      if (movable[v] && d < best_d) best_d = d, best = v;
+    }
+    return best;
+  };
+  auto faces_near = [&](int f, std::vector<int>& out) { // faces sharing a vertex with f
+    out.clear();
+    for (int u : m.face(f))
+      for (int k = adj.face_offsets[u]; k < adj.face_offsets[u + 1]; ++k) out.push_back(adj.faces[k]);
+  };
+  std::vector<double> sample_d(n_in, 0.0);
+  std::vector<int> sample_face(n_in, -1);
+  std::vector<int> tri_face;
+  for (int f = 0; f < n_f; ++f)
+    for (int k = 2; k < m.face_size(f); ++k) tri_face.push_back(f);
+  // nearest level face and distance of the samples that need it: all at first, then those still
+  // uncovered or whose nearest face changed
+  auto measure = [&](const std::vector<char>& face_dirty, bool all) {
+    TriangleMesh tm;
+    tm.positions = m.positions;
+    tm.triangles.reserve(tri_face.size());
+    for (int f = 0; f < n_f; ++f) {
+      const auto fv = m.face(f);
+      for (std::size_t k = 1; k + 1 < fv.size(); ++k) tm.triangles.push_back({fv[0], fv[k], fv[k + 1]});
+    }
+    const SurfaceQuery level(tm, SurfaceQuery::Build::fast);
+    tbb::parallel_for(tbb::blocked_range<int>(0, n_in, 512), [&](const tbb::blocked_range<int>& r) {
+      for (int i = r.begin(); i != r.end(); ++i) {
+        if (!all && !(sample_d[i] > limit) && !(sample_face[i] >= 0 && face_dirty[sample_face[i]])) continue;
+        // a query bounded by the limit is quick and answers most samples
+        ClosestPoint c = level.closest_point(sample_point[i], limit);
+        if (!c.found()) c = level.closest_point(sample_point[i]);
+        sample_d[i] = c.found() ? c.distance : 0.0;
+        sample_face[i] = c.found() ? tri_face[c.triangle] : -1;
+      }
+    });
+  };
+  std::vector<char> face_dirty(n_f, 1); // faces changed by the last pass (all, at first)
+  for (int pass = 0; pass < options_.cover_passes; ++pass) {
+    measure(face_dirty, pass == 0);
+    std::vector<Pull> pulls(n_in + n_f);
+    // input -> level
+    tbb::parallel_for(tbb::blocked_range<int>(0, n_in, 512), [&](const tbb::blocked_range<int>& r) {
+      std::vector<int> near2;
+      for (int i = r.begin(); i != r.end(); ++i) {
+        int f = sample_face[i];
+        if (f < 0 || !(sample_d[i] > limit)) continue;
+        const Vec3& q = sample_point[i];
+        // the pulled vertex belongs to the nearest face that faces the way the input does there
+        // (not the other side of a thin part): the closest face or one around its vertices
+        const Vec3& n = sample_normal[i];
+        if (!(face_vector_area(m, m.positions, f).dot(n) > 0)) {
+          faces_near(f, near2);
+          int best = -1;
+          double best_d = std::numeric_limits<double>::infinity();
+          for (int g : near2) {
+            if (!(face_vector_area(m, m.positions, g).dot(n) > 0)) continue;
+            for (int w : m.face(g)) {
+              const double d = (m.positions[w] - q).squaredNorm();
+              if (d < best_d || (d == best_d && g < best)) best_d = d, best = g;
+            }
+          }
+          if (best < 0) continue;
+          f = best;
+        }
+        pulls[i] = {sample_d[i], i, nearest_movable(f, q), q};
+      }
+    });
+    // level -> input: the farthest fan-triangle centroid of each changed face
+    tbb::parallel_for(tbb::blocked_range<int>(0, n_f, 512), [&](const tbb::blocked_range<int>& r) {
+      for (int f = r.begin(); f != r.end(); ++f) {
+        if (!face_dirty[f]) continue;
+        const auto fv = m.face(f);
+        ClosestPoint far;
+        far.distance = -1;
+        for (std::size_t k = 1; k + 1 < fv.size(); ++k) {
+          const Vec3 c = (m.positions[fv[0]] + m.positions[fv[k]] + m.positions[fv[k + 1]]) / 3.0;
+          if (surface_.closest_point(c, limit).found()) continue; // covered
+          const ClosestPoint q = surface_.closest_point(c);
+          if (q.found() && q.distance > far.distance) far = q;
+        }
+        if (!far.found() || !(far.distance > limit)) continue;
+        pulls[n_in + f] = {far.distance, n_in + f, nearest_movable(f, far.point), far.point};
+      }
+    });
+    pulls.erase(std::remove_if(pulls.begin(), pulls.end(), [](const Pull& p) { return p.v < 0; }), pulls.end());
+    if (pulls.empty()) break;
+    std::sort(pulls.begin(), pulls.end(), [](const Pull& a, const Pull& b) {
+      return a.distance != b.distance ? a.distance > b.distance : a.key < b.key;
+    });
+    std::vector<char> locked(m.n_vertices(), 0);
+    std::fill(face_dirty.begin(), face_dirty.end(), 0);
+    std::vector<Vec3> before;
+    int moved = 0;
+    for (const Pull& p : pulls) {
+      const int v = p.v;
+      if (locked[v]) continue;
+      const Vec3 old = m.positions[v];
+      // no edge of v may shrink below a tenth of their mean length (two vertices pulled onto one
+      // input point would leave zero-area faces)
+      double mean_len = 0;
+      const int nb0 = adj.neighbour_offsets[v], nb1 = adj.neighbour_offsets[v + 1];
+      for (int k = nb0; k < nb1; ++k) mean_len += (m.positions[adj.neighbours[k]] - old).norm();
+      mean_len /= std::max(nb1 - nb0, 1);
+      bool rejected = false;
+      for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1] && !rejected; ++k)
+        for (int u : m.face(adj.faces[k]))
+          if (u != v && (m.positions[u] - p.target).norm() < 0.1 * mean_len) rejected = true;
+      if (rejected) continue;
+      before.clear();
+      for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k)
+        before.push_back(face_vector_area(m, m.positions, adj.faces[k]));
+      m.positions[v] = p.target;
+      for (int k = adj.face_offsets[v], j = 0; k < adj.face_offsets[v + 1]; ++k, ++j)
+        if (!(face_vector_area(m, m.positions, adj.faces[k]).dot(before[j]) > 0)) rejected = true;
+      if (rejected) {
+        m.positions[v] = old;
+        continue;
+      }
+      locked[v] = 1;
+      movable[v] = 0; // it covers its target from now on
+      for (int k = nb0; k < nb1; ++k) locked[adj.neighbours[k]] = 1;
+      for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) face_dirty[adj.faces[k]] = 1;
+      ++moved;
+    }
+    st.covered += moved;
+    if (moved == 0) break;
+  }
+}
+
 Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
   const auto t_start = std::chrono::steady_clock::now();
   validate();
@@ -456,6 +622,7 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
       st[l + 1].kept = final_stats.kept;
       st[l + 1].untangled += final_stats.untangled;
       st[l + 1].flipped_left = final_stats.flipped_left;
+      cover(m, adj, st[l + 1]);
     }
     log_message(options_.log, LogLevel::debug,
                 "hierarchy: level " + std::to_string(l + 1) + ": " + std::to_string(m.n_faces()) + " faces, " +
@@ -463,7 +630,7 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
                     std::to_string(st[l + 1].ray_hits) + " ray hits, " + std::to_string(st[l + 1].closest_points) +
                     " closest points, " + std::to_string(st[l + 1].kept) + " kept, " + std::to_string(st[l + 1].untangled) + " untangled, " +
                     std::to_string(st[l + 1].flipped_left) + " flipped left, " +
-                    std::to_string(st[l + 1].on_curves) + " on curves");
+                    std::to_string(st[l + 1].on_curves) + " on curves, " + std::to_string(st[l + 1].covered) + " covered");
   }
   // §4.3: analysis from the finest level down, then the synthesis the levels are stored as.
   Hierarchy h;

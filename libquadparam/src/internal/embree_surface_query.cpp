@@ -7,6 +7,8 @@
 // not depend on the BVH or thread count.
 #include "quadparam/mesh/surface_query.h"
 
+#include "internal/triangle_geometry.h"
+
 #include <embree3/rtcore.h>
 #include <tbb/parallel_for.h>
 
@@ -18,38 +20,8 @@ namespace quadparam {
 
 namespace {
 
-// Closest point on triangle (a, b, c) to p (Ericson, Real-Time Collision Detection 5.1.5); returns
-// the point and the barycentrics of b and c.
-Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, double& u, double& v) {
-  const Vec3 ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) { u = 0; v = 0; return a; }
-  const Vec3 bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) { u = 1; v = 0; return b; }
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
-    const double w = d1 / (d1 - d3);
-    u = w; v = 0; return a + w * ab;
-  }
-  const Vec3 cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) { u = 0; v = 1; return c; }
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
-    const double w = d2 / (d2 - d6);
-    u = 0; v = w; return a + w * ac;
-  }
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
-    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-    u = 1 - w; v = w; return b + w * (c - b);
-  }
-  const double denom = 1.0 / (va + vb + vc);
-  u = vb * denom;
-  v = vc * denom;
-  return a + ab * u + ac * v;
-}
+using internal::closest_on_triangle;
+
 
 struct QueryState {
   const std::vector<Vec3>* positions;
@@ -143,7 +115,7 @@ struct SurfaceQuery::Impl {
   }
 };
 
-SurfaceQuery::SurfaceQuery(const TriangleMesh& mesh) : impl_(std::make_unique<Impl>()) {
+SurfaceQuery::SurfaceQuery(const TriangleMesh& mesh, Build build) : impl_(std::make_unique<Impl>()) {
   Impl& im = *impl_;
   im.positions = mesh.positions;
   im.triangles = mesh.triangles;
@@ -153,9 +125,10 @@ SurfaceQuery::SurfaceQuery(const TriangleMesh& mesh) : impl_(std::make_unique<Im
   if (!im.device) throw ProcessingError("Embree: cannot create a device");
   im.stream_supported = rtcGetDeviceProperty(im.device, RTC_DEVICE_PROPERTY_RAY_STREAM_SUPPORTED) != 0;
   im.scene = rtcNewScene(im.device);
-  rtcSetSceneBuildQuality(im.scene, RTC_BUILD_QUALITY_HIGH);
+  rtcSetSceneBuildQuality(im.scene, build == Build::high ? RTC_BUILD_QUALITY_HIGH : RTC_BUILD_QUALITY_LOW);
   rtcSetSceneFlags(im.scene, RTC_SCENE_FLAG_ROBUST);
   RTCGeometry geom = rtcNewGeometry(im.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  if (build == Build::fast) rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_LOW);
   auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
                                                          3 * sizeof(float), std::max<std::size_t>(1, mesh.positions.size())));
   auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,

@@ -24,6 +24,14 @@ struct HierarchyOptions {
   //! Ray hits farther than this many local edge lengths (mean length of the vertex's edges at the
   //! current level) are ignored; the vertex then falls back to its closest point on the input.
   double projection_bound = 2.0;
+  //! Coverage passes after the final projection: every input vertex farther than cover_distance
+  //! (fraction of the input's bounding-box diagonal) from the finest level pulls the nearest free
+  //! vertex of the level face nearest to it onto itself, when no face around that vertex folds.
+  //! This closes the gaps where the level bridges across a protrusion tip or a rim that no
+  //! projected vertex reached (every level vertex lies on the input, the input between them need
+  //! not lie on the level). 0 passes: off.
+  int cover_passes = 10;
+  double cover_distance = 0.001;
   LogCallback log;                //!< progress and per-level counts (may be empty)
 };
 
@@ -35,6 +43,7 @@ struct ResamplingLevelStats {
   int untangled = 0;       //!< moves of vertices of flipped faces to their neighbours' projected centroid
   int flipped_left = 0;    //!< faces still pointing against the input normal after the projection
   int on_curves = 0;       //!< vertices resampled from constraint curves by arc length
+  int covered = 0;         //!< finest level: vertices pulled onto uncovered input vertices
 };
 
 //! Builds the hierarchy over domain.base and fits it to the input surface.
@@ -59,7 +68,7 @@ struct ResamplingLevelStats {
 //! \param options see HierarchyOptions
 //! \param stats   optional per-level resampling counts (resized to options.levels)
 //! \pre options.levels in [1, 10], regularize_steps >= 0, regularize_weight in (0, 1],
-//!      projection_bound > 0; every index of domain.base and base_curves in range; each curve's
+//!      projection_bound > 0, cover_passes >= 0, cover_distance >= 0; every index of domain.base and base_curves in range; each curve's
 //!      ends are a sharp edge of base
 //! \throw std::invalid_argument on a violated precondition
 //! \throw ProcessingError if the base mesh is empty or OpenSubdiv rejects its topology

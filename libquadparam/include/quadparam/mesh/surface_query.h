@@ -40,7 +40,10 @@ struct ClosestPoint {
 //! results are refined in double precision against the stored triangles).
 class SurfaceQuery {
 public:
-  explicit SurfaceQuery(const TriangleMesh& mesh);
+  //! How much effort goes into the acceleration structure: `high` for the input, queried millions
+  //! of times; `fast` (a quicker build, slower queries) for short-lived scenes over a level.
+  enum class Build { high, fast };
+  explicit SurfaceQuery(const TriangleMesh& mesh, Build build = Build::high);
   ~SurfaceQuery();
   SurfaceQuery(SurfaceQuery&&) noexcept;
   SurfaceQuery& operator=(SurfaceQuery&&) noexcept;

@@ -1,0 +1,51 @@
+#pragma once
+// Point-triangle geometry shared by the library's stages (not installed).
+#include "quadparam/mesh/types.h"
+
+namespace quadparam::internal {
+
+// Closest point on triangle (a, b, c) to p (Ericson, Real-Time Collision Detection 5.1.5); returns
+// the point and the barycentrics of b and c.
+inline Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, double& u, double& v) {
+  const Vec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) { u = 0; v = 0; return a; }
+  const Vec3 bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) { u = 1; v = 0; return b; }
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+    const double w = d1 / (d1 - d3);
+    u = w; v = 0; return a + w * ab;
+  }
+  const Vec3 cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) { u = 0; v = 1; return c; }
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+    const double w = d2 / (d2 - d6);
+    u = 0; v = w; return a + w * ac;
+  }
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    u = 1 - w; v = w; return b + w * (c - b);
+  }
+  const double denom = 1.0 / (va + vb + vc);
+  u = vb * denom;
+  v = vc * denom;
+  return a + ab * u + ac * v;
+}
+
+//! Closest point on triangle (a, b, c) to p.
+inline Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  double u, v;
+  return closest_on_triangle(p, a, b, c, u, v);
+}
+
+//! Squared distance from p to triangle (a, b, c).
+inline double point_triangle_d2(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  return (p - closest_on_triangle(p, a, b, c)).squaredNorm();
+}
+
+} // namespace quadparam::internal
