@@ -477,6 +477,35 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
       }
     });
   };
+  // the faces around v: largest distance to the input of their fan-triangle centroids, and how
+  // many of them face against the input's normal at their centroid's closest point
+  struct Bridging {
+    double distance = 0;
+    int flipped = 0;
+  };
+  auto bridging = [&](int v) {
+    Bridging b;
+    for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) {
+      const int f = adj.faces[k];
+      const auto fv = m.face(f);
+      Vec3 centroid = Vec3::Zero();
+      for (int u : fv) centroid += m.positions[u];
+      const ClosestPoint q0 = surface_.closest_point(centroid / static_cast<double>(fv.size()));
+      if (q0.found()) { // against both the input's face normal and its interpolated normal (as metrics counts)
+        const auto& t = input_.triangles[q0.triangle];
+        const Vec3 n = (1 - q0.u - q0.v) * input_vertex_normals_[t[0]] + q0.u * input_vertex_normals_[t[1]] +
+                       q0.v * input_vertex_normals_[t[2]];
+        const Vec3 a = face_vector_area(m, m.positions, f);
+        if (a.dot(n) < 0 && a.dot(input_face_normals_[q0.triangle]) < 0) ++b.flipped;
+      }
+      for (std::size_t j = 1; j + 1 < fv.size(); ++j) {
+        const Vec3 c = (m.positions[fv[0]] + m.positions[fv[j]] + m.positions[fv[j + 1]]) / 3.0;
+        const ClosestPoint q = surface_.closest_point(c);
+        if (q.found()) b.distance = std::max(b.distance, q.distance);
+      }
+    }
+    return b;
+  };
   std::vector<char> face_dirty(n_f, 1); // faces changed by the last pass (all, at first)
   for (int pass = 0; pass < options_.cover_passes; ++pass) {
     measure(face_dirty, pass == 0);
@@ -552,9 +581,17 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
       before.clear();
       for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k)
         before.push_back(face_vector_area(m, m.positions, adj.faces[k]));
+      const Bridging bridge_before = bridging(v);
       m.positions[v] = p.target;
       for (int k = adj.face_offsets[v], j = 0; k < adj.face_offsets[v + 1]; ++k, ++j)
         if (!(face_vector_area(m, m.positions, adj.faces[k]).dot(before[j]) > 0)) rejected = true;
+      // nor may the faces around v end up farther from the input than the gap the move closes, or
+      // facing against it
+      if (!rejected) {
+        const Bridging after = bridging(v);
+        if (after.distance > std::max({p.distance, bridge_before.distance, limit}) || after.flipped > bridge_before.flipped)
+          rejected = true;
+      }
       if (rejected) {
         m.positions[v] = old;
         continue;
