@@ -24,6 +24,24 @@ struct CleanupInfo {
   bool remove_outdir = false;
 };
 CleanupInfo g_cleanup;
+bool g_committed = false; // a run's files are in place: a signal no longer discards anything
+
+// Removes the staging folder while other threads may still be writing into it: the folder is
+// renamed away first (an atomic step; later writes into its old path fail, and a writer that
+// re-creates the path is caught by the next round), then removed.
+void discard_staging(const fs::path& staging) {
+  std::error_code ec;
+  for (int round = 0; round < 32 && fs::exists(staging, ec); ++round) {
+    fs::path doomed = staging;
+    doomed += ".discard-" + std::to_string(round);
+    fs::rename(staging, doomed, ec);
+    if (ec) {
+      fs::remove_all(staging, ec);
+      continue;
+    }
+    for (int k = 0; k < 8 && fs::exists(doomed, ec); ++k) fs::remove_all(doomed, ec);
+  }
+}
 
 bool same_file(const fs::path& a, const fs::path& b) {
   std::error_code ec;
@@ -95,6 +113,7 @@ std::vector<std::string> OutputDir::commit() {
   std::error_code ec;
   fs::remove_all(staging_, ec);
   committed_ = true;
+  g_committed = true;
   g_active = nullptr;
   return written;
 }
@@ -107,13 +126,16 @@ void install_interrupt_handler() {
   sigaddset(&set, SIGHUP);
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
   std::thread([] {
-    int sig = 0;
-    sigwait(&set, &sig);
-    {
+    for (int received = 0;; ++received) {
+      int sig = 0;
+      sigwait(&set, &sig);
       std::lock_guard<std::mutex> lock(g_mutex); // waits for a commit in progress
+      // After the commit the outputs are complete and the run only prints its summary: it ends by
+      // itself (a second signal still stops it at once).
+      if (g_committed && received == 0) continue;
       if (g_active) {
         std::error_code ec;
-        fs::remove_all(g_cleanup.staging, ec);
+        discard_staging(g_cleanup.staging);
         if (g_cleanup.remove_outdir) fs::remove(g_cleanup.outdir, ec);
         std::fprintf(stderr, "Error: interrupted by signal %d; no output written\n", sig);
       } else {

@@ -44,6 +44,7 @@ struct UsageError : std::runtime_error {
 
 //! Blocks SIGINT/SIGTERM in the calling thread (call first in main, before any worker threads
 //! exist) and starts a watcher thread that cleans up the active OutputDir and exits with 128+signal.
+//! A first signal after OutputDir::commit() is ignored: the outputs are complete and the run ends.
 void install_interrupt_handler();
 
 } // namespace qp_tool
