@@ -1,6 +1,7 @@
 // [shared] topology and quality of the domain on every model in ../shared/data (issue 3).
 #include "poly_checks.h"
 #include "quadparam/domain/build_domain.h"
+#include "quadparam/domain/coarse_mesh.h"
 #include "quadparam/mesh/load.h"
 #include "quadparam/metrics/quad_quality.h"
 #include "test_common.h"
@@ -121,5 +122,48 @@ TEST_CASE("CAD models with feature constraints: no degenerate quads in M_H0", "[
       if (!split02 && !split13) ++not_positive;
     }
     CHECK(not_positive == 0);
+  }
+}
+
+// pipe.obj (a thick tube of 320 long triangles) once lost most corners of its rims to chains of
+// collinear-edge collapses: one coarse edge ran 225 degrees round the inner rim and its faces
+// bridged the hole (the hierarchy's Hausdorff distance was 27 % of the diagonal). The collapse now
+// keeps every region border near its coarse edge's chord.
+TEST_CASE("pipe: coarse edges follow their region borders and do not run round the rims", "[shared][domain]") {
+  const auto path = qptest::shared_data("pipe.obj");
+  REQUIRE(std::filesystem::exists(path));
+  const TriangleMesh mesh = load_mesh(path.string()).mesh;
+  const MeshTopology topo = build_topology(mesh);
+  // deviation of each border from its chord, in units of max(chord / 2, two of its input edges)
+  // (a border jagged by an edge or two of this coarse mesh is no deviation)
+  auto worst_deviation = [&](const CoarseMesh& cm) {
+    double worst = 0;
+    for (const auto& p : cm.edge_paths) {
+      const Vec3 a = mesh.positions[p.front()], b = mesh.positions[p.back()];
+      const double len = (b - a).norm();
+      double along = 0;
+      for (std::size_t k = 1; k < p.size(); ++k) along += (mesh.positions[p[k]] - mesh.positions[p[k - 1]]).norm();
+      const double unit = std::max(0.5 * len, 2.0 * along / std::max<std::size_t>(p.size() - 1, 1));
+      for (int v : p) {
+        const Vec3 q = mesh.positions[v];
+        const double t = len > 0 ? std::clamp((q - a).dot(b - a) / (len * len), 0.0, 1.0) : 0.0;
+        worst = std::max(worst, (q - (a + t * (b - a))).norm() / unit);
+      }
+    }
+    return worst;
+  };
+  for (const bool guarded : {true, false}) {
+    DomainOptions opt;
+    if (!guarded) opt.coarse.max_path_deviation = 1e9; // the collapse as it was
+    const Domain d = build_domain(mesh, opt);
+    const CoarseMesh cm =
+        extract_coarse_mesh(mesh, topo, Partition{d.triangle_region, d.coarse.n_faces()}, {}, opt.coarse);
+    REQUIRE(cm.mesh.n_faces() == d.coarse.n_faces());
+    CHECK(cm.mesh.n_vertices() == d.coarse.n_vertices());
+    CHECK(cm.collapsed_edges > 0); // the collapse still works here
+    const double worst = worst_deviation(cm);
+    INFO("guarded " << guarded << ": largest border deviation from its chord " << worst);
+    if (guarded) CHECK(worst <= 1.0); // measured 0.70
+    else CHECK(worst > 1.0);          // the case this guards against
   }
 }
