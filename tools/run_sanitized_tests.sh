@@ -58,6 +58,19 @@ set +e
 timeout --signal=TERM "$budget" ctest --test-dir "$build" --output-on-failure -j"$(nproc)" --timeout 600 \
   -E "SIGINT and SIGTERM during a run|byte-deterministic|shared_data_tests" "$@" 2>&1 | tee "$log"
 status=${PIPESTATUS[0]}
+# LeakSanitizer's exit-time tracer itself sometimes crashes on a loaded machine ("Tracer caught
+# signal 11 ... LeakSanitizer has encountered a fatal error"): no finding, but the test fails. When
+# every failed test can be such a crash, the failed tests run once more and must pass in full
+# (leak check included); any other failure stands.
+if [ "$status" -ne 0 ] && [ "$status" -ne 124 ]; then
+  failed=$(sed -n '/The following tests FAILED:/,$p' "$log" | grep -cE '^[[:space:]]+[0-9]+ - ' || true)
+  tracer=$(grep -c "LeakSanitizer has encountered a fatal error" "$log" || true)
+  if [ "$failed" -gt 0 ] && [ "$tracer" -ge "$failed" ]; then
+    echo "run_sanitized_tests: $failed failed test(s) with $tracer LeakSanitizer tracer crash(es): running them once more"
+    ctest --test-dir "$build" --output-on-failure --timeout 600 --rerun-failed 2>&1 | tee -a "$log"
+    status=${PIPESTATUS[0]}
+  fi
+fi
 set -e
 elapsed=$(( $(date +%s) - start ))
 {
