@@ -49,3 +49,32 @@ TEST_CASE("batched rays agree with single rays", "[mesh]") {
     CHECK(h.t == Approx(hits[i].t));
   }
 }
+
+TEST_CASE("a refittable query answers for moved vertices like a new one", "[mesh]") {
+  TriangleMesh sphere = qptest::make_icosphere(3);
+  SurfaceQuery q(sphere, SurfaceQuery::Build::refittable);
+  // move every vertex: stretch along x and push one vertex far out (the structure must grow)
+  for (Vec3& p : sphere.positions) p.x() *= 1.7;
+  sphere.positions[5] *= 3.0;
+  q.update_positions(sphere.positions);
+  const SurfaceQuery fresh(sphere);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-4, 4);
+  for (int i = 0; i < 300; ++i) {
+    const Vec3 p(u(rng), u(rng), u(rng));
+    const ClosestPoint a = q.closest_point(p), b = fresh.closest_point(p);
+    REQUIRE(a.found());
+    REQUIRE(b.found());
+    CHECK(a.distance == Approx(b.distance).epsilon(1e-12).margin(1e-12));
+    const Vec3 d = Vec3(0.05, 0.1, 1).normalized();
+    const RayHit ra = q.intersect(p, -p.normalized() + 0.1 * d), rb = fresh.intersect(p, -p.normalized() + 0.1 * d);
+    CHECK(ra.hit() == rb.hit());
+    if (ra.hit() && rb.hit()) CHECK(ra.t == Approx(rb.t).epsilon(1e-9));
+  }
+  // the far vertex is found where it moved to
+  CHECK(q.closest_point(sphere.positions[5] * 1.01).distance < 0.05);
+  // only a refittable query with the same vertex count can be updated
+  CHECK_THROWS_AS(q.update_positions(std::vector<Vec3>(3, Vec3::Zero())), std::invalid_argument);
+  SurfaceQuery fixed(sphere);
+  CHECK_THROWS_AS(fixed.update_positions(sphere.positions), std::invalid_argument);
+}

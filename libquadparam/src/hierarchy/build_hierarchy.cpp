@@ -414,8 +414,9 @@ void Resampler::regularize(PolyMesh& m, const PolyAdjacency& adj) {
 // their way onto themselves; level faces whose fan-triangle centroids are farther than the limit
 // from the input pull their vertex nearest to that centroid's closest input point. Farthest first,
 // one move per one-ring per pass, no move that folds a face or nearly merges two vertices; a
-// vertex that moved keeps its new place. Each pass measures against an Embree scene of the level
-// (after the first, only the samples still uncovered or next to a move).
+// vertex that moved keeps its new place. Each pass measures against an Embree scene of the level,
+// built once and refitted after the moves (after the first pass, only the samples still uncovered
+// or next to a move are measured).
 void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st) {
   const double limit = options_.cover_distance * bounding_box_diagonal(input_.positions);
   std::vector<Vec3> sample_point = input_.positions, sample_normal = input_vertex_normals_;
@@ -457,15 +458,22 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
     for (int k = 2; k < m.face_size(f); ++k) tri_face.push_back(f);
   // nearest level face and distance of the samples that need it: all at first, then those still
   // uncovered or whose nearest face changed
+  // the level's scene, built once and refitted to the moved vertices before each later pass
+  std::unique_ptr<SurfaceQuery> level_query;
   auto measure = [&](const std::vector<char>& face_dirty, bool all) {
-    TriangleMesh tm;
-    tm.positions = m.positions;
-    tm.triangles.reserve(tri_face.size());
-    for (int f = 0; f < n_f; ++f) {
-      const auto fv = m.face(f);
-      for (std::size_t k = 1; k + 1 < fv.size(); ++k) tm.triangles.push_back({fv[0], fv[k], fv[k + 1]});
+    if (!level_query) {
+      TriangleMesh tm;
+      tm.positions = m.positions;
+      tm.triangles.reserve(tri_face.size());
+      for (int f = 0; f < n_f; ++f) {
+        const auto fv = m.face(f);
+        for (std::size_t k = 1; k + 1 < fv.size(); ++k) tm.triangles.push_back({fv[0], fv[k], fv[k + 1]});
+      }
+      level_query = std::make_unique<SurfaceQuery>(tm, SurfaceQuery::Build::refittable);
+    } else {
+      level_query->update_positions(m.positions);
     }
-    const SurfaceQuery level(tm, SurfaceQuery::Build::fast);
+    const SurfaceQuery& level = *level_query;
     tbb::parallel_for(tbb::blocked_range<int>(0, n_in, 512), [&](const tbb::blocked_range<int>& r) {
       for (int i = r.begin(); i != r.end(); ++i) {
         if (!all && !(sample_d[i] > limit) && !(sample_face[i] >= 0 && face_dirty[sample_face[i]])) continue;

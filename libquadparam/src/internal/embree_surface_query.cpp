@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <string>
 
 namespace quadparam {
@@ -60,6 +61,8 @@ struct SurfaceQuery::Impl {
   std::vector<std::array<int, 3>> triangles;
   Vec3 centre = Vec3::Zero();
   bool stream_supported = false; // Embree built with ray streams (rtcIntersect1M)
+  RTCGeometry geometry = nullptr; // kept (not owned) for update_positions()
+  bool refittable = false;
 
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
@@ -126,9 +129,12 @@ SurfaceQuery::SurfaceQuery(const TriangleMesh& mesh, Build build) : impl_(std::m
   im.stream_supported = rtcGetDeviceProperty(im.device, RTC_DEVICE_PROPERTY_RAY_STREAM_SUPPORTED) != 0;
   im.scene = rtcNewScene(im.device);
   rtcSetSceneBuildQuality(im.scene, build == Build::high ? RTC_BUILD_QUALITY_HIGH : RTC_BUILD_QUALITY_LOW);
-  rtcSetSceneFlags(im.scene, RTC_SCENE_FLAG_ROBUST);
+  im.refittable = build == Build::refittable;
+  rtcSetSceneFlags(im.scene, im.refittable ? RTCSceneFlags(RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_DYNAMIC)
+                                           : RTC_SCENE_FLAG_ROBUST);
   RTCGeometry geom = rtcNewGeometry(im.device, RTC_GEOMETRY_TYPE_TRIANGLE);
   if (build == Build::fast) rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_LOW);
+  if (build == Build::refittable) rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_REFIT);
   auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
                                                          3 * sizeof(float), std::max<std::size_t>(1, mesh.positions.size())));
   auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
@@ -147,7 +153,23 @@ SurfaceQuery::SurfaceQuery(const TriangleMesh& mesh, Build build) : impl_(std::m
   }
   rtcCommitGeometry(geom);
   rtcAttachGeometry(im.scene, geom);
-  rtcReleaseGeometry(geom);
+  rtcReleaseGeometry(geom); // the scene holds it
+  im.geometry = geom;
+  rtcCommitScene(im.scene);
+}
+
+void SurfaceQuery::update_positions(std::span<const Vec3> positions) {
+  Impl& im = *impl_;
+  if (!im.refittable) throw std::invalid_argument("SurfaceQuery::update_positions: not built refittable");
+  if (positions.size() != im.positions.size())
+    throw std::invalid_argument("SurfaceQuery::update_positions: vertex count differs");
+  if (positions.empty()) return;
+  im.positions.assign(positions.begin(), positions.end());
+  auto* vb = static_cast<float*>(rtcGetGeometryBufferData(im.geometry, RTC_BUFFER_TYPE_VERTEX, 0));
+  for (std::size_t i = 0; i < positions.size(); ++i)
+    for (int k = 0; k < 3; ++k) vb[3 * i + k] = static_cast<float>(positions[i][k] - im.centre[k]);
+  rtcUpdateGeometryBuffer(im.geometry, RTC_BUFFER_TYPE_VERTEX, 0);
+  rtcCommitGeometry(im.geometry);
   rtcCommitScene(im.scene);
 }
 

@@ -41,8 +41,9 @@ struct ClosestPoint {
 class SurfaceQuery {
 public:
   //! How much effort goes into the acceleration structure: `high` for the input, queried millions
-  //! of times; `fast` (a quicker build, slower queries) for short-lived scenes over a level.
-  enum class Build { high, fast };
+  //! of times; `fast` (a quicker build, slower queries) for short-lived scenes over a level;
+  //! `refittable` like fast, and its vertices can later move (update_positions()).
+  enum class Build { high, fast, refittable };
   explicit SurfaceQuery(const TriangleMesh& mesh, Build build = Build::high);
   ~SurfaceQuery();
   SurfaceQuery(SurfaceQuery&&) noexcept;
@@ -50,6 +51,11 @@ public:
   SurfaceQuery(const SurfaceQuery&) = delete;
   SurfaceQuery& operator=(const SurfaceQuery&) = delete;
 
+  //! Moves the vertices (same count, same triangles) and refits the structure to them: queries
+  //! then answer for the moved mesh exactly as a new SurfaceQuery would (ties aside).
+  //! \pre built with Build::refittable, positions.size() equal to the mesh's vertex count
+  //! \throw std::invalid_argument otherwise
+  void update_positions(std::span<const Vec3> positions);
   //! Nearest hit of the ray origin + t dir, t in [tnear, tfar].
   RayHit intersect(const Vec3& origin, const Vec3& dir, double tnear = 0,
                    double tfar = std::numeric_limits<double>::infinity()) const;
