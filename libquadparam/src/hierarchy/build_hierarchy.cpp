@@ -8,9 +8,11 @@
 #include "quadparam/hierarchy/build_hierarchy.h"
 
 #include "quadparam/hierarchy/multires.h"
+#include "quadparam/metrics/surface_distance.h"
 
 #include "hierarchy/multires_internal.h"
 #include "hierarchy/poly_adjacency.h"
+#include "internal/flip_rule.h"
 #include "internal/subdivision.h"
 
 #include <tbb/blocked_range.h>
@@ -20,6 +22,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <memory>
+#include <span>
 #include <string>
 #include <unordered_map>
 
@@ -446,6 +450,9 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
     }
     return best;
   };
+  auto fan_centroid = [&](std::span<const int> fv, std::size_t k) { // of fan triangle (0, k, k + 1)
+    return Vec3((m.positions[fv[0]] + m.positions[fv[k]] + m.positions[fv[k + 1]]) / 3.0);
+  };
   auto faces_near = [&](int f, std::vector<int>& out) { // faces sharing a vertex with f
     out.clear();
     for (int u : m.face(f))
@@ -457,19 +464,12 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
   for (int f = 0; f < n_f; ++f)
     for (int k = 2; k < m.face_size(f); ++k) tri_face.push_back(f);
   // nearest level face and distance of the samples that need it: all at first, then those still
-  // uncovered or whose nearest face changed
-  // the level's scene, built once and refitted to the moved vertices before each later pass
+  // uncovered or whose nearest face changed. The level's scene (its fan triangles, tri_face's
+  // order) is built once and refitted to the moved vertices before each later pass.
   std::unique_ptr<SurfaceQuery> level_query;
   auto measure = [&](const std::vector<char>& face_dirty, bool all) {
     if (!level_query) {
-      TriangleMesh tm;
-      tm.positions = m.positions;
-      tm.triangles.reserve(tri_face.size());
-      for (int f = 0; f < n_f; ++f) {
-        const auto fv = m.face(f);
-        for (std::size_t k = 1; k + 1 < fv.size(); ++k) tm.triangles.push_back({fv[0], fv[k], fv[k + 1]});
-      }
-      level_query = std::make_unique<SurfaceQuery>(tm, SurfaceQuery::Build::refittable);
+      level_query = std::make_unique<SurfaceQuery>(triangulate(m), SurfaceQuery::Build::refittable);
     } else {
       level_query->update_positions(m.positions);
     }
@@ -499,16 +499,11 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
       Vec3 centroid = Vec3::Zero();
       for (int u : fv) centroid += m.positions[u];
       const ClosestPoint q0 = surface_.closest_point(centroid / static_cast<double>(fv.size()));
-      if (q0.found()) { // against both the input's face normal and its interpolated normal (as metrics counts)
-        const auto& t = input_.triangles[q0.triangle];
-        const Vec3 n = (1 - q0.u - q0.v) * input_vertex_normals_[t[0]] + q0.u * input_vertex_normals_[t[1]] +
-                       q0.v * input_vertex_normals_[t[2]];
-        const Vec3 a = face_vector_area(m, m.positions, f);
-        if (a.dot(n) < 0 && a.dot(input_face_normals_[q0.triangle]) < 0) ++b.flipped;
-      }
+      if (q0.found() && internal::faces_against_input(face_vector_area(m, m.positions, f), input_,
+                                                      input_vertex_normals_, input_face_normals_, q0))
+        ++b.flipped;
       for (std::size_t j = 1; j + 1 < fv.size(); ++j) {
-        const Vec3 c = (m.positions[fv[0]] + m.positions[fv[j]] + m.positions[fv[j + 1]]) / 3.0;
-        const ClosestPoint q = surface_.closest_point(c);
+        const ClosestPoint q = surface_.closest_point(fan_centroid(fv, j));
         if (q.found()) b.distance = std::max(b.distance, q.distance);
       }
     }
@@ -553,7 +548,7 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
         ClosestPoint far;
         far.distance = -1;
         for (std::size_t k = 1; k + 1 < fv.size(); ++k) {
-          const Vec3 c = (m.positions[fv[0]] + m.positions[fv[k]] + m.positions[fv[k + 1]]) / 3.0;
+          const Vec3 c = fan_centroid(fv, k);
           if (surface_.closest_point(c, limit).found()) continue; // covered
           const ClosestPoint q = surface_.closest_point(c);
           if (q.found() && q.distance > far.distance) far = q;

@@ -10,6 +10,7 @@
 // index order; every floating-point step in numpy's order (compiled without FMA contraction).
 #include "quadparam/metrics/surface_distance.h"
 
+#include "internal/flip_rule.h"
 #include "metrics/numpy_random.h"
 
 #include <tbb/blocked_range.h>
@@ -214,9 +215,7 @@ SurfaceDistance measure_surface_distance(const TriangleMesh& input, const Surfac
         centroid /= static_cast<double>(fv.size());
         const ClosestPoint c = closest_near_first(input_query, centroid, diag);
         if (!c.found()) continue;
-        const auto& t = input.triangles[c.triangle];
-        const Vec3 n = (1 - c.u - c.v) * vn[t[0]] + c.u * vn[t[1]] + c.v * vn[t[2]];
-        flipped[f] = area.dot(n) < 0 && area.dot(fn[c.triangle]) < 0 ? 1 : 0;
+        flipped[f] = internal::faces_against_input(area, input, vn, fn, c) ? 1 : 0;
       }
     });
     out.flipped_faces = static_cast<int>(std::count(flipped.begin(), flipped.end(), 1));
