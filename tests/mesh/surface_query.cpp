@@ -4,7 +4,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <mutex>
 #include <random>
+#include <set>
 
 using namespace quadparam;
 
@@ -77,4 +79,37 @@ TEST_CASE("a refittable query answers for moved vertices like a new one", "[mesh
   CHECK_THROWS_AS(q.update_positions(std::vector<Vec3>(3, Vec3::Zero())), std::invalid_argument);
   SurfaceQuery fixed(sphere);
   CHECK_THROWS_AS(fixed.update_positions(sphere.positions), std::invalid_argument);
+}
+
+TEST_CASE("intersect_all reports every crossing between tnear and tfar", "[mesh]") {
+  // Five parallel unit squares at z = 0..4, two triangles each.
+  TriangleMesh stack;
+  for (int k = 0; k < 5; ++k) {
+    const int b = static_cast<int>(stack.positions.size());
+    for (const Vec2 c : {Vec2(0, 0), Vec2(1, 0), Vec2(1, 1), Vec2(0, 1)}) stack.positions.emplace_back(c.x(), c.y(), k);
+    stack.triangles.push_back({b, b + 1, b + 2});
+    stack.triangles.push_back({b, b + 2, b + 3});
+  }
+  const SurfaceQuery q(stack, SurfaceQuery::Build::fast);
+  std::vector<Ray> rays(3);
+  rays[0].origin = Vec3(0.3, 0.6, -1); // through all five squares
+  rays[0].dir = Vec3(0, 0, 1);
+  rays[1] = rays[0];                     // from z = 0.5 to z = 2.5: squares 1 and 2 only
+  rays[1].tnear = 1.5;
+  rays[1].tfar = 3.5;
+  rays[2].origin = Vec3(2, 2, -1);       // outside the stack
+  rays[2].dir = Vec3(0, 0, 1);
+  std::mutex lock;
+  std::vector<std::set<int>> layers(rays.size());
+  q.intersect_all(rays, [&](std::size_t i, int t) {
+    std::lock_guard<std::mutex> g(lock);
+    layers[i].insert(t / 2);
+  });
+  CHECK(layers[0] == std::set<int>{0, 1, 2, 3, 4});
+  CHECK(layers[1] == std::set<int>{1, 2});
+  CHECK(layers[2].empty());
+  // The nearest-hit queries are unchanged by the collecting filter.
+  const RayHit h = q.intersect(rays[1].origin, rays[1].dir, rays[1].tnear, rays[1].tfar);
+  REQUIRE(h.hit());
+  CHECK(h.t == Approx(2.0));
 }

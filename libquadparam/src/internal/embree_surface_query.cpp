@@ -52,6 +52,22 @@ bool point_query_callback(RTCPointQueryFunctionArguments* args) {
   return false;
 }
 
+// intersect_all(): the context carries the callback; every candidate hit is reported and rejected,
+// so that the traversal goes on to the next one.
+struct CollectContext {
+  RTCIntersectContext ctx; // first member: Embree passes &ctx back to the filter
+  const std::function<void(std::size_t, int)>* on_hit;
+};
+
+void collect_filter(const RTCFilterFunctionNArguments* args) {
+  const auto* cc = reinterpret_cast<const CollectContext*>(args->context);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] != -1) continue;
+    (*cc->on_hit)(RTCRayN_id(args->ray, args->N, i), static_cast<int>(RTCHitN_primID(args->hit, args->N, i)));
+    args->valid[i] = 0;
+  }
+}
+
 } // namespace
 
 struct SurfaceQuery::Impl {
@@ -130,8 +146,10 @@ SurfaceQuery::SurfaceQuery(const TriangleMesh& mesh, Build build) : impl_(std::m
   im.scene = rtcNewScene(im.device);
   rtcSetSceneBuildQuality(im.scene, build == Build::high ? RTC_BUILD_QUALITY_HIGH : RTC_BUILD_QUALITY_LOW);
   im.refittable = build == Build::refittable;
-  rtcSetSceneFlags(im.scene, im.refittable ? RTCSceneFlags(RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_DYNAMIC)
-                                           : RTC_SCENE_FLAG_ROBUST);
+  // The context filter serves intersect_all() only (rtcInitIntersectContext leaves it null).
+  const int flags = RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION |
+                    (im.refittable ? RTC_SCENE_FLAG_DYNAMIC : 0);
+  rtcSetSceneFlags(im.scene, RTCSceneFlags(flags));
   RTCGeometry geom = rtcNewGeometry(im.device, RTC_GEOMETRY_TYPE_TRIANGLE);
   if (build == Build::fast) rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_LOW);
   if (build == Build::refittable) rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_REFIT);
@@ -210,6 +228,26 @@ void SurfaceQuery::intersect(std::span<const Ray> rays, std::span<RayHit> hits) 
       hits[i] = rh.hit.geomID == RTC_INVALID_GEOMETRY_ID
                     ? RayHit{}
                     : impl_->refine(static_cast<int>(rh.hit.primID), rays[i].origin, rays[i].dir);
+    }
+  });
+}
+
+void SurfaceQuery::intersect_all(std::span<const Ray> rays, const std::function<void(std::size_t, int)>& on_hit) const {
+  if (impl_->triangles.empty()) return;
+  if (rays.size() > std::numeric_limits<unsigned>::max())
+    throw std::invalid_argument("SurfaceQuery::intersect_all: too many rays in one call");
+  constexpr std::size_t block = 256;
+  tbb::parallel_for(std::size_t(0), (rays.size() + block - 1) / block, [&](std::size_t b) {
+    const std::size_t begin = b * block, end = std::min(rays.size(), begin + block);
+    CollectContext cc;
+    rtcInitIntersectContext(&cc.ctx);
+    cc.ctx.filter = collect_filter;
+    cc.on_hit = &on_hit;
+    for (std::size_t i = begin; i < end; ++i) {
+      RTCRayHit rh;
+      impl_->fill(rh, rays[i]);
+      rh.ray.id = static_cast<unsigned>(i);
+      rtcIntersect1(impl_->scene, &cc.ctx, &rh);
     }
   });
 }

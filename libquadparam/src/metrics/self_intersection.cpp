@@ -4,31 +4,35 @@
 
 #include "quadparam/mesh/surface_query.h"
 
+#include <tbb/parallel_sort.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <stdexcept>
-#include <unordered_map>
 #include <vector>
 
 namespace quadparam {
 
 SelfIntersections count_self_intersections(const PolyMesh& mesh, const SelfIntersectionOptions& options) {
   SelfIntersections out;
+  for (int v : mesh.face_vertices)
+    if (v < 0 || v >= mesh.n_vertices()) throw std::invalid_argument("count_self_intersections: vertex index out of range");
   TriangleMesh tm;
   tm.positions = mesh.positions;
   std::vector<int> tri_face;
+  tm.triangles.reserve(mesh.face_vertices.size());
+  tri_face.reserve(mesh.face_vertices.size());
   for (int f = 0; f < mesh.n_faces(); ++f) {
     const auto fv = mesh.face(f);
-    for (int v : fv)
-      if (v < 0 || v >= mesh.n_vertices()) throw std::invalid_argument("count_self_intersections: vertex index out of range");
     for (std::size_t k = 1; k + 1 < fv.size(); ++k) {
       tm.triangles.push_back({fv[0], fv[k], fv[k + 1]});
       tri_face.push_back(f);
     }
   }
   if (tm.triangles.empty()) return out;
-  const SurfaceQuery query(tm);
-  // Face f shares a vertex with triangle t's face: compared through the polygons' vertex lists.
+  const SurfaceQuery query(tm, SurfaceQuery::Build::fast); // one pass of rays: a quick build pays
+  // Face f shares a vertex with face g: compared through the polygons' vertex lists.
   auto shares_vertex = [&](int f, int g) {
     if (f == g) return true;
     for (int a : mesh.face(f))
@@ -38,17 +42,32 @@ SelfIntersections count_self_intersections(const PolyMesh& mesh, const SelfInter
   };
   const double m = std::clamp(options.end_margin, 0.0, 0.25);
   // Segments: every polygon edge once (an interior edge is cast from the face where it runs from
-  // the smaller vertex index to the larger, a boundary edge from its only face) and each polygon's
-  // fan diagonals.
-  std::unordered_map<std::uint64_t, int> directed; // directed polygon edge -> its face
-  directed.reserve(mesh.face_vertices.size() * 2);
+  // the smaller vertex index to the larger, with the face of the opposite half-edge as its twin;
+  // a boundary edge from its only face) and each polygon's fan diagonals. The directed edges,
+  // sorted, find each edge's opposite half-edge (the first face that has it, for non-manifold
+  // edges) by binary search.
+  struct Directed {
+    std::uint64_t key;
+    int face;
+    bool operator<(const Directed& o) const { return key != o.key ? key < o.key : face < o.face; }
+  };
   auto key = [](int a, int b) { return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b); };
+  std::vector<Directed> directed;
+  directed.reserve(mesh.face_vertices.size());
   for (int f = 0; f < mesh.n_faces(); ++f) {
     const auto fv = mesh.face(f);
-    for (std::size_t i = 0; i < fv.size(); ++i) directed.emplace(key(fv[i], fv[(i + 1) % fv.size()]), f);
+    for (std::size_t i = 0; i < fv.size(); ++i) directed.push_back({key(fv[i], fv[(i + 1) % fv.size()]), f});
   }
+  tbb::parallel_sort(directed.begin(), directed.end());
+  auto opposite_face = [&](int a, int b) {
+    const auto it = std::lower_bound(directed.begin(), directed.end(), Directed{key(b, a), -1});
+    return it != directed.end() && it->key == key(b, a) ? it->face : -2; // -2: none
+  };
   std::vector<Ray> rays;
   std::vector<int> ray_face, ray_twin; // the faces that contain the segment (twin -1: none)
+  rays.reserve(2 * mesh.face_vertices.size());
+  ray_face.reserve(rays.capacity());
+  ray_twin.reserve(rays.capacity());
   auto add = [&](int f, int twin, int va, int vb) {
     const Vec3& a = mesh.positions[va];
     const Vec3& b = mesh.positions[vb];
@@ -66,45 +85,26 @@ SelfIntersections count_self_intersections(const PolyMesh& mesh, const SelfInter
     const auto fv = mesh.face(f);
     for (std::size_t i = 0; i < fv.size(); ++i) {
       const int a = fv[i], b = fv[(i + 1) % fv.size()];
-      const auto twin = directed.find(key(b, a));
-      if (twin == directed.end()) add(f, -1, a, b);
-      else if (a < b) add(f, twin->second, a, b);
+      const int twin = opposite_face(a, b);
+      if (twin == -2) add(f, -1, a, b);
+      else if (a < b) add(f, twin, a, b);
     }
     for (std::size_t k = 2; k + 1 < fv.size(); ++k) add(f, -1, fv[0], fv[k]);
   }
   out.edges_tested = static_cast<long long>(rays.size());
-  std::vector<char> hit_face(static_cast<std::size_t>(mesh.n_faces()), 0);
-  std::vector<RayHit> hits(rays.size());
-  std::vector<std::size_t> active(rays.size());
-  for (std::size_t i = 0; i < active.size(); ++i) active[i] = i;
-  std::vector<Ray> batch;
-  std::vector<RayHit> batch_hits;
-  for (int pass = 0; pass <= options.max_skips && !active.empty(); ++pass) {
-    batch.resize(active.size());
-    batch_hits.assign(active.size(), RayHit{});
-    for (std::size_t j = 0; j < active.size(); ++j) batch[j] = rays[active[j]];
-    query.intersect(batch, batch_hits);
-    std::vector<std::size_t> again;
-    for (std::size_t j = 0; j < active.size(); ++j) {
-      const RayHit& h = batch_hits[j];
-      if (!h.hit()) continue;
-      const std::size_t i = active[j];
-      const int g = tri_face[static_cast<std::size_t>(h.triangle)];
-      for (int f : {ray_face[i], ray_twin[i]}) // each face containing the segment crosses g
-        if (f >= 0 && !shares_vertex(f, g)) {
-          hit_face[static_cast<std::size_t>(f)] = 1;
-          hit_face[static_cast<std::size_t>(g)] = 1;
-        }
-      // Go on past the hit: the segment may pierce further faces.
-      const double next = h.t + 1e-9;
-      if (next < rays[i].tfar) {
-        rays[i].tnear = next;
-        again.push_back(i);
+  // Every polygon a segment pierces, all along it (one traversal per segment): a pierced polygon
+  // that shares no vertex with a polygon containing the segment marks both.
+  std::vector<std::atomic<char>> hit_face(static_cast<std::size_t>(mesh.n_faces()));
+  for (auto& h : hit_face) h.store(0, std::memory_order_relaxed);
+  query.intersect_all(rays, [&](std::size_t i, int t) {
+    const int g = tri_face[static_cast<std::size_t>(t)];
+    for (int f : {ray_face[i], ray_twin[i]})
+      if (f >= 0 && !shares_vertex(f, g)) {
+        hit_face[static_cast<std::size_t>(f)].store(1, std::memory_order_relaxed);
+        hit_face[static_cast<std::size_t>(g)].store(1, std::memory_order_relaxed);
       }
-    }
-    active.swap(again);
-  }
-  for (char c : hit_face) out.faces += c != 0;
+  });
+  for (const auto& c : hit_face) out.faces += c.load(std::memory_order_relaxed) != 0;
   return out;
 }
 

@@ -5,6 +5,8 @@
 
 #include "quadparam/mesh/triangle_mesh.h"
 
+#include <cstddef>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <span>
@@ -61,6 +63,10 @@ public:
                    double tfar = std::numeric_limits<double>::infinity()) const;
   //! Casts many rays (in parallel when the batch is large). hits.size() must equal rays.size().
   void intersect(std::span<const Ray> rays, std::span<RayHit> hits) const;
+  //! Every triangle each ray crosses with t in [tnear, tfar], in no particular order (a triangle
+  //! may be reported more than once): on_hit(ray index, triangle). Runs in parallel: on_hit must
+  //! be safe to call from several threads at once.
+  void intersect_all(std::span<const Ray> rays, const std::function<void(std::size_t, int)>& on_hit) const;
   //! Closest point on the surface within max_distance of p.
   ClosestPoint closest_point(const Vec3& p,
                              double max_distance = std::numeric_limits<double>::infinity()) const;

@@ -4,8 +4,9 @@
 //! lists flips and self-intersections among what a resampled level must avoid).
 //!
 //! Method: every polygon is fanned into triangles; each edge (polygon edges once, plus the fan
-//! diagonals) is cast as a segment against the mesh (Embree, through SurfaceQuery) and every
-//! polygon it pierces that shares no vertex with the polygon that cast it marks both. Two non-coplanar triangles intersect exactly when an
+//! diagonals) is cast as a segment against the mesh (Embree, through SurfaceQuery::intersect_all:
+//! every crossing along the whole segment) and every polygon it pierces that shares no vertex with
+//! a polygon containing the segment marks both. Two non-coplanar triangles intersect exactly when an
 //! edge of one pierces the other, so this finds every such pair; coplanar overlaps and pairs of
 //! faces that share a vertex (folds around one vertex) are not counted.
 //! Deterministic: the result depends only on the mesh.
@@ -19,9 +20,6 @@ struct SelfIntersectionOptions {
   //! Ends of each edge segment left out, as a fraction of the edge length (touching at a shared
   //! vertex is not an intersection).
   double end_margin = 1e-6;
-  //! Hits a segment may step past (each re-cast goes on beyond the previous hit) before the rest
-  //! of it is ignored.
-  int max_skips = 3;
 };
 
 //! Result of count_self_intersections().
