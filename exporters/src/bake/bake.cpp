@@ -10,6 +10,8 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 
@@ -61,6 +63,39 @@ struct TexelTri {
   std::vector<int> tri;       // -1: none
   std::vector<char> inside;   // centre inside a triangle of the chart
   std::vector<Vec3> bary;     // barycentrics of the texel centre in tri, clamped to the triangle
+};
+
+// Per-chart working buffers, reused across charts (a pool, not thread-local storage: a thread
+// waiting in a nested parallel loop may start another chart). Every use resets what it reads.
+struct ChartScratch {
+  TexelTri ft, tt;                        // finest level's and the current level's texel triangles
+  std::vector<char> fneed, kneed, queued;  // ray masks; rasterize's ring-dilation marks
+  std::vector<std::size_t> frontier, next;
+  std::vector<int> chosen, ray_texel, kt, tex_hits, nrm_hits;
+  std::vector<Ray> rays, kr, batch;
+  std::vector<RayHit> hits, kh, bh;
+  std::vector<Vec3> tex_color, tex_normal, nrm_sum;
+  std::vector<double> at, best;
+  std::vector<std::size_t> active, again;
+};
+
+class ScratchPool {
+public:
+  std::unique_ptr<ChartScratch> acquire() {
+    std::lock_guard<std::mutex> g(lock_);
+    if (free_.empty()) return std::make_unique<ChartScratch>();
+    auto s = std::move(free_.back());
+    free_.pop_back();
+    return s;
+  }
+  void release(std::unique_ptr<ChartScratch> s) {
+    std::lock_guard<std::mutex> g(lock_);
+    free_.push_back(std::move(s));
+  }
+
+private:
+  std::mutex lock_;
+  std::vector<std::unique_ptr<ChartScratch>> free_;
 };
 
 class Baker {
@@ -171,9 +206,8 @@ private:
 
   // Rasterizes chart c's level-k triangles into the zone, then gives every zone texel the nearest
   // triangle (ring dilation of triangle ids).
-  TexelTri rasterize(int c, int k, int zx, int zy, int zw, int zh) const {
+  void rasterize(int c, int k, int zx, int zy, int zw, int zh, TexelTri& tt, ChartScratch& s) const {
     const LevelMesh& m = lay_.levels[k];
-    TexelTri tt;
     tt.tri.assign(static_cast<std::size_t>(zw) * zh, -1);
     tt.inside.assign(tt.tri.size(), 0);
     tt.bary.assign(tt.tri.size(), Vec3::Zero());
@@ -204,8 +238,11 @@ private:
         }
     }
     // Ring dilation of the ids over the zone.
-    std::vector<std::size_t> frontier, next;
-    std::vector<char> queued(tt.tri.size(), 0);
+    std::vector<std::size_t>& frontier = s.frontier;
+    std::vector<std::size_t>& next = s.next;
+    std::vector<char>& queued = s.queued;
+    frontier.clear();
+    queued.assign(tt.tri.size(), 0);
     auto push_neighbours = [&](std::size_t li, std::vector<std::size_t>& out) {
       const int x = static_cast<int>(li % zw), y = static_cast<int>(li / zw);
       for (int dy = -1; dy <= 1; ++dy)
@@ -222,7 +259,8 @@ private:
     for (std::size_t li = 0; li < tt.tri.size(); ++li)
       if (tt.tri[li] >= 0) push_neighbours(li, frontier);
     while (!frontier.empty()) {
-      std::vector<int> chosen(frontier.size(), -1);
+      std::vector<int>& chosen = s.chosen;
+      chosen.assign(frontier.size(), -1);
       for (std::size_t f = 0; f < frontier.size(); ++f) {
         const std::size_t li = frontier[f];
         const int x = static_cast<int>(li % zw), y = static_cast<int>(li / zw);
@@ -251,12 +289,11 @@ private:
       Vec3 raw;
       barycentrics(m, tt.tri[li], q, raw, tt.bary[li]);
     }
-    return tt;
   }
 
   // Texels that need rays: centre inside a triangle, or an 8-neighbour of one (bilinear support).
-  static std::vector<char> ray_mask(const TexelTri& tt, int zw, int zh) {
-    std::vector<char> need(tt.inside.size(), 0);
+  static void ray_mask(const TexelTri& tt, int zw, int zh, std::vector<char>& need) {
+    need.assign(tt.inside.size(), 0);
     for (int y = 0; y < zh; ++y)
       for (int x = 0; x < zw; ++x) {
         if (!tt.inside[static_cast<std::size_t>(y) * zw + x]) continue;
@@ -266,7 +303,6 @@ private:
             if (nx >= 0 && ny >= 0 && nx < zw && ny < zh) need[static_cast<std::size_t>(ny) * zw + nx] = 1;
           }
       }
-    return need;
   }
 
   Vec2 texel_pos(const LevelMesh& m, std::uint32_t v) const {
@@ -322,49 +358,59 @@ private:
   // inside; hits of the other orientation are stepped over; an accepted hit farther outside than a
   // texel and a tenth of the bound is kept as a candidate and the ray goes on past it, below the
   // origin only as far as the best candidate is above it; at most six steps per ray.
-  void cast_nearest(const std::vector<Ray>& rays, std::vector<RayHit>& hits) {
-    const std::size_t n = rays.size();
-    std::vector<Ray> rs(n);
-    std::vector<double> at(n); // t of the origin along the physical ray
+  // rs: the rays as built (origin on the level, tfar = the bound); rewritten in place into the
+  // one ray from the bound outside to the bound inside, the first cast going straight into hits.
+  void cast_nearest(std::vector<Ray>& rs, std::vector<RayHit>& hits, ChartScratch& s) {
+    const std::size_t n = rs.size();
+    std::vector<double>& at = s.at; // t of the origin along the physical ray (= the bound)
+    at.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
-      at[i] = rays[i].tfar;
-      rs[i] = rays[i];
-      rs[i].origin = rays[i].origin - at[i] * rays[i].dir;
+      at[i] = rs[i].tfar;
+      rs[i].origin = rs[i].origin - at[i] * rs[i].dir;
       rs[i].tnear = 0;
       rs[i].tfar = 2 * at[i];
     }
     hits.assign(n, RayHit{});
-    std::vector<double> best(n, std::numeric_limits<double>::infinity()); // |t - at| of hits[i]
-    std::vector<std::size_t> active(n);
-    for (std::size_t i = 0; i < n; ++i) active[i] = i;
-    std::vector<Ray> batch;
-    std::vector<RayHit> bh;
-    for (int step = 0; step < 6 && !active.empty(); ++step) {
+    std::vector<double>& best = s.best; // |t - at| of hits[i]
+    best.assign(n, std::numeric_limits<double>::infinity());
+    std::vector<std::size_t>& active = s.active;
+    std::vector<std::size_t>& again = s.again;
+    std::vector<Ray>& batch = s.batch;
+    std::vector<RayHit>& bh = s.bh;
+    active.clear();
+    // One step: the hit h of ray i; returns whether the ray goes on past it.
+    auto step_hit = [&](std::size_t i, const RayHit& h) {
+      if (!h.hit()) return false;
+      const bool ok = in_face_normal_[h.triangle].dot(rs[i].dir) < 0;
+      if (ok) {
+        const double d = std::abs(h.t - at[i]);
+        if (d < best[i]) {
+          best[i] = d;
+          hits[i] = h;
+        }
+        // Done when the hit is near the origin or beyond it (nothing nearer can follow).
+        if (h.t >= at[i] - std::max(texel_world_, 0.1 * at[i])) return false;
+      }
+      Ray& r = rs[i];
+      r.tnear = h.t + 1e-6 * (r.tfar - r.tnear);
+      r.tfar = std::min(r.tfar, at[i] + best[i]); // below the origin: no farther than the best
+      return r.tnear < r.tfar;
+    };
+    // Step 0: every ray, cast into bh and then kept in hits only where accepted.
+    bh.resize(n);
+    sq_.intersect(rs, bh);
+    rays_ += static_cast<long long>(n);
+    for (std::size_t i = 0; i < n; ++i)
+      if (step_hit(i, bh[i])) active.push_back(i);
+    for (int step = 1; step < 6 && !active.empty(); ++step) {
       batch.resize(active.size());
       for (std::size_t k = 0; k < active.size(); ++k) batch[k] = rs[active[k]];
       bh.assign(active.size(), RayHit{});
       sq_.intersect(batch, bh);
       rays_ += static_cast<long long>(batch.size());
-      std::vector<std::size_t> again;
-      for (std::size_t k = 0; k < active.size(); ++k) {
-        const std::size_t i = active[k];
-        const RayHit& h = bh[k];
-        if (!h.hit()) continue;
-        const bool ok = in_face_normal_[h.triangle].dot(rays[i].dir) < 0;
-        if (ok) {
-          const double d = std::abs(h.t - at[i]);
-          if (d < best[i]) {
-            best[i] = d;
-            hits[i] = h;
-          }
-          // Done when the hit is near the origin or beyond it (nothing nearer can follow).
-          if (h.t >= at[i] - std::max(texel_world_, 0.1 * rays[i].tfar)) continue;
-        }
-        Ray& r = rs[i];
-        r.tnear = h.t + 1e-6 * (r.tfar - r.tnear);
-        r.tfar = std::min(r.tfar, at[i] + best[i]); // below the origin: no farther than the best
-        if (r.tnear < r.tfar) again.push_back(i);
-      }
+      again.clear();
+      for (std::size_t k = 0; k < active.size(); ++k)
+        if (step_hit(active[k], bh[k])) again.push_back(active[k]);
       active.swap(again);
     }
   }
@@ -403,6 +449,13 @@ private:
     const int zx = std::clamp(ch.x, 0, W_), zy = std::clamp(ch.y, 0, H_);
     const int zw = std::min(ch.width, W_ - zx), zh = std::min(ch.height, H_ - zy);
     if (zw <= 0 || zh <= 0) return;
+    std::unique_ptr<ChartScratch> scratch = pool_.acquire();
+    bake_chart(c, zx, zy, zw, zh, *scratch);
+    pool_.release(std::move(scratch));
+  }
+
+  void bake_chart(int c, int zx, int zy, int zw, int zh, ChartScratch& s) {
+    const Chart& ch = lay_.charts[c];
     const int fk = L_ - 1;
     const std::size_t nz = static_cast<std::size_t>(zw) * zh;
     const int ss = opt_.supersample;
@@ -421,13 +474,15 @@ private:
 
     // --- view rays from the finest level (colour, object normals, and view-normal maps) -------------
     const LevelMesh& fm = lay_.levels[fk];
-    const TexelTri ft = rasterize(c, fk, zx, zy, zw, zh);
-    const std::vector<char> fneed = ray_mask(ft, zw, zh);
+    TexelTri& ft = s.ft;
+    rasterize(c, fk, zx, zy, zw, zh, ft, s);
+    std::vector<char>& fneed = s.fneed;
+    ray_mask(ft, zw, zh, fneed);
     const double fbound = bound_for(c, fk);
-    std::vector<Ray> rays;
-    std::vector<int> ray_texel;
-    rays.reserve(nz * nsub);
-    ray_texel.reserve(nz * nsub);
+    std::vector<Ray>& rays = s.rays;
+    std::vector<int>& ray_texel = s.ray_texel;
+    rays.clear();
+    ray_texel.clear();
     for (std::size_t li = 0; li < nz; ++li) {
       const int t = ft.tri[li];
       if (t < 0 || !fneed[li]) continue;
@@ -455,12 +510,16 @@ private:
         ray_texel.push_back(static_cast<int>(li));
       }
     }
-    std::vector<RayHit> hits;
-    cast_nearest(rays, hits);
+    std::vector<RayHit>& hits = s.hits;
+    cast_nearest(rays, hits, s);
 
     // Per texel: colour and input normal (mean over hitting subsamples).
-    std::vector<Vec3> tex_color(nz, Vec3::Zero()), tex_normal(nz, Vec3::Zero());
-    std::vector<int> tex_hits(nz, 0);
+    std::vector<Vec3>& tex_color = s.tex_color;
+    std::vector<Vec3>& tex_normal = s.tex_normal;
+    std::vector<int>& tex_hits = s.tex_hits;
+    tex_color.assign(nz, Vec3::Zero());
+    tex_normal.assign(nz, Vec3::Zero());
+    tex_hits.assign(nz, 0);
     for (std::size_t r = 0; r < hits.size(); ++r) {
       if (!hits[r].hit()) continue;
       const int li = ray_texel[r];
@@ -493,19 +552,22 @@ private:
     if (opt_.normal_maps) {
       for (int k = 0; k < L_; ++k) {
         const LevelMesh& m = lay_.levels[k];
-        const TexelTri tt = k == fk ? TexelTri{} : rasterize(c, k, zx, zy, zw, zh);
-        const TexelTri& use = k == fk ? ft : tt;
-        const std::vector<char> kneed = k == fk ? std::vector<char>() : ray_mask(tt, zw, zh);
+        if (k != fk) {
+          rasterize(c, k, zx, zy, zw, zh, s.tt, s);
+          ray_mask(s.tt, zw, zh, s.kneed);
+        }
+        const TexelTri& use = k == fk ? ft : s.tt;
+        const std::vector<char>& kneed = s.kneed;
         const bool own_rays = opt_.normal_rays != NormalRays::view && k != fk;
         const bool face_rays = opt_.normal_rays == NormalRays::face_normal;
-        std::vector<Vec3> nrm_sum;
-        std::vector<int> nrm_hits;
+        std::vector<Vec3>& nrm_sum = s.nrm_sum;
+        std::vector<int>& nrm_hits = s.nrm_hits;
         if (own_rays) {
           const double bound = bound_for(c, k);
-          std::vector<Ray> kr;
-          std::vector<int> kt;
-          kr.reserve(nz * nsub);
-          kt.reserve(nz * nsub);
+          std::vector<Ray>& kr = s.kr;
+          std::vector<int>& kt = s.kt;
+          kr.clear();
+          kt.clear();
           for (std::size_t li = 0; li < nz; ++li) {
             const int t = use.tri[li];
             if (t < 0 || !kneed[li]) continue;
@@ -532,8 +594,8 @@ private:
               kt.push_back(static_cast<int>(li));
             }
           }
-          std::vector<RayHit> kh;
-          cast_nearest(kr, kh);
+          std::vector<RayHit>& kh = s.kh;
+          cast_nearest(kr, kh, s);
           nrm_sum.assign(nz, Vec3::Zero());
           nrm_hits.assign(nz, 0);
           for (std::size_t r = 0; r < kh.size(); ++r) {
@@ -613,6 +675,7 @@ private:
   std::vector<std::vector<std::uint8_t>> normal_valid_;
   std::atomic<long long> rays_{0}, covered_{0}, missed_{0}, dilated_{0};
   std::vector<std::atomic<long long>> missed_normal_;
+  ScratchPool pool_;
 };
 
 } // namespace
