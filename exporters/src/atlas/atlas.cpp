@@ -187,19 +187,24 @@ public:
     charts_.assign(chart_faces_.size(), ChartWork{});
     choose_cameras();
     // Blocks that fold along every view are dissolved into their quads.
+    // A kept chart has the same faces, triangles (in the same order) and so the same camera: only
+    // the new single-quad charts choose theirs.
     bool dissolved = false;
     std::vector<std::vector<int>> faces;
     std::vector<std::array<int, 4>> corners;
+    std::vector<int> kept_from; // new chart -> old chart it keeps, -1: a quad of a dissolved block
     for (int c = 0; c < n_charts(); ++c) {
       if (chart_faces_[c].size() > 1 && !charts_[c].one_to_one) {
         dissolved = true;
         for (int b : chart_faces_[c]) {
           faces.push_back({b});
           corners.push_back(quad_corners(b));
+          kept_from.push_back(-1);
         }
       } else {
         faces.push_back(chart_faces_[c]);
         corners.push_back(chart_corners_[c]);
+        kept_from.push_back(c);
       }
     }
     if (dissolved) {
@@ -207,8 +212,12 @@ public:
       chart_corners_ = std::move(corners);
       index_charts();
       group_triangles();
+      std::vector<ChartWork> old = std::move(charts_);
       charts_.assign(chart_faces_.size(), ChartWork{});
-      choose_cameras();
+      tbb::parallel_for(0, n_charts(), [&](int c) {
+        if (kept_from[c] >= 0) charts_[c] = std::move(old[kept_from[c]]);
+        else choose_camera(c);
+      });
     }
     const double density = choose_density();
     AtlasLayout layout;
