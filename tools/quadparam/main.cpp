@@ -8,9 +8,29 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
+#include <string>
+
+#include <unistd.h>
 
 namespace {
+
+// Transparent huge pages for malloc's large blocks: the pipeline's arrays (meshes, levels, maps,
+// ray batches) then take a fraction of the page faults and TLB misses (measured on the bunny:
+// convert 4.3-4.4 s -> 3.8-4.0 s, the hierarchy stage 0.95 s -> 0.6-0.75 s). glibc reads its
+// tunables once, at start-up, so the command runs itself again, once, with
+// glibc.malloc.hugetlb=1 added to GLIBC_TUNABLES; a user's own setting of that tunable is kept, and
+// where the kernel has no transparent huge pages the tunable does nothing. If the re-run cannot
+// start, the command goes on as it is.
+void use_huge_pages(char** argv) {
+  const char* set = std::getenv("GLIBC_TUNABLES");
+  std::string tunables = set ? set : "";
+  if (tunables.find("glibc.malloc.hugetlb") != std::string::npos) return;
+  tunables += tunables.empty() ? "glibc.malloc.hugetlb=1" : ":glibc.malloc.hugetlb=1";
+  if (setenv("GLIBC_TUNABLES", tunables.c_str(), 1) != 0) return;
+  execv("/proc/self/exe", argv);
+}
 
 void add_domain_options(CLI::App* cmd, qp_tool::RunSettings& s) {
   cmd->add_option("MESH", s.mesh, "input mesh (OBJ, PLY, OFF, STL, glTF, GLB)")->required();
@@ -36,6 +56,7 @@ void add_common_options(CLI::App* cmd, qp_tool::RunSettings& s) {
 } // namespace
 
 int main(int argc, char** argv) {
+  use_huge_pages(argv);
   qp_tool::install_interrupt_handler();
 
   CLI::App app{"quadparam: quad-domain parameterization, Catmull-Clark hierarchies and baked game/web assets "
