@@ -29,9 +29,12 @@ struct HierarchyOptions {
   //! vertex of the level face nearest to it onto itself, when no face around that vertex folds.
   //! This closes the gaps where the level bridges across a protrusion tip or a rim that no
   //! projected vertex reached (every level vertex lies on the input, the input between them need
-  //! not lie on the level). 0 passes: off.
+  //! not lie on the level). 0 passes: off. 0.0005 of the diagonal: measured against 0.001 on 14
+  //! scans, the Hausdorff distance drops on 9 (mountain_terrain 0.00252 -> 0.00230, fandisk
+  //! 0.00305 -> 0.00248, bunny 0.00404 -> 0.00344, fertility 0.00198 -> 0.00127) and rises on 2
+  //! (pipe 0.0127 -> 0.0134, springer 0.00406 -> 0.00439); RMS drops on 13.
   int cover_passes = 10;
-  double cover_distance = 0.001;
+  double cover_distance = 0.0005;
   LogCallback log;                //!< progress and per-level counts (may be empty)
 };
 
