@@ -256,8 +256,24 @@ private:
           }
         }
     };
-    for (std::size_t li = 0; li < tt.tri.size(); ++li)
-      if (tt.tri[li] >= 0) push_neighbours(li, frontier);
+    // Seeds: the texels without a triangle next to one with a triangle (the same set as queueing
+    // every covered texel's neighbours, found from the few uncovered texels).
+    for (int y = 0; y < zh; ++y)
+      for (int x = 0; x < zw; ++x) {
+        const std::size_t li = static_cast<std::size_t>(y) * zw + x;
+        if (tt.tri[li] >= 0) continue;
+        bool near = false;
+        for (int dy = -1; dy <= 1 && !near; ++dy)
+          for (int dx = -1; dx <= 1 && !near; ++dx) {
+            const int nx = x + dx, ny = y + dy;
+            if ((dx == 0 && dy == 0) || nx < 0 || ny < 0 || nx >= zw || ny >= zh) continue;
+            near = tt.tri[static_cast<std::size_t>(ny) * zw + nx] >= 0;
+          }
+        if (near) {
+          queued[li] = 1;
+          frontier.push_back(li);
+        }
+      }
     while (!frontier.empty()) {
       std::vector<int>& chosen = s.chosen;
       chosen.assign(frontier.size(), -1);
@@ -292,17 +308,22 @@ private:
   }
 
   // Texels that need rays: centre inside a triangle, or an 8-neighbour of one (bilinear support).
-  static void ray_mask(const TexelTri& tt, int zw, int zh, std::vector<char>& need) {
-    need.assign(tt.inside.size(), 0);
-    for (int y = 0; y < zh; ++y)
-      for (int x = 0; x < zw; ++x) {
-        if (!tt.inside[static_cast<std::size_t>(y) * zw + x]) continue;
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int nx = x + dx, ny = y + dy;
-            if (nx >= 0 && ny >= 0 && nx < zw && ny < zh) need[static_cast<std::size_t>(ny) * zw + nx] = 1;
-          }
-      }
+  // Texels that need rays: centre inside a triangle, or an 8-neighbour of one (bilinear support):
+  // the inside mask dilated by one texel, along rows then along columns.
+  static void ray_mask(const TexelTri& tt, int zw, int zh, std::vector<char>& need, std::vector<char>& rows) {
+    rows.assign(tt.inside.size(), 0);
+    for (int y = 0; y < zh; ++y) {
+      const char* in = &tt.inside[static_cast<std::size_t>(y) * zw];
+      char* out = &rows[static_cast<std::size_t>(y) * zw];
+      for (int x = 0; x < zw; ++x)
+        out[x] = in[x] | (x > 0 ? in[x - 1] : 0) | (x + 1 < zw ? in[x + 1] : 0);
+    }
+    need.resize(tt.inside.size());
+    for (int y = 0; y < zh; ++y) {
+      const std::size_t r = static_cast<std::size_t>(y) * zw;
+      for (int x = 0; x < zw; ++x)
+        need[r + x] = rows[r + x] | (y > 0 ? rows[r - zw + x] : 0) | (y + 1 < zh ? rows[r + zw + x] : 0);
+    }
   }
 
   Vec2 texel_pos(const LevelMesh& m, std::uint32_t v) const {
@@ -477,16 +498,18 @@ private:
     TexelTri& ft = s.ft;
     rasterize(c, fk, zx, zy, zw, zh, ft, s);
     std::vector<char>& fneed = s.fneed;
-    ray_mask(ft, zw, zh, fneed);
+    ray_mask(ft, zw, zh, fneed, s.queued);
     const double fbound = bound_for(c, fk);
     std::vector<Ray>& rays = s.rays;
     std::vector<int>& ray_texel = s.ray_texel;
     rays.clear();
     ray_texel.clear();
-    for (std::size_t li = 0; li < nz; ++li) {
+    for (int ly = 0; ly < zh; ++ly)
+      for (int lx = 0; lx < zw; ++lx) {
+      const std::size_t li = static_cast<std::size_t>(ly) * zw + lx;
       const int t = ft.tri[li];
       if (t < 0 || !fneed[li]) continue;
-      const int x = zx + static_cast<int>(li % zw), y = zy + static_cast<int>(li / zw);
+      const int x = zx + lx, y = zy + ly;
       const std::uint32_t* id = &fm.indices[3 * t];
       for (int s = 0; s < nsub; ++s) {
         const Vec2 q = Vec2(x, y) + sub_offset(s);
@@ -528,8 +551,10 @@ private:
       ++tex_hits[li];
     }
     long long covered = 0, missed = 0;
-    for (std::size_t li = 0; li < nz; ++li) {
-      const std::size_t ai = static_cast<std::size_t>(zy + li / zw) * W_ + (zx + li % zw);
+    for (int ly = 0; ly < zh; ++ly)
+      for (int lx = 0; lx < zw; ++lx) {
+      const std::size_t li = static_cast<std::size_t>(ly) * zw + lx;
+      const std::size_t ai = static_cast<std::size_t>(zy + ly) * W_ + (zx + lx);
       if (ft.inside[li]) {
         ++covered;
         if (tex_hits[li] == 0) ++missed;
@@ -554,7 +579,7 @@ private:
         const LevelMesh& m = lay_.levels[k];
         if (k != fk) {
           rasterize(c, k, zx, zy, zw, zh, s.tt, s);
-          ray_mask(s.tt, zw, zh, s.kneed);
+          ray_mask(s.tt, zw, zh, s.kneed, s.queued);
         }
         const TexelTri& use = k == fk ? ft : s.tt;
         const std::vector<char>& kneed = s.kneed;
@@ -568,10 +593,12 @@ private:
           std::vector<int>& kt = s.kt;
           kr.clear();
           kt.clear();
-          for (std::size_t li = 0; li < nz; ++li) {
+          for (int ly = 0; ly < zh; ++ly)
+            for (int lx = 0; lx < zw; ++lx) {
+            const std::size_t li = static_cast<std::size_t>(ly) * zw + lx;
             const int t = use.tri[li];
             if (t < 0 || !kneed[li]) continue;
-            const int x = zx + static_cast<int>(li % zw), y = zy + static_cast<int>(li / zw);
+            const int x = zx + lx, y = zy + ly;
             const std::uint32_t* id = &m.indices[3 * t];
             for (int s = 0; s < nsub; ++s) {
               Vec3 raw, cl = use.bary[li];
@@ -609,14 +636,16 @@ private:
         long long kmissed = 0;
         Image& img = res_.normal_per_level[k];
         auto& valid = normal_valid_[k];
-        for (std::size_t li = 0; li < nz; ++li) {
+        for (int ly = 0; ly < zh; ++ly)
+          for (int lx = 0; lx < zw; ++lx) {
+          const std::size_t li = static_cast<std::size_t>(ly) * zw + lx;
           const int t = use.tri[li];
           if (t < 0) continue;
           if (nh[li] == 0) {
             kmissed += use.inside[li] ? 1 : 0;
             continue;
           }
-          const int x = zx + static_cast<int>(li % zw), y = zy + static_cast<int>(li / zw);
+          const int x = zx + lx, y = zy + ly;
           const std::uint32_t* id = &m.indices[3 * t];
           const Vec3& cl = use.bary[li];
           Vec3 N = interp3(m.normals, id, cl);
