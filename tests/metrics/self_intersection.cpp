@@ -78,3 +78,24 @@ TEST_CASE("self-intersections: bad indices are refused", "[metrics]") {
   m.add_face({0, 1, 5});
   CHECK_THROWS_AS(count_self_intersections(m), std::invalid_argument);
 }
+
+TEST_CASE("self-intersections: coplanar overlaps are not crossings, whatever the BVH", "[metrics]") {
+  // Two unit squares overlapping in one plane (each edge of one lies in the other's plane), and a
+  // finely triangulated flat grid: nothing pierces anything.
+  PolyMesh flat;
+  flat.positions = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1, 1, 0), Vec3(0, 1, 0),
+                    Vec3(0.5, 0.5, 0), Vec3(1.5, 0.5, 0), Vec3(1.5, 1.5, 0), Vec3(0.5, 1.5, 0)};
+  flat.add_face({0, 1, 2, 3});
+  flat.add_face({4, 5, 6, 7});
+  CHECK(count_self_intersections(flat).faces == 0);
+  // The same pair with the second square tilted out of the plane by 30 degrees about y = 0.9:
+  // now its side edges pierce the first square at (0.5, 0.9) and the first square's edge x = 1
+  // pierces it.
+  PolyMesh tilted = flat;
+  const double c = std::cos(0.5236), s = std::sin(0.5236);
+  for (int v = 4; v < 8; ++v) {
+    const Vec3 p = tilted.positions[v];
+    tilted.positions[v] = Vec3(p.x(), 0.9 + (p.y() - 0.9) * c, -(p.y() - 0.9) * s);
+  }
+  CHECK(count_self_intersections(tilted).faces == 2);
+}

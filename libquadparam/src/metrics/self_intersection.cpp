@@ -93,13 +93,36 @@ SelfIntersections count_self_intersections(const PolyMesh& mesh, const SelfInter
   }
   out.edges_tested = static_cast<long long>(rays.size());
   // Every polygon a segment pierces, all along it (one traversal per segment): a pierced polygon
-  // that shares no vertex with a polygon containing the segment marks both.
+  // that shares no vertex with a polygon containing the segment marks both. Embree's candidates
+  // are checked in double precision: the segment's ends lie strictly on opposite sides of the
+  // triangle's plane (beyond 1e-9 of the segment's length) and the crossing point inside the
+  // triangle, so that a segment grazing a (nearly) coplanar triangle, whose single-precision hit
+  // depends on the BVH, is not a crossing (coplanar overlaps are not counted, see the header).
   std::vector<std::atomic<char>> hit_face(static_cast<std::size_t>(mesh.n_faces()));
   for (auto& h : hit_face) h.store(0, std::memory_order_relaxed);
+  auto pierces = [&](const Ray& r, int t) {
+    const auto& tri = tm.triangles[static_cast<std::size_t>(t)];
+    const Vec3& q0 = tm.positions[tri[0]];
+    const Vec3& q1 = tm.positions[tri[1]];
+    const Vec3& q2 = tm.positions[tri[2]];
+    const Vec3 n = (q1 - q0).cross(q2 - q0);
+    const double nn = n.norm();
+    if (!(nn > 0)) return false;
+    const Vec3 a = r.origin + r.tnear * r.dir, b = r.origin + r.tfar * r.dir;
+    const double da = n.dot(a - q0) / nn, db = n.dot(b - q0) / nn;
+    const double tol = 1e-9 * (b - a).norm();
+    if (!((da > tol && db < -tol) || (da < -tol && db > tol))) return false;
+    const Vec3 x = a + (da / (da - db)) * (b - a);
+    const double w0 = n.dot((q1 - x).cross(q2 - x)), w1 = n.dot((q2 - x).cross(q0 - x)), w2 = n.dot((q0 - x).cross(q1 - x));
+    return w0 >= 0 && w1 >= 0 && w2 >= 0;
+  };
   query.intersect_all(rays, [&](std::size_t i, int t) {
     const int g = tri_face[static_cast<std::size_t>(t)];
-    for (int f : {ray_face[i], ray_twin[i]})
-      if (f >= 0 && !shares_vertex(f, g)) {
+    const int f0 = ray_face[i], f1 = ray_twin[i];
+    const bool c0 = f0 >= 0 && !shares_vertex(f0, g), c1 = f1 >= 0 && !shares_vertex(f1, g);
+    if ((!c0 && !c1) || !pierces(rays[i], t)) return;
+    for (int f : {c0 ? f0 : -1, c1 ? f1 : -1})
+      if (f >= 0) {
         hit_face[static_cast<std::size_t>(f)].store(1, std::memory_order_relaxed);
         hit_face[static_cast<std::size_t>(g)].store(1, std::memory_order_relaxed);
       }
