@@ -13,6 +13,7 @@
 #include "hierarchy/multires_internal.h"
 #include "hierarchy/poly_adjacency.h"
 #include "internal/flip_rule.h"
+#include "internal/spatial_order.h"
 #include "internal/subdivision.h"
 
 #include <tbb/blocked_range.h>
@@ -430,6 +431,7 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
     sample_normal.push_back(input_face_normals_[t]);
   }
   const int n_in = static_cast<int>(sample_point.size());
+  const std::vector<std::uint32_t> sample_order = internal::spatial_order(sample_point);
   const int n_f = m.n_faces();
   std::vector<char> movable(m.n_vertices(), 0);
   for (int v = 0; v < m.n_vertices(); ++v) movable[v] = !fixed_[v] && !on_curve_[v] && !adj.boundary[v];
@@ -475,7 +477,8 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
     }
     const SurfaceQuery& level = *level_query;
     tbb::parallel_for(tbb::blocked_range<int>(0, n_in, 512), [&](const tbb::blocked_range<int>& r) {
-      for (int i = r.begin(); i != r.end(); ++i) {
+      for (int j = r.begin(); j != r.end(); ++j) {
+        const int i = static_cast<int>(sample_order[j]); // spatial order: the level's BVH stays in cache
         if (!all && !(sample_d[i] > limit) && !(sample_face[i] >= 0 && face_dirty[sample_face[i]])) continue;
         // a query bounded by the limit is quick and answers most samples
         ClosestPoint c = level.closest_point(sample_point[i], limit);

@@ -11,16 +11,17 @@
 #include "quadparam/metrics/surface_distance.h"
 
 #include "internal/flip_rule.h"
+#include "internal/spatial_order.h"
 #include "metrics/numpy_random.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <stdexcept>
-#include <unordered_map>
 
 namespace quadparam {
 
@@ -110,18 +111,24 @@ SurfaceSamples draw_samples(const TriangleMesh& input, const TriangleMesh& mesh,
 }
 
 // The closest point of q's surface to p. Most points lie within a small fraction of the diagonal
-// of the other surface: a query bounded by 2 % of it visits far fewer BVH nodes, and when it finds a
-// point that point is the global closest one. Points farther away are asked again without a bound.
+// of the other surface: a query bounded by 0.1 % of it (then 2 %) visits far fewer BVH nodes and
+// triangles, and when it finds a point that point is the global closest one. Points farther away
+// are asked again without a bound.
 // Same result either way.
 ClosestPoint closest_near_first(const SurfaceQuery& q, const Vec3& p, double diag) {
-  const ClosestPoint c = q.closest_point(p, 0.02 * diag);
-  return c.found() ? c : q.closest_point(p);
+  for (const double bound : {0.001, 0.02}) {
+    const ClosestPoint c = q.closest_point(p, bound * diag);
+    if (c.found()) return c;
+  }
+  return q.closest_point(p);
 }
 
 DirectedDistance directed(const std::vector<Vec3>& pts, const SurfaceQuery& q, double diag) {
   std::vector<double> d(pts.size());
+  const std::vector<std::uint32_t> order = internal::spatial_order(pts); // cache-friendly query order
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pts.size(), 1024), [&](const auto& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+    for (std::size_t j = r.begin(); j != r.end(); ++j) {
+      const std::size_t i = order[j];
       const ClosestPoint c = closest_near_first(q, pts[i], diag);
       d[i] = c.found() ? c.distance : 0.0;
     }
@@ -141,18 +148,22 @@ DirectedDistance directed(const std::vector<Vec3>& pts, const SurfaceQuery& q, d
   return out;
 }
 
+// Closed: every edge is used as often from its smaller vertex to its larger one as the other way
+// (the half-edges of each orientation, sorted, are the same multiset of edges).
 bool is_closed(const TriangleMesh& m) {
-  std::unordered_map<std::uint64_t, int> count;
-  count.reserve(m.triangles.size() * 3);
+  std::vector<std::uint64_t> up, down;
+  up.reserve(m.triangles.size() * 3 / 2 + 1);
+  down.reserve(m.triangles.size() * 3 / 2 + 1);
   for (const auto& t : m.triangles)
     for (int k = 0; k < 3; ++k) {
       const auto a = static_cast<std::uint32_t>(t[k]), b = static_cast<std::uint32_t>(t[(k + 1) % 3]);
       const std::uint64_t key = (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
-      count[key] += a < b ? 1 : -1;
+      (a < b ? up : down).push_back(key);
     }
-  for (const auto& [k, c] : count)
-    if (c != 0) return false; // an edge not matched by an opposite half-edge
-  return true;
+  if (up.size() != down.size()) return false;
+  tbb::parallel_sort(up.begin(), up.end());
+  tbb::parallel_sort(down.begin(), down.end());
+  return up == down;
 }
 
 } // namespace
