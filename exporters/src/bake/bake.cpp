@@ -307,7 +307,12 @@ private:
     }
   }
 
-  // Texels that need rays: centre inside a triangle, or an 8-neighbour of one (bilinear support).
+  // Calls f(li, lx, ly) for every texel of a zw x zh zone, row by row (li = ly * zw + lx).
+  template <class F> static void for_each_texel(int zw, int zh, F&& f) {
+    for (int ly = 0; ly < zh; ++ly)
+      for (int lx = 0; lx < zw; ++lx) f(static_cast<std::size_t>(ly) * zw + lx, lx, ly);
+  }
+
   // Texels that need rays: centre inside a triangle, or an 8-neighbour of one (bilinear support):
   // the inside mask dilated by one texel, along rows then along columns.
   static void ray_mask(const TexelTri& tt, int zw, int zh, std::vector<char>& need, std::vector<char>& rows) {
@@ -504,11 +509,9 @@ private:
     std::vector<int>& ray_texel = s.ray_texel;
     rays.clear();
     ray_texel.clear();
-    for (int ly = 0; ly < zh; ++ly)
-      for (int lx = 0; lx < zw; ++lx) {
-      const std::size_t li = static_cast<std::size_t>(ly) * zw + lx;
+    for_each_texel(zw, zh, [&](std::size_t li, int lx, int ly) {
       const int t = ft.tri[li];
-      if (t < 0 || !fneed[li]) continue;
+      if (t < 0 || !fneed[li]) return;
       const int x = zx + lx, y = zy + ly;
       const std::uint32_t* id = &fm.indices[3 * t];
       for (int s = 0; s < nsub; ++s) {
@@ -532,7 +535,7 @@ private:
         rays.push_back(r);
         ray_texel.push_back(static_cast<int>(li));
       }
-    }
+    });
     std::vector<RayHit>& hits = s.hits;
     cast_nearest(rays, hits, s);
 
@@ -551,15 +554,13 @@ private:
       ++tex_hits[li];
     }
     long long covered = 0, missed = 0;
-    for (int ly = 0; ly < zh; ++ly)
-      for (int lx = 0; lx < zw; ++lx) {
-      const std::size_t li = static_cast<std::size_t>(ly) * zw + lx;
+    for_each_texel(zw, zh, [&](std::size_t li, int lx, int ly) {
       const std::size_t ai = static_cast<std::size_t>(zy + ly) * W_ + (zx + lx);
       if (ft.inside[li]) {
         ++covered;
         if (tex_hits[li] == 0) ++missed;
       }
-      if (tex_hits[li] == 0) continue;
+      if (tex_hits[li] == 0) return;
       if (opt_.color) {
         write_rgb(res_.color, ai, tex_color[li] / tex_hits[li]);
         color_valid_[ai] = 1;
@@ -569,7 +570,7 @@ private:
         write_rgb(res_.object_normal, ai, n * 0.5 + Vec3::Constant(0.5));
         object_valid_[ai] = 1;
       }
-    }
+    });
     covered_ += covered;
     missed_ += missed;
 
@@ -593,11 +594,9 @@ private:
           std::vector<int>& kt = s.kt;
           kr.clear();
           kt.clear();
-          for (int ly = 0; ly < zh; ++ly)
-            for (int lx = 0; lx < zw; ++lx) {
-            const std::size_t li = static_cast<std::size_t>(ly) * zw + lx;
+          for_each_texel(zw, zh, [&](std::size_t li, int lx, int ly) {
             const int t = use.tri[li];
-            if (t < 0 || !kneed[li]) continue;
+            if (t < 0 || !kneed[li]) return;
             const int x = zx + lx, y = zy + ly;
             const std::uint32_t* id = &m.indices[3 * t];
             for (int s = 0; s < nsub; ++s) {
@@ -620,7 +619,7 @@ private:
               kr.push_back(r);
               kt.push_back(static_cast<int>(li));
             }
-          }
+          });
           std::vector<RayHit>& kh = s.kh;
           cast_nearest(kr, kh, s);
           nrm_sum.assign(nz, Vec3::Zero());
@@ -636,14 +635,12 @@ private:
         long long kmissed = 0;
         Image& img = res_.normal_per_level[k];
         auto& valid = normal_valid_[k];
-        for (int ly = 0; ly < zh; ++ly)
-          for (int lx = 0; lx < zw; ++lx) {
-          const std::size_t li = static_cast<std::size_t>(ly) * zw + lx;
+        for_each_texel(zw, zh, [&](std::size_t li, int lx, int ly) {
           const int t = use.tri[li];
-          if (t < 0) continue;
+          if (t < 0) return;
           if (nh[li] == 0) {
             kmissed += use.inside[li] ? 1 : 0;
-            continue;
+            return;
           }
           const int x = zx + lx, y = zy + ly;
           const std::uint32_t* id = &m.indices[3 * t];
@@ -664,7 +661,7 @@ private:
           const std::size_t ai = static_cast<std::size_t>(y) * W_ + x;
           write_rgb(img, ai, ts * 0.5 + Vec3::Constant(0.5));
           valid[ai] = 1;
-        }
+        });
         missed_normal_[k] += kmissed;
         dilate_image(img, valid, zx, zy, zw, zh);
       }
