@@ -3,6 +3,7 @@
 #include "quadparam/metrics/self_intersection.h"
 
 #include "quadparam/mesh/surface_query.h"
+#include "quadparam/metrics/surface_distance.h"
 
 #include <tbb/parallel_sort.h>
 
@@ -18,18 +19,11 @@ SelfIntersections count_self_intersections(const PolyMesh& mesh, const SelfInter
   SelfIntersections out;
   for (int v : mesh.face_vertices)
     if (v < 0 || v >= mesh.n_vertices()) throw std::invalid_argument("count_self_intersections: vertex index out of range");
-  TriangleMesh tm;
-  tm.positions = mesh.positions;
-  std::vector<int> tri_face;
-  tm.triangles.reserve(mesh.face_vertices.size());
-  tri_face.reserve(mesh.face_vertices.size());
-  for (int f = 0; f < mesh.n_faces(); ++f) {
-    const auto fv = mesh.face(f);
-    for (std::size_t k = 1; k + 1 < fv.size(); ++k) {
-      tm.triangles.push_back({fv[0], fv[k], fv[k + 1]});
-      tri_face.push_back(f);
-    }
-  }
+  const TriangleMesh tm = triangulate(mesh); // fans (0, k, k + 1), face by face
+  std::vector<int> tri_face; // fan triangle -> its polygon
+  tri_face.reserve(tm.triangles.size());
+  for (int f = 0; f < mesh.n_faces(); ++f)
+    for (int k = 2; k < mesh.face_size(f); ++k) tri_face.push_back(f);
   if (tm.triangles.empty()) return out;
   const SurfaceQuery query(tm, SurfaceQuery::Build::fast); // one pass of rays: a quick build pays
   // Face f shares a vertex with face g: compared through the polygons' vertex lists.
