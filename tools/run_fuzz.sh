@@ -92,8 +92,22 @@ for t in "${targets[@]}"; do
     result="corpus-replay-failed"
     tail -40 "$log.replay" >&2
   elif ! "$bin" "${common[@]}" "${budget[@]}" "${dirs[@]}" >"$log" 2>&1; then
-    result="finding"
-    grep -E "ERROR|SUMMARY|FUZZ FINDING|Test unit written" "$log" >&2 || tail -40 "$log" >&2
+    # LeakSanitizer's exit-time tracer itself sometimes crashes on a loaded machine ("Tracer caught
+    # signal 11 ... LeakSanitizer has encountered a fatal error", after every run has finished; the
+    # artifact libFuzzer then writes is the empty input). Such a campaign runs once more (the same
+    # inputs in reproducible mode) and must then pass; any other failure is a finding.
+    retry=0
+    if grep -q "LeakSanitizer has encountered a fatal error" "$log"; then
+      retry=1
+      if [ "${QUADPARAM_FUZZ_REPRODUCIBLE:-0}" = 1 ]; then rm -rf "$work"; mkdir -p "$work"; fi
+    fi
+    if [ "$retry" = 1 ] && "$bin" "${common[@]}" "${budget[@]}" "${dirs[@]}" >"$log.retry" 2>&1; then
+      echo "run_fuzz: $t: LeakSanitizer's tracer crashed at exit; the campaign ran again and passed" >&2
+      mv "$log.retry" "$log"
+    else
+      result="finding"
+      grep -E "ERROR|SUMMARY|FUZZ FINDING|Test unit written" "$log" >&2 || tail -40 "$log" >&2
+    fi
   fi
   execs="$(grep -h 'stat::number_of_executed_units' "$log" 2>/dev/null | awk '{print $2}' | tail -1)"
   rate="$(grep -h 'stat::average_exec_per_sec' "$log" 2>/dev/null | awk '{print $2}' | tail -1)"
