@@ -16,7 +16,8 @@ target_include_directories(quadparam
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(quadparam
   PUBLIC Eigen3::Eigen
-  PRIVATE TBB::tbb OpenMeshCore OpenMeshTools quadparam_opensubdiv embree quadparam_tinygltf ${CMAKE_DL_LIBS})
+  PRIVATE TBB::tbb OpenMeshCore OpenMeshTools quadparam_opensubdiv embree quadparam_tinygltf quadparam_deflate
+          ${CMAKE_DL_LIBS})
 quadparam_target_defaults(quadparam)
 
 # Image codecs: OpenImageIO behind a module opened on first use (src/internal/image_backend.h), built

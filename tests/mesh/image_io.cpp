@@ -52,6 +52,37 @@ TEST_CASE("png round trip through a file and memory is lossless, alpha unassocia
   CHECK(encode_image(im, "png") == bytes);
 }
 
+TEST_CASE("png encoder: every filter choice and level decodes to the same pixels, RGB when opaque", "[mesh][image]") {
+  Image noisy = gradient(45, 17);
+  std::uint32_t state = 12345;
+  for (std::size_t i = 0; i < noisy.rgba.size(); ++i) {
+    state = state * 1664525u + 1013904223u;
+    if (i % 4 != 3 && (state >> 28) == 0) noisy.rgba[i] = static_cast<std::uint8_t>(state >> 20);
+  }
+  Image opaque = noisy;
+  for (std::size_t i = 3; i < opaque.rgba.size(); i += 4) opaque.rgba[i] = 255;
+  for (const Image* im : {&noisy, &opaque}) {
+    std::vector<std::uint8_t> smallest;
+    for (int filter : {0x08, 0x10, 0x20, 0x40, 0x80, 0xF8, 0}) {
+      for (int level : {0, 1, 9}) {
+        INFO("filter " << filter << " level " << level << (im == &opaque ? " opaque" : " with alpha"));
+        const std::vector<std::uint8_t> bytes = encode_image(*im, "png", {.png_compression = level, .png_filter = filter});
+        REQUIRE(bytes.size() > 33);
+        CHECK(bytes[25] == (im == &opaque ? 2 : 6)); // IHDR colour type
+        const Image back = decode_image(bytes, "memory");
+        REQUIRE(back.width == im->width);
+        REQUIRE(back.height == im->height);
+        CHECK(back.rgba == im->rgba);
+        if (level == 9 && (smallest.empty() || bytes.size() < smallest.size())) smallest = bytes;
+      }
+    }
+    // Level 0 stores: at least the raw scanlines.
+    const std::size_t raw = static_cast<std::size_t>(im->height) * (1 + im->width * (im == &opaque ? 3 : 4));
+    CHECK(encode_image(*im, "png", {.png_compression = 0}).size() > raw);
+    CHECK(smallest.size() < raw);
+  }
+}
+
 TEST_CASE("jpeg round trip is close and opaque", "[mesh][image]") {
   Image im = gradient(64, 48);
   for (std::size_t i = 3; i < im.rgba.size(); i += 4) im.rgba[i] = 255;

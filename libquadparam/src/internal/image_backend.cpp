@@ -2,6 +2,8 @@
 // OpenImageIO module (see image_backend.h for why it is a module).
 #include "internal/image_backend.h"
 
+#include "internal/png_encoder.h"
+
 #include <dlfcn.h>
 
 #include <algorithm>
@@ -91,13 +93,15 @@ Image decode_image(std::span<const std::uint8_t> bytes, const std::string& what,
 std::vector<std::uint8_t> encode_image(const Image& image, const std::string& format, const ImageWriteOptions& options) {
   internal::check_image_arg(image);
   const std::string fmt = internal::normalized_format(format);
+  if (fmt == "png") return internal::encode_png(image, options);
   return internal::image_backend().encode_image(image, fmt, options);
 }
 
 void write_image(const std::string& path, const Image& image, const ImageWriteOptions& options) {
   internal::check_image_arg(image);
   const std::string fmt = internal::normalized_format(std::filesystem::path(path).extension().string());
-  const std::vector<std::uint8_t> bytes = internal::image_backend().encode_image(image, fmt, options);
+  const std::vector<std::uint8_t> bytes =
+      fmt == "png" ? internal::encode_png(image, options) : internal::image_backend().encode_image(image, fmt, options);
   std::ofstream f(path, std::ios::binary | std::ios::trunc);
   if (!f) throw ProcessingError(path + ": cannot open for writing");
   f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));

@@ -5,9 +5,10 @@
 //! Every image enters the library as an Image: RGBA, 8 bits per channel, sRGB-encoded colour, row 0
 //! at the top. Any format OpenImageIO reads is accepted; grey and grey+alpha images are expanded,
 //! RGB gets an opaque alpha, extra channels are dropped, high-bit-depth integer data is rescaled
-//! and floating-point (linear) data is encoded to sRGB. The implementation is the only file that
-//! includes OpenImageIO (src/internal/oiio_image.cpp, a module loaded on first use: see
-//! src/internal/image_backend.h).
+//! and floating-point (linear) data is encoded to sRGB. Reading, decoding and JPEG encoding go
+//! through OpenImageIO (src/internal/oiio_image.cpp, the only file that includes it, a module loaded
+//! on first use: see src/internal/image_backend.h); PNG encoding is the library's own
+//! (src/internal/png_encoder.cpp, libdeflate) and needs no module.
 //!
 //! Untrusted input: the size an image header claims is checked against ImageReadOptions before
 //! anything is allocated for the pixels.
@@ -34,11 +35,12 @@ struct ImageReadOptions {
 
 //! Options of write_image() and encode_image().
 struct ImageWriteOptions {
-  //! zlib level for PNG, 0 (store) .. 9 (smallest); 1 is fast with most of the gain.
+  //! DEFLATE level for PNG, 0 (stored) .. 9 (smallest); 1 is fast with most of the gain.
   int png_compression = 1;
-  //! libpng row filters allowed (PNG_FILTER_* bits: none 0x08, sub 0x10, up 0x20, avg 0x40,
-  //! paeth 0x80); 0 leaves libpng's default (all five, chosen per row). Default "up": on baked
-  //! normal atlases 3 % larger than libpng's per-row choice in two thirds of the time.
+  //! PNG row filters allowed (libpng's PNG_FILTER_* bits: none 0x08, sub 0x10, up 0x20, avg 0x40,
+  //! paeth 0x80): one bit = that filter on every row; several bits, or 0 = all five, = per row the
+  //! allowed filter with the smallest sum of absolute filtered bytes. Default "up": on baked normal
+  //! atlases a few percent larger than the per-row choice in a fraction of the time.
   int png_filter = 0x20;
   //! JPEG quality 1 .. 100.
   int jpeg_quality = 92;
