@@ -12,6 +12,7 @@
 #include <exception>
 #include <string>
 
+#include <malloc.h>
 #include <unistd.h>
 
 namespace {
@@ -30,6 +31,17 @@ void use_huge_pages(char** argv) {
   tunables += tunables.empty() ? "glibc.malloc.hugetlb=1" : ":glibc.malloc.hugetlb=1";
   if (setenv("GLIBC_TUNABLES", tunables.c_str(), 1) != 0) return;
   execv("/proc/self/exe", argv);
+}
+
+// Large blocks stay in malloc's heap after they are freed instead of going back to the kernel and
+// being faulted in (and zeroed) again by the next stage: the stages allocate and free arrays of
+// tens of megabytes in turn (ray batches, per-level maps, distance samples). Blocks up to 32 MiB
+// come from the heap (glibc's default moves the mmap threshold up to that only after a free), and
+// the heap top is returned to the kernel only beyond 1 GiB of free space. Measured on the bunny:
+// minor page faults 37,500-41,400 -> 30,200-31,500, system time 0.60-1.06 s -> 0.51-0.62 s.
+void keep_freed_memory() {
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
 }
 
 void add_domain_options(CLI::App* cmd, qp_tool::RunSettings& s) {
@@ -57,6 +69,7 @@ void add_common_options(CLI::App* cmd, qp_tool::RunSettings& s) {
 
 int main(int argc, char** argv) {
   use_huge_pages(argv);
+  keep_freed_memory();
   qp_tool::install_interrupt_handler();
 
   CLI::App app{"quadparam: quad-domain parameterization, Catmull-Clark hierarchies and baked game/web assets "

@@ -108,15 +108,68 @@ LogCallback progress_log(Progress& progress) {
   };
 }
 
+//! The export stage: encodes the atlases (both cores) and writes the textures, glTF 2.0 with LODs and
+//! USD into the staging folder. layout's level meshes are moved into the assets.
+void export_assets(const RunSettings& s, const Hierarchy& hierarchy, AtlasLayout& layout, const BakeResult& baked,
+                   OutputDir& out, Progress& progress, json& timings) {
+  progress.stage("export");
+  Timer t_export;
+  AssetContent content;
+  content.roughness = static_cast<float>(s.roughness);
+  content.up_axis = (s.up_axis == "Z" || s.up_axis == "z") ? UpAxis::z : UpAxis::y;
+  content.unit_scale = s.unit_scale;
+  content.base = hierarchy.levels[0];
+  // Encode every atlas in parallel (both cores), fast PNG compression.
+  const int n_normal = static_cast<int>(baked.normal_per_level.size());
+  content.normal_maps.resize(n_normal);
+  const std::string color_format = s.texture_format == "jpg" ? "jpg" : "png";
+  tbb::parallel_for(-1, n_normal, [&](int i) {
+    if (i < 0) {
+      content.color.bytes = encode_image(baked.color, color_format);
+      content.color.mime_type = color_format == "jpg" ? "image/jpeg" : "image/png";
+    } else {
+      content.normal_maps[i].bytes = encode_image(baked.normal_per_level[i], "png");
+      content.normal_maps[i].mime_type = "image/png";
+    }
+  });
+  content.levels = std::move(layout.levels);
+  const auto textures = write_texture_files(content, out.staging());
+  out.adopt(textures);
+  // glTF and USD files are independent: written concurrently, adopted in a fixed order.
+  std::vector<std::string> gltf_files, usd_files;
+  tbb::parallel_invoke(
+      [&] {
+        if (!wants(s, "glb") && !wants(s, "gltf")) return;
+        GltfOptions gltf_options;
+        gltf_options.write_glb = wants(s, "glb");
+        gltf_options.write_lod_files = wants(s, "glb");
+        gltf_options.write_gltf = wants(s, "gltf");
+        gltf_options.write_texture_files = false; // written once above
+        gltf_options.compress = s.compress;
+        gltf_files = write_gltf_assets(content, out.staging(), gltf_options).files;
+      },
+      [&] {
+        if (!wants(s, "usdz") && !wants(s, "usda")) return;
+        UsdOptions usd_options;
+        usd_options.write_usdz = wants(s, "usdz");
+        usd_options.write_usda = wants(s, "usda");
+        usd_files = write_usd_assets(content, out.staging(), usd_options).files;
+      });
+  out.adopt(gltf_files);
+  out.adopt(usd_files);
+  timings["export"] = t_export.seconds();
+}
+
 } // namespace
 
 int run_pipeline(const RunSettings& s) {
   const int n_threads = s.threads > 0 ? s.threads : static_cast<int>(tbb::info::default_concurrency());
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, n_threads);
   Timer total;
-  // convert always writes images: the image codecs (about half a second of shared-library start-up)
-  // load on a plain thread beside the domain stage, started once the mesh is read (the dynamic
-  // loader's lock would stall the reader); joined when run_pipeline returns.
+  // PNG atlases need no codec module (the library encodes PNG itself); a JPEG colour atlas does: the
+  // image codecs (about half a second of shared-library start-up) then load on a plain thread beside
+  // the domain stage, started once the mesh is read (the dynamic loader's lock would stall the
+  // reader); joined when run_pipeline returns. A textured input has loaded them already.
   std::jthread image_codecs;
   Progress progress(s.quiet, s.convert ? 5 : 2);
   json report;
@@ -137,7 +190,7 @@ int run_pipeline(const RunSettings& s) {
     return 2;
   }
   const TriangleMesh& mesh = loaded.mesh;
-  if (s.convert) image_codecs = std::jthread([] { preload_image_io(); });
+  if (s.convert && s.texture_format == "jpg") image_codecs = std::jthread([] { preload_image_io(); });
   if (features.dropped > 0)
     progress.warn(s.features_file + ": " + std::to_string(features.dropped) +
                   " feature edges dropped (their vertices were merged or removed by repairs)");
@@ -176,8 +229,9 @@ int run_pipeline(const RunSettings& s) {
       const Hierarchy hierarchy = build_hierarchy(mesh, surface, domain, hierarchy_options);
       timings["hierarchy"] = t_hier.seconds();
       // The hierarchy's files (level{k}.obj, hierarchy.qph) and its distance measures need nothing
-      // from the atlas and the bake: they run beside them, filling the cores the atlas's serial
-      // parts leave idle. timings_s.metrics is that side task's own duration (concurrent with bake).
+      // from the atlas, the bake and the export: they run beside them, filling the cores their
+      // serial parts leave idle. timings_s.metrics is that side task's own duration (concurrent
+      // with bake and export).
       std::vector<std::string> level_paths;
       for (int k = 0; k < hierarchy.n_levels(); ++k)
         level_paths.push_back(out.stage("level" + std::to_string(k) + ".obj").string());
@@ -217,8 +271,11 @@ int run_pipeline(const RunSettings& s) {
         // estimated by the scanning software: those inputs bake their geometry's smooth normals.
         bake_options.use_input_normals = loaded.report.format == "gltf" || loaded.report.format == "glb";
         baked = bake_textures(mesh, surface, layout, bake_options);
+        report["atlas"] = atlas_block(layout, baked);
+        timings["bake"] = t_bake.seconds();
+        export_assets(s, hierarchy, layout, baked, out, progress, timings);
       } catch (...) {
-        try { // the side task uses this frame's objects; the bake's error is the one reported
+        try { // the side task uses this frame's objects; the bake's or export's error is the one reported
           side.wait();
         } catch (...) {
         }
@@ -226,57 +283,7 @@ int run_pipeline(const RunSettings& s) {
       }
       side.wait(); // rethrows what the side task threw
       report["hierarchy"] = hierarchy_block(hierarchy, distance, self_intersections);
-      report["atlas"] = atlas_block(layout, baked);
-      timings["bake"] = t_bake.seconds();
       timings["metrics"] = side_seconds;
-
-      // --- export: textures, glTF 2.0 with LODs, USD ------------------------------------------
-      progress.stage("export");
-      Timer t_export;
-      AssetContent content;
-      content.roughness = static_cast<float>(s.roughness);
-      content.up_axis = (s.up_axis == "Z" || s.up_axis == "z") ? UpAxis::z : UpAxis::y;
-      content.unit_scale = s.unit_scale;
-      content.base = hierarchy.levels[0];
-      // Encode every atlas in parallel (both cores), fast PNG compression.
-      const int n_normal = static_cast<int>(baked.normal_per_level.size());
-      content.normal_maps.resize(n_normal);
-      const std::string color_format = s.texture_format == "jpg" ? "jpg" : "png";
-      tbb::parallel_for(-1, n_normal, [&](int i) {
-        if (i < 0) {
-          content.color.bytes = encode_image(baked.color, color_format);
-          content.color.mime_type = color_format == "jpg" ? "image/jpeg" : "image/png";
-        } else {
-          content.normal_maps[i].bytes = encode_image(baked.normal_per_level[i], "png");
-          content.normal_maps[i].mime_type = "image/png";
-        }
-      });
-      content.levels = std::move(layout.levels);
-      const auto textures = write_texture_files(content, out.staging());
-      out.adopt(textures);
-      // glTF and USD files are independent: written concurrently, adopted in a fixed order.
-      std::vector<std::string> gltf_files, usd_files;
-      tbb::parallel_invoke(
-          [&] {
-            if (!wants(s, "glb") && !wants(s, "gltf")) return;
-            GltfOptions gltf_options;
-            gltf_options.write_glb = wants(s, "glb");
-            gltf_options.write_lod_files = wants(s, "glb");
-            gltf_options.write_gltf = wants(s, "gltf");
-            gltf_options.write_texture_files = false; // written once above
-            gltf_options.compress = s.compress;
-            gltf_files = write_gltf_assets(content, out.staging(), gltf_options).files;
-          },
-          [&] {
-            if (!wants(s, "usdz") && !wants(s, "usda")) return;
-            UsdOptions usd_options;
-            usd_options.write_usdz = wants(s, "usdz");
-            usd_options.write_usda = wants(s, "usda");
-            usd_files = write_usd_assets(content, out.staging(), usd_options).files;
-          });
-      out.adopt(gltf_files);
-      out.adopt(usd_files);
-      timings["export"] = t_export.seconds();
     }
   } catch (const InputError& e) {
     std::fprintf(stderr, "Error: %s\n", e.what());

@@ -21,6 +21,12 @@ namespace {
 
 double cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
 
+// A component in [-1, 1] stored as (v * 0.5 + 0.5) in 8 bits.
+std::uint8_t unit_to_byte(float v) {
+  const float c = std::clamp(v * 0.5f + 0.5f, 0.0f, 1.0f) * 255.0f + 0.5f;
+  return static_cast<std::uint8_t>(std::min(255.0f, c));
+}
+
 std::uint8_t to_byte(double v) {
   const double c = std::clamp(v, 0.0, 1.0) * 255.0 + 0.5;
   return static_cast<std::uint8_t>(std::min(255.0, c));
@@ -635,6 +641,7 @@ private:
         long long kmissed = 0;
         Image& img = res_.normal_per_level[k];
         auto& valid = normal_valid_[k];
+        const Eigen::Vector3f view_f = ch.view.cast<float>();
         for_each_texel(zw, zh, [&](std::size_t li, int lx, int ly) {
           const int t = use.tri[li];
           if (t < 0) return;
@@ -644,22 +651,31 @@ private:
           }
           const int x = zx + lx, y = zy + ly;
           const std::uint32_t* id = &m.indices[3 * t];
-          const Vec3& cl = use.bary[li];
-          Vec3 N = interp3(m.normals, id, cl);
-          N = N.norm() > 0 ? Vec3(N.normalized()) : ch.view;
-          Vec3 T = interp3(m.tangents, id, cl);
+          // Single precision (the map stores 8 bits), one square root per normalization.
+          const Eigen::Vector3f b = use.bary[li].cast<float>();
+          Eigen::Vector3f N = b[0] * m.normals[id[0]] + b[1] * m.normals[id[1]] + b[2] * m.normals[id[2]];
+          const float nn = N.squaredNorm();
+          N = nn > 0 ? Eigen::Vector3f(N * (1 / std::sqrt(nn))) : view_f;
+          Eigen::Vector3f T = b[0] * m.tangents[id[0]].head<3>() + b[1] * m.tangents[id[1]].head<3>() +
+                              b[2] * m.tangents[id[2]].head<3>();
           T -= N * N.dot(T);
-          if (!(T.norm() > 1e-12)) {
-            T = m.tangents[id[0]].head<3>().cast<double>();
+          float tt = T.squaredNorm();
+          if (!(tt > 1e-24f)) {
+            T = m.tangents[id[0]].head<3>();
             T -= N * N.dot(T);
+            tt = T.squaredNorm();
           }
-          T.normalize();
-          const double w = m.tangents[id[0]].w() < 0 ? -1.0 : 1.0;
-          const Vec3 B = N.cross(T) * w;
-          const Vec3 n = ns[li].normalized();
-          const Vec3 ts(n.dot(T), n.dot(B), n.dot(N));
+          if (tt > 0) T *= 1 / std::sqrt(tt);
+          const Eigen::Vector3f B = N.cross(T) * (m.tangents[id[0]].w() < 0 ? -1.0f : 1.0f);
+          Eigen::Vector3f n = ns[li].cast<float>();
+          const float len2 = n.squaredNorm();
+          if (len2 > 0) n *= 1 / std::sqrt(len2);
           const std::size_t ai = static_cast<std::size_t>(y) * W_ + x;
-          write_rgb(img, ai, ts * 0.5 + Vec3::Constant(0.5));
+          std::uint8_t* px = &img.rgba[4 * ai];
+          px[0] = unit_to_byte(n.dot(T));
+          px[1] = unit_to_byte(n.dot(B));
+          px[2] = unit_to_byte(n.dot(N));
+          px[3] = 255;
           valid[ai] = 1;
         });
         missed_normal_[k] += kmissed;
