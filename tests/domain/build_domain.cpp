@@ -115,6 +115,17 @@ TEST_CASE("domain is identical at 1 and 2 threads", "[domain]") {
   check_valid(m, c);
 }
 
+TEST_CASE("domain over the caller's surface queries equals the one that builds its own", "[domain]") {
+  const TriangleMesh m = qptest::make_torus(64, 32);
+  const Domain a = build_domain(m);
+  const SurfaceQuery surface(m);
+  const Domain b = build_domain(m, surface);
+  CHECK(a.coarse.positions == b.coarse.positions);
+  CHECK(a.base.positions == b.base.positions);
+  CHECK(a.base.face_vertices == b.base.face_vertices);
+  CHECK(a.triangle_base_face == b.triangle_base_face);
+}
+
 TEST_CASE("target patches steers the number of coarse faces", "[domain]") {
   const TriangleMesh m = qptest::make_icosphere(5);
   DomainOptions opt;

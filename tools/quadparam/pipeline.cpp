@@ -211,7 +211,8 @@ int run_pipeline(const RunSettings& s) {
     domain_options.extract_faces = s.extract_faces;
     domain_options.seed = s.seed;
     domain_options.log = progress_log(progress);
-    const Domain domain = build_domain(mesh, domain_options);
+    const SurfaceQuery surface(mesh); // one scene per input: domain, hierarchy, metrics, bake
+    const Domain domain = build_domain(mesh, surface, domain_options);
     timings["domain"] = t_domain.seconds();
     write_obj(out.stage("coarse.obj").string(), domain.coarse, "quadparam coarse mesh M_B");
     write_obj(out.stage("domain.obj").string(), domain.base, "quadparam quad domain M_H0");
@@ -222,7 +223,6 @@ int run_pipeline(const RunSettings& s) {
       // --- hierarchy: progressive resampling + multiresolution analysis (§4.2-§4.3) -----------
       progress.stage("hierarchy");
       Timer t_hier;
-      const SurfaceQuery surface(mesh); // one scene per input, shared by projection, metrics, bake
       HierarchyOptions hierarchy_options;
       hierarchy_options.levels = s.levels;
       hierarchy_options.log = progress_log(progress);

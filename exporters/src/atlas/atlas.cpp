@@ -927,6 +927,7 @@ double atlas_coverage(const LevelMesh& mesh, int width, int height, long long* o
       }
       const double d = cross2(p[1] - p[0], p[2] - p[0]);
       if (std::abs(d) < 1e-14) continue;
+      const double inv_d = 1 / d;
       const int x0 = std::max(0, static_cast<int>(std::floor(std::min({p[0].x(), p[1].x(), p[2].x()}) - 0.5)));
       const int x1 = std::min(width - 1, static_cast<int>(std::ceil(std::max({p[0].x(), p[1].x(), p[2].x()}) - 0.5)));
       const int y0 = std::max(0, static_cast<int>(std::floor(std::min({p[0].y(), p[1].y(), p[2].y()}) - 0.5)));
@@ -934,8 +935,8 @@ double atlas_coverage(const LevelMesh& mesh, int width, int height, long long* o
       for (int y = y0; y <= y1; ++y)
         for (int x = x0; x <= x1; ++x) {
           const Vec2 q(x + 0.5, y + 0.5);
-          const double w1 = cross2(q - p[0], p[2] - p[0]) / d;
-          const double w2 = cross2(p[1] - p[0], q - p[0]) / d;
+          const double w1 = cross2(q - p[0], p[2] - p[0]) * inv_d;
+          const double w2 = cross2(p[1] - p[0], q - p[0]) * inv_d;
           const double w0 = 1 - w1 - w2;
           const double eps = 1e-6; // strictly inside: texel centres on shared edges count once at most
           if (w0 > eps && w1 > eps && w2 > eps) {

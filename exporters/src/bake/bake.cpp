@@ -223,6 +223,7 @@ private:
       for (int j = 0; j < 3; ++j) p[j] = texel_pos(m, m.indices[3 * t + j]);
       const double d = cross2(p[1] - p[0], p[2] - p[0]);
       if (std::abs(d) < 1e-14) continue;
+      const double inv_d = 1 / d;
       const int x0 = std::max(zx, static_cast<int>(std::floor(std::min({p[0].x(), p[1].x(), p[2].x()}) - 0.5)));
       const int x1 = std::min(zx + zw - 1, static_cast<int>(std::ceil(std::max({p[0].x(), p[1].x(), p[2].x()}) - 0.5)));
       const int y0 = std::max(zy, static_cast<int>(std::floor(std::min({p[0].y(), p[1].y(), p[2].y()}) - 0.5)));
@@ -232,8 +233,8 @@ private:
           const std::size_t li = static_cast<std::size_t>(y - zy) * zw + (x - zx);
           if (tt.tri[li] >= 0) continue;
           const Vec2 q(x + 0.5, y + 0.5);
-          const double w1 = cross2(q - p[0], p[2] - p[0]) / d;
-          const double w2 = cross2(p[1] - p[0], q - p[0]) / d;
+          const double w1 = cross2(q - p[0], p[2] - p[0]) * inv_d;
+          const double w2 = cross2(p[1] - p[0], q - p[0]) * inv_d;
           const double w0 = 1 - w1 - w2;
           const double eps = -1e-9;
           if (w0 >= eps && w1 >= eps && w2 >= eps) {

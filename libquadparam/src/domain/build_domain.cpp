@@ -69,14 +69,26 @@ Segmentation segment(const TriangleMesh& mesh, const MeshTopology& topo, const C
 
 } // namespace
 
-Domain build_domain(const TriangleMesh& input, const DomainOptions& opt) {
-  const auto t_start = std::chrono::steady_clock::now();
+namespace {
+void check_input(const TriangleMesh& input) {
   if (input.triangles.empty() || input.positions.empty())
     throw ProcessingError("domain: the mesh has no triangles");
   for (const auto& tri : input.triangles)
     for (int v : tri)
       if (v < 0 || v >= static_cast<int>(input.positions.size()))
         throw std::invalid_argument("domain: triangle vertex index out of range");
+}
+} // namespace
+
+Domain build_domain(const TriangleMesh& input, const DomainOptions& opt) {
+  check_input(input);
+  const SurfaceQuery surface(input);
+  return build_domain(input, surface, opt);
+}
+
+Domain build_domain(const TriangleMesh& input, const SurfaceQuery& surface, const DomainOptions& opt) {
+  const auto t_start = std::chrono::steady_clock::now();
+  check_input(input);
   const auto log = [&](const std::string& s) { log_message(opt.log, LogLevel::info, s); };
 
   // §6: a medium-resolution copy for extraction when the input is large.
@@ -127,7 +139,6 @@ Domain build_domain(const TriangleMesh& input, const DomainOptions& opt) {
   t0 = std::chrono::steady_clock::now();
   CoarseMesh coarse = extract_coarse_mesh(mesh, topo, seg.partition, cons.corner_constrained, opt.coarse);
   std::vector<int> triangle_region = seg.partition.triangle_region;
-  const SurfaceQuery surface(input);
   if (decimated) {
     // corners and border curves onto the full input; every input triangle takes the region of the
     // decimated triangle nearest to its barycentre

@@ -8,6 +8,7 @@
 #include "quadparam/domain/coarse_mesh.h"
 #include "quadparam/domain/domain.h"
 #include "quadparam/domain/quadrangulation.h"
+#include "quadparam/mesh/surface_query.h"
 #include "quadparam/segment/cleanup.h"
 #include "quadparam/segment/constraints.h"
 #include "quadparam/segment/normal_clustering.h"
@@ -51,5 +52,10 @@ struct DomainOptions {
 //! \throw ProcessingError if no valid domain can be built (e.g. the mesh has no triangles)
 //! \throw InputError if a feature edge is not an edge of the mesh
 Domain build_domain(const TriangleMesh& mesh, const DomainOptions& options = {});
+
+//! The same with the caller's ray and closest-point queries over mesh (one Embree scene per input,
+//! shared with the hierarchy, the metrics and the bake).
+//! \pre surface was built over mesh.
+Domain build_domain(const TriangleMesh& mesh, const SurfaceQuery& surface, const DomainOptions& options = {});
 
 } // namespace quadparam
