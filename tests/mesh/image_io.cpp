@@ -83,6 +83,43 @@ TEST_CASE("png encoder: every filter choice and level decodes to the same pixels
   }
 }
 
+TEST_CASE("16-bit png: IHDR depth 16, decodes to the 8-bit rescale, RGB when opaque", "[mesh][image]") {
+  for (bool opaque : {false, true}) {
+    Image16 im;
+    im.width = 23;
+    im.height = 11;
+    im.rgba.resize(static_cast<std::size_t>(im.width) * im.height * 4);
+    std::uint32_t state = 7;
+    for (std::size_t i = 0; i < im.rgba.size(); ++i) {
+      state = state * 1664525u + 1013904223u;
+      im.rgba[i] = static_cast<std::uint16_t>(state >> 16);
+      if (i % 4 == 3 && opaque) im.rgba[i] = 65535;
+    }
+    INFO((opaque ? "opaque" : "with alpha"));
+    for (int filter : {0x08, 0x20, 0x80, 0}) {
+      const std::vector<std::uint8_t> bytes = encode_image(im, "png", {.png_filter = filter});
+      REQUIRE(bytes.size() > 33);
+      CHECK(bytes[24] == 16);                  // bit depth
+      CHECK(bytes[25] == (opaque ? 2 : 6));    // colour type
+      const Image back = decode_image(bytes, "16-bit png");
+      REQUIRE(back.width == im.width);
+      REQUIRE(back.height == im.height);
+      int worst = 0;
+      for (std::size_t i = 0; i < im.rgba.size(); ++i)
+        worst = std::max(worst, std::abs(static_cast<int>(back.rgba[i]) - static_cast<int>(std::lround(im.rgba[i] / 257.0))));
+      CHECK(worst <= 1);
+    }
+  }
+  const fs::path dir = qptest::temp_dir("image_io16");
+  Image16 one;
+  one.width = one.height = 2;
+  one.rgba.assign(16, 40000);
+  write_image((dir / "a.png").string(), one);
+  CHECK(read_image((dir / "a.png").string()).width == 2);
+  CHECK_THROWS_AS(encode_image(one, "jpg"), std::invalid_argument);
+  CHECK_THROWS_AS(encode_image(Image16{}, "png"), std::invalid_argument);
+}
+
 TEST_CASE("jpeg round trip is close and opaque", "[mesh][image]") {
   Image im = gradient(64, 48);
   for (std::size_t i = 3; i < im.rgba.size(); i += 4) im.rgba[i] = 255;

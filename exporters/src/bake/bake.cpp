@@ -6,6 +6,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cstring>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -25,6 +26,12 @@ double cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x
 std::uint8_t unit_to_byte(float v) {
   const float c = std::clamp(v * 0.5f + 0.5f, 0.0f, 1.0f) * 255.0f + 0.5f;
   return static_cast<std::uint8_t>(std::min(255.0f, c));
+}
+
+// The same in 16 bits.
+std::uint16_t unit_to_u16(float v) {
+  const float c = std::clamp(v * 0.5f + 0.5f, 0.0f, 1.0f) * 65535.0f + 0.5f;
+  return static_cast<std::uint16_t>(std::min(65535.0f, c));
 }
 
 std::uint8_t to_byte(double v) {
@@ -159,9 +166,12 @@ public:
     const Vec3f dc = opt_.default_color;
     const std::size_t n_texels = static_cast<std::size_t>(W_) * H_;
     const int n_normal = opt_.normal_maps ? L_ : 0;
+    const int n_normal16 = opt_.normal_bits == 16 ? n_normal : 0;
     res_.normal_per_level.resize(n_normal);
     normal_valid_.resize(n_normal);
-    tbb::parallel_for(-2, n_normal, [&](int k) {
+    res_.normal16_per_level.resize(n_normal16);
+    normal16_valid_.resize(n_normal16);
+    tbb::parallel_for(-2, n_normal + n_normal16, [&](int k) {
       if (k == -2) {
         res_.color = blank_image(W_, H_, to_byte(dc.x()), to_byte(dc.y()), to_byte(dc.z()));
         color_valid_.assign(n_texels, 0);
@@ -169,9 +179,17 @@ public:
         if (!opt_.object_space_normals) return;
         res_.object_normal = blank_image(W_, H_, 128, 128, 255);
         object_valid_.assign(n_texels, 0);
-      } else {
+      } else if (k < n_normal) {
         res_.normal_per_level[k] = blank_image(W_, H_, 128, 128, 255);
         normal_valid_[k].assign(n_texels, 0);
+      } else {
+        Image16& im = res_.normal16_per_level[k - n_normal];
+        im.width = W_;
+        im.height = H_;
+        im.rgba.resize(4 * n_texels);
+        const std::array<std::uint16_t, 4> flat{unit_to_u16(0), unit_to_u16(0), unit_to_u16(1), 65535};
+        for (std::size_t i = 0; i < n_texels; ++i) std::memcpy(&im.rgba[4 * i], flat.data(), sizeof flat);
+        normal16_valid_[k - n_normal].assign(n_texels, 0);
       }
     });
     missed_normal_ = std::vector<std::atomic<long long>>(static_cast<std::size_t>(L_));
@@ -184,6 +202,7 @@ public:
     res_.stats.dilated_texels = dilated_.load();
     if (opt_.fill_background) fill_background();
     if (!opt_.normal_maps) res_.normal_per_level.clear();
+    if (!opt_.normal_maps) res_.normal16_per_level.clear();
     res_.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (res_.stats.missed_texels > 0)
       log_message(opt_.log, LogLevel::info, "bake: " + std::to_string(res_.stats.missed_texels) +
@@ -196,6 +215,7 @@ private:
     if (lay_.levels.empty()) throw std::invalid_argument("bake_textures: the layout has no levels");
     if (lay_.width <= 0 || lay_.height <= 0) throw std::invalid_argument("bake_textures: the layout has no size");
     if (opt_.supersample != 1 && opt_.supersample != 2) throw std::invalid_argument("bake_textures: supersample must be 1 or 2");
+    if (opt_.normal_bits != 8 && opt_.normal_bits != 16) throw std::invalid_argument("bake_textures: normal_bits must be 8 or 16");
     if (!std::isfinite(opt_.ray_bound) || opt_.ray_bound < 0) throw std::invalid_argument("bake_textures: ray_bound must be >= 0");
     for (const LevelMesh& m : lay_.levels) {
       if (m.triangle_chart.size() != m.n_triangles() || m.uvs.size() != m.positions.size() ||
@@ -643,6 +663,8 @@ private:
         Image& img = res_.normal_per_level[k];
         auto& valid = normal_valid_[k];
         const Eigen::Vector3f view_f = ch.view.cast<float>();
+        Image16* img16 = res_.normal16_per_level.empty() ? nullptr : &res_.normal16_per_level[k];
+        std::vector<std::uint8_t>* valid16 = img16 ? &normal16_valid_[k] : nullptr;
         for_each_texel(zw, zh, [&](std::size_t li, int lx, int ly) {
           const int t = use.tri[li];
           if (t < 0) return;
@@ -678,9 +700,18 @@ private:
           px[2] = unit_to_byte(n.dot(N));
           px[3] = 255;
           valid[ai] = 1;
+          if (img16) {
+            std::uint16_t* q = &img16->rgba[4 * ai];
+            q[0] = unit_to_u16(n.dot(T));
+            q[1] = unit_to_u16(n.dot(B));
+            q[2] = unit_to_u16(n.dot(N));
+            q[3] = 65535;
+            (*valid16)[ai] = 1;
+          }
         });
         missed_normal_[k] += kmissed;
         dilate_image(img, valid, zx, zy, zw, zh);
+        if (img16) dilate_image(*img16, *valid16, zx, zy, zw, zh);
       }
     }
     if (opt_.color) dilated_ += dilate_image(res_.color, color_valid_, zx, zy, zw, zh);
@@ -690,13 +721,16 @@ private:
   void fill_background() {
     // Texels of chart rectangles that stayed invalid (no chart data at all) are left to this pass too.
     // One task per map.
-    tbb::parallel_for(-2, static_cast<int>(res_.normal_per_level.size()), [&](int k) {
+    const int n8 = static_cast<int>(res_.normal_per_level.size()), n16 = static_cast<int>(res_.normal16_per_level.size());
+    tbb::parallel_for(-2, n8 + n16, [&](int k) {
       if (k == -2) {
         if (opt_.color) dilated_ += dilate_image(res_.color, color_valid_, 0, 0, W_, H_);
       } else if (k == -1) {
         if (opt_.object_space_normals) dilate_image(res_.object_normal, object_valid_, 0, 0, W_, H_);
-      } else {
+      } else if (k < n8) {
         dilate_image(res_.normal_per_level[k], normal_valid_[k], 0, 0, W_, H_);
+      } else {
+        dilate_image(res_.normal16_per_level[k - n8], normal16_valid_[k - n8], 0, 0, W_, H_);
       }
     });
     res_.stats.dilated_texels = dilated_.load();
@@ -715,7 +749,7 @@ private:
   std::vector<std::vector<int>> chart_first_, chart_tris_;
   BakeResult res_;
   std::vector<std::uint8_t> color_valid_, object_valid_;
-  std::vector<std::vector<std::uint8_t>> normal_valid_;
+  std::vector<std::vector<std::uint8_t>> normal_valid_, normal16_valid_;
   std::atomic<long long> rays_{0}, covered_{0}, missed_{0}, dilated_{0};
   std::vector<std::atomic<long long>> missed_normal_;
   ScratchPool pool_;
@@ -728,7 +762,11 @@ BakeResult bake_textures(const TriangleMesh& input, const SurfaceQuery& surface,
   return Baker(input, surface, layout, options).run();
 }
 
-long long dilate_image(Image& image, std::span<std::uint8_t> valid, int x0, int y0, int w, int h, int max_rings) {
+namespace {
+
+// dilate_image() for RGBA images of 8- or 16-bit channels (T = std::uint8_t or std::uint16_t).
+template <class Img> long long dilate_rgba(Img& image, std::span<std::uint8_t> valid, int x0, int y0, int w, int h, int max_rings) {
+  using T = typename decltype(image.rgba)::value_type;
   if (image.empty() || valid.size() != static_cast<std::size_t>(image.width) * image.height ||
       image.rgba.size() != valid.size() * 4)
     throw std::invalid_argument("dilate_image: mask and image sizes differ");
@@ -766,13 +804,14 @@ long long dilate_image(Image& image, std::span<std::uint8_t> valid, int x0, int 
       }
     }
   long long filled = 0;
-  std::vector<std::array<std::uint8_t, 4>> values;
+  std::vector<std::array<T, 4>> values;
   for (int ring = 0; !frontier.empty() && (max_rings < 0 || ring < max_rings); ++ring) {
     std::sort(frontier.begin(), frontier.end());
-    values.assign(frontier.size(), {0, 0, 0, 255});
+    values.assign(frontier.size(), {0, 0, 0, std::numeric_limits<T>::max()});
     for (std::size_t f = 0; f < frontier.size(); ++f) {
       const int x = static_cast<int>(frontier[f] % W), y = static_cast<int>(frontier[f] / W);
-      int sum[4] = {0, 0, 0, 0}, n = 0;
+      long long sum[4] = {0, 0, 0, 0};
+      int n = 0;
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
           const int nx = x + dx, ny = y + dy;
@@ -782,7 +821,7 @@ long long dilate_image(Image& image, std::span<std::uint8_t> valid, int x0, int 
           for (int ch = 0; ch < 4; ++ch) sum[ch] += image.rgba[4 * ni + ch];
           ++n;
         }
-      for (int ch = 0; ch < 4; ++ch) values[f][ch] = static_cast<std::uint8_t>(n ? (sum[ch] + n / 2) / n : 0);
+      for (int ch = 0; ch < 4; ++ch) values[f][ch] = static_cast<T>(n ? (sum[ch] + n / 2) / n : 0);
     }
     for (std::size_t f = 0; f < frontier.size(); ++f) {
       for (int ch = 0; ch < 4; ++ch) image.rgba[4 * frontier[f] + ch] = values[f][ch];
@@ -795,6 +834,16 @@ long long dilate_image(Image& image, std::span<std::uint8_t> valid, int x0, int 
   }
   for (std::size_t f : frontier) valid[f] = 0; // rings left when max_rings stopped the fill
   return filled;
+}
+
+} // namespace
+
+long long dilate_image(Image& image, std::span<std::uint8_t> valid, int x0, int y0, int w, int h, int max_rings) {
+  return dilate_rgba(image, valid, x0, y0, w, h, max_rings);
+}
+
+long long dilate_image(Image16& image, std::span<std::uint8_t> valid, int x0, int y0, int w, int h, int max_rings) {
+  return dilate_rgba(image, valid, x0, y0, w, h, max_rings);
 }
 
 } // namespace quadparam

@@ -60,6 +60,13 @@ std::string normalized_format(std::string format) {
   throw std::invalid_argument("image_io: unsupported image format '" + format + "' (png or jpg)");
 }
 
+void write_bytes(const std::string& path, const std::vector<std::uint8_t>& bytes) {
+  std::ofstream f(path, std::ios::binary | std::ios::trunc);
+  if (!f) throw ProcessingError(path + ": cannot open for writing");
+  f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  f.close();
+  if (!f) throw ProcessingError(path + ": cannot write image (disk full?)");
+}
 } // namespace
 
 const ImageBackend& image_backend() {
@@ -97,16 +104,24 @@ std::vector<std::uint8_t> encode_image(const Image& image, const std::string& fo
   return internal::image_backend().encode_image(image, fmt, options);
 }
 
+std::vector<std::uint8_t> encode_image(const Image16& image, const std::string& format, const ImageWriteOptions& options) {
+  if (image.empty() || image.rgba.size() != static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height) * 4)
+    throw std::invalid_argument("image_io: image is empty or its rgba buffer does not match width*height*4");
+  if (internal::normalized_format(format) != "png")
+    throw std::invalid_argument("image_io: 16-bit images are written as png only");
+  return internal::encode_png(image, options);
+}
+
+void write_image(const std::string& path, const Image16& image, const ImageWriteOptions& options) {
+  internal::write_bytes(path, encode_image(image, std::filesystem::path(path).extension().string(), options));
+}
+
 void write_image(const std::string& path, const Image& image, const ImageWriteOptions& options) {
   internal::check_image_arg(image);
   const std::string fmt = internal::normalized_format(std::filesystem::path(path).extension().string());
   const std::vector<std::uint8_t> bytes =
       fmt == "png" ? internal::encode_png(image, options) : internal::image_backend().encode_image(image, fmt, options);
-  std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  if (!f) throw ProcessingError(path + ": cannot open for writing");
-  f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  f.close();
-  if (!f) throw ProcessingError(path + ": cannot write image (disk full?)");
+  internal::write_bytes(path, bytes);
 }
 
 } // namespace quadparam

@@ -79,13 +79,14 @@ struct CompressorDeleter {
 
 } // namespace
 
-std::vector<std::uint8_t> encode_png(const Image& image, const ImageWriteOptions& options) {
-  const std::size_t w = static_cast<std::size_t>(image.width), h = static_cast<std::size_t>(image.height);
-  // An opaque image is stored as RGB (colour type 2): a quarter less to compress and store (every
-  // baked atlas is opaque); otherwise RGBA (colour type 6, unassociated alpha as PNG defines it).
-  bool opaque = true;
-  for (std::size_t i = 3; opaque && i < image.rgba.size(); i += 4) opaque = image.rgba[i] == 255;
-  const std::size_t bpp = opaque ? 3 : 4;
+namespace {
+
+// Encodes w x h pixels of `channels` (3 or 4) samples of `depth` bits (8 or 16); pack(y, out) writes
+// row y's samples as PNG orders them (big-endian for 16 bits) into out (w * channels * depth / 8 bytes).
+template <class Pack>
+std::vector<std::uint8_t> encode_rows(std::size_t w, std::size_t h, int channels, int depth, const ImageWriteOptions& options,
+                                      Pack&& pack) {
+  const std::size_t bpp = static_cast<std::size_t>(channels * depth / 8); // filter unit: bytes per pixel
   const std::size_t row_bytes = w * bpp, stride = row_bytes + 1;
   std::vector<int> allowed;
   for (int f = 0; f < 5; ++f)
@@ -95,16 +96,11 @@ std::vector<std::uint8_t> encode_png(const Image& image, const ImageWriteOptions
   // Filtered scanlines: one filter-type byte, then the row.
   std::vector<std::uint8_t> raw(stride * h);
   std::vector<std::uint8_t> trial(allowed.size() > 1 ? row_bytes : 0);
-  std::vector<std::uint8_t> packed(opaque ? 2 * row_bytes : 0); // this row and the one above, RGB
+  std::vector<std::uint8_t> packed(2 * row_bytes); // this row and the one above
   for (std::size_t y = 0; y < h; ++y) {
-    const std::uint8_t* row = image.rgba.data() + y * w * 4;
-    const std::uint8_t* prev = y > 0 ? row - w * 4 : nullptr;
-    if (opaque) {
-      std::uint8_t* cur = packed.data() + (y % 2) * row_bytes;
-      for (std::size_t x = 0; x < w; ++x) std::memcpy(cur + 3 * x, row + 4 * x, 3);
-      prev = y > 0 ? packed.data() + ((y + 1) % 2) * row_bytes : nullptr;
-      row = cur;
-    }
+    std::uint8_t* row = packed.data() + (y % 2) * row_bytes;
+    pack(y, row);
+    const std::uint8_t* prev = y > 0 ? packed.data() + ((y + 1) % 2) * row_bytes : nullptr;
     std::uint8_t* out = raw.data() + y * stride;
     int best = allowed[0];
     if (allowed.size() > 1) {
@@ -131,19 +127,53 @@ std::vector<std::uint8_t> encode_png(const Image& image, const ImageWriteOptions
 
   std::vector<std::uint8_t> png{0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'}; // signature
   png.reserve(n + 64);
-  // IHDR: width, height, bit depth 8, colour type 2 (RGB) or 6 (RGBA), deflate, filter method 0, no
+  // IHDR: width, height, bit depth, colour type 2 (RGB) or 6 (RGBA), deflate, filter method 0, no
   // interlace. No colour-space chunk: glTF readers ignore them, USD names the space in the material.
   std::array<std::uint8_t, 13> ihdr{};
   for (int i = 0; i < 4; ++i) {
     ihdr[i] = static_cast<std::uint8_t>(w >> (24 - 8 * i));
     ihdr[4 + i] = static_cast<std::uint8_t>(h >> (24 - 8 * i));
   }
-  ihdr[8] = 8;
-  ihdr[9] = opaque ? 2 : 6;
+  ihdr[8] = static_cast<std::uint8_t>(depth);
+  ihdr[9] = channels == 3 ? 2 : 6;
   put_chunk(png, "IHDR", ihdr.data(), ihdr.size());
   put_chunk(png, "IDAT", idat.data(), n);
   put_chunk(png, "IEND", nullptr, 0);
   return png;
+}
+
+} // namespace
+
+// An opaque image is stored as RGB (colour type 2): a quarter less to compress and store (every baked
+// atlas is opaque); otherwise RGBA (colour type 6, unassociated alpha as PNG defines it).
+std::vector<std::uint8_t> encode_png(const Image& image, const ImageWriteOptions& options) {
+  const std::size_t w = static_cast<std::size_t>(image.width), h = static_cast<std::size_t>(image.height);
+  bool opaque = true;
+  for (std::size_t i = 3; opaque && i < image.rgba.size(); i += 4) opaque = image.rgba[i] == 255;
+  return encode_rows(w, h, opaque ? 3 : 4, 8, options, [&](std::size_t y, std::uint8_t* out) {
+    const std::uint8_t* row = image.rgba.data() + y * w * 4;
+    if (!opaque) {
+      std::memcpy(out, row, w * 4);
+      return;
+    }
+    for (std::size_t x = 0; x < w; ++x) std::memcpy(out + 3 * x, row + 4 * x, 3);
+  });
+}
+
+std::vector<std::uint8_t> encode_png(const Image16& image, const ImageWriteOptions& options) {
+  const std::size_t w = static_cast<std::size_t>(image.width), h = static_cast<std::size_t>(image.height);
+  bool opaque = true;
+  for (std::size_t i = 3; opaque && i < image.rgba.size(); i += 4) opaque = image.rgba[i] == 65535;
+  const std::size_t channels = opaque ? 3 : 4;
+  return encode_rows(w, h, static_cast<int>(channels), 16, options, [&](std::size_t y, std::uint8_t* out) {
+    const std::uint16_t* row = image.rgba.data() + y * w * 4;
+    for (std::size_t x = 0; x < w; ++x)
+      for (std::size_t c = 0; c < channels; ++c) {
+        const std::uint16_t v = row[4 * x + c];
+        out[2 * (channels * x + c)] = static_cast<std::uint8_t>(v >> 8);
+        out[2 * (channels * x + c) + 1] = static_cast<std::uint8_t>(v & 0xFF);
+      }
+  });
 }
 
 } // namespace quadparam::internal

@@ -17,4 +17,7 @@ namespace quadparam::internal {
 //! \throw ProcessingError when the compressor cannot be created or fails.
 std::vector<std::uint8_t> encode_png(const Image& image, const ImageWriteOptions& options);
 
+//! The same for a 16-bit image (bit depth 16, samples big-endian; RGB when every alpha is 65535).
+std::vector<std::uint8_t> encode_png(const Image16& image, const ImageWriteOptions& options);
+
 } // namespace quadparam::internal

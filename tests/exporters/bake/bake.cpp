@@ -4,6 +4,7 @@
 
 #include "quadparam/export/atlas.h"
 #include "quadparam/export/bake.h"
+#include "quadparam/mesh/image_io.h"
 #include "quadparam/mesh/surface_query.h"
 
 #include <catch2/catch.hpp>
@@ -11,6 +12,8 @@
 
 #include <cmath>
 #include <map>
+#include <set>
+#include <type_traits>
 
 using namespace quadparam;
 
@@ -21,8 +24,13 @@ Vec3 texel_rgb(const Image& im, int x, int y) {
   return Vec3(p[0], p[1], p[2]);
 }
 
-// Bilinear read as a glTF viewer does (and evalbake.py): 0..255.
-Vec3 bilinear(const Image& im, const Vec2& uv) {
+Vec3 texel_rgb(const Image16& im, int x, int y) {
+  const std::uint16_t* p = &im.rgba[(static_cast<std::size_t>(y) * im.width + x) * 4];
+  return Vec3(p[0], p[1], p[2]);
+}
+
+// Bilinear read as a glTF viewer does (and evalbake.py): 0..255 (0..65535 for a 16-bit image).
+template <class Img> Vec3 bilinear(const Img& im, const Vec2& uv) {
   const double x = uv.x() * im.width - 0.5, y = uv.y() * im.height - 0.5;
   const int x0 = std::clamp(static_cast<int>(std::floor(x)), 0, im.width - 1);
   const int y0 = std::clamp(static_cast<int>(std::floor(y)), 0, im.height - 1);
@@ -53,11 +61,12 @@ Sample at(const LevelMesh& m, std::size_t t, const Vec3& b) {
 }
 
 // Normal map decoded through the level's interpolated TBN (glTF / evalbake.py convention).
-Vec3 mapped_normal(const Image& map, const Sample& s) {
+template <class Img> Vec3 mapped_normal(const Img& map, const Sample& s) {
   Vec3 t = s.tangent - s.normal * s.normal.dot(s.tangent);
   t.normalize();
   const Vec3 b = s.normal.cross(t) * s.w;
-  const Vec3 c = bilinear(map, s.uv) / 255.0 * 2 - Vec3::Ones();
+  const double full = std::is_same_v<Img, Image16> ? 65535.0 : 255.0;
+  const Vec3 c = bilinear(map, s.uv) / full * 2 - Vec3::Ones();
   return (t * c.x() + b * c.y() + s.normal * c.z()).normalized();
 }
 
@@ -206,6 +215,74 @@ TEST_CASE("bumpy sphere: the coarsest level's normal map is several times better
   INFO("coarsest level: with map " << with << " without " << without);
   CHECK(with * 5 < without);
   CHECK(with < 1.0);
+}
+
+TEST_CASE("16-bit normal maps: the 8-bit maps without their rounding, no less accurate, written as 16-bit PNG", "[bake]") {
+  qpfix::Scene s = qpfix::make_sphere_scene(2, 4, 6);
+  for (Vec3& p : s.input.positions) {
+    const Vec3 u = p.normalized();
+    p = u * (1 + 0.02 * std::sin(9 * u.x()) * std::sin(9 * u.y()) * std::sin(9 * u.z()));
+  }
+  const std::vector<Vec3> vn = vertex_normals(s.input);
+  AtlasOptions ao;
+  ao.atlas_size = 512;
+  const AtlasLayout a = build_atlas(s.input, s.domain, s.hierarchy, ao);
+  const SurfaceQuery sq(s.input);
+  BakeOptions bo;
+  const BakeResult r8 = bake_textures(s.input, sq, a, bo);
+  CHECK(r8.normal16_per_level.empty());
+  bo.normal_bits = 16;
+  const BakeResult r = bake_textures(s.input, sq, a, bo);
+  REQUIRE(r.normal16_per_level.size() == a.levels.size());
+  REQUIRE(r.normal_per_level.size() == a.levels.size());
+  for (std::size_t k = 0; k < a.levels.size(); ++k) {
+    CHECK(r.normal_per_level[k].rgba == r8.normal_per_level[k].rgba); // the 8-bit maps are unchanged
+    const Image16& m16 = r.normal16_per_level[k];
+    REQUIRE(m16.width == a.width);
+    REQUIRE(m16.height == a.height);
+    // Texels within one 8-bit step of their 8-bit value, but for a few dilated ones (means of
+    // rounded means in 8 bits); far more distinct values than 8 bits hold.
+    std::size_t close = 0, far = 0, opaque = 0;
+    double worst = 0;
+    std::set<std::uint16_t> distinct;
+    for (std::size_t i = 0; i < m16.rgba.size(); ++i) {
+      if (i % 4 == 3) {
+        opaque += m16.rgba[i] == 65535;
+        continue;
+      }
+      const double d = std::abs(m16.rgba[i] / 257.0 - r.normal_per_level[k].rgba[i]);
+      (d <= 1.0 ? close : far) += 1;
+      worst = std::max(worst, d);
+      distinct.insert(m16.rgba[i]);
+    }
+    INFO("level " << k << ": " << far << " of " << close + far << " samples more than one 8-bit step off, worst " << worst);
+    CHECK(opaque * 4 == m16.rgba.size());
+    CHECK(far * 100 <= close);
+    CHECK(worst <= 3.0);
+    CHECK(distinct.size() > 1000);
+  }
+  const LevelMesh& m = a.levels.front();
+  double e8 = 0, e16 = 0;
+  int cnt = 0;
+  for_each_correspondent(m, sq, 0.1, [&](const Sample& p, const RayHit& h) {
+    const auto& tr = s.input.triangles[h.triangle];
+    const Vec3 truth = ((1 - h.u - h.v) * vn[tr[0]] + h.u * vn[tr[1]] + h.v * vn[tr[2]]).normalized();
+    e8 += angle_deg(mapped_normal(r.normal_per_level[0], p), truth);
+    e16 += angle_deg(mapped_normal(r.normal16_per_level[0], p), truth);
+    ++cnt;
+  });
+  e8 /= cnt;
+  e16 /= cnt;
+  INFO("coarsest level: 8-bit map " << e8 << " deg, 16-bit map " << e16 << " deg");
+  CHECK(e16 <= e8 + 1e-3);
+  const std::vector<std::uint8_t> png = encode_image(r.normal16_per_level[0], "png");
+  REQUIRE(png.size() > 26);
+  CHECK(png[24] == 16);
+  CHECK(png[25] == 2);
+  const Image back = decode_image(png, "16-bit normal map");
+  CHECK(back.width == a.width);
+  bo.normal_bits = 12;
+  CHECK_THROWS_AS(bake_textures(s.input, sq, a, bo), std::invalid_argument);
 }
 
 TEST_CASE("authored normals: the maps reproduce the input's own normals, not its geometric ones", "[bake]") {

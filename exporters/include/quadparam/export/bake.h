@@ -18,7 +18,7 @@
 //!   the TBN of level k's triangle interpolated at the texel exactly as a glTF viewer does it (and as
 //!   the writers ship it): N = normalize(interpolated NORMAL), T = interpolated TANGENT.xyz
 //!   Gram-Schmidt against N, B = cross(N, T) * w of the triangle's first vertex; stored as
-//!   (x, y, z) * 0.5 + 0.5 in 8 bits (+X right, +Y up). The hit is, by BakeOptions::normal_rays,
+//!   (x, y, z) * 0.5 + 0.5 in 8 bits, and in 16 bits too on request (+X right, +Y up). The hit is, by BakeOptions::normal_rays,
 //!   the colour ray's (view), or a ray along level k's interpolated normal (the usual "cage" bake), or
 //!   along level k's triangle normal (default: the closest-point correspondence between level k and
 //!   the input, hence the smallest normal error when level k is compared with the input).
@@ -40,6 +40,7 @@
 //! batches are per-element; the result is identical at any thread count.
 
 #include "quadparam/export/atlas.h"
+#include "quadparam/mesh/image_io.h"
 #include "quadparam/mesh/surface_query.h"
 #include "quadparam/mesh/triangle_mesh.h"
 
@@ -65,6 +66,10 @@ struct BakeOptions {
   bool color = true;                //!< bake the colour atlas
   bool normal_maps = true;          //!< bake one tangent-space normal map per level
   bool object_space_normals = false;//!< also bake an object-space normal map (level independent)
+  //! 8, or 16: the tangent-space maps are also stored at 16 bits per channel
+  //! (BakeResult::normal16_per_level, written as 16-bit PNG by encode_image()), the same normals
+  //! without the 8-bit rounding; the 8-bit maps are baked either way.
+  int normal_bits = 8;
   NormalRays normal_rays = NormalRays::face_normal; //!< hits used by the tangent-space maps
   //! Bake the input's own vertex normals (TriangleMesh::normals) where it has them; false: the
   //! smooth normals of its geometry (vertex_normals()). `quadparam convert` sets it for glTF input,
@@ -97,6 +102,8 @@ struct BakeResult {
   Image color;                       //!< sRGB colour (BakeOptions::default_color without a source)
   std::vector<Image> normal_per_level; //!< normal_per_level[k]: tangent space of layout.levels[k]
   Image object_normal;               //!< object-space normals * 0.5 + 0.5 (if requested)
+  //! normal16_per_level[k]: normal_per_level[k] at 16 bits per channel (BakeOptions::normal_bits 16)
+  std::vector<Image16> normal16_per_level;
   BakeStats stats;
 };
 
@@ -119,5 +126,8 @@ BakeResult bake_textures(const TriangleMesh& input, const SurfaceQuery& surface,
 //! \pre valid.size() == width * height of image; the rectangle lies inside the image.
 //! \throw std::invalid_argument when a precondition fails.
 long long dilate_image(Image& image, std::span<std::uint8_t> valid, int x0, int y0, int w, int h, int max_rings = -1);
+
+//! The same for a 16-bit image.
+long long dilate_image(Image16& image, std::span<std::uint8_t> valid, int x0, int y0, int w, int h, int max_rings = -1);
 
 } // namespace quadparam

@@ -25,6 +25,16 @@
 
 namespace quadparam {
 
+//! An RGBA image with 16 bits per channel (row 0 at the top), e.g. a normal map baked at 16 bits.
+//! Written as a 16-bit PNG; there is no reader (read_image() gives RGBA8).
+struct Image16 {
+  int width = 0;                   //!< texels
+  int height = 0;                  //!< texels
+  std::vector<std::uint16_t> rgba; //!< width * height * 4 values, row-major from the top row
+
+  bool empty() const { return width <= 0 || height <= 0; }
+};
+
 //! Bounds applied before decoding an image.
 struct ImageReadOptions {
   //! Largest accepted width or height, texels.
@@ -80,5 +90,18 @@ void write_image(const std::string& path, const Image& image, const ImageWriteOp
 //! \throw ProcessingError when encoding fails.
 std::vector<std::uint8_t> encode_image(const Image& image, const std::string& format,
                                        const ImageWriteOptions& options = {});
+
+//! Encodes a 16-bit image as a 16-bit PNG (RGB when every alpha is 65535, else RGBA).
+//! \param format "png" (the only format with 16-bit support here).
+//! \pre image is not empty and image.rgba.size() == width * height * 4.
+//! \throw std::invalid_argument when the precondition fails or the format is not "png".
+//! \throw ProcessingError when encoding fails.
+std::vector<std::uint8_t> encode_image(const Image16& image, const std::string& format,
+                                       const ImageWriteOptions& options = {});
+
+//! Writes a 16-bit image as a 16-bit PNG; the path must end in .png.
+//! \throw std::invalid_argument when the image is empty or inconsistent, or the extension is not .png.
+//! \throw ProcessingError when the file cannot be written.
+void write_image(const std::string& path, const Image16& image, const ImageWriteOptions& options = {});
 
 } // namespace quadparam
