@@ -72,6 +72,16 @@ template <class Img> Vec3 mapped_normal(const Img& map, const Sample& s) {
 
 double angle_deg(const Vec3& a, const Vec3& b) { return std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * 180 / M_PI; }
 
+// A sphere scene whose input alone carries bumps: r = 1 + 0.02 sin(9x) sin(9y) sin(9z).
+qpfix::Scene bumpy_sphere() {
+  qpfix::Scene s = qpfix::make_sphere_scene(2, 4, 6);
+  for (Vec3& p : s.input.positions) {
+    const Vec3 u = p.normalized();
+    p = u * (1 + 0.02 * std::sin(9 * u.x()) * std::sin(9 * u.y()) * std::sin(9 * u.z()));
+  }
+  return s;
+}
+
 // Calls visit(sample, hit) for a barycentric grid of spacing `step` (first point at step / 2) on
 // every triangle of m, hit = its correspondent on the input along the triangle normal (the
 // closest-point pairing the face-normal rays use); every correspondent must exist.
@@ -188,12 +198,7 @@ TEST_CASE("sphere: analytic colour field and normals within bounds", "[bake]") {
 }
 
 TEST_CASE("bumpy sphere: the coarsest level's normal map is several times better than its geometry", "[bake]") {
-  qpfix::Scene s = qpfix::make_sphere_scene(2, 4, 6);
-  // bumps on the input only: r = 1 + 0.02 sin(9x) sin(9y) sin(9z)
-  for (Vec3& p : s.input.positions) {
-    const Vec3 u = p.normalized();
-    p = u * (1 + 0.02 * std::sin(9 * u.x()) * std::sin(9 * u.y()) * std::sin(9 * u.z()));
-  }
+  const qpfix::Scene s = bumpy_sphere();
   const std::vector<Vec3> vn = vertex_normals(s.input);
   AtlasOptions ao;
   ao.atlas_size = 1024;
@@ -218,11 +223,7 @@ TEST_CASE("bumpy sphere: the coarsest level's normal map is several times better
 }
 
 TEST_CASE("16-bit normal maps: the 8-bit maps without their rounding, no less accurate, written as 16-bit PNG", "[bake]") {
-  qpfix::Scene s = qpfix::make_sphere_scene(2, 4, 6);
-  for (Vec3& p : s.input.positions) {
-    const Vec3 u = p.normalized();
-    p = u * (1 + 0.02 * std::sin(9 * u.x()) * std::sin(9 * u.y()) * std::sin(9 * u.z()));
-  }
+  const qpfix::Scene s = bumpy_sphere();
   const std::vector<Vec3> vn = vertex_normals(s.input);
   AtlasOptions ao;
   ao.atlas_size = 512;
