@@ -4,6 +4,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 
@@ -117,7 +118,36 @@ TEST_CASE("16-bit png: IHDR depth 16, decodes to the 8-bit rescale, RGB when opa
   write_image((dir / "a.png").string(), one);
   CHECK(read_image((dir / "a.png").string()).width == 2);
   CHECK_THROWS_AS(encode_image(one, "jpg"), std::invalid_argument);
+  write_image((dir / "a.exr").string(), one);
+  CHECK(read_image((dir / "a.exr").string()).width == 2);
   CHECK_THROWS_AS(encode_image(Image16{}, "png"), std::invalid_argument);
+}
+
+TEST_CASE("16-bit images as OpenEXR: half floats of value / 65535, no transfer function", "[mesh][image]") {
+  for (bool opaque : {false, true}) {
+    Image16 im;
+    im.width = 19;
+    im.height = 7;
+    im.rgba.resize(static_cast<std::size_t>(im.width) * im.height * 4);
+    for (std::size_t i = 0; i < im.rgba.size(); ++i)
+      im.rgba[i] = static_cast<std::uint16_t>(i % 4 == 3 && opaque ? 65535 : (i * 2654435761u) >> 16);
+    INFO((opaque ? "opaque" : "with alpha"));
+    const std::vector<std::uint8_t> bytes = encode_image(im, "exr");
+    REQUIRE(bytes.size() > 4);
+    CHECK((bytes[0] == 0x76 && bytes[1] == 0x2f && bytes[2] == 0x31 && bytes[3] == 0x01)); // OpenEXR magic
+    // The reader turns linear float data into sRGB 8-bit colour: predict that from the 16-bit values.
+    const Image back = decode_image(bytes, "exr");
+    REQUIRE(back.width == im.width);
+    REQUIRE(back.height == im.height);
+    auto srgb = [](double x) { return x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1 / 2.4) - 0.055; };
+    int worst = 0;
+    for (std::size_t i = 0; i < im.rgba.size(); ++i) {
+      const double v = im.rgba[i] / 65535.0;
+      const long expect = std::lround((i % 4 == 3 ? v : srgb(v)) * 255);
+      worst = std::max(worst, static_cast<int>(std::abs(back.rgba[i] - expect)));
+    }
+    CHECK(worst <= 1);
+  }
 }
 
 TEST_CASE("jpeg round trip is close and opaque", "[mesh][image]") {

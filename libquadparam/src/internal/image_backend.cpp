@@ -107,9 +107,12 @@ std::vector<std::uint8_t> encode_image(const Image& image, const std::string& fo
 std::vector<std::uint8_t> encode_image(const Image16& image, const std::string& format, const ImageWriteOptions& options) {
   if (image.empty() || image.rgba.size() != static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height) * 4)
     throw std::invalid_argument("image_io: image is empty or its rgba buffer does not match width*height*4");
-  if (internal::normalized_format(format) != "png")
-    throw std::invalid_argument("image_io: 16-bit images are written as png only");
-  return internal::encode_png(image, options);
+  std::string fmt = format;
+  std::transform(fmt.begin(), fmt.end(), fmt.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (!fmt.empty() && fmt[0] == '.') fmt.erase(0, 1);
+  if (fmt == "png") return internal::encode_png(image, options);
+  if (fmt == "exr") return internal::image_backend().encode_exr16(image, options);
+  throw std::invalid_argument("image_io: 16-bit images are written as png or exr, not '" + format + "'");
 }
 
 void write_image(const std::string& path, const Image16& image, const ImageWriteOptions& options) {

@@ -19,12 +19,14 @@ namespace quadparam::internal {
 //! The module's entry points (same compiler and standard library on both sides: C++ types pass
 //! through, exceptions propagate).
 struct ImageBackend {
-  static constexpr int abi = 1; //!< bumped whenever this struct or a signature changes
+  static constexpr int abi = 2; //!< bumped whenever this struct or a signature changes
   int abi_version;
   Image (*read_image)(const std::string& path, const ImageReadOptions& options);
   Image (*decode_image)(std::span<const std::uint8_t> bytes, const std::string& what, const ImageReadOptions& options);
   //! image already checked; format is "png" or "jpg".
   std::vector<std::uint8_t> (*encode_image)(const Image& image, const std::string& format, const ImageWriteOptions& options);
+  //! image already checked: OpenEXR (half float, the 16-bit values / 65535, no colour conversion).
+  std::vector<std::uint8_t> (*encode_exr16)(const Image16& image, const ImageWriteOptions& options);
 };
 
 //! The loaded backend (opened once, thread-safe).

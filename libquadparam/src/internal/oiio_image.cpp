@@ -340,8 +340,34 @@ std::vector<std::uint8_t> oiio_encode_image(const Image& image, const std::strin
   return bytes;
 }
 
+// image is valid (checked by the library's encode_image()).
+std::vector<std::uint8_t> oiio_encode_exr16(const Image16& image, const ImageWriteOptions&) {
+  bool opaque = true;
+  for (std::size_t i = 3; opaque && i < image.rgba.size(); i += 4) opaque = image.rgba[i] == 65535;
+  ImageSpec spec(image.width, image.height, opaque ? 3 : 4, TypeDesc::HALF);
+  spec.attribute("oiio:ColorSpace", "Raw"); // data, not colour: no transfer function
+  spec.attribute("compression", "zip");
+  if (!opaque) spec.alpha_channel = 3;
+  TempFile temp(".exr");
+  auto out = ImageOutput::create(temp.path().string());
+  if (!out) throw ProcessingError("image_io: no exr writer: " + one_line(OIIO::geterror()));
+  if (!out->open(temp.path().string(), spec)) throw ProcessingError("encoding exr: cannot write image: " + one_line(out->geterror()));
+  // UINT16 data is read as 0..1 and converted to half by OpenImageIO.
+  if (!out->write_image(TypeDesc::UINT16, image.rgba.data(), 4 * sizeof(std::uint16_t))) {
+    const std::string err = one_line(out->geterror());
+    out->close();
+    throw ProcessingError("encoding exr: cannot write image: " + err);
+  }
+  if (!out->close()) throw ProcessingError("encoding exr: cannot write image: " + one_line(out->geterror()));
+  out.reset();
+  std::ifstream f(temp.path(), std::ios::binary);
+  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  if (bytes.empty()) throw ProcessingError("image_io: encoding exr produced no data");
+  return bytes;
+}
+
 constexpr internal::ImageBackend backend{internal::ImageBackend::abi, &oiio_read_image, &oiio_decode_image,
-                                         &oiio_encode_image};
+                                         &oiio_encode_image, &oiio_encode_exr16};
 
 } // namespace
 } // namespace quadparam

@@ -7,7 +7,8 @@
 //! RGB gets an opaque alpha, extra channels are dropped, high-bit-depth integer data is rescaled
 //! and floating-point (linear) data is encoded to sRGB. Reading, decoding and JPEG encoding go
 //! through OpenImageIO (src/internal/oiio_image.cpp, the only file that includes it, a module loaded
-//! on first use: see src/internal/image_backend.h); PNG encoding is the library's own
+//! on first use: see src/internal/image_backend.h), and so does OpenEXR encoding of 16-bit images;
+//! PNG encoding is the library's own
 //! (src/internal/png_encoder.cpp, libdeflate) and needs no module.
 //!
 //! Untrusted input: the size an image header claims is checked against ImageReadOptions before
@@ -26,7 +27,7 @@
 namespace quadparam {
 
 //! An RGBA image with 16 bits per channel (row 0 at the top), e.g. a normal map baked at 16 bits.
-//! Written as a 16-bit PNG; there is no reader (read_image() gives RGBA8).
+//! Written as 16-bit PNG or OpenEXR; there is no reader (read_image() gives RGBA8).
 struct Image16 {
   int width = 0;                   //!< texels
   int height = 0;                  //!< texels
@@ -91,16 +92,18 @@ void write_image(const std::string& path, const Image& image, const ImageWriteOp
 std::vector<std::uint8_t> encode_image(const Image& image, const std::string& format,
                                        const ImageWriteOptions& options = {});
 
-//! Encodes a 16-bit image as a 16-bit PNG (RGB when every alpha is 65535, else RGBA).
-//! \param format "png" (the only format with 16-bit support here).
+//! Encodes a 16-bit image (RGB when every alpha is 65535, else RGBA) as a 16-bit PNG, or as an
+//! OpenEXR file of half floats holding value / 65535 (tagged "Raw": data such as normals, no transfer
+//! function; through OpenImageIO).
+//! \param format "png" or "exr".
 //! \pre image is not empty and image.rgba.size() == width * height * 4.
-//! \throw std::invalid_argument when the precondition fails or the format is not "png".
+//! \throw std::invalid_argument when the precondition fails or the format is neither.
 //! \throw ProcessingError when encoding fails.
 std::vector<std::uint8_t> encode_image(const Image16& image, const std::string& format,
                                        const ImageWriteOptions& options = {});
 
-//! Writes a 16-bit image as a 16-bit PNG; the path must end in .png.
-//! \throw std::invalid_argument when the image is empty or inconsistent, or the extension is not .png.
+//! Writes a 16-bit image; the format follows the extension: .png or .exr (see encode_image()).
+//! \throw std::invalid_argument when the image is empty or inconsistent, or the extension is neither.
 //! \throw ProcessingError when the file cannot be written.
 void write_image(const std::string& path, const Image16& image, const ImageWriteOptions& options = {});
 
