@@ -27,6 +27,19 @@ Image gradient(int w, int h) {
     }
   return im;
 }
+// A w x h 16-bit image of pseudo-random samples (alpha 65535 everywhere when opaque).
+Image16 noise16(int w, int h, bool opaque, std::uint32_t seed) {
+  Image16 im;
+  im.width = w;
+  im.height = h;
+  im.rgba.resize(static_cast<std::size_t>(w) * h * 4);
+  std::uint32_t state = seed;
+  for (std::size_t i = 0; i < im.rgba.size(); ++i) {
+    state = state * 1664525u + 1013904223u;
+    im.rgba[i] = static_cast<std::uint16_t>(i % 4 == 3 && opaque ? 65535 : state >> 16);
+  }
+  return im;
+}
 void write_bytes(const fs::path& p, const std::string& s) {
   std::ofstream f(p, std::ios::binary);
   f << s;
@@ -86,16 +99,7 @@ TEST_CASE("png encoder: every filter choice and level decodes to the same pixels
 
 TEST_CASE("16-bit png: IHDR depth 16, decodes to the 8-bit rescale, RGB when opaque", "[mesh][image]") {
   for (bool opaque : {false, true}) {
-    Image16 im;
-    im.width = 23;
-    im.height = 11;
-    im.rgba.resize(static_cast<std::size_t>(im.width) * im.height * 4);
-    std::uint32_t state = 7;
-    for (std::size_t i = 0; i < im.rgba.size(); ++i) {
-      state = state * 1664525u + 1013904223u;
-      im.rgba[i] = static_cast<std::uint16_t>(state >> 16);
-      if (i % 4 == 3 && opaque) im.rgba[i] = 65535;
-    }
+    const Image16 im = noise16(23, 11, opaque, 7);
     INFO((opaque ? "opaque" : "with alpha"));
     for (int filter : {0x08, 0x20, 0x80, 0}) {
       const std::vector<std::uint8_t> bytes = encode_image(im, "png", {.png_filter = filter});
@@ -125,12 +129,7 @@ TEST_CASE("16-bit png: IHDR depth 16, decodes to the 8-bit rescale, RGB when opa
 
 TEST_CASE("16-bit images as OpenEXR: half floats of value / 65535, no transfer function", "[mesh][image]") {
   for (bool opaque : {false, true}) {
-    Image16 im;
-    im.width = 19;
-    im.height = 7;
-    im.rgba.resize(static_cast<std::size_t>(im.width) * im.height * 4);
-    for (std::size_t i = 0; i < im.rgba.size(); ++i)
-      im.rgba[i] = static_cast<std::uint16_t>(i % 4 == 3 && opaque ? 65535 : (i * 2654435761u) >> 16);
+    const Image16 im = noise16(19, 7, opaque, 11);
     INFO((opaque ? "opaque" : "with alpha"));
     const std::vector<std::uint8_t> bytes = encode_image(im, "exr");
     REQUIRE(bytes.size() > 4);

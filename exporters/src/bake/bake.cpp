@@ -6,10 +6,10 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <cstring>
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -22,16 +22,11 @@ namespace {
 
 double cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
 
-// A component in [-1, 1] stored as (v * 0.5 + 0.5) in 8 bits.
-std::uint8_t unit_to_byte(float v) {
-  const float c = std::clamp(v * 0.5f + 0.5f, 0.0f, 1.0f) * 255.0f + 0.5f;
-  return static_cast<std::uint8_t>(std::min(255.0f, c));
-}
-
-// The same in 16 bits.
-std::uint16_t unit_to_u16(float v) {
-  const float c = std::clamp(v * 0.5f + 0.5f, 0.0f, 1.0f) * 65535.0f + 0.5f;
-  return static_cast<std::uint16_t>(std::min(65535.0f, c));
+// A component in [-1, 1] stored as (v * 0.5 + 0.5) in T = std::uint8_t or std::uint16_t.
+template <class T> T unit_to(float v) {
+  constexpr float full = std::numeric_limits<T>::max();
+  const float c = std::clamp(v * 0.5f + 0.5f, 0.0f, 1.0f) * full + 0.5f;
+  return static_cast<T>(std::min(full, c));
 }
 
 std::uint8_t to_byte(double v) {
@@ -187,7 +182,7 @@ public:
         im.width = W_;
         im.height = H_;
         im.rgba.resize(4 * n_texels);
-        const std::array<std::uint16_t, 4> flat{unit_to_u16(0), unit_to_u16(0), unit_to_u16(1), 65535};
+        const std::array<std::uint16_t, 4> flat{unit_to<std::uint16_t>(0), unit_to<std::uint16_t>(0), unit_to<std::uint16_t>(1), 65535};
         for (std::size_t i = 0; i < n_texels; ++i) std::memcpy(&im.rgba[4 * i], flat.data(), sizeof flat);
         normal16_valid_[k - n_normal].assign(n_texels, 0);
       }
@@ -201,8 +196,6 @@ public:
     for (int k = 0; k < L_; ++k) res_.stats.missed_normal_texels[k] = missed_normal_[k].load();
     res_.stats.dilated_texels = dilated_.load();
     if (opt_.fill_background) fill_background();
-    if (!opt_.normal_maps) res_.normal_per_level.clear();
-    if (!opt_.normal_maps) res_.normal16_per_level.clear();
     res_.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (res_.stats.missed_texels > 0)
       log_message(opt_.log, LogLevel::info, "bake: " + std::to_string(res_.stats.missed_texels) +
@@ -693,18 +686,15 @@ private:
           Eigen::Vector3f n = ns[li].cast<float>();
           const float len2 = n.squaredNorm();
           if (len2 > 0) n *= 1 / std::sqrt(len2);
+          const Eigen::Vector3f ts(n.dot(T), n.dot(B), n.dot(N));
           const std::size_t ai = static_cast<std::size_t>(y) * W_ + x;
           std::uint8_t* px = &img.rgba[4 * ai];
-          px[0] = unit_to_byte(n.dot(T));
-          px[1] = unit_to_byte(n.dot(B));
-          px[2] = unit_to_byte(n.dot(N));
+          for (int c = 0; c < 3; ++c) px[c] = unit_to<std::uint8_t>(ts[c]);
           px[3] = 255;
           valid[ai] = 1;
           if (img16) {
             std::uint16_t* q = &img16->rgba[4 * ai];
-            q[0] = unit_to_u16(n.dot(T));
-            q[1] = unit_to_u16(n.dot(B));
-            q[2] = unit_to_u16(n.dot(N));
+            for (int c = 0; c < 3; ++c) q[c] = unit_to<std::uint16_t>(ts[c]);
             q[3] = 65535;
             (*valid16)[ai] = 1;
           }

@@ -67,9 +67,6 @@ Segmentation segment(const TriangleMesh& mesh, const MeshTopology& topo, const C
   return out;
 }
 
-} // namespace
-
-namespace {
 void check_input(const TriangleMesh& input) {
   if (input.triangles.empty() || input.positions.empty())
     throw ProcessingError("domain: the mesh has no triangles");

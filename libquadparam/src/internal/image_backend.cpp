@@ -45,16 +45,23 @@ const ImageBackend* load_backend() {
   return b; // never closed: the codecs stay loaded for the life of the process
 }
 
-void check_image_arg(const Image& image) {
+//! Image or Image16.
+template <class Img> void check_image_arg(const Img& image) {
   if (image.empty() ||
       image.rgba.size() != static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height) * 4)
     throw std::invalid_argument("image_io: image is empty or its rgba buffer does not match width*height*4");
 }
 
-//! "png" or "jpg" from a format name or extension; throws std::invalid_argument otherwise.
-std::string normalized_format(std::string format) {
+//! A format name or extension in lower case without its dot.
+std::string format_name(std::string format) {
   std::transform(format.begin(), format.end(), format.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   if (!format.empty() && format[0] == '.') format.erase(0, 1);
+  return format;
+}
+
+//! "png" or "jpg" from a format name or extension; throws std::invalid_argument otherwise.
+std::string normalized_format(const std::string& name) {
+  const std::string format = format_name(name);
   if (format == "png") return "png";
   if (format == "jpg" || format == "jpeg") return "jpg";
   throw std::invalid_argument("image_io: unsupported image format '" + format + "' (png or jpg)");
@@ -105,11 +112,8 @@ std::vector<std::uint8_t> encode_image(const Image& image, const std::string& fo
 }
 
 std::vector<std::uint8_t> encode_image(const Image16& image, const std::string& format, const ImageWriteOptions& options) {
-  if (image.empty() || image.rgba.size() != static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height) * 4)
-    throw std::invalid_argument("image_io: image is empty or its rgba buffer does not match width*height*4");
-  std::string fmt = format;
-  std::transform(fmt.begin(), fmt.end(), fmt.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  if (!fmt.empty() && fmt[0] == '.') fmt.erase(0, 1);
+  internal::check_image_arg(image);
+  const std::string fmt = internal::format_name(format);
   if (fmt == "png") return internal::encode_png(image, options);
   if (fmt == "exr") return internal::image_backend().encode_exr16(image, options);
   throw std::invalid_argument("image_io: 16-bit images are written as png or exr, not '" + format + "'");

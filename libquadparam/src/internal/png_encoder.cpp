@@ -14,7 +14,6 @@
 namespace quadparam::internal {
 namespace {
 
-
 // libpng's PNG_FILTER_* bits, in filter-type order 0..4 (none, sub, up, average, paeth).
 constexpr std::array<int, 5> filter_bits{0x08, 0x10, 0x20, 0x40, 0x80};
 
@@ -42,7 +41,7 @@ std::uint8_t paeth(int a, int b, int c) {
 }
 
 // Filters one row (n bytes, prev = the row above or nullptr for the first) with filter type f into out.
-// bpp: bytes per pixel (3 or 4).
+// bpp: bytes per pixel (3 or 4 at 8 bits per sample, 6 or 8 at 16).
 void filter_row(int f, const std::uint8_t* row, const std::uint8_t* prev, std::size_t n, std::size_t bpp, std::uint8_t* out) {
   auto up = [&](std::size_t i) -> int { return prev ? prev[i] : 0; };
   auto left = [&](std::size_t i) -> int { return i >= bpp ? row[i - bpp] : 0; };
@@ -76,10 +75,6 @@ std::size_t row_cost(const std::uint8_t* b, std::size_t n) {
 struct CompressorDeleter {
   void operator()(libdeflate_compressor* c) const { libdeflate_free_compressor(c); }
 };
-
-} // namespace
-
-namespace {
 
 // Encodes w x h pixels of `channels` (3 or 4) samples of `depth` bits (8 or 16); pack(y, out) writes
 // row y's samples as PNG orders them (big-endian for 16 bits) into out (w * channels * depth / 8 bytes).

@@ -72,6 +72,12 @@ template <class Img> Vec3 mapped_normal(const Img& map, const Sample& s) {
 
 double angle_deg(const Vec3& a, const Vec3& b) { return std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * 180 / M_PI; }
 
+// A per-vertex normal field of the input, interpolated at a hit and normalized.
+template <class PerVertex> Vec3 normal_at(const TriangleMesh& input, const RayHit& h, PerVertex&& per_vertex) {
+  const auto& tr = input.triangles[h.triangle];
+  return Vec3(((1 - h.u - h.v) * per_vertex(tr[0]) + h.u * per_vertex(tr[1]) + h.v * per_vertex(tr[2])).normalized());
+}
+
 // A sphere scene whose input alone carries bumps: r = 1 + 0.02 sin(9x) sin(9y) sin(9z).
 qpfix::Scene bumpy_sphere() {
   qpfix::Scene s = qpfix::make_sphere_scene(2, 4, 6);
@@ -209,8 +215,7 @@ TEST_CASE("bumpy sphere: the coarsest level's normal map is several times better
   double with = 0, without = 0;
   int cnt = 0;
   for_each_correspondent(m, sq, 0.1, [&](const Sample& p, const RayHit& h) {
-    const auto& tr = s.input.triangles[h.triangle];
-    const Vec3 truth = ((1 - h.u - h.v) * vn[tr[0]] + h.u * vn[tr[1]] + h.v * vn[tr[2]]).normalized();
+    const Vec3 truth = normal_at(s.input, h, [&](int v) { return vn[v]; });
     with += angle_deg(mapped_normal(r.normal_per_level[0], p), truth);
     without += angle_deg(p.normal, truth);
     ++cnt;
@@ -266,8 +271,7 @@ TEST_CASE("16-bit normal maps: the 8-bit maps without their rounding, no less ac
   double e8 = 0, e16 = 0;
   int cnt = 0;
   for_each_correspondent(m, sq, 0.1, [&](const Sample& p, const RayHit& h) {
-    const auto& tr = s.input.triangles[h.triangle];
-    const Vec3 truth = ((1 - h.u - h.v) * vn[tr[0]] + h.u * vn[tr[1]] + h.v * vn[tr[2]]).normalized();
+    const Vec3 truth = normal_at(s.input, h, [&](int v) { return vn[v]; });
     e8 += angle_deg(mapped_normal(r.normal_per_level[0], p), truth);
     e16 += angle_deg(mapped_normal(r.normal16_per_level[0], p), truth);
     ++cnt;
@@ -308,10 +312,7 @@ TEST_CASE("authored normals: the maps reproduce the input's own normals, not its
   bo.object_space_normals = true;
   const BakeResult r = bake_textures(s.input, sq, a, bo);
   CHECK(r.stats.missed_texels == 0);
-  auto interpolate = [&](const RayHit& h, auto&& per_vertex) {
-    const auto& tr = s.input.triangles[h.triangle];
-    return Vec3(((1 - h.u - h.v) * per_vertex(tr[0]) + h.u * per_vertex(tr[1]) + h.v * per_vertex(tr[2])).normalized());
-  };
+  auto interpolate = [&](const RayHit& h, auto&& per_vertex) { return normal_at(s.input, h, per_vertex); };
   auto authored = [&](int v) { return Vec3(s.input.normals[v].cast<double>().normalized()); };
   auto geom = [&](int v) { return geometric[v]; };
   // Tangent space, coarsest level, at the closest-point correspondent (ray along the triangle normal).
