@@ -187,39 +187,24 @@ public:
     charts_.assign(chart_faces_.size(), ChartWork{});
     choose_cameras();
     // Blocks that fold along every view are dissolved into their quads.
-    // A kept chart has the same faces, triangles (in the same order) and so the same camera: only
-    // the new single-quad charts choose theirs.
-    bool dissolved = false;
-    std::vector<std::vector<int>> faces;
-    std::vector<std::array<int, 4>> corners;
-    std::vector<int> kept_from; // new chart -> old chart it keeps, -1: a quad of a dissolved block
-    for (int c = 0; c < n_charts(); ++c) {
-      if (chart_faces_[c].size() > 1 && !charts_[c].one_to_one) {
-        dissolved = true;
-        for (int b : chart_faces_[c]) {
-          faces.push_back({b});
-          corners.push_back(quad_corners(b));
-          kept_from.push_back(-1);
-        }
-      } else {
-        faces.push_back(chart_faces_[c]);
-        corners.push_back(chart_corners_[c]);
-        kept_from.push_back(c);
+    dissolve_blocks([&](int c) { return !charts_[c].one_to_one; });
+    double density = choose_density();
+    // Few charts: equal blocks pack coarsely into a square (six squares fill at most 2/3 of one), so
+    // the layout with every block dissolved into its quads is tried too and kept when it covers more.
+    if (n_charts() <= opt_.small_layout_charts && has_blocks()) {
+      Layout blocked = save_layout();
+      const double covered = coverage_estimate(density);
+      dissolve_blocks([](int) { return true; });
+      bool better = false;
+      try {
+        const double d = choose_density();
+        better = coverage_estimate(d) > covered * 1.001;
+        if (better) density = d;
+      } catch (const ProcessingError&) {
+        better = false;
       }
+      if (!better) restore_layout(std::move(blocked));
     }
-    if (dissolved) {
-      chart_faces_ = std::move(faces);
-      chart_corners_ = std::move(corners);
-      index_charts();
-      group_triangles();
-      std::vector<ChartWork> old = std::move(charts_);
-      charts_.assign(chart_faces_.size(), ChartWork{});
-      tbb::parallel_for(0, n_charts(), [&](int c) {
-        if (kept_from[c] >= 0) charts_[c] = std::move(old[kept_from[c]]);
-        else choose_camera(c);
-      });
-    }
-    const double density = choose_density();
     AtlasLayout layout;
     layout.width = atlas_w_;
     layout.height = atlas_h_;
@@ -237,6 +222,78 @@ public:
   }
 
 private:
+  // Replaces every block chart c with dissolve(c) by one chart per quad. A kept chart has the same
+  // faces, triangles (in the same order) and so the same camera: only the new single-quad charts
+  // choose theirs.
+  template <class Pred> void dissolve_blocks(Pred&& dissolve) {
+    bool dissolved = false;
+    std::vector<std::vector<int>> faces;
+    std::vector<std::array<int, 4>> corners;
+    std::vector<int> kept_from; // new chart -> old chart it keeps, -1: a quad of a dissolved block
+    for (int c = 0; c < n_charts(); ++c) {
+      if (chart_faces_[c].size() > 1 && dissolve(c)) {
+        dissolved = true;
+        for (int b : chart_faces_[c]) {
+          faces.push_back({b});
+          corners.push_back(quad_corners(b));
+          kept_from.push_back(-1);
+        }
+      } else {
+        faces.push_back(chart_faces_[c]);
+        corners.push_back(chart_corners_[c]);
+        kept_from.push_back(c);
+      }
+    }
+    if (!dissolved) return;
+    chart_faces_ = std::move(faces);
+    chart_corners_ = std::move(corners);
+    index_charts();
+    group_triangles();
+    std::vector<ChartWork> old = std::move(charts_);
+    charts_.assign(chart_faces_.size(), ChartWork{});
+    tbb::parallel_for(0, n_charts(), [&](int c) {
+      if (kept_from[c] >= 0) charts_[c] = std::move(old[kept_from[c]]);
+      else choose_camera(c);
+    });
+  }
+
+  bool has_blocks() const {
+    for (const auto& f : chart_faces_)
+      if (f.size() > 1) return true;
+    return false;
+  }
+
+  // Expected covered texels / atlas texels at a density: each chart's content rectangle times the
+  // fraction of it its finest level covers (1 for the patch grid, which fills its rectangle).
+  double coverage_estimate(double density) const {
+    double covered = 0;
+    for (const ChartWork& cw : charts_) {
+      const double fill = cw.projection == ChartProjection::patch_uv ? 1.0 : cw.fill;
+      covered += fill * std::max((cw.qmax - cw.qmin).prod(), 0.0);
+    }
+    return covered * density * density / (static_cast<double>(atlas_w_) * atlas_h_);
+  }
+
+  // The chart layout state, to try an alternative and go back.
+  struct Layout {
+    std::vector<std::vector<int>> chart_faces;
+    std::vector<std::array<int, 4>> chart_corners;
+    std::vector<ChartWork> charts;
+    PackResult pack;
+    int w = 0, h = 0;
+  };
+  Layout save_layout() const { return {chart_faces_, chart_corners_, charts_, pack_, atlas_w_, atlas_h_}; }
+  void restore_layout(Layout&& l) {
+    chart_faces_ = std::move(l.chart_faces);
+    chart_corners_ = std::move(l.chart_corners);
+    charts_ = std::move(l.charts);
+    pack_ = std::move(l.pack);
+    atlas_w_ = l.w;
+    atlas_h_ = l.h;
+    index_charts();
+    group_triangles();
+  }
+
   void validate() {
     if (hier_.levels.empty()) throw std::invalid_argument("build_atlas: the hierarchy has no levels");
     if (opt_.gutter < 0 || opt_.gutter > 64) throw std::invalid_argument("build_atlas: gutter must be in [0, 64]");

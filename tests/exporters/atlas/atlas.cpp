@@ -240,6 +240,47 @@ TEST_CASE("patches that cover their rectangle poorly use their grid: no overlap,
   }
 }
 
+TEST_CASE("few charts: a layout of single quads replaces blocks that pack coarsely", "[atlas]") {
+  // Unit cube with 2 x 2 base quads per side, one region per side: six 2 x 2 blocks, which fill at
+  // most 2/3 of a square atlas; their 24 quads pack much closer.
+  qpfix::Scene s = qpfix::make_cube_scene(3, 4, false);
+  const PolyMesh base = qpfix::make_quad_cube_grid(2, 1.0);
+  s.domain.base = base;
+  s.domain.coarse = base;
+  s.domain.base_face_region.clear();
+  for (int f = 0; f < base.n_faces(); ++f) {
+    Vec3 c = Vec3::Zero();
+    for (int v : base.face(f)) c += base.positions[v];
+    int axis = 0;
+    c.cwiseAbs().maxCoeff(&axis);
+    s.domain.base_face_region.push_back(2 * axis + (c[axis] > 0 ? 1 : 0));
+  }
+  s.domain.triangle_base_face.clear();
+  for (const auto& t : s.input.triangles)
+    s.domain.triangle_base_face.push_back(qpfix::cube_grid_face(
+        (s.input.positions[t[0]] + s.input.positions[t[1]] + s.input.positions[t[2]]) / 3.0, 2));
+  s.hierarchy = qpfix::make_hierarchy(base, 3, [](const Vec3& p) { return p; });
+  AtlasOptions blocks;
+  blocks.atlas_size = 512;
+  blocks.small_layout_charts = 0;
+  AtlasOptions small = blocks;
+  small.small_layout_charts = 256;
+  const AtlasLayout a = build_atlas(s.input, s.domain, s.hierarchy, blocks);
+  const AtlasLayout b = build_atlas(s.input, s.domain, s.hierarchy, small);
+  CHECK(a.charts.size() == 6);
+  CHECK(a.stats.utilization <= 2.0 / 3.0);
+  CHECK(b.charts.size() == 24);
+  CHECK(b.stats.utilization > 0.85);
+  for (const LevelMesh& m : b.levels) {
+    long long overlap = -1;
+    atlas_coverage(m, b.width, b.height, &overlap);
+    CHECK(overlap == 0);
+  }
+  // Above the limit the blocks stay.
+  small.small_layout_charts = 5;
+  CHECK(build_atlas(s.input, s.domain, s.hierarchy, small).charts.size() == 6);
+}
+
 TEST_CASE("bad atlas inputs are refused", "[atlas]") {
   qpfix::Scene s = qpfix::make_cube_scene(2, 2, false);
   AtlasOptions opt;

@@ -6,7 +6,8 @@
 //! Chart granularity: one chart per 2 x 2 block of M_H0 quads where four quads of one region meet at
 //! an interior vertex (typically the four children of one quad of the quadrangulated M_B, §4.1),
 //! otherwise one chart per quad of M_H0 (the base domain). Blocks that fold along every view are
-//! dissolved into their quads. Reasons:
+//! dissolved into their quads, and so is every block when that packs a small layout better
+//! (AtlasOptions::small_layout_charts). Reasons:
 //! - every face of every level lies inside exactly one M_H0 quad (Hierarchy::face_base), so the
 //!   coarsest level's triangles never straddle two charts; a finer granularity would have to cut
 //!   level-0 triangles, a coarser one (regions of M_B) would give hexagon-like charts that fill at
@@ -103,6 +104,10 @@ struct AtlasOptions {
   double min_orthographic_fill = 0.85;
   bool block_charts = true;     //!< merge 2 x 2 blocks of M_H0 quads (one region) into one chart
   double block_min_cosine = 0.5;//!< a block's quad normals must be within acos(this) of their mean
+  //! With at most this many charts, the layout with every block dissolved into its quads is also
+  //! packed, and kept when it covers more of the atlas (few equal charts pack coarsely: six squares
+  //! fill at most 2/3 of a square atlas, 24 quads of them ~0.9); 0 = never.
+  int small_layout_charts = 256;
   LogCallback log;              //!< optional messages
 };
 
