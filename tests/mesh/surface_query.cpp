@@ -35,6 +35,37 @@ TEST_CASE("closest points on a sphere are radial", "[mesh]") {
   CHECK_FALSE(q.closest_point(Vec3(5, 0, 0), 1.0).found());
 }
 
+TEST_CASE("closest_point_near gives closest_point's answer near and far from the surface", "[mesh]") {
+  const TriangleMesh sphere = qptest::make_icosphere(4);
+  const SurfaceQuery q(sphere);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> g(0, 1);
+  int near_points = 0;
+  // Distances from 1e-6 to 3 radii: inside every bound of closest_point_near, between them and beyond.
+  for (int i = 0; i < 2000; ++i) {
+    const Vec3 dir = Vec3(g(rng), g(rng), g(rng)).normalized();
+    const double offset = std::pow(10.0, -6.0 + 6.5 * (i % 100) / 100.0) * (i % 2 ? 1 : -0.5);
+    const Vec3 p = dir * (1.0 + offset);
+    const ClosestPoint a = q.closest_point(p), b = q.closest_point_near(p);
+    REQUIRE(b.found());
+    REQUIRE(a.triangle == b.triangle);
+    REQUIRE(a.distance == b.distance);
+    REQUIRE(a.point == b.point);
+    near_points += std::abs(offset) < 1e-3;
+  }
+  CHECK(near_points > 500);
+  // Vertices and edge midpoints: equal distances to several triangles, the same one chosen.
+  for (std::size_t v = 0; v < sphere.positions.size(); v += 7) {
+    const Vec3 p = sphere.positions[v] * 1.0001;
+    REQUIRE(q.closest_point(p).triangle == q.closest_point_near(p).triangle);
+  }
+  const auto& t = sphere.triangles[3];
+  const Vec3 mid = 0.5 * (sphere.positions[t[0]] + sphere.positions[t[1]]);
+  CHECK(q.closest_point(mid).triangle == q.closest_point_near(mid).triangle);
+  // An empty mesh finds nothing.
+  CHECK_FALSE(SurfaceQuery(TriangleMesh{}).closest_point_near(Vec3::Zero()).found());
+}
+
 TEST_CASE("batched rays agree with single rays", "[mesh]") {
   const SurfaceQuery q(qptest::make_icosphere(3));
   std::vector<Ray> rays(1000);

@@ -53,12 +53,12 @@ public:
 
   //! Closest point to p on the input (p itself if the input has none).
   Vec3 closest(const Vec3& p) const {
-    const ClosestPoint cp = surface_.closest_point(p);
+    const ClosestPoint cp = surface_.closest_point_near(p);
     return cp.found() ? cp.point : p;
   }
   //! Closest point to p on the regions around vertex v (p itself if the input has none).
   Vec3 project(int v, const Vec3& p) const {
-    const ClosestPoint cp = surface_.closest_point(p);
+    const ClosestPoint cp = surface_.closest_point_near(p);
     const auto& allowed = allowed_[v];
     if (allowed.empty()) return cp.found() ? cp.point : p;
     if (cp.found() && std::binary_search(allowed.begin(), allowed.end(), triangle_region_[cp.triangle]))
@@ -286,7 +286,7 @@ BaseMesh build_base_mesh(const TriangleMesh& mesh, const SurfaceQuery& surface, 
   if (options.project) {
     tbb::parallel_for(0, m.n_vertices(), [&](int v) {
       if (!project[v]) return;
-      const ClosestPoint cp = surface.closest_point(m.positions[v]);
+      const ClosestPoint cp = surface.closest_point_near(m.positions[v]);
       if (cp.found()) m.positions[v] = cp.point;
     });
   }
@@ -322,7 +322,7 @@ BaseMesh build_base_mesh(const TriangleMesh& mesh, const SurfaceQuery& surface, 
         Vec3 mean = Vec3::Zero();
         for (int w : nbr[v]) mean += m.positions[w];
         mean /= static_cast<double>(nbr[v].size());
-        const ClosestPoint cp = surface.closest_point(0.5 * (m.positions[v] + mean));
+        const ClosestPoint cp = surface.closest_point_near(0.5 * (m.positions[v] + mean));
         if (cp.found()) next[v] = cp.point;
       });
       m.positions.swap(next);

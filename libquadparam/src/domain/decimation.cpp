@@ -76,7 +76,7 @@ void map_to_full_input(const TriangleMesh& full, const SurfaceQuery& full_surfac
     auto it = vmap.find(v);
     if (it != vmap.end()) return it->second;
     const Vec3& p = decimated.positions[v];
-    const ClosestPoint cp = full_surface.closest_point(p);
+    const ClosestPoint cp = full_surface.closest_point_near(p);
     int best = 0;
     if (cp.found()) {
       double bd = 1e300;
@@ -104,7 +104,7 @@ void map_to_full_input(const TriangleMesh& full, const SurfaceQuery& full_surfac
   tbb::parallel_for(std::size_t(0), full.triangles.size(), [&](std::size_t t) {
     const auto& tri = full.triangles[t];
     const Vec3 c = (full.positions[tri[0]] + full.positions[tri[1]] + full.positions[tri[2]]) / 3.0;
-    const ClosestPoint cp = decimated_surface.closest_point(c);
+    const ClosestPoint cp = decimated_surface.closest_point_near(c);
     out[t] = cp.found() ? triangle_region[cp.triangle] : 0;
   });
   triangle_region.swap(out);

@@ -304,7 +304,7 @@ void Resampler::project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelSt
         }
       }
       if (how[v] != Placement::ray) {
-        const ClosestPoint c = surface_.closest_point(p[v]);
+        const ClosestPoint c = surface_.closest_point_near(p[v]);
         if (c.found()) {
           out[v] = c.point;
           n_in[v] = input_normal(c.triangle, c.u, c.v);
@@ -355,7 +355,7 @@ void Resampler::project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelSt
         Vec3 c = Vec3::Zero();
         const int b = adj.neighbour_offsets[v], e = adj.neighbour_offsets[v + 1];
         for (int k = b; k < e; ++k) c += cur[adj.neighbours[k]];
-        moved[i] = surface_.closest_point(e > b ? Vec3(c / (e - b)) : cur[v]);
+        moved[i] = surface_.closest_point_near(e > b ? Vec3(c / (e - b)) : cur[v]);
       }
     });
     for (std::size_t i = 0; i < movers.size(); ++i)
@@ -482,7 +482,7 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
         if (!all && !(sample_d[i] > limit) && !(sample_face[i] >= 0 && face_dirty[sample_face[i]])) continue;
         // a query bounded by the limit is quick and answers most samples
         ClosestPoint c = level.closest_point(sample_point[i], limit);
-        if (!c.found()) c = level.closest_point(sample_point[i]);
+        if (!c.found()) c = level.closest_point_near(sample_point[i]);
         sample_d[i] = c.found() ? c.distance : 0.0;
         sample_face[i] = c.found() ? tri_face[c.triangle] : -1;
       }
@@ -501,12 +501,12 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
       const auto fv = m.face(f);
       Vec3 centroid = Vec3::Zero();
       for (int u : fv) centroid += m.positions[u];
-      const ClosestPoint q0 = surface_.closest_point(centroid / static_cast<double>(fv.size()));
+      const ClosestPoint q0 = surface_.closest_point_near(centroid / static_cast<double>(fv.size()));
       if (q0.found() && internal::faces_against_input(face_vector_area(m, m.positions, f), input_,
                                                       input_vertex_normals_, input_face_normals_, q0))
         ++b.flipped;
       for (std::size_t j = 1; j + 1 < fv.size(); ++j) {
-        const ClosestPoint q = surface_.closest_point(fan_centroid(fv, j));
+        const ClosestPoint q = surface_.closest_point_near(fan_centroid(fv, j));
         if (q.found()) b.distance = std::max(b.distance, q.distance);
       }
     }
@@ -553,7 +553,7 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
         for (std::size_t k = 1; k + 1 < fv.size(); ++k) {
           const Vec3 c = fan_centroid(fv, k);
           if (surface_.closest_point(c, limit).found()) continue; // covered
-          const ClosestPoint q = surface_.closest_point(c);
+          const ClosestPoint q = surface_.closest_point_near(c);
           if (q.found() && q.distance > far.distance) far = q;
         }
         if (!far.found() || !(far.distance > limit)) continue;

@@ -76,6 +76,7 @@ struct SurfaceQuery::Impl {
   std::vector<Vec3> positions;
   std::vector<std::array<int, 3>> triangles;
   Vec3 centre = Vec3::Zero();
+  double diagonal = 0; // of the mesh's bounding box at construction (closest_point_near's bounds)
   bool stream_supported = false; // Embree built with ray streams (rtcIntersect1M)
   RTCGeometry geometry = nullptr; // kept (not owned) for update_positions()
   bool refittable = false;
@@ -140,6 +141,7 @@ SurfaceQuery::SurfaceQuery(const TriangleMesh& mesh, Build build) : impl_(std::m
   im.triangles = mesh.triangles;
   const auto box = bounding_box(mesh.positions);
   im.centre = 0.5 * (box[0] + box[1]);
+  im.diagonal = mesh.positions.empty() ? 0.0 : (box[1] - box[0]).norm();
   im.device = rtcNewDevice("verbose=0");
   if (!im.device) throw ProcessingError("Embree: cannot create a device");
   im.stream_supported = rtcGetDeviceProperty(im.device, RTC_DEVICE_PROPERTY_RAY_STREAM_SUPPORTED) != 0;
@@ -268,6 +270,15 @@ ClosestPoint SurfaceQuery::closest_point(const Vec3& p, double max_distance) con
   rtcPointQuery(impl_->scene, &q, &ctx, point_query_callback, &st);
   if (st.best.found() && st.best.distance > max_distance) return {};
   return st.best;
+}
+
+ClosestPoint SurfaceQuery::closest_point_near(const Vec3& p) const {
+  if (impl_->diagonal > 0 && std::isfinite(impl_->diagonal))
+    for (const double bound : {0.0002, 0.002, 0.02}) {
+      const ClosestPoint c = closest_point(p, bound * impl_->diagonal);
+      if (c.found()) return c;
+    }
+  return closest_point(p);
 }
 
 } // namespace quadparam

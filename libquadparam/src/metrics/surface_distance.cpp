@@ -110,26 +110,13 @@ SurfaceSamples draw_samples(const TriangleMesh& input, const TriangleMesh& mesh,
   return out;
 }
 
-// The closest point of q's surface to p. Most points lie within a small fraction of the diagonal
-// of the other surface: a query bounded by 0.1 % of it (then 2 %) visits far fewer BVH nodes and
-// triangles, and when it finds a point that point is the global closest one. Points farther away
-// are asked again without a bound.
-// Same result either way.
-ClosestPoint closest_near_first(const SurfaceQuery& q, const Vec3& p, double diag) {
-  for (const double bound : {0.001, 0.02}) {
-    const ClosestPoint c = q.closest_point(p, bound * diag);
-    if (c.found()) return c;
-  }
-  return q.closest_point(p);
-}
-
 DirectedDistance directed(const std::vector<Vec3>& pts, const SurfaceQuery& q, double diag) {
   std::vector<double> d(pts.size());
   const std::vector<std::uint32_t> order = internal::spatial_order(pts); // cache-friendly query order
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pts.size(), 1024), [&](const auto& r) {
     for (std::size_t j = r.begin(); j != r.end(); ++j) {
       const std::size_t i = order[j];
-      const ClosestPoint c = closest_near_first(q, pts[i], diag);
+      const ClosestPoint c = q.closest_point_near(pts[i]);
       d[i] = c.found() ? c.distance : 0.0;
     }
   });
@@ -224,7 +211,7 @@ SurfaceDistance measure_surface_distance(const TriangleMesh& input, const Surfac
           area += (mesh.positions[fv[i]] - mesh.positions[fv[0]]).cross(mesh.positions[fv[i + 1]] - mesh.positions[fv[0]]);
         for (int v : fv) centroid += mesh.positions[v];
         centroid /= static_cast<double>(fv.size());
-        const ClosestPoint c = closest_near_first(input_query, centroid, diag);
+        const ClosestPoint c = input_query.closest_point_near(centroid);
         if (!c.found()) continue;
         flipped[f] = internal::faces_against_input(area, input, vn, fn, c) ? 1 : 0;
       }

@@ -70,6 +70,11 @@ public:
   //! Closest point on the surface within max_distance of p.
   ClosestPoint closest_point(const Vec3& p,
                              double max_distance = std::numeric_limits<double>::infinity()) const;
+  //! The same point as closest_point(p), found faster for points near the surface: the query is
+  //! first bounded by 0.02 %, then 0.2 % and 2 % of the mesh's bounding-box diagonal (a bounded
+  //! query visits far fewer BVH nodes, and a point it finds is the global closest one, ties broken
+  //! the same way), then unbounded.
+  ClosestPoint closest_point_near(const Vec3& p) const;
 
 private:
   struct Impl;
