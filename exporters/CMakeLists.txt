@@ -14,7 +14,7 @@ target_include_directories(quadparam_export
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(quadparam_export
   PUBLIC quadparam
-  PRIVATE TBB::tbb quadparam_tinygltf nlohmann_json::nlohmann_json)
+  PRIVATE TBB::tbb quadparam_tinygltf nlohmann_json::nlohmann_json quadparam_deflate)
 if(QUADPARAM_USE_MESHOPT)
   target_link_libraries(quadparam_export PRIVATE quadparam_meshopt)
   target_compile_definitions(quadparam_export PRIVATE QUADPARAM_HAS_MESHOPT=1)

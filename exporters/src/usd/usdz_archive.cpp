@@ -6,6 +6,8 @@
 
 #include "quadparam/mesh/types.h"
 
+#include <libdeflate.h>
+
 #include <array>
 #include <limits>
 
@@ -17,20 +19,6 @@ constexpr std::size_t kAlignment = 64;
 constexpr std::uint16_t kPaddingId = 0x1986; // extra-field id OpenUSD uses for alignment padding
 constexpr std::uint16_t kDosTime = 0;        // 00:00:00
 constexpr std::uint16_t kDosDate = 0x21;     // 1980-01-01
-
-// Slicing-by-4 tables: t[0] is the classic byte table, t[j][i] = CRC of byte i followed by j zeros.
-using CrcTables = std::array<std::array<std::uint32_t, 256>, 4>;
-CrcTables make_crc_tables() {
-  CrcTables t{};
-  for (std::uint32_t i = 0; i < 256; ++i) {
-    std::uint32_t c = i;
-    for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-    t[0][i] = c;
-  }
-  for (std::uint32_t i = 0; i < 256; ++i)
-    for (int j = 1; j < 4; ++j) t[j][i] = (t[j - 1][i] >> 8) ^ t[0][t[j - 1][i] & 0xffu];
-  return t;
-}
 
 void put16(std::vector<std::uint8_t>& out, std::uint16_t v) {
   out.push_back(static_cast<std::uint8_t>(v & 0xff));
@@ -48,17 +36,10 @@ struct Written {
 
 } // namespace
 
+// zlib's CRC-32 (the zip one) from libdeflate, which folds with carry-less multiplication where the
+// CPU has it (~10x a table-driven loop on the tens of megabytes of a usdz).
 std::uint32_t crc32(std::span<const std::uint8_t> data) {
-  static const CrcTables t = make_crc_tables();
-  std::uint32_t c = 0xFFFFFFFFu;
-  const std::uint8_t* p = data.data();
-  std::size_t n = data.size();
-  for (; n >= 4; n -= 4, p += 4) {
-    c ^= std::uint32_t(p[0]) | std::uint32_t(p[1]) << 8 | std::uint32_t(p[2]) << 16 | std::uint32_t(p[3]) << 24;
-    c = t[3][c & 0xffu] ^ t[2][(c >> 8) & 0xffu] ^ t[1][(c >> 16) & 0xffu] ^ t[0][c >> 24];
-  }
-  for (; n > 0; --n, ++p) c = t[0][(c ^ *p) & 0xffu] ^ (c >> 8);
-  return c ^ 0xFFFFFFFFu;
+  return static_cast<std::uint32_t>(libdeflate_crc32(0, data.data(), data.size()));
 }
 
 std::size_t usdz_archive_bound(const std::vector<ZipEntry>& entries) {
