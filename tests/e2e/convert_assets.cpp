@@ -69,7 +69,15 @@ void check_report_keys(const json& r) {
     CHECK(r["domain"].contains(k));
   for (const char* k : {"levels", "faces_per_level", "hausdorff", "mean_distance", "rms", "volume_ratio", "flipped_faces"})
     CHECK(r["hierarchy"].contains(k));
-  for (const char* k : {"width", "height", "charts", "utilization", "missed_texels"}) CHECK(r["atlas"].contains(k));
+  for (const char* k : {"width", "height", "charts", "utilization", "missed_texels", "chart_projections", "occluded_charts"})
+    CHECK(r["atlas"].contains(k));
+  if (r["atlas"].contains("chart_projections")) { // every chart has exactly one projection
+    int sum = 0;
+    for (const char* k : {"skewed", "rectangle", "patch_grid", "folded_patch_grid"}) sum += r["atlas"]["chart_projections"].value(k, -1000000);
+    CHECK(sum == r["atlas"]["charts"].get<int>());
+    CHECK(r["atlas"]["occluded_charts"].get<int>() >= 0);
+    CHECK(r["atlas"]["occluded_charts"].get<int>() <= r["atlas"]["charts"].get<int>());
+  }
   for (const char* k : {"load", "domain", "hierarchy", "bake", "metrics", "export", "total"}) CHECK(r["timings_s"].contains(k));
   CHECK(r.contains("peak_rss_mb"));
 }
