@@ -34,3 +34,43 @@ TEST_CASE("tiny regions merge into a compatible neighbour", "[segment]") {
   CHECK(merges == 1);
   CHECK(p.n_regions == 1);
 }
+
+TEST_CASE("small regions that fold round a tip are still split; other small ones are accepted", "[segment]") {
+  // A cap of an icosphere reaching well below the equator: its normals spread beyond 90 degrees of
+  // their mean, so a coarse face over it can face against the surface. It is smaller than twice
+  // min_region_faces (normally "too small to split"); the bottom cap is small and flat enough.
+  const TriangleMesh sphere = qptest::make_icosphere(2);
+  const MeshTopology topo = build_topology(sphere);
+  const auto normals = face_normals(sphere);
+  std::vector<int> labels(sphere.triangles.size(), 1);
+  int cap = 0;
+  for (std::size_t t = 0; t < sphere.triangles.size(); ++t) {
+    const auto& tr = sphere.triangles[t];
+    const double z = (sphere.positions[tr[0]] + sphere.positions[tr[1]] + sphere.positions[tr[2]]).z() / 3.0;
+    if (z > -0.5) {
+      labels[t] = 0;
+      ++cap;
+    }
+  }
+  const Partition start = connected_pieces(topo, labels);
+  REQUIRE(start.n_regions == 2);
+  CleanupOptions opt;
+  opt.min_region_faces = 200; // both regions are below 2 x 200 faces
+  REQUIRE(cap < 2 * opt.min_region_faces);
+  auto widest = [&](const Partition& p) {
+    double worst = 0;
+    for (const RegionShape& r : test_shapes(sphere, topo, p, normals).regions) worst = std::max(worst, r.max_normal_angle_deg);
+    return worst;
+  };
+  REQUIRE(widest(start) > 90);
+  opt.fold_angle_deg = 0; // off: both regions are accepted as they are
+  const CleanupResult kept = cleanup_regions(sphere, topo, start, normals, {}, opt);
+  CHECK(kept.partition.n_regions == 2);
+  CHECK(widest(kept.partition) > 90);
+  opt.fold_angle_deg = 90;
+  const CleanupResult split = cleanup_regions(sphere, topo, start, normals, {}, opt);
+  CHECK(split.partition.n_regions > 2);
+  CHECK(widest(split.partition) <= 90);
+  const ShapeTest st = test_shapes(sphere, topo, split.partition, normals);
+  for (const RegionShape& r : st.regions) CHECK(r.disk);
+}

@@ -186,7 +186,11 @@ CleanupResult cleanup_regions(const TriangleMesh& mesh, const MeshTopology& topo
       const RegionShape& s = test.regions[r];
       if (s.passes()) continue;
       const int size = static_cast<int>(cleaner.faces_of(r).size());
-      if (size < 2 * min_faces && s.disk) continue; // too small to split: accepted
+      // Too small to split: accepted -- unless it folds (normals beyond 90 degrees of its mean: a
+      // region wrapped round a tip, whose corner polygon can face against the surface and invert
+      // every quad of it); those are split down to a quarter of the size.
+      const bool folds = s.max_normal_angle_deg > options.fold_angle_deg && options.fold_angle_deg > 0;
+      if (size < 2 * min_faces && s.disk && !(folds && size >= 2 * std::max(4, min_faces / 4))) continue;
       if (!s.height_field) {
         if (cleaner.split_normal(partition, r, labels, next) > 1) {
           ++out.normal_splits;

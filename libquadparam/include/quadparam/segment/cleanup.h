@@ -28,6 +28,10 @@ struct CleanupOptions {
   //! Rounds of forced splitting of regions that are still not disks after max_rounds (R1 is
   //! required for a valid coarse mesh). Each round splits every such region into >= 2 pieces.
   int max_forced_rounds = 64;
+  //! Regions smaller than twice min_region_faces whose (smoothed) normals reach beyond this angle
+  //! from their mean are still split, down to a quarter of min_region_faces: they wrap round a
+  //! tip, and their coarse face can face against the surface. 0 = off.
+  double fold_angle_deg = 90;
 };
 
 //! Result of cleanup_regions().
