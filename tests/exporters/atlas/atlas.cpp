@@ -28,6 +28,16 @@ std::vector<PackRect> random_rects(int n, std::uint64_t seed) {
   return r;
 }
 
+// No texel centre of any level lies in two triangles.
+void check_no_overlap(const AtlasLayout& a) {
+  for (const LevelMesh& m : a.levels) {
+    long long overlap = -1;
+    atlas_coverage(m, a.width, a.height, &overlap);
+    INFO("level " << m.level);
+    CHECK(overlap == 0);
+  }
+}
+
 } // namespace
 
 TEST_CASE("packing random near-square rectangles: no overlap, inside the bin, dense", "[atlas]") {
@@ -213,11 +223,7 @@ TEST_CASE("a patch that folds along every view falls back to its own (u, v)", "[
   const AtlasLayout a = build_atlas(s.input, s.domain, s.hierarchy, {});
   CHECK(a.stats.fallback_charts == 1);
   CHECK(a.charts[0].projection == ChartProjection::patch_uv);
-  for (const LevelMesh& m : a.levels) {
-    long long overlap = -1;
-    atlas_coverage(m, a.width, a.height, &overlap);
-    CHECK(overlap == 0);
-  }
+  check_no_overlap(a);
 }
 
 TEST_CASE("patches that cover their rectangle poorly use their grid: no overlap, higher coverage", "[atlas]") {
@@ -233,11 +239,7 @@ TEST_CASE("patches that cover their rectangle poorly use their grid: no overlap,
   CHECK(b.stats.grid_charts == 24);
   CHECK(b.stats.fallback_charts == 0);
   CHECK(b.stats.utilization > a.stats.utilization);
-  for (const LevelMesh& m : b.levels) {
-    long long overlap = -1;
-    atlas_coverage(m, b.width, b.height, &overlap);
-    CHECK(overlap == 0);
-  }
+  check_no_overlap(b);
 }
 
 TEST_CASE("few charts: a layout of single quads replaces blocks that pack coarsely", "[atlas]") {
@@ -271,11 +273,7 @@ TEST_CASE("few charts: a layout of single quads replaces blocks that pack coarse
   CHECK(a.stats.utilization <= 2.0 / 3.0);
   CHECK(b.charts.size() == 24);
   CHECK(b.stats.utilization > 0.85);
-  for (const LevelMesh& m : b.levels) {
-    long long overlap = -1;
-    atlas_coverage(m, b.width, b.height, &overlap);
-    CHECK(overlap == 0);
-  }
+  check_no_overlap(b);
   // Above the limit the blocks stay.
   small.small_layout_charts = 5;
   CHECK(build_atlas(s.input, s.domain, s.hierarchy, small).charts.size() == 6);
