@@ -51,6 +51,12 @@ TEST_CASE("closest_point_near gives closest_point's answer near and far from the
     REQUIRE(a.triangle == b.triangle);
     REQUIRE(a.distance == b.distance);
     REQUIRE(a.point == b.point);
+    // After a bounded miss the rest of the search gives the same point.
+    const double searched = 0.5 * a.distance;
+    REQUIRE_FALSE(q.closest_point(p, searched).found());
+    const ClosestPoint c = q.closest_point_near(p, searched);
+    REQUIRE(c.triangle == a.triangle);
+    REQUIRE(c.distance == a.distance);
     near_points += std::abs(offset) < 1e-3;
   }
   CHECK(near_points > 500);

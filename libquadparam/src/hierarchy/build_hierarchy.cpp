@@ -482,7 +482,7 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
         if (!all && !(sample_d[i] > limit) && !(sample_face[i] >= 0 && face_dirty[sample_face[i]])) continue;
         // a query bounded by the limit is quick and answers most samples
         ClosestPoint c = level.closest_point(sample_point[i], limit);
-        if (!c.found()) c = level.closest_point_near(sample_point[i]);
+        if (!c.found()) c = level.closest_point_near(sample_point[i], limit);
         sample_d[i] = c.found() ? c.distance : 0.0;
         sample_face[i] = c.found() ? tri_face[c.triangle] : -1;
       }
@@ -553,7 +553,7 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
         for (std::size_t k = 1; k + 1 < fv.size(); ++k) {
           const Vec3 c = fan_centroid(fv, k);
           if (surface_.closest_point(c, limit).found()) continue; // covered
-          const ClosestPoint q = surface_.closest_point_near(c);
+          const ClosestPoint q = surface_.closest_point_near(c, limit);
           if (q.found() && q.distance > far.distance) far = q;
         }
         if (!far.found() || !(far.distance > limit)) continue;

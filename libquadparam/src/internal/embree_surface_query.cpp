@@ -272,9 +272,10 @@ ClosestPoint SurfaceQuery::closest_point(const Vec3& p, double max_distance) con
   return st.best;
 }
 
-ClosestPoint SurfaceQuery::closest_point_near(const Vec3& p) const {
+ClosestPoint SurfaceQuery::closest_point_near(const Vec3& p, double searched) const {
   if (impl_->diagonal > 0 && std::isfinite(impl_->diagonal))
     for (const double bound : {0.0002, 0.002, 0.02}) {
+      if (!(bound * impl_->diagonal > searched)) continue;
       const ClosestPoint c = closest_point(p, bound * impl_->diagonal);
       if (c.found()) return c;
     }

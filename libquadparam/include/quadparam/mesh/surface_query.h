@@ -73,8 +73,9 @@ public:
   //! The same point as closest_point(p), found faster for points near the surface: the query is
   //! first bounded by 0.02 %, then 0.2 % and 2 % of the mesh's bounding-box diagonal (a bounded
   //! query visits far fewer BVH nodes, and a point it finds is the global closest one, ties broken
-  //! the same way), then unbounded.
-  ClosestPoint closest_point_near(const Vec3& p) const;
+  //! the same way), then unbounded. searched: a distance within which the caller already found
+  //! nothing (a bounded closest_point() that missed); bounds not above it are skipped.
+  ClosestPoint closest_point_near(const Vec3& p, double searched = 0) const;
 
 private:
   struct Impl;
