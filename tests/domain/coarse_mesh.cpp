@@ -112,3 +112,42 @@ TEST_CASE("short collinear edges collapse, tagged vertices stay", "[domain]") {
       CHECK((q.x() < 1e-12 || q.x() > 1 - 1e-12 || q.y() < 1e-12 || q.y() > 1 - 1e-12));
     }
 }
+
+TEST_CASE("a border bent far from its chord gets a corner at its bend", "[domain]") {
+  // flat grid 8x8 on the unit square: A = the cells i < 3, j < 5, B = the rest. A and B meet the
+  // outside at (3/8, 0) and (0, 5/8) only; their border turns by 90 degrees at (3/8, 5/8), and
+  // A's outer boundary at (0, 0)
+  const TriangleMesh grid = qptest::make_grid(8, 8);
+  const MeshTopology topo = build_topology(grid);
+  std::vector<int> labels(grid.triangles.size());
+  for (std::size_t t = 0; t < labels.size(); ++t) {
+    const int i = static_cast<int>((t / 2) % 8), j = static_cast<int>((t / 2) / 8);
+    labels[t] = i < 3 && j < 5 ? 0 : 1;
+  }
+  const Partition p = connected_pieces(topo, labels);
+  REQUIRE(p.n_regions == 2);
+  const int a_region = p.triangle_region[0];
+  auto corners_of_a = [&](const CoarseMesh& cm) {
+    std::vector<Vec3> out;
+    for (int v : cm.mesh.face(a_region)) out.push_back(cm.mesh.positions[v]);
+    return out;
+  };
+  auto has = [](const std::vector<Vec3>& pts, const Vec3& q) {
+    return std::any_of(pts.begin(), pts.end(), [&](const Vec3& x) { return (x - q).norm() < 1e-9; });
+  };
+  const CoarseMesh bent = extract_coarse_mesh(grid, topo, p, {});
+  const auto a = corners_of_a(bent);
+  CHECK(a.size() == 4);
+  CHECK(has(a, Vec3(0, 0, 0)));
+  CHECK(has(a, Vec3(3.0 / 8, 0, 0)));
+  CHECK(has(a, Vec3(3.0 / 8, 5.0 / 8, 0)));
+  CHECK(has(a, Vec3(0, 5.0 / 8, 0)));
+  const auto tb = qptest::poly_topology(bent.mesh);
+  CHECK(tb.manifold);
+  CHECK(tb.euler() == 1);
+  CoarseMeshOptions off;
+  off.max_arc_bend = 0;
+  const CoarseMesh plain = extract_coarse_mesh(grid, topo, p, {}, off);
+  CHECK_FALSE(has(corners_of_a(plain), Vec3(3.0 / 8, 5.0 / 8, 0)));
+  CHECK(plain.inserted_corners < bent.inserted_corners);
+}

@@ -203,3 +203,33 @@ TEST_CASE("convex polygons keep the plain rule's split", "[domain]") {
     CHECK(a.mesh.face_offsets == b.mesh.face_offsets);
   }
 }
+
+TEST_CASE("no piece stands across its polygon", "[domain]") {
+  // the corner polygon of a region that wraps round a rounded edge of a CAD part (from the
+  // anchor scan): its corners 6, 0, 1, 2 run along the rim, and the quad they span is nearly
+  // perpendicular to the polygon, so its M_H0 points would project onto the neighbouring face
+  PolyMesh m;
+  m.positions = {{0.005, 0.063, 0.163}, {0.058, 0.097, 0.11}, {0.07, 0.096, 0.098}, {0.13, 0.096, 0.162},
+                 {0.162, 0.097, 0.215}, {0.077, 0.049, 0.248}, {-0.007, 0.033, 0.175}};
+  m.add_face({0, 1, 2, 3, 4, 5, 6});
+  Vec3 n = Vec3::Zero();
+  for (int i = 0; i < 7; ++i) n += m.positions[i].cross(m.positions[(i + 1) % 7]);
+  n.normalize();
+  auto max_tilt = [&](const Quadrangulation& q) {
+    double worst = 0;
+    for (int f = 0; f < q.mesh.n_faces(); ++f) {
+      const auto fv = q.mesh.face(f);
+      Vec3 pn = Vec3::Zero();
+      for (std::size_t i = 0; i < fv.size(); ++i) pn += q.mesh.positions[fv[i]].cross(q.mesh.positions[fv[(i + 1) % fv.size()]]);
+      worst = std::max(worst, std::acos(std::clamp(pn.normalized().dot(n), -1.0, 1.0)) * 180 / M_PI);
+    }
+    return worst;
+  };
+  QuadrangulationOptions off;
+  off.max_piece_tilt_deg = 0;
+  const Quadrangulation plain = quadrangulate(m, off), tested = quadrangulate(m);
+  CHECK(max_tilt(plain) > 80);
+  CHECK(max_tilt(tested) <= 80);
+  CHECK(tested.quads == 2);
+  CHECK(tested.triangles == 1);
+}

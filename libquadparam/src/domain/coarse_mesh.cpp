@@ -149,6 +149,38 @@ private:
       }
     }
     bool inserted = false;
+    // Arcs bent far from their chord (a border round a rounded corner between two regions that
+    // meet nowhere else) get a corner at their farthest vertex: faces with such sides give M_H0
+    // quads whose points project onto the wrong side of the bend and fold.
+    if (opt_.max_arc_bend > 0)
+      for (const Arc& arc : arcs_) {
+        const auto& p = arc.path;
+        if (p.size() < 3 || p.front() == p.back()) continue;
+        const Vec3 p0 = mesh_.positions[p.front()], d = mesh_.positions[p.back()] - p0;
+        const double dd = d.squaredNorm();
+        double path_len = 0;
+        for (std::size_t k = 1; k < p.size(); ++k)
+          path_len += (mesh_.positions[p[k]] - mesh_.positions[p[k - 1]]).norm();
+        double far = 0;
+        int far_k = -1;
+        for (std::size_t k = 1; k + 1 < p.size(); ++k) {
+          const Vec3 q = mesh_.positions[p[k]] - p0;
+          const double t = dd > 0 ? std::clamp(q.dot(d) / dd, 0.0, 1.0) : 0.0;
+          const double dist = (q - t * d).norm();
+          if (dist > far) {
+            far = dist;
+            far_k = static_cast<int>(k);
+          }
+        }
+        // jaggedness of a couple of input edges is no bend
+        const double jag = 2.0 * path_len / static_cast<double>(p.size() - 1);
+        if (far_k > 0 && far > opt_.max_arc_bend * std::sqrt(dd) && far > jag) {
+          corner_[p[far_k]] = 1;
+          ++out_.inserted_corners;
+          inserted = true;
+        }
+      }
+    if (inserted) return true;
     std::map<std::uint64_t, std::vector<int>> by_pair;
     for (int e = 0; e < static_cast<int>(arcs_.size()); ++e) {
       const auto& p = arcs_[e].path;

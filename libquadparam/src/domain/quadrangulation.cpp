@@ -71,22 +71,32 @@ public:
   double angle(int v, int prev, int next) const {
     return interior_angle(pos_[v], pos_[prev], pos_[next], n_);
   }
-  //! every corner of the piece (consecutive vertices, closed) within [min_angle, pi - min_angle]
-  bool piece_ok(const int* piece, int size, double min_angle) const {
+  //! every corner of the piece (consecutive vertices, closed) within [min_angle, pi - min_angle],
+  //! and the piece tilted from the polygon by at most max_tilt
+  bool piece_ok(const int* piece, int size, double min_angle, double max_tilt) const {
     for (int j = 0; j < size; ++j) {
       const double a = angle(piece[j], piece[(j + size - 1) % size], piece[(j + 1) % size]);
       if (!(a >= min_angle && a <= M_PI - min_angle)) return false;
     }
-    return true;
+    return tilt(piece, size) <= max_tilt;
   }
-  //! how far the piece's corners fall outside [min_angle, pi - min_angle] (radians summed; 0: ok)
-  double piece_badness(const int* piece, int size, double min_angle) const {
+  //! how far the piece's corners fall outside [min_angle, pi - min_angle] and its tilt beyond
+  //! max_tilt (radians summed; 0: ok)
+  double piece_badness(const int* piece, int size, double min_angle, double max_tilt) const {
     double bad = 0;
     for (int j = 0; j < size; ++j) {
       const double a = angle(piece[j], piece[(j + size - 1) % size], piece[(j + 1) % size]);
       bad += std::max(0.0, min_angle - a) + std::max(0.0, a - (M_PI - min_angle));
     }
-    return bad;
+    return bad + std::max(0.0, tilt(piece, size) - max_tilt);
+  }
+  //! angle between the piece's normal (Newell's) and the polygon's (pi for a piece without area)
+  double tilt(const int* piece, int size) const {
+    Vec3 n = Vec3::Zero();
+    for (int j = 0; j < size; ++j) n += pos_[piece[j]].cross(pos_[piece[(j + 1) % size]]);
+    const double len = n.norm();
+    if (!(len > 0)) return M_PI;
+    return std::acos(std::clamp(n.dot(n_) / len, -1.0, 1.0));
   }
   //! the diagonal poly[i] - poly[k] (i < k) leaves both ends into the polygon's interior and
   //! crosses no edge
@@ -148,7 +158,7 @@ struct SplitCost {
 // three). Returns the pieces (polygon vertices, in order), or nothing if no split exists.
 std::vector<std::vector<int>> best_split(const std::vector<int>& poly, const PolygonFrame& frame,
                                          const std::set<std::uint64_t>& edges, const std::vector<Vec3>& pos,
-                                         double min_angle) {
+                                         double min_angle, double max_tilt) {
   const int n = static_cast<int>(poly.size());
   if (n < 4 || n > 64) return {};
   // diagonal (i, j), i < j: usable as a side of a sub-chain i..j
@@ -166,7 +176,7 @@ std::vector<std::vector<int>> best_split(const std::vector<int>& poly, const Pol
     int piece[4];
     for (int t = 0; t < size; ++t) piece[t] = poly[idx[t]];
     SplitCost c;
-    c.bad = frame.piece_badness(piece, size, min_angle);
+    c.bad = frame.piece_badness(piece, size, min_angle, max_tilt);
     if (size == 3) {
       c.triangles = 1;
       c.shape = triangle_shape(pos[piece[0]], pos[piece[1]], pos[piece[2]]);
@@ -259,6 +269,8 @@ Quadrangulation quadrangulate(const PolyMesh& coarse, const QuadrangulationOptio
     return std::abs(valence[v] + 1 - r) - std::abs(valence[v] - r);
   };
   const double min_angle = std::clamp(options.min_corner_angle_deg, 0.0, 45.0) * M_PI / 180.0;
+  const double max_tilt =
+      options.max_piece_tilt_deg > 0 ? std::clamp(options.max_piece_tilt_deg, 0.0, 180.0) * M_PI / 180.0 : M_PI;
   for (int f = 0; f < coarse.n_faces(); ++f) {
     const auto fv = coarse.face(f);
     const std::vector<int> face(fv.begin(), fv.end());
@@ -293,7 +305,7 @@ Quadrangulation quadrangulate(const PolyMesh& coarse, const QuadrangulationOptio
         const int n = static_cast<int>(poly.size());
         int piece[4];
         for (int j = 0; j < 4; ++j) piece[j] = poly[(i + j) % n];
-        if (!frame.piece_ok(piece, 4, min_angle)) return false;
+        if (!frame.piece_ok(piece, 4, min_angle, max_tilt)) return false;
         const int k = (i + 3) % n;
         const double split_a = frame.angle(poly[i], poly[(i + n - 1) % n], poly[(i + 1) % n]) -
                                frame.angle(poly[i], poly[k], poly[(i + 1) % n]);
@@ -305,7 +317,7 @@ Quadrangulation quadrangulate(const PolyMesh& coarse, const QuadrangulationOptio
         if (rest <= 4) {
           int r[4];
           for (int j = 0; j < rest; ++j) r[j] = poly[(k + j) % n];
-          if (!frame.piece_ok(r, rest, min_angle)) return false;
+          if (!frame.piece_ok(r, rest, min_angle, max_tilt)) return false;
         }
         return true;
       };
@@ -347,7 +359,7 @@ Quadrangulation quadrangulate(const PolyMesh& coarse, const QuadrangulationOptio
         // rest runs d ... a (the remaining polygon)
         poly.swap(rest);
       }
-      if (test && poly.size() == 4 && !frame.piece_ok(poly.data(), 4, min_angle)) return false;
+      if (test && poly.size() == 4 && !frame.piece_ok(poly.data(), 4, min_angle, max_tilt)) return false;
       pieces.push_back(std::move(poly));
       return true;
     };
@@ -357,7 +369,7 @@ Quadrangulation quadrangulate(const PolyMesh& coarse, const QuadrangulationOptio
       // best_split (a triangle pair for a quad, three triangles for a pentagon with two adjacent
       // flat corners, ...); the plain rule if the face has no split by inside diagonals.
       undo();
-      const auto split = best_split(face, frame, edges, m.positions, min_angle);
+      const auto split = best_split(face, frame, edges, m.positions, min_angle, max_tilt);
       if (split.empty()) {
         greedy(false);
       } else {

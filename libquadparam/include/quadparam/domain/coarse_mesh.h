@@ -35,6 +35,11 @@ struct CoarseMeshOptions {
   //! from it, and farther than two of the border's mean input edge lengths (a chain of collapses
   //! would otherwise let one coarse edge run far round a rim).
   double max_path_deviation = 0.25;
+  //! A region border between two corners whose farthest vertex lies more than this fraction of
+  //! its chord from the chord (and farther than two of its mean input edge lengths) gets a corner
+  //! there: a face side bent that far (round a rounded corner of the surface) leaves M_H0 quads
+  //! whose points project past the bend and fold. 0 = off.
+  double max_arc_bend = 0.3;
 };
 
 //! The coarse mesh M_B and its embedding in the input.

@@ -21,6 +21,10 @@ struct QuadrangulationOptions {
   //! in M_H0 (its Catmull-Clark face point lies on or beyond the piece's border). 0 = off (the
   //! plain rule, as the paper).
   double min_corner_angle_deg = 12;
+  //! Admissible pieces also lie within this angle of their polygon (Newell normals): a piece
+  //! standing across its polygon (four corners along one bent side of a region that wraps round
+  //! a rounded edge) has its M_H0 points projected onto the wrong side and folds. 0 = no test.
+  double max_piece_tilt_deg = 80;
 };
 
 //! Result of quadrangulate().
