@@ -233,3 +233,41 @@ TEST_CASE("no piece stands across its polygon", "[domain]") {
   CHECK(tested.quads == 2);
   CHECK(tested.triangles == 1);
 }
+
+TEST_CASE("angles at sharp corners are measured in the polygon's plane", "[domain]") {
+  // a tall wall (2 x 10, in the xz-plane) whose top side bends by 90 degrees in the horizontal
+  // plane at a fifth corner: a feature curve (the rim of a wall round a rounded edge of a CAD
+  // part) that turns there in 3D while the face, seen along its normal, runs straight on. The
+  // corner is flat in the face's plane, so a piece with a corner there gives quads that fold
+  // over the rim in M_H0.
+  PolyMesh m;
+  m.positions = {{0, 0, 0}, {2, 0, 0}, {2, 0, 10}, {1, 1, 10}, {0, 0, 10}};
+  m.add_face({0, 1, 2, 3, 4});
+  Vec3 n = Vec3::Zero();
+  for (int i = 0; i < 5; ++i) n += m.positions[i].cross(m.positions[(i + 1) % 5]);
+  n.normalize();
+  // largest interior angle, seen along the polygon's normal, at vertex 3 over the pieces that
+  // have it as a corner
+  auto angle_at_3 = [&](const Quadrangulation& q) {
+    double worst = 0;
+    for (int f = 0; f < q.mesh.n_faces(); ++f) {
+      const auto fv = q.mesh.face(f);
+      const int s = static_cast<int>(fv.size());
+      for (int i = 0; i < s; ++i) {
+        if (fv[i] != 3) continue;
+        Vec3 u = q.mesh.positions[fv[(i + 1) % s]] - q.mesh.positions[3];
+        Vec3 w = q.mesh.positions[fv[(i + s - 1) % s]] - q.mesh.positions[3];
+        u -= n.dot(u) * n;
+        w -= n.dot(w) * n;
+        worst = std::max(worst, std::atan2(u.cross(w).norm(), u.dot(w)) * 180 / M_PI);
+      }
+    }
+    return worst;
+  };
+  const Quadrangulation plain = quadrangulate(m);
+  CHECK(angle_at_3(plain) > 168);
+  m.sharp_vertices = {3};
+  const Quadrangulation tested = quadrangulate(m);
+  CHECK(angle_at_3(tested) < 168);
+  CHECK(tested.mesh.n_faces() >= 2);
+}

@@ -39,10 +39,14 @@ double triangle_shape(const Vec3& p0, const Vec3& p1, const Vec3& p2) {
 }
 
 // Interior angle (0..2 pi) at corner p of a polygon that runs prev -> p -> next counter-clockwise
-// about the unit normal n: the 3D angle between the two edges, reflex when the polygon turns
-// clockwise there.
-double interior_angle(const Vec3& p, const Vec3& prev, const Vec3& next, const Vec3& n) {
-  const Vec3 u = next - p, w = prev - p;
+// about the unit normal n: the 3D angle between the two edges (with in_plane: between their
+// projections onto the plane normal to n), reflex when the polygon turns clockwise there.
+double interior_angle(const Vec3& p, const Vec3& prev, const Vec3& next, const Vec3& n, bool in_plane = false) {
+  Vec3 u = next - p, w = prev - p;
+  if (in_plane) {
+    u -= n.dot(u) * n;
+    w -= n.dot(w) * n;
+  }
   const Vec3 c = u.cross(w);
   const double angle = std::atan2(c.norm(), u.dot(w));
   return n.dot(c) >= 0 ? angle : 2 * M_PI - angle;
@@ -51,7 +55,9 @@ double interior_angle(const Vec3& p, const Vec3& prev, const Vec3& next, const V
 // The polygon being split, seen along its normal (Newell's), for the admissibility tests.
 class PolygonFrame {
 public:
-  PolygonFrame(const std::vector<Vec3>& positions, const std::vector<int>& poly) : pos_(positions) {
+  PolygonFrame(const std::vector<Vec3>& positions, const std::vector<int>& poly,
+               const std::vector<std::uint8_t>& in_plane)
+      : pos_(positions), in_plane_(in_plane) {
     Vec3 n = Vec3::Zero();
     double scale = 0;
     for (std::size_t i = 0; i < poly.size(); ++i) {
@@ -69,7 +75,7 @@ public:
   }
   bool valid() const { return valid_; }
   double angle(int v, int prev, int next) const {
-    return interior_angle(pos_[v], pos_[prev], pos_[next], n_);
+    return interior_angle(pos_[v], pos_[prev], pos_[next], n_, in_plane_[v] != 0);
   }
   //! every corner of the piece (consecutive vertices, closed) within [min_angle, pi - min_angle],
   //! and the piece tilted from the polygon by at most max_tilt
@@ -131,6 +137,7 @@ private:
     return (o1 <= 0 ? o2 >= 0 : o2 <= 0) && (o3 <= 0 ? o4 >= 0 : o4 <= 0);
   }
   const std::vector<Vec3>& pos_;
+  const std::vector<std::uint8_t>& in_plane_;
   Vec3 n_ = Vec3::UnitZ(), e1_ = Vec3::UnitX(), e2_ = Vec3::UnitY();
   bool valid_ = false;
 };
@@ -268,13 +275,15 @@ Quadrangulation quadrangulate(const PolyMesh& coarse, const QuadrangulationOptio
     const int r = regular(v);
     return std::abs(valence[v] + 1 - r) - std::abs(valence[v] - r);
   };
+  std::vector<std::uint8_t> in_plane(nv, 0);
+  for (int v : coarse.sharp_vertices) in_plane[v] = 1;
   const double min_angle = std::clamp(options.min_corner_angle_deg, 0.0, 45.0) * M_PI / 180.0;
   const double max_tilt =
       options.max_piece_tilt_deg > 0 ? std::clamp(options.max_piece_tilt_deg, 0.0, 180.0) * M_PI / 180.0 : M_PI;
   for (int f = 0; f < coarse.n_faces(); ++f) {
     const auto fv = coarse.face(f);
     const std::vector<int> face(fv.begin(), fv.end());
-    const PolygonFrame frame(m.positions, face);
+    const PolygonFrame frame(m.positions, face, in_plane);
     std::vector<std::vector<int>> pieces;     // of this face, added to the mesh at the end
     std::vector<std::array<int, 2>> diagonals; // of this face
     auto add_diagonal = [&](int a, int d) {

@@ -19,7 +19,9 @@ struct QuadrangulationOptions {
   //! reflex corners count as > 180 degrees) lies in [min, 180 - min] degrees, and the diagonal runs
   //! inside the polygon. A nearly flat or reflex corner of a piece gives quads of almost zero area
   //! in M_H0 (its Catmull-Clark face point lies on or beyond the piece's border). 0 = off (the
-  //! plain rule, as the paper).
+  //! plain rule, as the paper). At the polygon's sharp vertices (bends of feature curves) the
+  //! angle is measured in the polygon's plane: a rim that bends round a rounded edge turns in 3D
+  //! where the face itself runs straight on.
   double min_corner_angle_deg = 12;
   //! Admissible pieces also lie within this angle of their polygon (Newell normals): a piece
   //! standing across its polygon (four corners along one bent side of a region that wraps round
