@@ -74,3 +74,36 @@ TEST_CASE("small regions that fold round a tip are still split; other small ones
   const ShapeTest st = test_shapes(sphere, topo, split.partition, normals);
   for (const RegionShape& r : st.regions) CHECK(r.disk);
 }
+
+TEST_CASE("neighbours whose union passes the shape test merge back", "[segment]") {
+  // a cube with every side cut in two halves: the halves of one side merge (a flat square passes
+  // R1-R3), halves of different sides do not (their normals are 90 degrees apart)
+  const TriangleMesh cube = qptest::make_cube_grid(4);
+  const MeshTopology topo = build_topology(cube);
+  const auto normals = face_normals(cube);
+  std::vector<int> labels(cube.triangles.size());
+  for (std::size_t t = 0; t < labels.size(); ++t) {
+    const auto& tri = cube.triangles[t];
+    const Vec3 c = (cube.positions[tri[0]] + cube.positions[tri[1]] + cube.positions[tri[2]]) / 3.0;
+    int axis = 0;
+    normals[t].cwiseAbs().maxCoeff(&axis);
+    const int side = 2 * axis + (normals[t][axis] > 0 ? 1 : 0);
+    const double along = c[(axis + 1) % 3]; // a coordinate in the side's plane
+    labels[t] = 2 * side + (along > 0 ? 1 : 0);
+  }
+  const Partition halves = connected_pieces(topo, labels);
+  REQUIRE(halves.n_regions == 12);
+  Partition all = halves;
+  CHECK(merge_passing_regions(cube, topo, all, normals, {}, {}) == 6);
+  CHECK(all.n_regions == 6);
+  for (std::size_t t = 0; t < labels.size(); ++t) // one region per side
+    for (std::size_t u = 0; u < labels.size(); ++u)
+      if (all.triangle_region[t] == all.triangle_region[u]) CHECK(normals[t].dot(normals[u]) > 0.99);
+  Partition some = halves;
+  CHECK(merge_passing_regions(cube, topo, some, normals, {}, {}, 9) == 3);
+  CHECK(some.n_regions == 9);
+  // a union with more corners than allowed stays apart (each side has 4)
+  Partition none = halves;
+  CHECK(merge_passing_regions(cube, topo, none, normals, {}, {}, 0, 16, 3) == 0);
+  CHECK(none.n_regions == 12);
+}

@@ -54,6 +54,9 @@ Segmentation segment(const TriangleMesh& mesh, const MeshTopology& topo, const C
   copt.sampling = sopt;
   copt.sampling.target_generators = 0;
   copt.spatial = opt.spatial;
+  // regions merged back while unions pass R1-R3, down to the requested count or the automatic cap
+  copt.target_regions = opt.target_patches > 0 ? opt.target_patches : opt.max_auto_patches;
+  if (copt.target_regions <= 0) copt.merge_passing = false;
   CleanupResult cr = cleanup_regions(mesh, topo, sc.partition, nc.normals, blocked, copt);
   st.cleanup_rounds = cr.rounds;
   st.cleanup_normal_splits = cr.normal_splits;

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <map>
 #include <numeric>
+#include <set>
 #include <string>
 
 namespace quadparam {
@@ -167,6 +168,109 @@ int merge_tiny_regions(const MeshTopology& topology, Partition& partition, int m
   return merges;
 }
 
+int merge_passing_regions(const TriangleMesh& mesh, const MeshTopology& topology, Partition& partition,
+                          std::span<const Vec3> normals, std::span<const std::uint8_t> blocked,
+                          const ShapeTestOptions& shape, int target_regions, int max_rounds, int max_corners) {
+  const int n_tri = static_cast<int>(partition.triangle_region.size());
+  int merges = 0;
+  // pairs found not to merge, by (first triangle, size) of both regions: unchanged regions give
+  // the same answer in later rounds
+  std::set<std::array<int, 4>> rejected;
+  ShapeTest before; // of the current partition
+  bool have_before = false;
+  for (int round = 0; round < max_rounds; ++round) {
+    if (target_regions > 0 && partition.n_regions <= target_regions) break;
+    if (!have_before) before = test_shapes(mesh, topology, partition, normals, blocked, shape);
+    have_before = true;
+    const std::vector<int> sizes = region_sizes(partition);
+    // edge neighbours (not across blocked edges: constraint curves stay region borders)
+    std::vector<std::vector<int>> nbr(partition.n_regions);
+    for (int c = 0; c < 3 * n_tri; ++c) {
+      const int o = topology.opposite[c];
+      if (o < 0 || (!blocked.empty() && blocked[c])) continue;
+      const int a = partition.triangle_region[c / 3], b = partition.triangle_region[o / 3];
+      if (a != b) nbr[a].push_back(b);
+    }
+    for (auto& n : nbr) {
+      std::sort(n.begin(), n.end());
+      n.erase(std::unique(n.begin(), n.end()), n.end());
+    }
+    // candidate pairs of neighbours, smallest union first (ties: ids)
+    std::vector<int> first(partition.n_regions, -1);
+    for (int t = 0; t < n_tri; ++t)
+      if (first[partition.triangle_region[t]] < 0) first[partition.triangle_region[t]] = t;
+    auto pair_key = [&](int a, int b) { return std::array<int, 4>{first[a], sizes[a], first[b], sizes[b]}; };
+    std::vector<std::array<int, 3>> cand;
+    for (int a = 0; a < partition.n_regions; ++a)
+      for (int b : nbr[a])
+        if (a < b && !rejected.count(pair_key(a, b))) cand.push_back({sizes[a] + sizes[b], a, b});
+    std::sort(cand.begin(), cand.end());
+    // pairs of regions that are neither in nor next to another chosen pair (neighbours may be
+    // shared: a neighbour that the merges together make fail rejects them all)
+    std::vector<std::uint8_t> taken(partition.n_regions, 0), near(partition.n_regions, 0);
+    std::vector<std::array<int, 2>> chosen;
+    for (const auto& [size, a, b] : cand) {
+      if (taken[a] || taken[b] || near[a] || near[b]) continue;
+      chosen.push_back({a, b});
+      for (int x : {a, b}) {
+        taken[x] = 1;
+        for (int n : nbr[x]) near[n] = 1;
+      }
+    }
+    if (chosen.empty()) break;
+    // a merge stays when the union passes and no neighbour that passed fails; checked on the
+    // partition with every chosen merge, then again with the accepted ones only
+    std::vector<std::uint8_t> accepted(chosen.size(), 1);
+    for (int check = 0; check < 4; ++check) {
+      std::vector<int> labels = partition.triangle_region;
+      std::vector<int> into(partition.n_regions);
+      std::iota(into.begin(), into.end(), 0);
+      for (std::size_t i = 0; i < chosen.size(); ++i)
+        if (accepted[i]) into[chosen[i][1]] = chosen[i][0];
+      for (int& l : labels) l = into[l];
+      const Partition trial = connected_pieces(topology, labels, blocked);
+      ShapeTest after = test_shapes(mesh, topology, trial, normals, blocked, shape);
+      // region of trial holding old region r: that of its first triangle
+      auto passes_now = [&](int r) { return after.regions[trial.triangle_region[first[r]]].passes(); };
+      bool changed = false;
+      for (std::size_t i = 0; i < chosen.size(); ++i) {
+        if (!accepted[i]) continue;
+        const auto [a, b] = chosen[i];
+        const RegionShape& merged = after.regions[trial.triangle_region[first[a]]];
+        bool ok = merged.passes() && (max_corners <= 0 || merged.corners <= max_corners);
+        for (int x : {a, b})
+          for (int n : nbr[x])
+            if (n != a && n != b && before.regions[n].passes() && !passes_now(n)) ok = false;
+        if (!ok) {
+          accepted[i] = 0;
+          rejected.insert(pair_key(a, b));
+          changed = true;
+        }
+      }
+      // not below the target: the smallest unions stay
+      if (!changed && target_regions > 0) {
+        int room = partition.n_regions - target_regions;
+        for (std::size_t i = 0; i < chosen.size(); ++i)
+          if (accepted[i] && room-- <= 0) {
+            accepted[i] = 0;
+            changed = true;
+          }
+      }
+      if (!changed) {
+        const int kept = static_cast<int>(std::count(accepted.begin(), accepted.end(), 1));
+        merges += kept;
+        if (kept > 0) {
+          partition = trial;
+          before = std::move(after);
+        }
+        break;
+      }
+      if (check == 3) return merges; // not settled: keep the partition as it was
+    }
+  }
+  return merges;
+}
+
 CleanupResult cleanup_regions(const TriangleMesh& mesh, const MeshTopology& topology, Partition partition,
                               std::span<const Vec3> normals, std::span<const std::uint8_t> blocked,
                               const CleanupOptions& options) {
@@ -227,6 +331,11 @@ CleanupResult cleanup_regions(const TriangleMesh& mesh, const MeshTopology& topo
       ++out.forced_splits;
     }
     partition = connected_pieces(topology, labels, blocked);
+  }
+  if (options.merge_passing) {
+    out.passing_merges = merge_passing_regions(mesh, topology, partition, raw_normals, blocked, options.shape,
+                                               options.target_regions, options.merge_rounds,
+                                               options.merge_max_corners);
   }
   const ShapeTest final_test = test_shapes(mesh, topology, partition, raw_normals, blocked, options.shape);
   out.accepted_failing = static_cast<int>(final_test.regions.size()) - final_test.passed;

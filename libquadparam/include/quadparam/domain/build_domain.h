@@ -34,6 +34,10 @@ struct DomainOptions {
   BaseMeshOptions base;             //!< §4.1 subdivision step and placement
   //! --target-patches: aim for about this many coarse faces; 0 = automatic (Alg. 2's N0, §3.2).
   int target_patches = 0;
+  //! Without target_patches: where the cleanup's splits leave more regions than this, neighbours
+  //! whose union passes R1-R3 are merged back down to it (CleanupOptions::merge_passing); merging
+  //! every such pair would leave large many-sided polygons with poor quads. 0 = no merging.
+  int max_auto_patches = 300;
   //! --feature-angle: interior edges sharper than this (degrees) are constraints; 0 = off.
   double feature_angle_deg = 0;
   //! --features: constraint edges as pairs of vertex indices of the mesh passed in.

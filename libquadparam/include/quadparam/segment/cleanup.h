@@ -32,6 +32,15 @@ struct CleanupOptions {
   //! from their mean are still split, down to a quarter of min_region_faces: they wrap round a
   //! tip, and their coarse face can face against the surface. 0 = off.
   double fold_angle_deg = 90;
+  //! After the splits: neighbouring regions that both pass R1-R3 are merged where their union
+  //! passes too and no neighbour starts failing (merge_passing_regions()), so no region is split
+  //! further than the rules need.
+  bool merge_passing = true;
+  int target_regions = 0; //!< stop merging at this many regions (0 = while unions pass)
+  int merge_rounds = 64;  //!< rounds of merge_passing_regions()
+  //! a union with more corners (coarse polygon sides) than this is not merged: many-sided
+  //! polygons give quads of poor shape (0 = no limit)
+  int merge_max_corners = 8;
 };
 
 //! Result of cleanup_regions().
@@ -43,6 +52,7 @@ struct CleanupResult {
   int merges = 0;           //!< tiny regions merged into a neighbour
   int forced_splits = 0;    //!< splits after max_rounds to reach R1
   int accepted_failing = 0; //!< regions accepted although they fail R2 or R3
+  int passing_merges = 0;   //!< pairs of passing regions merged by merge_passing_regions()
 };
 
 //! Cleanup of §3.3: a region failing R3 is split by normal clustering (Alg. 1 on its normals with
@@ -56,6 +66,15 @@ struct CleanupResult {
 CleanupResult cleanup_regions(const TriangleMesh& mesh, const MeshTopology& topology, Partition partition,
                               std::span<const Vec3> normals, std::span<const std::uint8_t> blocked,
                               const CleanupOptions& options = {});
+
+//! Merges pairs of neighbouring regions that pass R1-R3 (ShapeTest) when their union passes and
+//! every neighbour that passed still does; per round a set of pairs with disjoint neighbourhoods,
+//! smallest unions first, tested together on one partition. Stops at target_regions (0: none),
+//! when no pair merges, or after max_rounds. Returns the number of merges.
+int merge_passing_regions(const TriangleMesh& mesh, const MeshTopology& topology, Partition& partition,
+                          std::span<const Vec3> normals, std::span<const std::uint8_t> blocked,
+                          const ShapeTestOptions& shape, int target_regions = 0, int max_rounds = 16,
+                          int max_corners = 0);
 
 //! Merges regions with fewer than min_faces triangles into the edge neighbour sharing the longest
 //! border among those whose mean normal is within max_normal_angle_deg of the tiny region's (so a
