@@ -222,13 +222,19 @@ int merge_passing_regions(const TriangleMesh& mesh, const MeshTopology& topology
     // partition with every chosen merge, then again with the accepted ones only
     std::vector<std::uint8_t> accepted(chosen.size(), 1);
     for (int check = 0; check < 4; ++check) {
-      std::vector<int> labels = partition.triangle_region;
       std::vector<int> into(partition.n_regions);
       std::iota(into.begin(), into.end(), 0);
       for (std::size_t i = 0; i < chosen.size(); ++i)
         if (accepted[i]) into[chosen[i][1]] = chosen[i][0];
-      for (int& l : labels) l = into[l];
-      const Partition trial = connected_pieces(topology, labels, blocked);
+      // the union of two edge neighbours is connected: ids by first triangle, as connected_pieces
+      Partition trial;
+      trial.triangle_region.resize(n_tri);
+      std::vector<int> id(partition.n_regions, -1);
+      for (int t = 0; t < n_tri; ++t) {
+        int& r = id[into[partition.triangle_region[t]]];
+        if (r < 0) r = trial.n_regions++;
+        trial.triangle_region[t] = r;
+      }
       ShapeTest after = test_shapes(mesh, topology, trial, normals, blocked, shape);
       // region of trial holding old region r: that of its first triangle
       auto passes_now = [&](int r) { return after.regions[trial.triangle_region[first[r]]].passes(); };

@@ -44,15 +44,14 @@ ShapeTest test_shapes(const TriangleMesh& mesh, const MeshTopology& topology, co
     h[r] = len > 1e-9 * area_sum[r] && len > 0 ? Vec3(normal_sum[r] / len) : Vec3::UnitZ();
   }
   std::vector<double> min_dot(n_reg, 1.0), max_height(n_reg, 0.0), area(n_reg, 0.0), outside(n_reg, 0.0);
-  const std::vector<double> areas = face_areas(mesh);
   const double cos_cone = std::cos(options.cone_angle_deg * M_PI / 180.0);
   for (int t = 0; t < n_tri; ++t) {
     const int r = partition.triangle_region[t];
-    area[r] += areas[t];
+    area[r] += face_area[t];
     if (normals[t].squaredNorm() > 0.5) {
       const double d = normals[t].dot(h[r]);
       min_dot[r] = std::min(min_dot[r], d);
-      if (d < cos_cone) outside[r] += areas[t];
+      if (d < cos_cone) outside[r] += face_area[t];
     }
     const Vec3 centre = 0.5 * (lo[r] + hi[r]);
     for (int i = 0; i < 3; ++i)
