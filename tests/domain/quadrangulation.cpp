@@ -22,6 +22,14 @@ PolyMesh regular_polygon(int n) {
   m.add_face(f);
   return m;
 }
+
+// Unit normal (Newell's) of face f of m.
+Vec3 face_normal(const PolyMesh& m, int f) {
+  const auto fv = m.face(f);
+  Vec3 n = Vec3::Zero();
+  for (std::size_t i = 0; i < fv.size(); ++i) n += m.positions[fv[i]].cross(m.positions[fv[(i + 1) % fv.size()]]);
+  return n.normalized();
+}
 } // namespace
 
 TEST_CASE("shape number of squares and rectangles", "[domain]") {
@@ -212,17 +220,11 @@ TEST_CASE("no piece stands across its polygon", "[domain]") {
   m.positions = {{0.005, 0.063, 0.163}, {0.058, 0.097, 0.11}, {0.07, 0.096, 0.098}, {0.13, 0.096, 0.162},
                  {0.162, 0.097, 0.215}, {0.077, 0.049, 0.248}, {-0.007, 0.033, 0.175}};
   m.add_face({0, 1, 2, 3, 4, 5, 6});
-  Vec3 n = Vec3::Zero();
-  for (int i = 0; i < 7; ++i) n += m.positions[i].cross(m.positions[(i + 1) % 7]);
-  n.normalize();
+  const Vec3 n = face_normal(m, 0);
   auto max_tilt = [&](const Quadrangulation& q) {
     double worst = 0;
-    for (int f = 0; f < q.mesh.n_faces(); ++f) {
-      const auto fv = q.mesh.face(f);
-      Vec3 pn = Vec3::Zero();
-      for (std::size_t i = 0; i < fv.size(); ++i) pn += q.mesh.positions[fv[i]].cross(q.mesh.positions[fv[(i + 1) % fv.size()]]);
-      worst = std::max(worst, std::acos(std::clamp(pn.normalized().dot(n), -1.0, 1.0)) * 180 / M_PI);
-    }
+    for (int f = 0; f < q.mesh.n_faces(); ++f)
+      worst = std::max(worst, std::acos(std::clamp(face_normal(q.mesh, f).dot(n), -1.0, 1.0)) * 180 / M_PI);
     return worst;
   };
   QuadrangulationOptions off;
@@ -243,9 +245,7 @@ TEST_CASE("angles at sharp corners are measured in the polygon's plane", "[domai
   PolyMesh m;
   m.positions = {{0, 0, 0}, {2, 0, 0}, {2, 0, 10}, {1, 1, 10}, {0, 0, 10}};
   m.add_face({0, 1, 2, 3, 4});
-  Vec3 n = Vec3::Zero();
-  for (int i = 0; i < 5; ++i) n += m.positions[i].cross(m.positions[(i + 1) % 5]);
-  n.normalize();
+  const Vec3 n = face_normal(m, 0);
   // largest interior angle, seen along the polygon's normal, at vertex 3 over the pieces that
   // have it as a corner
   auto angle_at_3 = [&](const Quadrangulation& q) {

@@ -119,10 +119,7 @@ void untangle(PolyMesh& m, const std::vector<std::array<int, 2>>& origin, const 
   // against the normal (Newell's) of its coarse polygon, the region's side of the surface
   std::vector<Vec3> coarse_normal(coarse.mesh.n_faces(), Vec3::Zero());
   for (int c = 0; c < coarse.mesh.n_faces(); ++c) {
-    const auto cv = coarse.mesh.face(c);
-    Vec3 n = Vec3::Zero();
-    for (std::size_t i = 0; i < cv.size(); ++i)
-      n += coarse.mesh.positions[cv[i]].cross(coarse.mesh.positions[cv[(i + 1) % cv.size()]]);
+    const Vec3 n = internal::newell_normal(coarse.mesh.positions, coarse.mesh.face(c));
     if (n.norm() > 0) coarse_normal[c] = n.normalized();
   }
   std::vector<Vec3> face_normal(nf);

@@ -10,6 +10,8 @@
 // a diagonal from that corner instead, with extra triangles where no admissible quad exists.
 #include "quadparam/domain/quadrangulation.h"
 
+#include "internal/triangle_geometry.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -58,14 +60,10 @@ public:
   PolygonFrame(const std::vector<Vec3>& positions, const std::vector<int>& poly,
                const std::vector<std::uint8_t>& in_plane)
       : pos_(positions), in_plane_(in_plane) {
-    Vec3 n = Vec3::Zero();
+    const Vec3 n = internal::newell_normal(pos_, poly);
     double scale = 0;
-    for (std::size_t i = 0; i < poly.size(); ++i) {
-      const Vec3& a = pos_[poly[i]];
-      const Vec3& b = pos_[poly[(i + 1) % poly.size()]];
-      n += a.cross(b);
-      scale = std::max(scale, (b - a).squaredNorm());
-    }
+    for (std::size_t i = 0; i < poly.size(); ++i)
+      scale = std::max(scale, (pos_[poly[(i + 1) % poly.size()]] - pos_[poly[i]]).squaredNorm());
     // a polygon with no area seen along any direction has no orientation: no test
     valid_ = n.norm() > 1e-12 * scale && std::isfinite(n.norm());
     if (!valid_) return;
@@ -98,8 +96,7 @@ public:
   }
   //! angle between the piece's normal (Newell's) and the polygon's (pi for a piece without area)
   double tilt(const int* piece, int size) const {
-    Vec3 n = Vec3::Zero();
-    for (int j = 0; j < size; ++j) n += pos_[piece[j]].cross(pos_[piece[(j + 1) % size]]);
+    const Vec3 n = internal::newell_normal(pos_, {piece, static_cast<std::size_t>(size)});
     const double len = n.norm();
     if (!(len > 0)) return M_PI;
     return std::acos(std::clamp(n.dot(n_) / len, -1.0, 1.0));

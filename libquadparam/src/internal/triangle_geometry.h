@@ -1,8 +1,19 @@
 #pragma once
-// Point-triangle geometry shared by the library's stages (not installed).
+// Point-triangle and polygon geometry shared by the library's stages (not installed).
 #include "quadparam/mesh/types.h"
 
+#include <span>
+#include <vector>
+
 namespace quadparam::internal {
+
+// Newell's normal of the closed polygon pos[poly[0]], pos[poly[1]], ...: twice its vector area,
+// not normalized (zero for a polygon without area).
+inline Vec3 newell_normal(const std::vector<Vec3>& pos, std::span<const int> poly) {
+  Vec3 n = Vec3::Zero();
+  for (std::size_t i = 0; i < poly.size(); ++i) n += pos[poly[i]].cross(pos[poly[(i + 1) % poly.size()]]);
+  return n;
+}
 
 // Closest point on triangle (a, b, c) to p (Ericson, Real-Time Collision Detection 5.1.5); returns
 // the point and the barycentrics of b and c.

@@ -176,12 +176,10 @@ int merge_passing_regions(const TriangleMesh& mesh, const MeshTopology& topology
   // pairs found not to merge, by (first triangle, size) of both regions: unchanged regions give
   // the same answer in later rounds
   std::set<std::array<int, 4>> rejected;
-  ShapeTest before; // of the current partition
-  bool have_before = false;
+  if (max_rounds <= 0 || (target_regions > 0 && partition.n_regions <= target_regions)) return 0;
+  ShapeTest before = test_shapes(mesh, topology, partition, normals, blocked, shape); // current partition
   for (int round = 0; round < max_rounds; ++round) {
     if (target_regions > 0 && partition.n_regions <= target_regions) break;
-    if (!have_before) before = test_shapes(mesh, topology, partition, normals, blocked, shape);
-    have_before = true;
     const std::vector<int> sizes = region_sizes(partition);
     // edge neighbours (not across blocked edges: constraint curves stay region borders)
     std::vector<std::vector<int>> nbr(partition.n_regions);

@@ -43,11 +43,10 @@ ShapeTest test_shapes(const TriangleMesh& mesh, const MeshTopology& topology, co
     // Relative to the region's area, so the test does not depend on the model's scale.
     h[r] = len > 1e-9 * area_sum[r] && len > 0 ? Vec3(normal_sum[r] / len) : Vec3::UnitZ();
   }
-  std::vector<double> min_dot(n_reg, 1.0), max_height(n_reg, 0.0), area(n_reg, 0.0), outside(n_reg, 0.0);
+  std::vector<double> min_dot(n_reg, 1.0), max_height(n_reg, 0.0), outside(n_reg, 0.0);
   const double cos_cone = std::cos(options.cone_angle_deg * M_PI / 180.0);
   for (int t = 0; t < n_tri; ++t) {
     const int r = partition.triangle_region[t];
-    area[r] += face_area[t];
     if (normals[t].squaredNorm() > 0.5) {
       const double d = normals[t].dot(h[r]);
       min_dot[r] = std::min(min_dot[r], d);
@@ -64,7 +63,7 @@ ShapeTest test_shapes(const TriangleMesh& mesh, const MeshTopology& topology, co
     RegionShape& s = out.regions[r];
     s.disk = a.is_disk(r);
     s.max_normal_angle_deg = std::acos(std::clamp(min_dot[r], -1.0, 1.0)) * 180.0 / M_PI;
-    s.height_field = outside[r] <= options.cone_outlier_fraction * area[r] &&
+    s.height_field = outside[r] <= options.cone_outlier_fraction * area_sum[r] &&
                      max_height[r] <= options.flatness * model_diag;
     if (!s.disk) return;
     const std::vector<int>& loop = a.loops[a.region_loops[r][0]];

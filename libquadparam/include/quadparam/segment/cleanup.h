@@ -32,9 +32,9 @@ struct CleanupOptions {
   //! from their mean are still split, down to a quarter of min_region_faces: they wrap round a
   //! tip, and their coarse face can face against the surface. 0 = off.
   double fold_angle_deg = 90;
-  //! After the splits: neighbouring regions that both pass R1-R3 are merged where their union
-  //! passes too and no neighbour starts failing (merge_passing_regions()), so no region is split
-  //! further than the rules need.
+  //! After the splits: neighbouring regions are merged where their union passes R1-R3 and no
+  //! neighbour that passed starts failing (merge_passing_regions()), so no region is split further
+  //! than the rules need.
   bool merge_passing = true;
   int target_regions = 0; //!< stop merging at this many regions (0 = while unions pass)
   int merge_rounds = 64;  //!< rounds of merge_passing_regions()
@@ -52,7 +52,7 @@ struct CleanupResult {
   int merges = 0;           //!< tiny regions merged into a neighbour
   int forced_splits = 0;    //!< splits after max_rounds to reach R1
   int accepted_failing = 0; //!< regions accepted although they fail R2 or R3
-  int passing_merges = 0;   //!< pairs of passing regions merged by merge_passing_regions()
+  int passing_merges = 0;   //!< pairs merged by merge_passing_regions()
 };
 
 //! Cleanup of §3.3: a region failing R3 is split by normal clustering (Alg. 1 on its normals with
@@ -67,10 +67,12 @@ CleanupResult cleanup_regions(const TriangleMesh& mesh, const MeshTopology& topo
                               std::span<const Vec3> normals, std::span<const std::uint8_t> blocked,
                               const CleanupOptions& options = {});
 
-//! Merges pairs of neighbouring regions that pass R1-R3 (ShapeTest) when their union passes and
-//! every neighbour that passed still does; per round a set of pairs with disjoint neighbourhoods,
-//! smallest unions first, tested together on one partition. Stops at target_regions (0: none),
-//! when no pair merges, or after max_rounds. Returns the number of merges.
+//! Merges pairs of neighbouring regions when their union passes R1-R3 (ShapeTest) with at most
+//! max_corners corners (0: any) and every neighbour that passed still does; per round a set of
+//! pairs none of whose regions is in or next to another pair, smallest unions first, tested
+//! together on one partition; a pair that fails is not tried again while both regions are
+//! unchanged. Stops at target_regions (0: none), when no pair merges, or after max_rounds.
+//! Returns the number of merges.
 int merge_passing_regions(const TriangleMesh& mesh, const MeshTopology& topology, Partition& partition,
                           std::span<const Vec3> normals, std::span<const std::uint8_t> blocked,
                           const ShapeTestOptions& shape, int target_regions = 0, int max_rounds = 16,
