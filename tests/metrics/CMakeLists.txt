@@ -7,3 +7,7 @@ endforeach()
 if(TARGET test_surface_distance)
   target_include_directories(test_surface_distance PRIVATE ${PROJECT_SOURCE_DIR}/libquadparam/src)
 endif()
+# The distance measures' benchmark (not run by ctest): bench_metrics INPUT QPH [runs].
+add_executable(bench_metrics bench_metrics.cpp)
+target_link_libraries(bench_metrics PRIVATE quadparam)
+quadparam_target_defaults(bench_metrics)

@@ -12,6 +12,7 @@
 #include <exception>
 #include <string>
 
+#include <cstring>
 #include <malloc.h>
 #include <unistd.h>
 
@@ -19,16 +20,26 @@ namespace {
 
 // Transparent huge pages for malloc's large blocks: the pipeline's arrays (meshes, levels, maps,
 // ray batches) then take a fraction of the page faults and TLB misses (measured on the bunny:
-// convert 4.3-4.4 s -> 3.8-4.0 s, the hierarchy stage 0.95 s -> 0.6-0.75 s). glibc reads its
-// tunables once, at start-up, so the command runs itself again, once, with
-// glibc.malloc.hugetlb=1 added to GLIBC_TUNABLES; a user's own setting of that tunable is kept, and
-// where the kernel has no transparent huge pages the tunable does nothing. If the re-run cannot
-// start, the command goes on as it is.
+// convert 4.3-4.4 s -> 3.8-4.0 s, the hierarchy stage 0.95 s -> 0.6-0.75 s). The heap grows 256 MiB
+// beyond each request (glibc.malloc.top_pad): grown in steps of 128 KiB, its new top is not
+// huge-page aligned and is faulted in 4 KiB pages (bunny: 19,300-23,000 minor page faults and
+// 0.40-0.90 s of system time without it, 1,100-1,450 and 0.25-0.38 s with it, peak RSS 337 -> 320
+// MB; address space is reserved, memory is used only where touched). glibc reads its tunables
+// once, at start-up, so the command runs itself again, once, with glibc.malloc.hugetlb=1 and
+// glibc.malloc.top_pad added to GLIBC_TUNABLES; a user's own setting of either is kept, and where
+// the kernel has no transparent huge pages hugetlb does nothing. If the re-run cannot start, the
+// command goes on as it is.
 void use_huge_pages(char** argv) {
   const char* set = std::getenv("GLIBC_TUNABLES");
   std::string tunables = set ? set : "";
-  if (tunables.find("glibc.malloc.hugetlb") != std::string::npos) return;
-  tunables += tunables.empty() ? "glibc.malloc.hugetlb=1" : ":glibc.malloc.hugetlb=1";
+  bool added = false;
+  for (const char* t : {"glibc.malloc.hugetlb=1", "glibc.malloc.top_pad=268435456"}) {
+    const std::string name(t, std::strchr(t, '='));
+    if (tunables.find(name) != std::string::npos) continue;
+    tunables += tunables.empty() ? t : std::string(":") + t;
+    added = true;
+  }
+  if (!added) return;
   if (setenv("GLIBC_TUNABLES", tunables.c_str(), 1) != 0) return;
   execv("/proc/self/exe", argv);
 }

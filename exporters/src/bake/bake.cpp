@@ -79,7 +79,7 @@ struct ChartScratch {
   TexelTri ft, tt;                        // finest level's and the current level's texel triangles
   std::vector<char> fneed, kneed, queued;  // ray masks; rasterize's ring-dilation marks
   std::vector<std::size_t> frontier, next;
-  std::vector<int> chosen, ray_texel, kt, tex_hits, nrm_hits;
+  std::vector<int> chosen, ray_texel, kt, tex_hits, nrm_hits, fray;
   std::vector<Ray> rays, kr, batch;
   std::vector<RayHit> hits, kh, bh;
   std::vector<Vec3> tex_color, tex_normal, nrm_sum;
@@ -190,6 +190,7 @@ public:
     missed_normal_ = std::vector<std::atomic<long long>>(static_cast<std::size_t>(L_));
     tbb::parallel_for(0, nc, [&](int c) { bake_chart(c); }, tbb::simple_partitioner());
     res_.stats.rays = rays_.load();
+    res_.stats.reused_hits = reused_.load();
     res_.stats.covered_texels = covered_.load();
     res_.stats.missed_texels = missed_.load();
     res_.stats.missed_normal_texels.resize(L_);
@@ -461,6 +462,29 @@ private:
     }
   }
 
+  // The crossing of the line origin + t dir with input triangle t when it lies inside the
+  // triangle (Moller-Trumbore in double precision) and the triangle faces against dir (the front-face
+  // test of cast_nearest); no hit otherwise. t may be negative (the triangle lies behind origin).
+  RayHit crossing(int tri, const Vec3& origin, const Vec3& dir) const {
+    RayHit h;
+    if (!(in_face_normal_[tri].dot(dir) < 0)) return h;
+    const auto& tr = in_.triangles[tri];
+    const Vec3 &a = in_.positions[tr[0]], &b = in_.positions[tr[1]], &c = in_.positions[tr[2]];
+    const Vec3 e1 = b - a, e2 = c - a;
+    const Vec3 pv = dir.cross(e2);
+    const double det = e1.dot(pv);
+    if (!(std::abs(det) > 1e-300)) return h;
+    const Vec3 tv = origin - a;
+    const Vec3 qv = tv.cross(e1);
+    const double u = tv.dot(pv) / det, v = dir.dot(qv) / det;
+    if (!(u >= 0 && v >= 0 && u + v <= 1)) return h;
+    h.triangle = tri;
+    h.u = u;
+    h.v = v;
+    h.t = e2.dot(qv) / det;
+    return h;
+  }
+
   Vec3 input_color(const RayHit& h) const {
     const auto& tr = in_.triangles[h.triangle];
     const double b0 = 1 - h.u - h.v, b1 = h.u, b2 = h.v;
@@ -529,6 +553,8 @@ private:
     std::vector<int>& ray_texel = s.ray_texel;
     rays.clear();
     ray_texel.clear();
+    std::vector<int>& fray = s.fray; // per texel subsample: its view ray (-1: none)
+    fray.assign(nz * nsub, -1);
     for_each_texel(zw, zh, [&](std::size_t li, int lx, int ly) {
       const int t = ft.tri[li];
       if (t < 0 || !fneed[li]) return;
@@ -552,6 +578,7 @@ private:
         }
         r.tnear = 0;
         r.tfar = fbound;
+        fray[li * nsub + s] = static_cast<int>(rays.size());
         rays.push_back(r);
         ray_texel.push_back(static_cast<int>(li));
       }
@@ -614,6 +641,9 @@ private:
           std::vector<int>& kt = s.kt;
           kr.clear();
           kt.clear();
+          nrm_sum.assign(nz, Vec3::Zero());
+          nrm_hits.assign(nz, 0);
+          const double reuse_t = 0.25 * bound; // "near the level"
           for_each_texel(zw, zh, [&](std::size_t li, int lx, int ly) {
             const int t = use.tri[li];
             if (t < 0 || !kneed[li]) return;
@@ -631,6 +661,19 @@ private:
                 n = interp3(m.normals, id, cl);
                 n = n.norm() > 0 ? Vec3(n.normalized()) : ch.view;
               }
+              // Where this ray crosses the input triangle that the view ray of this subsample
+              // hit, near the level and on a face oriented like it, that crossing is this ray's
+              // hit: found without a traversal (texels are a fraction of an input triangle).
+              const int fr = fray[li * nsub + s];
+              if (fr >= 0 && hits[fr].hit()) {
+                const RayHit h = crossing(hits[fr].triangle, Q, -n);
+                if (h.hit() && std::abs(h.t) <= reuse_t) {
+                  nrm_sum[li] += input_normal(h);
+                  ++nrm_hits[li];
+                  ++reused_;
+                  continue;
+                }
+              }
               Ray r;
               r.origin = Q;
               r.dir = -n;
@@ -642,8 +685,6 @@ private:
           });
           std::vector<RayHit>& kh = s.kh;
           cast_nearest(kr, kh, s);
-          nrm_sum.assign(nz, Vec3::Zero());
-          nrm_hits.assign(nz, 0);
           for (std::size_t r = 0; r < kh.size(); ++r) {
             if (!kh[r].hit()) continue;
             nrm_sum[kt[r]] += input_normal(kh[r]);
@@ -740,7 +781,7 @@ private:
   BakeResult res_;
   std::vector<std::uint8_t> color_valid_, object_valid_;
   std::vector<std::vector<std::uint8_t>> normal_valid_, normal16_valid_;
-  std::atomic<long long> rays_{0}, covered_{0}, missed_{0}, dilated_{0};
+  std::atomic<long long> rays_{0}, covered_{0}, missed_{0}, dilated_{0}, reused_{0};
   std::vector<std::atomic<long long>> missed_normal_;
   ScratchPool pool_;
 };

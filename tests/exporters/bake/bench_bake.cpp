@@ -96,6 +96,7 @@ int main(int argc, char** argv) {
               layout.stats.rectangle_charts, layout.stats.grid_charts, layout.stats.fallback_charts, layout.stats.retried_charts,
               layout.stats.occluded_charts, layout.stats.utilization, layout.stats.rectangle_fill,
               layout.stats.texel_density);
+  std::printf("bake reused %lld\n", r.stats.reused_hits);
   std::printf("bake rays %lld covered %lld missed %lld dilated %lld seconds %.3f maps %zu\n", r.stats.rays,
               r.stats.covered_texels, r.stats.missed_texels, r.stats.dilated_texels, r.stats.seconds,
               r.normal_per_level.size());
