@@ -644,6 +644,7 @@ private:
           nrm_sum.assign(nz, Vec3::Zero());
           nrm_hits.assign(nz, 0);
           const double reuse_t = 0.25 * bound; // "near the level"
+          long long reused = 0;
           for_each_texel(zw, zh, [&](std::size_t li, int lx, int ly) {
             const int t = use.tri[li];
             if (t < 0 || !kneed[li]) return;
@@ -670,7 +671,7 @@ private:
                 if (h.hit() && std::abs(h.t) <= reuse_t) {
                   nrm_sum[li] += input_normal(h);
                   ++nrm_hits[li];
-                  ++reused_;
+                  ++reused;
                   continue;
                 }
               }
@@ -684,6 +685,7 @@ private:
             }
           });
           std::vector<RayHit>& kh = s.kh;
+          reused_ += reused;
           cast_nearest(kr, kh, s);
           for (std::size_t r = 0; r < kh.size(); ++r) {
             if (!kh[r].hit()) continue;

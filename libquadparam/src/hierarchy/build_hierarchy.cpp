@@ -23,11 +23,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
-#include <future>
 #include <memory>
 #include <span>
 #include <string>
-#include <thread>
 #include <unordered_map>
 
 namespace quadparam {
@@ -627,28 +625,7 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
   levels.reserve(L);
   levels.push_back(domain_.base);
   LevelOperators ops;
-  ops.adjacency.resize(L);
-  ops.steps.resize(L - 1);
-  ops.adjacency[0] = std::make_unique<PolyAdjacency>(levels[0]);
-  // subdivideOnce's operators (OpenSubdiv's refinement and stencils, the refined adjacency) depend
-  // on M_H0's topology only, and their construction is serial: a thread builds them level by level
-  // while the levels are fitted, and each level waits for its step. (Declared after ops, so that it
-  // is joined before ops goes.)
-  std::vector<std::promise<void>> step_built(L - 1);
-  std::vector<std::future<void>> step_ready;
-  for (auto& p : step_built) step_ready.push_back(p.get_future());
-  std::jthread step_builder([&] {
-    for (int k = 0; k + 1 < L; ++k) {
-      try {
-        ops.steps[k] = std::make_unique<internal::CatmullClarkStep>(k == 0 ? domain_.base : ops.steps[k - 1]->refined());
-        ops.adjacency[k + 1] = std::make_unique<PolyAdjacency>(ops.steps[k]->refined());
-        step_built[k].set_value();
-      } catch (...) {
-        for (int j = k; j + 1 < L; ++j) step_built[j].set_exception(std::current_exception());
-        return;
-      }
-    }
-  });
+  ops.adjacency.push_back(std::make_unique<PolyAdjacency>(levels[0]));
   // Alg. 3 steps 1-2 on M_H0.
   {
     PolyMesh& m = levels.back();
@@ -661,19 +638,18 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
     if (L > 1 && options_.regularize_from_level <= 0) regularize(m, adj);
   }
   for (int l = 0; l + 1 < L; ++l) {
-    step_ready[l].get(); // subdivideOnce: the operators of level l, built beside
+    ops.push(levels[l]); // subdivideOnce
     {
-      const std::vector<int>& parent = ops.steps[l]->face_parent();
+      const std::vector<int>& parent = ops.steps.back()->face_parent();
       std::vector<int> fb(parent.size());
       for (std::size_t f = 0; f < fb.size(); ++f) fb[f] = face_base_[parent[f]];
       face_base_ = std::move(fb);
     }
-    const internal::CatmullClarkStep& step = *ops.steps[l];
+    const internal::CatmullClarkStep& step = *ops.steps.back();
     refine_curve_edges(step);
     levels.push_back(step.refined());
-    levels.back().positions = step.apply(levels[l].positions);
     PolyMesh& m = levels.back();
-    const PolyAdjacency& adj = *ops.adjacency[l + 1];
+    const PolyAdjacency& adj = *ops.adjacency.back();
     setup_constraints(m);
     apply_curves(m, st[l + 1]);
     for (int v = 0; v < m.n_vertices(); ++v)

@@ -5,6 +5,9 @@
 // (pairwise_sum). Integer arithmetic only except where numpy itself uses doubles.
 #include "metrics/numpy_random.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <array>
 #include <cassert>
@@ -124,12 +127,16 @@ std::vector<std::size_t> numpy_choice(NumpyPcg64& rng, std::span<const double> p
   for (std::size_t i = 0; i < p.size(); ++i) cdf[i] = acc += p[i]; // cumsum: sequential
   const double last = cdf.back();
   for (double& c : cdf) c /= last;
+  // The uniforms in stream order, then their searches (independent: in parallel).
+  std::vector<double> u(n);
+  for (double& x : u) x = rng.random();
   std::vector<std::size_t> idx(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const double u = rng.random();
-    const auto k = static_cast<std::size_t>(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin()); // side='right'
-    idx[i] = std::min(k, cdf.size() - 1); // k < size whenever the precondition holds (cdf.back() == 1 > u)
-  }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const auto k = static_cast<std::size_t>(std::upper_bound(cdf.begin(), cdf.end(), u[i]) - cdf.begin()); // side='right'
+      idx[i] = std::min(k, cdf.size() - 1); // k < size whenever the precondition holds (cdf.back() == 1 > u)
+    }
+  });
   return idx;
 }
 
