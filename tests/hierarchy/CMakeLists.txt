@@ -13,4 +13,5 @@ endforeach()
 
 add_executable(bench_hierarchy bench_hierarchy.cpp)
 target_link_libraries(bench_hierarchy PRIVATE quadparam_test_domains quadparam)
+target_include_directories(bench_hierarchy PRIVATE ${PROJECT_SOURCE_DIR}/tools/quadparam) # malloc_tuning.h
 quadparam_target_defaults(bench_hierarchy)

@@ -2,6 +2,7 @@
 // Times build_hierarchy on a scan over a stand-in domain (decimated input + one Catmull-Clark step,
 // test_domains.h) unless the real domain stage is available, writes level{k}.obj and prints one
 // JSON line with faces per level, the metrics of level L-1 against the input and the times.
+#include "malloc_tuning.h" // the allocator settings quadparam runs with
 #include "test_domains.h"
 
 #include "quadparam/domain/build_domain.h"
@@ -38,6 +39,8 @@ static void write_poly_obj(const fs::path& path, const PolyMesh& m) {
 }
 
 int main(int argc, char** argv) {
+  qp_tool::use_huge_pages(argv);
+  qp_tool::keep_freed_memory();
   if (argc < 3) {
     std::fprintf(stderr, "usage: bench_hierarchy MESH OUTDIR [--domain-vertices N] [--levels L] [--samples N] [--cover-distance D]\n");
     return 1;

@@ -10,4 +10,5 @@ endif()
 # The distance measures' benchmark (not run by ctest): bench_metrics INPUT QPH [runs].
 add_executable(bench_metrics bench_metrics.cpp)
 target_link_libraries(bench_metrics PRIVATE quadparam)
+target_include_directories(bench_metrics PRIVATE ${PROJECT_SOURCE_DIR}/tools/quadparam) # malloc_tuning.h
 quadparam_target_defaults(bench_metrics)

@@ -1,6 +1,7 @@
 // bench_metrics INPUT QPH [runs]: times the measures that `quadparam convert` takes of the finest
 // level (the side task beside the bake): the numpy-compatible samples alone, the whole
 // measure_surface_distance, and count_self_intersections; prints wall and CPU seconds per run.
+#include "malloc_tuning.h" // the allocator settings quadparam runs with
 #include "quadparam/hierarchy/hierarchy_io.h"
 #include "quadparam/mesh/load.h"
 #include "quadparam/metrics/self_intersection.h"
@@ -14,6 +15,8 @@
 using namespace quadparam;
 
 int main(int argc, char** argv) {
+  qp_tool::use_huge_pages(argv);
+  qp_tool::keep_freed_memory();
   if (argc < 3) {
     std::fprintf(stderr, "usage: bench_metrics INPUT QPH [runs]\n");
     return 1;

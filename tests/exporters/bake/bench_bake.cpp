@@ -2,6 +2,7 @@
 // usage: bench_bake INPUT HIERARCHY.qph [atlas_size=2048] [coarsest_only 0|1] [threads=0]
 //        [normal_rays face|level|view] [out.glb]
 // Prints one line per phase; PNG encoding is not part of the bake.
+#include "malloc_tuning.h" // the allocator settings quadparam runs with
 #include "quadparam/export/atlas.h"
 #include "quadparam/export/bake.h"
 #include "quadparam/export/gltf_writer.h"
@@ -22,6 +23,8 @@
 using namespace quadparam;
 
 int main(int argc, char** argv) {
+  qp_tool::use_huge_pages(argv);
+  qp_tool::keep_freed_memory();
   if (argc < 3) {
     std::fprintf(stderr, "usage: bench_bake INPUT HIERARCHY.qph [atlas_size] [coarsest_only 0|1] [threads]\n");
     return 1;
