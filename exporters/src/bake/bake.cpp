@@ -3,6 +3,8 @@
 // map" (gutter dilation), tangent-space normals against each output level's own TBN.
 #include "quadparam/export/bake.h"
 
+#include "quadparam/mesh/topology.h"
+
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -132,6 +134,7 @@ public:
     // Unit face normals of the input, for the front-face test of every hit (only their sign against
     // the ray matters), and of every level triangle, for the rays of the tangent-space maps.
     in_face_normal_ = face_normals(in_);
+    topology_ = build_topology(in_);
     res_.stats.has_color_source = in_.has_colors() || (in_.has_uvs() && !in_.textures.empty()) || !in_.texture_fallback_color.empty();
     // Chart -> triangles, per level.
     chart_first_.resize(L_);
@@ -465,23 +468,33 @@ private:
   // The crossing of the line origin + t dir with input triangle t when it lies inside the
   // triangle (Moller-Trumbore in double precision) and the triangle faces against dir (the front-face
   // test of cast_nearest); no hit otherwise. t may be negative (the triangle lies behind origin).
+  // When the line crosses the plane of tri outside tri, the walk goes on to the neighbour across
+  // the edge the crossing lies beyond (at most three steps): the crossing on a surface a texel
+  // or two from where the view ray hit it.
   RayHit crossing(int tri, const Vec3& origin, const Vec3& dir) const {
     RayHit h;
-    if (!(in_face_normal_[tri].dot(dir) < 0)) return h;
-    const auto& tr = in_.triangles[tri];
-    const Vec3 &a = in_.positions[tr[0]], &b = in_.positions[tr[1]], &c = in_.positions[tr[2]];
-    const Vec3 e1 = b - a, e2 = c - a;
-    const Vec3 pv = dir.cross(e2);
-    const double det = e1.dot(pv);
-    if (!(std::abs(det) > 1e-300)) return h;
-    const Vec3 tv = origin - a;
-    const Vec3 qv = tv.cross(e1);
-    const double u = tv.dot(pv) / det, v = dir.dot(qv) / det;
-    if (!(u >= 0 && v >= 0 && u + v <= 1)) return h;
-    h.triangle = tri;
-    h.u = u;
-    h.v = v;
-    h.t = e2.dot(qv) / det;
+    for (int step = 0; step < 4 && tri >= 0; ++step) {
+      const auto& tr = in_.triangles[tri];
+      const Vec3 &a = in_.positions[tr[0]], &b = in_.positions[tr[1]], &c = in_.positions[tr[2]];
+      const Vec3 e1 = b - a, e2 = c - a;
+      const Vec3 pv = dir.cross(e2);
+      const double det = e1.dot(pv);
+      if (!(std::abs(det) > 1e-300)) return h;
+      const Vec3 tv = origin - a;
+      const Vec3 qv = tv.cross(e1);
+      const double u = tv.dot(pv) / det, v = dir.dot(qv) / det, w = 1 - u - v;
+      if (u >= 0 && v >= 0 && w >= 0) {
+        if (!(in_face_normal_[tri].dot(dir) < 0)) return h;
+        h.triangle = tri;
+        h.u = u;
+        h.v = v;
+        h.t = e2.dot(qv) / det;
+        return h;
+      }
+      // beyond the edge opposite the most negative barycentric (corner 3t + i: edge i -> i + 1)
+      const int edge = (w <= u && w <= v) ? 1 : (u <= v ? 2 : 0);
+      tri = topology_.neighbour(3 * tri + edge);
+    }
     return h;
   }
 
@@ -778,6 +791,7 @@ private:
   double texel_world_ = 0; // one texel's size on the surface, model units (1 / texel density)
   std::vector<Vec3> vnormals_;
   std::vector<Vec3> in_face_normal_;                 // unit normals of the input triangles (0: degenerate)
+  MeshTopology topology_;                            // the input's triangle adjacency (crossing()'s walk)
   std::vector<std::vector<Vec3>> level_face_normal_; // unit normals of each level's triangles (0: degenerate)
   std::vector<std::vector<int>> chart_first_, chart_tris_;
   BakeResult res_;

@@ -23,10 +23,11 @@
 //!   along level k's triangle normal (default: the closest-point correspondence between level k and
 //!   the input, hence the smallest normal error when level k is compared with the input).
 //!   A level's own ray is not cast where it crosses the input triangle that the same texel's
-//!   view ray hit, within a quarter of its bound of the level and on a face oriented like it: that
+//!   view ray hit, or one reached from it by walking at most three edge neighbours towards the
+//!   crossing, within a quarter of its bound of the level and on a face oriented like it: that
 //!   crossing (Moller-Trumbore in double precision, as a cast refines its hit) is its hit, the one a
-//!   cast finds unless another sheet lies nearer still (bunny: 8.8M of 11.7M such rays; 2048² bake
-//!   1.89-1.95 s -> 1.73-1.78 s, normal errors unchanged).
+//!   cast finds unless another sheet lies nearer still (bunny: 11.0M of 11.7M such rays are not
+//!   cast; evalbake normal errors of levels 0-2 unchanged to 1e-3 degrees).
 //!   The input's smooth normal interpolates its own vertex normals (TriangleMesh::normals) where
 //!   the file has them, else its geometric vertex_normals(); the object-space map bakes the same.
 //! - every ray runs from the bound outside its point on the level surface to the bound inside and
