@@ -465,9 +465,9 @@ private:
     }
   }
 
-  // The crossing of the line origin + t dir with input triangle t when it lies inside the
+  // The crossing of the line origin + t dir with input triangle tri when it lies inside the
   // triangle (Moller-Trumbore in double precision) and the triangle faces against dir (the front-face
-  // test of cast_nearest); no hit otherwise. t may be negative (the triangle lies behind origin).
+  // test of cast_nearest); no hit otherwise. The hit's t may be negative (behind origin).
   // When the line crosses the plane of tri outside tri, the walk goes on to the neighbour across
   // the edge the crossing lies beyond (at most three steps): the crossing on a surface a texel
   // or two from where the view ray hit it.
@@ -676,9 +676,10 @@ private:
                 n = n.norm() > 0 ? Vec3(n.normalized()) : ch.view;
               }
               // Where this ray crosses the input triangle that the view ray of this subsample
-              // hit, near the level and on a face oriented like it, that crossing is this ray's
-              // hit: found without a traversal (texels are a fraction of an input triangle).
-              const int fr = fray[li * nsub + s];
+              // hit (or one crossing()'s walk reaches from it), near the level and on a face
+              // oriented like it, that crossing is this ray's hit: found without a traversal
+              // (texels are a fraction of an input triangle).
+              const int fr = opt_.reuse_view_hits ? fray[li * nsub + s] : -1;
               if (fr >= 0 && hits[fr].hit()) {
                 const RayHit h = crossing(hits[fr].triangle, Q, -n);
                 if (h.hit() && std::abs(h.t) <= reuse_t) {

@@ -203,6 +203,41 @@ TEST_CASE("sphere: analytic colour field and normals within bounds", "[bake]") {
   }
 }
 
+TEST_CASE("coarser levels' rays answered by crossings give the maps that casting every ray gives", "[bake]") {
+  const qpfix::Scene s = qpfix::make_sphere_scene(2, 4, 5);
+  AtlasOptions ao;
+  ao.atlas_size = 1024;
+  const AtlasLayout a = build_atlas(s.input, s.domain, s.hierarchy, ao);
+  const SurfaceQuery sq(s.input);
+  BakeOptions cast_all;
+  cast_all.reuse_view_hits = false;
+  const BakeResult reused = bake_textures(s.input, sq, a, BakeOptions{});
+  const BakeResult cast = bake_textures(s.input, sq, a, cast_all);
+  CHECK(cast.stats.reused_hits == 0);
+  // most level rays are answered without a traversal (the sphere is one sheet)
+  CHECK(reused.stats.reused_hits > 0);
+  CHECK(reused.stats.rays + reused.stats.reused_hits <= cast.stats.rays); // a cast ray takes one or more steps
+  CHECK(reused.stats.rays < cast.stats.rays / 2);
+  REQUIRE(reused.normal_per_level.size() == cast.normal_per_level.size());
+  for (std::size_t k = 0; k < cast.normal_per_level.size(); ++k) {
+    const Image& x = reused.normal_per_level[k];
+    const Image& y = cast.normal_per_level[k];
+    REQUIRE(x.rgba.size() == y.rgba.size());
+    long long off = 0;
+    int worst = 0;
+    for (std::size_t i = 0; i < x.rgba.size(); ++i) {
+      const int d = std::abs(int(x.rgba[i]) - int(y.rgba[i]));
+      worst = std::max(worst, d);
+      off += d > 0;
+    }
+    INFO("level " << k << ": " << off << " of " << x.rgba.size() << " bytes differ, by at most " << worst);
+    CHECK(worst <= 1); // the same hits up to the last bit of the barycentrics
+    CHECK(off * 1000 <= static_cast<long long>(x.rgba.size()));
+  }
+  const bool same_colour = reused.color.rgba == cast.color.rgba; // the colour rays are cast either way
+  CHECK(same_colour);
+}
+
 TEST_CASE("bumpy sphere: the coarsest level's normal map is several times better than its geometry", "[bake]") {
   const qpfix::Scene s = bumpy_sphere();
   const std::vector<Vec3> vn = vertex_normals(s.input);

@@ -77,6 +77,10 @@ struct BakeOptions {
   //! without the 8-bit rounding; the 8-bit maps are baked either way.
   int normal_bits = 8;
   NormalRays normal_rays = NormalRays::face_normal; //!< hits used by the tangent-space maps
+  //! A level's own ray takes its crossing with the input triangle its texel's view ray hit (or one
+  //! a few edge neighbours on) instead of a traversal, where that crossing lies near the level
+  //! (see the file comment); false: every such ray is cast.
+  bool reuse_view_hits = true;
   //! Bake the input's own vertex normals (TriangleMesh::normals) where it has them; false: the
   //! smooth normals of its geometry (vertex_normals()). `quadparam convert` sets it for glTF input,
   //! whose NORMAL attribute is the asset's shading normal by the glTF 2.0 specification; for OBJ vn
