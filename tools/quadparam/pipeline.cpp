@@ -194,7 +194,8 @@ int run_pipeline(const RunSettings& s) {
   if (features.dropped > 0)
     progress.warn(s.features_file + ": " + std::to_string(features.dropped) +
                   " feature edges dropped (their vertices were merged or removed by repairs)");
-  const TopologySummary topology = summarize_topology(mesh, build_topology(mesh));
+  const MeshTopology input_topology = build_topology(mesh); // also the bake's (its crossings walk it)
+  const TopologySummary topology = summarize_topology(mesh, input_topology);
   report["input"] = input_block(loaded, topology);
   timings["load"] = t_load.seconds();
 
@@ -270,7 +271,7 @@ int run_pipeline(const RunSettings& s) {
         // glTF NORMAL is the asset's shading normal (glTF 2.0); OBJ / PLY normals of scans are often
         // estimated by the scanning software: those inputs bake their geometry's smooth normals.
         bake_options.use_input_normals = loaded.report.format == "gltf" || loaded.report.format == "glb";
-        baked = bake_textures(mesh, surface, layout, bake_options);
+        baked = bake_textures(mesh, surface, layout, bake_options, &input_topology);
         report["atlas"] = atlas_block(layout, baked);
         timings["bake"] = t_bake.seconds();
         export_assets(s, hierarchy, layout, baked, out, progress, timings);

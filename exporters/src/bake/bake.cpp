@@ -3,8 +3,6 @@
 // map" (gutter dilation), tangent-space normals against each output level's own TBN.
 #include "quadparam/export/bake.h"
 
-#include "quadparam/mesh/topology.h"
-
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -110,8 +108,9 @@ private:
 
 class Baker {
 public:
-  Baker(const TriangleMesh& input, const SurfaceQuery& surface, const AtlasLayout& layout, const BakeOptions& options)
-      : in_(input), sq_(surface), lay_(layout), opt_(options) {}
+  Baker(const TriangleMesh& input, const SurfaceQuery& surface, const AtlasLayout& layout, const BakeOptions& options,
+        const MeshTopology* topology)
+      : in_(input), sq_(surface), lay_(layout), opt_(options), topology_(topology) {}
 
   BakeResult run() {
     const auto t0 = std::chrono::steady_clock::now();
@@ -134,7 +133,13 @@ public:
     // Unit face normals of the input, for the front-face test of every hit (only their sign against
     // the ray matters), and of every level triangle, for the rays of the tangent-space maps.
     in_face_normal_ = face_normals(in_);
-    topology_ = build_topology(in_);
+    // The input's adjacency for crossing()'s walk: the caller's, or built here when the coarser
+    // levels' own rays are baked with crossings.
+    const bool crossings = opt_.normal_maps && opt_.normal_rays != NormalRays::view && opt_.reuse_view_hits && L_ > 1;
+    if (crossings && !topology_) {
+      own_topology_ = build_topology(in_);
+      topology_ = &own_topology_;
+    }
     res_.stats.has_color_source = in_.has_colors() || (in_.has_uvs() && !in_.textures.empty()) || !in_.texture_fallback_color.empty();
     // Chart -> triangles, per level.
     chart_first_.resize(L_);
@@ -225,6 +230,8 @@ private:
     }
     if (in_.has_colors() && in_.colors.size() != in_.positions.size())
       throw std::invalid_argument("bake_textures: input colours must be one per vertex");
+    if (topology_ && topology_->opposite.size() != 3 * in_.triangles.size())
+      throw std::invalid_argument("bake_textures: the topology is not the input's");
   }
 
   // Rasterizes chart c's level-k triangles into the zone, then gives every zone texel the nearest
@@ -493,7 +500,7 @@ private:
       }
       // beyond the edge opposite the most negative barycentric (corner 3t + i: edge i -> i + 1)
       const int edge = (w <= u && w <= v) ? 1 : (u <= v ? 2 : 0);
-      tri = topology_.neighbour(3 * tri + edge);
+      tri = topology_->neighbour(3 * tri + edge);
     }
     return h;
   }
@@ -792,7 +799,8 @@ private:
   double texel_world_ = 0; // one texel's size on the surface, model units (1 / texel density)
   std::vector<Vec3> vnormals_;
   std::vector<Vec3> in_face_normal_;                 // unit normals of the input triangles (0: degenerate)
-  MeshTopology topology_;                            // the input's triangle adjacency (crossing()'s walk)
+  const MeshTopology* topology_;                     // the input's triangle adjacency (crossing()'s walk)
+  MeshTopology own_topology_;                        // built here when the caller gave none
   std::vector<std::vector<Vec3>> level_face_normal_; // unit normals of each level's triangles (0: degenerate)
   std::vector<std::vector<int>> chart_first_, chart_tris_;
   BakeResult res_;
@@ -806,8 +814,8 @@ private:
 } // namespace
 
 BakeResult bake_textures(const TriangleMesh& input, const SurfaceQuery& surface, const AtlasLayout& layout,
-                         const BakeOptions& options) {
-  return Baker(input, surface, layout, options).run();
+                         const BakeOptions& options, const MeshTopology* topology) {
+  return Baker(input, surface, layout, options, topology).run();
 }
 
 namespace {

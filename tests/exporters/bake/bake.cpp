@@ -236,6 +236,14 @@ TEST_CASE("coarser levels' rays answered by crossings give the maps that casting
   }
   const bool same_colour = reused.color.rgba == cast.color.rgba; // the colour rays are cast either way
   CHECK(same_colour);
+  // the caller's adjacency gives the maps the bake's own gives; another mesh's is refused
+  const MeshTopology topology = build_topology(s.input);
+  const BakeResult given = bake_textures(s.input, sq, a, BakeOptions{}, &topology);
+  for (std::size_t k = 0; k < given.normal_per_level.size(); ++k)
+    CHECK(given.normal_per_level[k].rgba == reused.normal_per_level[k].rgba);
+  MeshTopology wrong = topology;
+  wrong.opposite.pop_back();
+  CHECK_THROWS_AS(bake_textures(s.input, sq, a, BakeOptions{}, &wrong), std::invalid_argument);
 }
 
 TEST_CASE("bumpy sphere: the coarsest level's normal map is several times better than its geometry", "[bake]") {

@@ -48,6 +48,7 @@
 #include "quadparam/export/atlas.h"
 #include "quadparam/mesh/image_io.h"
 #include "quadparam/mesh/surface_query.h"
+#include "quadparam/mesh/topology.h"
 #include "quadparam/mesh/triangle_mesh.h"
 
 #include <cstdint>
@@ -122,10 +123,13 @@ struct BakeResult {
 //! \param input the input mesh (positions, triangles, colours / texture, optional normals).
 //! \param surface ray queries over the same input mesh.
 //! \param layout the atlas from build_atlas() for this input.
-//! \pre layout has at least one level and a positive size; supersample is 1 or 2.
+//! \param topology build_topology(input), when the caller has it (the coarser levels' crossings
+//!        walk it); nullptr: built here when the crossings need it.
+//! \pre layout has at least one level and a positive size; supersample is 1 or 2; topology, when
+//!      given, has three corners per input triangle.
 //! \throw std::invalid_argument when a precondition fails.
 BakeResult bake_textures(const TriangleMesh& input, const SurfaceQuery& surface, const AtlasLayout& layout,
-                         const BakeOptions& options = {});
+                         const BakeOptions& options = {}, const MeshTopology* topology = nullptr);
 
 //! Fills invalid texels of image inside the rectangle [x0, x0 + w) x [y0, y0 + h) ring by ring: a
 //! texel next to valid ones (8-neighbourhood, earlier rings) takes their mean. Reads and writes only
