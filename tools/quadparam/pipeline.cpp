@@ -109,8 +109,9 @@ LogCallback progress_log(Progress& progress) {
 }
 
 //! The export stage: encodes the atlases (both cores) and writes the textures, glTF 2.0 with LODs and
-//! USD into the staging folder. layout's level meshes are moved into the assets.
-void export_assets(const RunSettings& s, const Hierarchy& hierarchy, AtlasLayout& layout, const BakeResult& baked,
+//! USD into the staging folder. layout's level meshes are moved into the assets; baked's images are
+//! released once encoded (the asset writers need only the encoded bytes).
+void export_assets(const RunSettings& s, const Hierarchy& hierarchy, AtlasLayout& layout, BakeResult& baked,
                    OutputDir& out, Progress& progress, json& timings) {
   progress.stage("export");
   Timer t_export;
@@ -132,6 +133,8 @@ void export_assets(const RunSettings& s, const Hierarchy& hierarchy, AtlasLayout
       content.normal_maps[i].mime_type = "image/png";
     }
   });
+  baked.color = Image{};
+  std::vector<Image>().swap(baked.normal_per_level);
   content.levels = std::move(layout.levels);
   const auto textures = write_texture_files(content, out.staging());
   out.adopt(textures);

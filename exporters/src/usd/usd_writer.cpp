@@ -17,6 +17,8 @@
 #include <map>
 #include <stdexcept>
 
+#include <tbb/parallel_for.h>
+
 namespace quadparam {
 
 namespace {
@@ -110,7 +112,8 @@ UsdMeshData level_mesh_data(const LevelMesh& level, UpAxis up) {
   return m;
 }
 
-// usda text with shortest round-trip numbers.
+// usda text with shortest round-trip numbers. Long arrays are formatted in chunks on both cores and
+// joined in order: the same bytes as one pass.
 class UsdaText {
 public:
   std::string& str() { return out_; }
@@ -120,54 +123,24 @@ public:
     out_.append(text);
     out_.push_back('\n');
   }
-  void number(double v) {
-    char buf[32];
-    const auto r = std::to_chars(buf, buf + sizeof buf, v);
-    out_.append(buf, r.ptr);
-  }
-  void number(float v) {
-    char buf[32];
-    const auto r = std::to_chars(buf, buf + sizeof buf, v);
-    out_.append(buf, r.ptr);
-  }
-  void number(int v) {
-    char buf[16];
-    const auto r = std::to_chars(buf, buf + sizeof buf, v);
-    out_.append(buf, r.ptr);
-  }
-  template <class T> void tuple(const T& v, int n) {
-    out_.push_back('(');
-    for (int c = 0; c < n; ++c) {
-      if (c) out_.append(", ");
-      number(v[c]);
-    }
-    out_.push_back(')');
-  }
+  void number(double v) { append_number(out_, v); }
+  void number(float v) { append_number(out_, v); }
   // `<type>[] <name> = [...]`, optionally followed by metadata lines.
   void int_array(int indent, std::string_view decl, const std::vector<int>& values) {
     begin(indent, decl);
-    for (std::size_t i = 0; i < values.size(); ++i) {
-      if (i) out_.append(", ");
-      number(values[i]);
-    }
+    list(values.size(), [&](std::string& s, std::size_t i) { append_number(s, values[i]); });
     out_.append("]\n");
   }
   void float_array(int indent, std::string_view decl, std::size_t count, float value) {
     begin(indent, decl);
-    for (std::size_t i = 0; i < count; ++i) {
-      if (i) out_.append(", ");
-      number(value);
-    }
+    list(count, [&](std::string& s, std::size_t) { append_number(s, value); });
     out_.append("]\n");
   }
   template <class V>
   void tuple_array(int indent, std::string_view decl, const std::vector<V>& values, int n,
                    std::string_view interpolation = {}) {
     begin(indent, decl);
-    for (std::size_t i = 0; i < values.size(); ++i) {
-      if (i) out_.append(", ");
-      tuple(values[i], n);
-    }
+    list(values.size(), [&](std::string& s, std::size_t i) { append_tuple(s, values[i], n); });
     out_.push_back(']');
     if (!interpolation.empty()) {
       out_.append(" (\n");
@@ -179,6 +152,49 @@ public:
   }
 
 private:
+  static void append_number(std::string& s, double v) {
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    s.append(buf, r.ptr);
+  }
+  static void append_number(std::string& s, float v) {
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    s.append(buf, r.ptr);
+  }
+  static void append_number(std::string& s, int v) {
+    char buf[16];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    s.append(buf, r.ptr);
+  }
+  template <class T> static void append_tuple(std::string& s, const T& v, int n) {
+    s.push_back('(');
+    for (int c = 0; c < n; ++c) {
+      if (c) s.append(", ");
+      append_number(s, v[c]);
+    }
+    s.push_back(')');
+  }
+  // Items 0..n-1 separated by ", " (item(s, i) appends item i to s): short lists in place, long
+  // ones in chunks of `chunk` items formatted in parallel, then appended in order.
+  template <class Item> void list(std::size_t n, Item&& item) {
+    constexpr std::size_t chunk = 16384;
+    auto run = [&](std::string& s, std::size_t begin, std::size_t end) {
+      for (std::size_t i = begin; i < end; ++i) {
+        if (i) s.append(", ");
+        item(s, i);
+      }
+    };
+    if (n <= 2 * chunk) {
+      run(out_, 0, n);
+      return;
+    }
+    std::vector<std::string> parts((n + chunk - 1) / chunk);
+    tbb::parallel_for(std::size_t{0}, parts.size(), [&](std::size_t c) {
+      run(parts[c], c * chunk, std::min(n, (c + 1) * chunk));
+    });
+    for (const std::string& part : parts) out_.append(part);
+  }
   void begin(int indent, std::string_view decl) {
     out_.append(static_cast<std::size_t>(indent) * 4, ' ');
     out_.append(decl);

@@ -39,7 +39,7 @@ std::vector<Vec3> sparse_apply(const std::vector<int>& offsets, const std::vecto
 } // namespace
 
 struct CatmullClarkStep::Impl {
-  std::unique_ptr<Far::TopologyRefiner> refiner;
+  std::unique_ptr<Far::TopologyRefiner> refiner; // the constructor's only: released once the step is built
   PolyMesh refined;
   std::vector<int> face_parent;
   std::vector<std::array<int, 2>> vertex_origin;
@@ -158,6 +158,7 @@ CatmullClarkStep::CatmullClarkStep(const PolyMesh& coarse) : impl_(std::make_uni
         t.weights[slot] = s.weights[k];
       }
   }
+  impl_->refiner.reset(); // its topology of both levels is copied out above; the memory serves the next level
   out.positions = apply(coarse.positions);
 }
 

@@ -369,3 +369,44 @@ TEST_CASE("USD output bytes are deterministic; bad content is rejected", "[usd]"
   content.base_uvs.assign(3, Vec2f::Zero());
   CHECK_THROWS_AS(make_usda(content), std::invalid_argument);
 }
+
+TEST_CASE("USD layer: long arrays (formatted in parallel chunks) read back exactly and in order", "[usd]") {
+  // Level 7 of the test asset: 98,306 welded points and 196,608 triangles, so points, indices and st
+  // are formatted in chunks (more than 32,768 items); Z-up so that the points are converted.
+  qptest::TestAssetOptions o;
+  o.levels = 8;
+  o.up_axis = UpAxis::z;
+  const AssetContent content = qptest::make_test_asset(o);
+  const std::string layer = make_usda(content);
+  const LevelMesh& lm = content.levels.back();
+  const std::string name = "\"level" + std::to_string(o.levels - 1) + "\" {";
+  const std::size_t at = layer.find(name);
+  REQUIRE(at != std::string::npos);
+  const std::string v = braced_block(layer, at);
+  const int n_points = *std::max_element(lm.vertex_source.begin(), lm.vertex_source.end()) + 1;
+  REQUIRE(n_points > 3 * 16384);
+  std::vector<Vec3f> expected(n_points, Vec3f::Zero());
+  for (std::size_t i = 0; i < lm.n_vertices(); ++i) expected[lm.vertex_source[i]] = to_y_up(lm.positions[i], UpAxis::z);
+  const auto pts = numbers(v, "point3f[] points");
+  REQUIRE(pts.size() == 3 * static_cast<std::size_t>(n_points));
+  long wrong = 0;
+  for (int p = 0; p < n_points; ++p)
+    for (int c = 0; c < 3; ++c) wrong += static_cast<float>(pts[3 * p + c]) != expected[p][c];
+  CHECK(wrong == 0); // shortest round-trip text: every float exactly
+  const auto fvi = numbers(v, "int[] faceVertexIndices");
+  REQUIRE(fvi.size() == lm.indices.size());
+  wrong = 0;
+  for (std::size_t c = 0; c < fvi.size(); ++c) wrong += fvi[c] != lm.vertex_source[lm.indices[c]];
+  CHECK(wrong == 0);
+  const auto st = numbers(v, "texCoord2f[] primvars:st");
+  const auto st_idx = numbers(v, "int[] primvars:st:indices");
+  REQUIRE(st_idx.size() == lm.indices.size());
+  wrong = 0;
+  for (std::size_t c = 0; c < st_idx.size(); ++c) {
+    const auto j = static_cast<std::size_t>(st_idx[c]);
+    const Vec2f uv = lm.uvs[lm.indices[c]];
+    wrong += 2 * j + 1 >= st.size() || static_cast<float>(st[2 * j]) != uv.x() || static_cast<float>(st[2 * j + 1]) != 1.0f - uv.y();
+  }
+  CHECK(wrong == 0);
+  CHECK(array_length(v, "int[] faceVertexCounts") == static_cast<long>(lm.n_triangles()));
+}
