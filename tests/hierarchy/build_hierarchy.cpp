@@ -242,3 +242,32 @@ TEST_CASE("quality targets: hierarchies of real scans meet the distance bounds",
     if (f.topology.boundary_loops == 0) CHECK(std::abs(1 - d.volume_ratio) <= 0.0005);
   }
 }
+
+// Partial pulls (HierarchyOptions::cover_partial): gargoyle's horn tips lie a few level edges beyond
+// the faces around them; a whole pull onto a tip folds those faces, half or a quarter of the way
+// does not, and later passes go on from there.
+TEST_CASE("partial coverage pulls reach the tips a whole pull cannot (gargoyle)", "[hierarchy][shared]") {
+  const TriangleMesh input = load_mesh(qptest::shared_data("gargoyle_vcolor.ply").string()).mesh;
+  const SurfaceQuery query(input);
+  const Domain domain = build_domain(input);
+  HierarchyOptions whole;
+  whole.cover_partial = false;
+  const Hierarchy h_whole = build_hierarchy(input, query, domain, whole);
+  const Hierarchy h_part = build_hierarchy(input, query, domain);
+  const SurfaceDistance dw = measure_surface_distance(input, query, h_whole.finest());
+  const SurfaceDistance dp = measure_surface_distance(input, query, h_part.finest());
+  // measured: input -> finest max 0.01199 -> 0.00944 of the diagonal, flipped faces 1 -> 0
+  CHECK(dp.input_to_mesh.max < 0.9 * dw.input_to_mesh.max);
+  CHECK(dp.hausdorff < dw.hausdorff);
+  CHECK(dp.rms <= dw.rms);
+  CHECK(dp.flipped_faces <= dw.flipped_faces);
+  const TopologySummary t = summarize_topology(input, build_topology(input));
+  for (const PolyMesh& level : h_part.levels) {
+    const TopologySummary s = summary_of(level);
+    CHECK(s.non_manifold_edges == 0);
+    CHECK(s.genus == t.genus);
+  }
+  long off_input = 0;
+  for (const Vec3& p : h_part.finest().positions) off_input += query.closest_point_near(p).distance > 1e-9 * dp.bbox_diagonal;
+  CHECK(off_input == 0);
+}

@@ -20,6 +20,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -419,7 +420,8 @@ void Resampler::regularize(PolyMesh& m, const PolyAdjacency& adj) {
 // their way onto themselves; level faces whose fan-triangle centroids are farther than the limit
 // from the input pull their vertex nearest to that centroid's closest input point. Farthest first,
 // one move per one-ring per pass, no move that folds a face or nearly merges two vertices; a
-// vertex that moved keeps its new place. Each pass measures against an Embree scene of the level,
+// vertex that moved keeps its new place. A pull longer than the vertex's mean edge that its faces
+// cannot follow goes part of the way (HierarchyOptions::cover_partial) and is taken on later. Each pass measures against an Embree scene of the level,
 // built once and refitted after the moves (after the first pass, only the samples still uncovered
 // or next to a move are measured).
 void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st) {
@@ -462,9 +464,12 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
   };
   std::vector<double> sample_d(n_in, 0.0);
   std::vector<int> sample_face(n_in, -1);
-  std::vector<int> tri_face;
-  for (int f = 0; f < n_f; ++f)
+  std::vector<int> tri_face, face_tri(n_f + 1, 0); // fan triangle -> face; face -> its first fan triangle
+  for (int f = 0; f < n_f; ++f) {
+    face_tri[f] = static_cast<int>(tri_face.size());
     for (int k = 2; k < m.face_size(f); ++k) tri_face.push_back(f);
+  }
+  face_tri[n_f] = static_cast<int>(tri_face.size());
   // nearest level face and distance of the samples that need it: all at first, then those still
   // uncovered or whose nearest face changed. The level's scene (its fan triangles, tri_face's
   // order) is built once and refitted to the moved vertices before each later pass.
@@ -511,6 +516,50 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
       }
     }
     return b;
+  };
+  // Whether an edge or diagonal from v (at its new place) to the other corners of its faces pierces a
+  // fan triangle of the level (the scene of the last measure, plus the current positions for the
+  // plane test) that shares no vertex with that face: the move would make the level cut itself.
+  auto shares_vertex = [&](int f, int g) {
+    for (int a : m.face(f))
+      for (int b : m.face(g))
+        if (a == b) return true;
+    return false;
+  };
+  std::vector<Ray> segs;
+  std::vector<int> seg_face;
+  auto crosses_level = [&](int v, const std::vector<int>& faces) {
+    segs.clear();
+    seg_face.clear();
+    for (int g : faces)
+      for (int u : m.face(g)) {
+        if (u == v) continue;
+        Ray r;
+        r.origin = m.positions[v];
+        r.dir = m.positions[u] - m.positions[v];
+        r.tnear = 0.01;
+        r.tfar = 0.99;
+        segs.push_back(r);
+        seg_face.push_back(g);
+      }
+    std::atomic<bool> crosses{false};
+    level_query->intersect_all(segs, [&](std::size_t i, int t) {
+      const int h = tri_face[t];
+      if (shares_vertex(seg_face[i], h)) return;
+      const auto hv = m.face(h);
+      const int k = t - face_tri[h] + 1;
+      const Vec3 &q0 = m.positions[hv[0]], &q1 = m.positions[hv[k]], &q2 = m.positions[hv[k + 1]];
+      const Vec3 n = (q1 - q0).cross(q2 - q0);
+      const double nn = n.norm();
+      if (!(nn > 0)) return;
+      const Vec3 a = segs[i].origin + segs[i].tnear * segs[i].dir, b = segs[i].origin + segs[i].tfar * segs[i].dir;
+      const double da = n.dot(a - q0) / nn, db = n.dot(b - q0) / nn, tol = 1e-9 * (b - a).norm();
+      if (!((da > tol && db < -tol) || (da < -tol && db > tol))) return;
+      const Vec3 x = a + (da / (da - db)) * (b - a);
+      if (n.dot((q1 - x).cross(q2 - x)) >= 0 && n.dot((q2 - x).cross(q0 - x)) >= 0 && n.dot((q0 - x).cross(q1 - x)) >= 0)
+        crosses.store(true, std::memory_order_relaxed);
+    });
+    return crosses.load();
   };
   std::vector<char> face_dirty(n_f, 1); // faces changed by the last pass (all, at first)
   for (int pass = 0; pass < options_.cover_passes; ++pass) {
@@ -568,42 +617,65 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
     std::vector<char> locked(m.n_vertices(), 0);
     std::fill(face_dirty.begin(), face_dirty.end(), 0);
     std::vector<Vec3> before;
+    std::vector<int> before_faces;
     int moved = 0;
     for (const Pull& p : pulls) {
       const int v = p.v;
       if (locked[v]) continue;
       const Vec3 old = m.positions[v];
-      // no edge of v may shrink below a tenth of their mean length (two vertices pulled onto one
-      // input point would leave zero-area faces)
       double mean_len = 0;
       const int nb0 = adj.neighbour_offsets[v], nb1 = adj.neighbour_offsets[v + 1];
       for (int k = nb0; k < nb1; ++k) mean_len += (m.positions[adj.neighbours[k]] - old).norm();
       mean_len /= std::max(nb1 - nb0, 1);
-      bool rejected = false;
-      for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1] && !rejected; ++k)
-        for (int u : m.face(adj.faces[k]))
-          if (u != v && (m.positions[u] - p.target).norm() < 0.1 * mean_len) rejected = true;
-      if (rejected) continue;
       before.clear();
-      for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k)
+      before_faces.clear();
+      for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) {
         before.push_back(face_vector_area(m, m.positions, adj.faces[k]));
+        before_faces.push_back(adj.faces[k]);
+      }
       const Bridging bridge_before = bridging(v);
-      m.positions[v] = p.target;
-      for (int k = adj.face_offsets[v], j = 0; k < adj.face_offsets[v + 1]; ++k, ++j)
-        if (!(face_vector_area(m, m.positions, adj.faces[k]).dot(before[j]) > 0)) rejected = true;
-      // nor may the faces around v end up farther from the input than the gap the move closes, or
-      // facing against it
-      if (!rejected) {
-        const Bridging after = bridging(v);
-        if (after.distance > std::max({p.distance, bridge_before.distance, limit}) || after.flipped > bridge_before.flipped)
-          rejected = true;
+      // v moved onto target, unless that folds a face, nearly merges two vertices or leaves the faces
+      // around v farther from the input than the gap the move closes (gap), or facing against it; and
+      // with check_crossing, unless an edge from v then pierces the level (crosses_level)
+      auto try_move = [&](const Vec3& target, double gap, bool check_crossing) {
+        // no edge of v may shrink below a tenth of their mean length (two vertices pulled onto one
+        // input point would leave zero-area faces)
+        for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k)
+          for (int u : m.face(adj.faces[k]))
+            if (u != v && (m.positions[u] - target).norm() < 0.1 * mean_len) return false;
+        m.positions[v] = target;
+        bool ok = true;
+        for (int k = adj.face_offsets[v], j = 0; k < adj.face_offsets[v + 1] && ok; ++k, ++j)
+          if (!(face_vector_area(m, m.positions, adj.faces[k]).dot(before[j]) > 0)) ok = false;
+        if (ok && check_crossing && level_query && crosses_level(v, before_faces)) ok = false;
+        if (ok) {
+          const Bridging after = bridging(v);
+          if (after.distance > std::max({gap, bridge_before.distance, limit}) || after.flipped > bridge_before.flipped)
+            ok = false;
+        }
+        if (!ok) m.positions[v] = old;
+        return ok;
+      };
+      // A pull longer than v's mean edge that the faces around v cannot follow (a tip several level
+      // edges beyond them) goes half or a quarter of the way instead, onto the input near that point
+      // of the chord, on a face oriented like v's faces: when no face around v then folds, cuts
+      // through the level or lies farther from the input than before, v moves there and stays free,
+      // and a later pass pulls it on from its new place.
+      const bool full = try_move(p.target, p.distance, false);
+      bool part = false;
+      for (const double f : {0.5, 0.25}) {
+        if (full || part || !options_.cover_partial || !(p.distance > mean_len)) break;
+        const Vec3 mid = old + f * (p.target - old);
+        const ClosestPoint c = surface_.closest_point_near(mid);
+        if (!c.found() || (c.point - mid).norm() > 0.5 * f * (p.target - old).norm()) continue;
+        Vec3 around = Vec3::Zero();
+        for (const Vec3& a : before) around += a;
+        if (!(input_face_normals_[c.triangle].dot(around) > 0)) continue;
+        part = try_move(c.point, 0.0, true);
       }
-      if (rejected) {
-        m.positions[v] = old;
-        continue;
-      }
+      if (!full && !part) continue;
       locked[v] = 1;
-      movable[v] = 0; // it covers its target from now on
+      if (full) movable[v] = 0; // it covers its target from now on
       for (int k = nb0; k < nb1; ++k) locked[adj.neighbours[k]] = 1;
       for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) face_dirty[adj.faces[k]] = 1;
       ++moved;

@@ -35,6 +35,17 @@ struct HierarchyOptions {
   //! (pipe 0.0127 -> 0.0134, springer 0.00406 -> 0.00439); RMS drops on 13.
   int cover_passes = 10;
   double cover_distance = 0.0005;
+  //! A pull longer than the vertex's mean edge that would fold or stretch its faces moves it half or
+  //! a quarter of the way instead (onto the input, when no face around it then folds, cuts through
+  //! the level or bridges farther than before), and later passes pull it on: tips a few level edges
+  //! beyond the surrounding faces are reached step by step. Measured on the 17 scans of
+  //! ../shared/data against without it: gargoyle_vcolor's Hausdorff distance 0.01199 -> 0.00944
+  //! (RMS 0.000237 -> 0.000220, flipped faces 1 -> 0), bunny_original_holes' 0.00870 -> 0.00837;
+  //! the other 15 keep theirs (armadillo and camelhead change only in self-intersecting faces,
+  //! 112 -> 121 and 68 -> 60). Applied to every rejected pull (not only those longer than the mean
+  //! edge) it made eight, mountain_terrain and springer_chess worse; without the crossing test the
+  //! self-intersecting faces rose on most scans (gargoyle 209 -> 313).
+  bool cover_partial = true;
   LogCallback log;                //!< progress and per-level counts (may be empty)
 };
 
