@@ -15,6 +15,7 @@
 #include "internal/flip_rule.h"
 #include "internal/spatial_order.h"
 #include "internal/subdivision.h"
+#include "internal/triangle_geometry.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -25,6 +26,7 @@
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <unordered_map>
@@ -421,9 +423,9 @@ void Resampler::regularize(PolyMesh& m, const PolyAdjacency& adj) {
 // from the input pull their vertex nearest to that centroid's closest input point. Farthest first,
 // one move per one-ring per pass, no move that folds a face or nearly merges two vertices; a
 // vertex that moved keeps its new place. A pull longer than the vertex's mean edge that its faces
-// cannot follow goes part of the way (HierarchyOptions::cover_partial) and is taken on later. Each pass measures against an Embree scene of the level,
-// built once and refitted after the moves (after the first pass, only the samples still uncovered
-// or next to a move are measured).
+// cannot follow goes part of the way (HierarchyOptions::cover_partial) and is taken on later. Each
+// pass measures against an Embree scene of the level, built once and refitted after the moves
+// (after the first pass, only the samples still uncovered or next to a move are measured).
 void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st) {
   const double limit = options_.cover_distance * bounding_box_diagonal(input_.positions);
   std::vector<Vec3> sample_point = input_.positions, sample_normal = input_vertex_normals_;
@@ -517,9 +519,10 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
     }
     return b;
   };
-  // Whether an edge or diagonal from v (at its new place) to the other corners of its faces pierces a
-  // fan triangle of the level (the scene of the last measure, plus the current positions for the
-  // plane test) that shares no vertex with that face: the move would make the level cut itself.
+  // Whether an edge or diagonal from v (at its new place) to the other corners of its faces crosses a
+  // fan triangle of the level (candidates from the scene of the last measure, the crossing tested at
+  // the current positions, as count_self_intersections tests it) that shares no vertex with that
+  // face: the move would make the level cut itself.
   auto shares_vertex = [&](int f, int g) {
     for (int a : m.face(f))
       for (int b : m.face(g))
@@ -548,15 +551,9 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
       if (shares_vertex(seg_face[i], h)) return;
       const auto hv = m.face(h);
       const int k = t - face_tri[h] + 1;
-      const Vec3 &q0 = m.positions[hv[0]], &q1 = m.positions[hv[k]], &q2 = m.positions[hv[k + 1]];
-      const Vec3 n = (q1 - q0).cross(q2 - q0);
-      const double nn = n.norm();
-      if (!(nn > 0)) return;
-      const Vec3 a = segs[i].origin + segs[i].tnear * segs[i].dir, b = segs[i].origin + segs[i].tfar * segs[i].dir;
-      const double da = n.dot(a - q0) / nn, db = n.dot(b - q0) / nn, tol = 1e-9 * (b - a).norm();
-      if (!((da > tol && db < -tol) || (da < -tol && db > tol))) return;
-      const Vec3 x = a + (da / (da - db)) * (b - a);
-      if (n.dot((q1 - x).cross(q2 - x)) >= 0 && n.dot((q2 - x).cross(q0 - x)) >= 0 && n.dot((q0 - x).cross(q1 - x)) >= 0)
+      const Ray& r = segs[i];
+      if (internal::segment_crosses_triangle(r.origin + r.tnear * r.dir, r.origin + r.tfar * r.dir, m.positions[hv[0]],
+                                             m.positions[hv[k]], m.positions[hv[k + 1]]))
         crosses.store(true, std::memory_order_relaxed);
     });
     return crosses.load();
@@ -633,7 +630,7 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
         before.push_back(face_vector_area(m, m.positions, adj.faces[k]));
         before_faces.push_back(adj.faces[k]);
       }
-      const Bridging bridge_before = bridging(v);
+      std::optional<Bridging> bridge_before; // measured once, when a move first gets that far
       // v moved onto target, unless that folds a face, nearly merges two vertices or leaves the faces
       // around v farther from the input than the gap the move closes (gap), or facing against it; and
       // with check_crossing, unless an edge from v then pierces the level (crosses_level)
@@ -643,6 +640,7 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
         for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k)
           for (int u : m.face(adj.faces[k]))
             if (u != v && (m.positions[u] - target).norm() < 0.1 * mean_len) return false;
+        if (!bridge_before) bridge_before = bridging(v);
         m.positions[v] = target;
         bool ok = true;
         for (int k = adj.face_offsets[v], j = 0; k < adj.face_offsets[v + 1] && ok; ++k, ++j)
@@ -650,7 +648,7 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
         if (ok && check_crossing && level_query && crosses_level(v, before_faces)) ok = false;
         if (ok) {
           const Bridging after = bridging(v);
-          if (after.distance > std::max({gap, bridge_before.distance, limit}) || after.flipped > bridge_before.flipped)
+          if (after.distance > std::max({gap, bridge_before->distance, limit}) || after.flipped > bridge_before->flipped)
             ok = false;
         }
         if (!ok) m.positions[v] = old;
@@ -663,15 +661,16 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
       // and a later pass pulls it on from its new place.
       const bool full = try_move(p.target, p.distance, false);
       bool part = false;
-      for (const double f : {0.5, 0.25}) {
-        if (full || part || !options_.cover_partial || !(p.distance > mean_len)) break;
-        const Vec3 mid = old + f * (p.target - old);
-        const ClosestPoint c = surface_.closest_point_near(mid);
-        if (!c.found() || (c.point - mid).norm() > 0.5 * f * (p.target - old).norm()) continue;
-        Vec3 around = Vec3::Zero();
+      if (!full && options_.cover_partial && p.distance > mean_len) {
+        Vec3 around = Vec3::Zero(); // the faces around v, summed
         for (const Vec3& a : before) around += a;
-        if (!(input_face_normals_[c.triangle].dot(around) > 0)) continue;
-        part = try_move(c.point, 0.0, true);
+        for (const double f : {0.5, 0.25}) {
+          const Vec3 mid = old + f * (p.target - old);
+          const ClosestPoint c = surface_.closest_point_near(mid);
+          if (!c.found() || (c.point - mid).norm() > 0.5 * f * (p.target - old).norm()) continue;
+          if (!(input_face_normals_[c.triangle].dot(around) > 0)) continue;
+          if ((part = try_move(c.point, 0.0, true))) break;
+        }
       }
       if (!full && !part) continue;
       locked[v] = 1;

@@ -15,6 +15,22 @@ inline Vec3 newell_normal(const std::vector<Vec3>& pos, std::span<const int> pol
   return n;
 }
 
+// Whether the segment a-b crosses triangle (q0, q1, q2), in double precision: its ends lie strictly
+// on opposite sides of the triangle's plane (beyond 1e-9 of the segment's length) and the crossing
+// point lies inside the triangle or on its border. A segment grazing a (nearly) coplanar triangle
+// does not cross it; a degenerate triangle is never crossed.
+inline bool segment_crosses_triangle(const Vec3& a, const Vec3& b, const Vec3& q0, const Vec3& q1, const Vec3& q2) {
+  const Vec3 n = (q1 - q0).cross(q2 - q0);
+  const double nn = n.norm();
+  if (!(nn > 0)) return false;
+  const double da = n.dot(a - q0) / nn, db = n.dot(b - q0) / nn;
+  const double tol = 1e-9 * (b - a).norm();
+  if (!((da > tol && db < -tol) || (da < -tol && db > tol))) return false;
+  const Vec3 x = a + (da / (da - db)) * (b - a);
+  const double w0 = n.dot((q1 - x).cross(q2 - x)), w1 = n.dot((q2 - x).cross(q0 - x)), w2 = n.dot((q0 - x).cross(q1 - x));
+  return w0 >= 0 && w1 >= 0 && w2 >= 0;
+}
+
 // Closest point on triangle (a, b, c) to p (Ericson, Real-Time Collision Detection 5.1.5); returns
 // the point and the barycentrics of b and c.
 inline Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, double& u, double& v) {

@@ -5,6 +5,8 @@
 #include "quadparam/mesh/surface_query.h"
 #include "quadparam/metrics/surface_distance.h"
 
+#include "internal/triangle_geometry.h"
+
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
@@ -96,19 +98,8 @@ SelfIntersections count_self_intersections(const PolyMesh& mesh, const SelfInter
   for (auto& h : hit_face) h.store(0, std::memory_order_relaxed);
   auto pierces = [&](const Ray& r, int t) {
     const auto& tri = tm.triangles[static_cast<std::size_t>(t)];
-    const Vec3& q0 = tm.positions[tri[0]];
-    const Vec3& q1 = tm.positions[tri[1]];
-    const Vec3& q2 = tm.positions[tri[2]];
-    const Vec3 n = (q1 - q0).cross(q2 - q0);
-    const double nn = n.norm();
-    if (!(nn > 0)) return false;
-    const Vec3 a = r.origin + r.tnear * r.dir, b = r.origin + r.tfar * r.dir;
-    const double da = n.dot(a - q0) / nn, db = n.dot(b - q0) / nn;
-    const double tol = 1e-9 * (b - a).norm();
-    if (!((da > tol && db < -tol) || (da < -tol && db > tol))) return false;
-    const Vec3 x = a + (da / (da - db)) * (b - a);
-    const double w0 = n.dot((q1 - x).cross(q2 - x)), w1 = n.dot((q2 - x).cross(q0 - x)), w2 = n.dot((q0 - x).cross(q1 - x));
-    return w0 >= 0 && w1 >= 0 && w2 >= 0;
+    return internal::segment_crosses_triangle(r.origin + r.tnear * r.dir, r.origin + r.tfar * r.dir,
+                                              tm.positions[tri[0]], tm.positions[tri[1]], tm.positions[tri[2]]);
   };
   query.intersect_all(rays, [&](std::size_t i, int t) {
     const int g = tri_face[static_cast<std::size_t>(t)];
