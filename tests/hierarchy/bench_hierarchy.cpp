@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
   qp_tool::use_huge_pages(argv);
   qp_tool::keep_freed_memory();
   if (argc < 3) {
-    std::fprintf(stderr, "usage: bench_hierarchy MESH OUTDIR [--domain-vertices N] [--levels L] [--samples N] [--cover-distance D]\n");
+    std::fprintf(stderr, "usage: bench_hierarchy MESH OUTDIR [--domain-vertices N] [--levels L] [--samples N] [--cover-distance D] [--untangle N] [--untangle-kernel N]\n");
     return 1;
   }
   int domain_vertices = 0, levels = 4, samples = 200000;
@@ -51,6 +51,7 @@ int main(int argc, char** argv) {
   double projection_bound = HierarchyOptions{}.projection_bound;
   int regularize_from = HierarchyOptions{}.regularize_from_level;
   int untangle = HierarchyOptions{}.untangle_passes;
+  int untangle_kernel = HierarchyOptions{}.untangle_kernel_passes;
   double cover_distance = -1; // < 0: HierarchyOptions default
   for (int i = 3; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
@@ -62,6 +63,7 @@ int main(int argc, char** argv) {
     else if (a == "--projection-bound") projection_bound = std::atof(argv[i + 1]);
     else if (a == "--regularize-from") regularize_from = std::atoi(argv[i + 1]);
     else if (a == "--untangle") untangle = std::atoi(argv[i + 1]);
+    else if (a == "--untangle-kernel") untangle_kernel = std::atoi(argv[i + 1]);
     else if (a == "--cover-distance") cover_distance = std::atof(argv[i + 1]);
   }
   const fs::path outdir = argv[2];
@@ -95,6 +97,7 @@ int main(int argc, char** argv) {
   ho.projection_bound = projection_bound;
   ho.regularize_from_level = regularize_from;
   ho.untangle_passes = untangle;
+  ho.untangle_kernel_passes = untangle_kernel;
   if (cover_distance >= 0) ho.cover_distance = cover_distance;
   if (std::getenv("QP_VERBOSE"))
     ho.log = [](LogLevel, std::string_view m) { std::fprintf(stderr, "%.*s\n", int(m.size()), m.data()); };

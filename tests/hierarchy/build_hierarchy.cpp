@@ -271,3 +271,39 @@ TEST_CASE("partial coverage pulls reach the tips a whole pull cannot (gargoyle)"
   for (const Vec3& p : h_part.finest().positions) off_input += query.closest_point_near(p).distance > 1e-9 * dp.bbox_diagonal;
   CHECK(off_input == 0);
 }
+
+TEST_CASE("kernel untangling removes the folds along curved feature curves (anchor, camelhead)", "[hierarchy][shared]") {
+  struct Case {
+    const char* file;
+    double feature_angle;
+  };
+  for (const Case c : {Case{"anchor_cad.obj", 40.0}, Case{"camelhead.obj", 0.0}}) {
+    INFO(c.file);
+    const TriangleMesh input = load_mesh(qptest::shared_data(c.file).string()).mesh;
+    const SurfaceQuery query(input);
+    DomainOptions dopt;
+    dopt.feature_angle_deg = c.feature_angle;
+    const Domain domain = build_domain(input, dopt);
+    HierarchyOptions off;
+    off.untangle_kernel_passes = 0;
+    std::vector<ResamplingLevelStats> st_off, st_on;
+    const Hierarchy h_off = build_hierarchy(input, query, domain, off, &st_off);
+    const Hierarchy h_on = build_hierarchy(input, query, domain, {}, &st_on);
+    const SurfaceDistance d_off = measure_surface_distance(input, query, h_off.finest());
+    const SurfaceDistance d_on = measure_surface_distance(input, query, h_on.finest());
+    // measured: anchor 76 -> 20 flipped faces (HD 0.00065 -> 0.00082); camelhead 9 -> 0 (HD 0.00519 -> 0.00379)
+    CHECK(2 * d_on.flipped_faces < d_off.flipped_faces);
+    CHECK(st_on.back().flipped_left < st_off.back().flipped_left);
+    CHECK(d_on.hausdorff < 1.5 * d_off.hausdorff);
+    const TopologySummary t = summarize_topology(input, build_topology(input));
+    for (const PolyMesh& level : h_on.levels) {
+      const TopologySummary s = summary_of(level);
+      CHECK(s.non_manifold_edges == 0);
+      CHECK(s.genus == t.genus);
+      CHECK(s.boundary_loops == t.boundary_loops);
+    }
+    long off_input = 0;
+    for (const Vec3& p : h_on.finest().positions) off_input += query.closest_point_near(p).distance > 1e-9 * d_on.bbox_diagonal;
+    CHECK(off_input == 0);
+  }
+}

@@ -3,7 +3,8 @@
 // Boier-Martin, Rushmeier & Jin, SGP 2004. project() is the normal-shooting / closest-point scheme
 // of [31] (rays both ways, nearest hit within a bound that faces the same way and lies in the
 // vertex's part of the domain, closest point as fallback; vertices of faces that end up against the
-// input normal are untangled by moving them to the projected centroid of their neighbours);
+// input normal are untangled by moving them to the projected centroid of their neighbours, then
+// one by one to the centre of their kernel in the tangent plane);
 // regularize() is tangential Laplacian smoothing [37] with constraint vertices fixed.
 #include "quadparam/hierarchy/build_hierarchy.h"
 
@@ -17,6 +18,7 @@
 #include "internal/subdivision.h"
 #include "internal/triangle_geometry.h"
 
+#include <Eigen/Dense>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -25,6 +27,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <span>
@@ -69,6 +72,51 @@ struct CurveEdge {
   int curve = -1;        // -1: no curve (the edge point is projected)
   double sa = 0, sb = 1; // curve parameter at a and b
 };
+
+// A corner of a face around a vertex v, as an affine function of v's position in v's tangent plane:
+// value(s, u) = a s + b u + c, scaled so that (a, b) is a unit vector (c is then the signed distance of
+// the plane's origin from the line where the corner degenerates).
+struct CornerLine {
+  double a = 0, b = 0, c = 0;
+};
+
+// The Chebyshev centre of the region where every line is positive, inside the box |s|, |u| <= box:
+// (s, u) maximizing t = min_i value_i(s, u) (a linear programme in (s, u, t), solved exactly by
+// enumerating the vertices of its feasible set: every optimum has three active constraints).
+// Deterministic. Returns t, writes the centre.
+double chebyshev_centre(std::vector<CornerLine> lines, double box, double& s_out, double& u_out) {
+  lines.push_back({1, 0, box});
+  lines.push_back({-1, 0, box});
+  lines.push_back({0, 1, box});
+  lines.push_back({0, -1, box});
+  const std::size_t n = lines.size();
+  double best = -std::numeric_limits<double>::infinity();
+  s_out = u_out = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j)
+      for (std::size_t k = j + 1; k < n; ++k) {
+        // a s + b u + c = t on the three lines: the differences of lines i-j and i-k give (s, u)
+        const CornerLine &li = lines[i], &lj = lines[j], &lk = lines[k];
+        const double a1 = li.a - lj.a, b1 = li.b - lj.b, r1 = lj.c - li.c;
+        const double a2 = li.a - lk.a, b2 = li.b - lk.b, r2 = lk.c - li.c;
+        const double det = a1 * b2 - a2 * b1;
+        if (!(std::abs(det) > 1e-12)) continue;
+        const double xs = (r1 * b2 - r2 * b1) / det, xu = (a1 * r2 - a2 * r1) / det;
+        const Eigen::Vector3d x(xs, xu, li.a * xs + li.b * xu + li.c);
+        if (!(x(2) > best)) continue;
+        bool feasible = true;
+        for (const CornerLine& c : lines)
+          if (c.a * x(0) + c.b * x(1) + c.c < x(2) - 1e-12 * box) {
+            feasible = false;
+            break;
+          }
+        if (!feasible) continue;
+        best = x(2);
+        s_out = x(0);
+        u_out = x(1);
+      }
+  return best;
+}
 
 enum class Placement : std::uint8_t { ray, closest, kept, curve, fixed_projected };
 
@@ -333,12 +381,11 @@ void Resampler::project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelSt
     for (int f = 0; f < m.n_faces(); ++f)
       if (flag[f]) flipped.push_back(f);
   }
-  for (int pass = 0; pass < options_.untangle_passes && !flipped.empty(); ++pass) {
+  // the free vertices of the faces, widened by rings of neighbours, sorted
+  auto free_movers = [&](const std::vector<int>& faces, int rings) {
     std::vector<int> movers;
-    for (int f : flipped)
+    for (int f : faces)
       for (int v : m.face(f)) movers.push_back(v);
-    // widen to the one-ring, then the two-ring, when the faces alone do not untangle
-    const int rings = pass >= 20 ? 2 : pass >= 5 ? 1 : 0;
     for (int ring = 0; ring < rings; ++ring) {
       const std::size_t n = movers.size();
       for (std::size_t i = 0; i < n; ++i)
@@ -349,6 +396,23 @@ void Resampler::project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelSt
     movers.erase(std::unique(movers.begin(), movers.end()), movers.end());
     movers.erase(std::remove_if(movers.begin(), movers.end(), [&](int v) { return fixed_[v] || on_curve_[v]; }),
                  movers.end());
+    return movers;
+  };
+  // the flipped faces among those around the movers and the extra ones, in face order
+  auto flipped_after = [&](const std::vector<int>& movers, const std::vector<int>& extra) {
+    std::vector<int> check = extra;
+    for (int v : movers)
+      for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) check.push_back(adj.faces[k]);
+    std::sort(check.begin(), check.end());
+    check.erase(std::unique(check.begin(), check.end()), check.end());
+    std::vector<int> out_faces;
+    for (int f : check)
+      if (is_flipped(f)) out_faces.push_back(f);
+    return out_faces;
+  };
+  for (int pass = 0; pass < options_.untangle_passes && !flipped.empty(); ++pass) {
+    // widen to the one-ring, then the two-ring, when the faces alone do not untangle
+    const std::vector<int> movers = free_movers(flipped, pass >= 20 ? 2 : pass >= 5 ? 1 : 0);
     if (movers.empty()) break;
     const std::vector<Vec3> cur = out;
     std::vector<ClosestPoint> moved(movers.size());
@@ -370,14 +434,123 @@ void Resampler::project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelSt
         ++st.untangled;
       }
     // only faces around moved vertices can change
-    std::vector<int> check;
-    for (int v : movers)
-      for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) check.push_back(adj.faces[k]);
-    std::sort(check.begin(), check.end());
-    check.erase(std::unique(check.begin(), check.end()), check.end());
-    flipped.clear();
-    for (int f : check)
-      if (is_flipped(f)) flipped.push_back(f);
+    flipped = flipped_after(movers, {});
+  }
+  // Folds the centroid moves leave (typically thin faces along a curved constraint curve, whose
+  // vertices are fixed): each free vertex of a flipped face moves, one after another, to the
+  // Chebyshev centre of its kernel in its tangent plane (the point farthest inside every corner of
+  // its faces, measured against the faces' input normals), projected onto the input; a move is kept
+  // when it leaves fewer flipped faces around the vertex, or as many with a larger worst corner.
+  if (!flipped.empty() && options_.untangle_kernel_passes > 0) {
+    auto face_ref = [&](int f) {
+      Vec3 ref = Vec3::Zero();
+      for (int v : m.face(f)) ref += how[v] == Placement::kept ? Vec3::Zero() : n_in[v];
+      if (ref.squaredNorm() == 0) ref = areas[f];
+      const double len = ref.norm();
+      return len > 0 ? Vec3(ref / len) : ref;
+    };
+    // corners of v's faces that involve v, as affine functions g(x) = a . x + b of v's position x
+    std::vector<std::pair<Vec3, double>> corners;
+    auto corner_functions = [&](int v) {
+      corners.clear();
+      for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) {
+        const int f = adj.faces[k];
+        const auto fv = m.face(f);
+        const Vec3 ref = face_ref(f);
+        const int sz = static_cast<int>(fv.size());
+        if (std::count(fv.begin(), fv.end(), v) != 1) continue;
+        for (int i = 0; i < sz; ++i) {
+          const int cur = fv[i], next = fv[(i + 1) % sz], prev = fv[(i + sz - 1) % sz];
+          // corner value ref . ((next - cur) x (prev - cur)), positive for a convex corner
+          if (cur == v) {
+            const Vec3& pn = out[next];
+            const Vec3& pp = out[prev];
+            corners.push_back({(pn - pp).cross(ref), ref.dot(pn.cross(pp))});
+          } else if (next == v) {
+            const Vec3 e = out[prev] - out[cur];
+            const Vec3 a = e.cross(ref);
+            corners.push_back({a, -a.dot(out[cur])});
+          } else if (prev == v) {
+            const Vec3 e = out[next] - out[cur];
+            const Vec3 a = ref.cross(e);
+            corners.push_back({a, -a.dot(out[cur])});
+          }
+        }
+      }
+    };
+    auto flipped_around = [&](int v) {
+      int c = 0;
+      for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) c += is_flipped(adj.faces[k]) ? 1 : 0;
+      return c;
+    };
+    // worst corner at v's current place, in tangent-plane distance units along the normal nrm
+    auto worst_corner = [&](int v, const Vec3& nrm) {
+      corner_functions(v);
+      double w = std::numeric_limits<double>::infinity();
+      for (const auto& [a, b] : corners) {
+        const Vec3 at = a - a.dot(nrm) * nrm;
+        const double g = at.norm();
+        if (g > 0) w = std::min(w, (a.dot(out[v]) + b) / g);
+      }
+      return w;
+    };
+    std::vector<CornerLine> lines;
+    for (int pass = 0; pass < options_.untangle_kernel_passes && !flipped.empty(); ++pass) {
+      const int rings = pass >= 6 ? 2 : pass >= 3 ? 1 : 0;
+      const std::vector<int> movers = free_movers(flipped, rings);
+      int accepted = 0;
+      for (const int v : movers) {
+        const int nb0 = adj.neighbour_offsets[v], nb1 = adj.neighbour_offsets[v + 1];
+        if (nb1 == nb0) continue;
+        double len = 0;
+        for (int k = nb0; k < nb1; ++k) len += (out[adj.neighbours[k]] - out[v]).norm();
+        len /= (nb1 - nb0);
+        if (!(len > 0)) continue;
+        Vec3 nrm = how[v] == Placement::kept ? Vec3::Zero() : n_in[v];
+        if (nrm.squaredNorm() == 0) nrm = vertex_area_normal(adj, areas, v);
+        if (!(nrm.norm() > 0)) continue;
+        nrm.normalize();
+        Vec3 t1, t2;
+        {
+          const Vec3 axis = std::abs(nrm.x()) < 0.6 ? Vec3::UnitX() : (std::abs(nrm.y()) < 0.6 ? Vec3::UnitY() : Vec3::UnitZ());
+          t1 = (axis - nrm * nrm.dot(axis)).normalized();
+          t2 = nrm.cross(t1);
+        }
+        const int flips_before = flipped_around(v);
+        const double worst_before = worst_corner(v, nrm);
+        lines.clear();
+        const Vec3 x0 = out[v];
+        for (const auto& [a, b] : corners) {
+          const double ca = a.dot(t1), cb = a.dot(t2), g = std::hypot(ca, cb);
+          if (g > 0) lines.push_back({ca / g, cb / g, (a.dot(x0) + b) / g});
+        }
+        if (lines.empty()) continue;
+        double su = 0, uu = 0;
+        const double t = chebyshev_centre(lines, len, su, uu);
+        if (!(t > worst_before) || (su == 0 && uu == 0)) continue;
+        const Vec3 target = x0 + su * t1 + uu * t2;
+        const ClosestPoint c = surface_.closest_point_near(target);
+        // onto the input near the centre, within the vertex's part of the domain
+        if (!c.found() || (c.point - target).norm() > 0.5 * len || !hit_allowed(m, adj, v, c.triangle)) continue;
+        const Vec3 old_n = n_in[v];
+        const Placement old_how = how[v];
+        out[v] = c.point;
+        n_in[v] = input_normal(c.triangle, c.u, c.v);
+        how[v] = Placement::closest;
+        const int flips_after = flipped_around(v);
+        const double worst_after = worst_corner(v, nrm);
+        if (flips_after < flips_before || (flips_after == flips_before && worst_after > worst_before)) {
+          ++accepted;
+          ++st.untangled;
+        } else {
+          out[v] = x0;
+          n_in[v] = old_n;
+          how[v] = old_how;
+        }
+      }
+      flipped = flipped_after(movers, flipped);
+      if (accepted == 0 && rings == 2) break;
+    }
   }
   st.flipped_left = static_cast<int>(flipped.size());
   for (int v = 0; v < nv; ++v) {

@@ -21,6 +21,19 @@ struct HierarchyOptions {
   //! Passes that move the vertices of faces pointing against the input normal to the projected
   //! centroid of their neighbours (the one-ring joins after 5 passes, the two-ring after 20).
   int untangle_passes = 40;
+  //! Then passes that move each free vertex of a face still pointing against the input, one after
+  //! another, to the centre of its kernel (the point of its tangent plane farthest inside every
+  //! corner of its faces), projected onto the input (the one-ring joins after 3 passes, the two-ring
+  //! after 6); a move is kept when fewer of the vertex's faces point against the input, or as many
+  //! with a larger worst corner. 0: off. Found on the CAD scans: thin faces along a curved feature
+  //! curve fold when a subdivision step moves the curve's vertices across the next row, and the
+  //! centroid moves cannot unfold them while the curve's vertices stay fixed. Measured on the 17
+  //! scans of ../shared/data against 0: flipped faces anchor_cad (--feature-angle 40) 76 -> 20,
+  //! springer_chess (fa 40) 98 -> 34, bunny_original_holes 29 -> 8, camelhead 9 -> 0, fandisk (fa
+  //! 40) 1 -> 0, gargoyle_vcolor 0 -> 1; Hausdorff distance camelhead 0.00519 -> 0.00379,
+  //! springer 0.00439 -> 0.00459, anchor 0.00065 -> 0.00082; armadillo keeps every figure and the
+  //! other 10 scans give byte-identical levels.
+  int untangle_kernel_passes = 10;
   //! Ray hits farther than this many local edge lengths (mean length of the vertex's edges at the
   //! current level) are ignored; the vertex then falls back to its closest point on the input.
   double projection_bound = 2.0;
