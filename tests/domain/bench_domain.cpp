@@ -1,6 +1,6 @@
 // Benchmark and report driver for build_domain (not a test): for each mesh file, prints input faces,
 // coarse faces, M_H0 quads, regular %, mean shape number, wall time and a topology comparison.
-// usage: bench_domain [--threads N] [--target N] [--extract N] [--subdivide N] [--repeat N]
+// usage: bench_domain [--threads N] [--target N] [--extract N] [--subdivide N] [--repeat N] [--shape-passes N]
 //                     [--check-threads] [-v] files...
 #include "poly_checks.h"
 #include "quadparam/domain/build_domain.h"
@@ -34,12 +34,14 @@ int main(int argc, char** argv) {
   long long extract = 0;
   bool check_threads = false, verbose = false;
   int subdivide = 0; // 1-to-4 midpoint subdivisions of every input (to make a 1M-face scan)
+  int shape_passes = -1; // < 0: the default of BaseMeshOptions
   std::vector<std::string> files;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--target") && i + 1 < argc) target = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--extract") && i + 1 < argc) extract = std::atoll(argv[++i]);
     else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--shape-passes") && i + 1 < argc) shape_passes = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--check-threads")) check_threads = true;
     else if (!std::strcmp(argv[i], "-v")) verbose = true;
     else if (!std::strcmp(argv[i], "--subdivide") && i + 1 < argc) subdivide = std::atoi(argv[++i]);
@@ -86,6 +88,7 @@ int main(int argc, char** argv) {
     DomainOptions opt;
     opt.target_patches = target;
     opt.extract_faces = extract;
+    if (shape_passes >= 0) opt.base.shape_passes = shape_passes;
     Domain d;
     double best = 1e300;
     try {

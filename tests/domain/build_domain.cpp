@@ -2,6 +2,7 @@
 // determinism at 1 and 2 threads, constraints (a box with feature curves: no degenerate quads).
 #include "poly_checks.h"
 #include "quadparam/domain/build_domain.h"
+#include "quadparam/mesh/surface_query.h"
 #include "quadparam/metrics/quad_quality.h"
 #include "test_common.h"
 
@@ -231,5 +232,30 @@ TEST_CASE("bad input gives a valid domain or a ProcessingError", "[domain]") {
     const Domain d = build_domain(m);
     check_valid(m, d);
     CHECK(d.coarse.n_faces() >= 300 * 2);
+  }
+}
+
+TEST_CASE("evening out the quads lowers their shape numbers and keeps corners and topology", "[domain]") {
+  for (const TriangleMesh& m : {qptest::make_torus(64, 32), qptest::make_icosphere(4)}) {
+    DomainOptions off_options;
+    off_options.base.shape_passes = 0;
+    const Domain off = build_domain(m, off_options);
+    const Domain on = build_domain(m);
+    check_valid(m, on);
+    REQUIRE(on.base.face_vertices == off.base.face_vertices);
+    REQUIRE(on.base.n_vertices() == off.base.n_vertices());
+    const QuadQuality q_off = measure_quad_quality(off.base), q_on = measure_quad_quality(on.base);
+    CHECK(q_on.shape_mean < q_off.shape_mean - 0.005);
+    CHECK(q_on.shape_max <= 1.1 * q_off.shape_max);
+    // the children of M_B's corners stay put (at least as many vertices as M_B has corners keep
+    // their place); others move
+    int moved = 0;
+    for (int v = 0; v < on.base.n_vertices(); ++v) moved += on.base.positions[v] != off.base.positions[v];
+    CHECK(moved > 0);
+    CHECK(on.base.n_vertices() - moved >= on.coarse.n_vertices());
+    // every vertex on the input
+    const SurfaceQuery q(m);
+    const double diag = bounding_box_diagonal(m.positions);
+    for (const Vec3& p : on.base.positions) CHECK(q.closest_point_near(p).distance < 1e-9 * diag);
   }
 }

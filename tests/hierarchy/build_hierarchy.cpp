@@ -15,6 +15,8 @@
 #include <memory>
 #include <tbb/global_control.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 
 using namespace quadparam;
@@ -249,7 +251,11 @@ TEST_CASE("quality targets: hierarchies of real scans meet the distance bounds",
 TEST_CASE("partial coverage pulls reach the tips a whole pull cannot (gargoyle)", "[hierarchy][shared]") {
   const TriangleMesh input = load_mesh(qptest::shared_data("gargoyle_vcolor.ply").string()).mesh;
   const SurfaceQuery query(input);
-  const Domain domain = build_domain(input);
+  // the domain without the quads' evening out, where the horn tips lie two level edges beyond the
+  // nearest level vertex (with it the fit reaches them differently, and partial pulls gain nothing)
+  DomainOptions dopt;
+  dopt.base.shape_passes = 0;
+  const Domain domain = build_domain(input, dopt);
   HierarchyOptions whole;
   whole.cover_partial = false;
   const Hierarchy h_whole = build_hierarchy(input, query, domain, whole);
@@ -272,12 +278,12 @@ TEST_CASE("partial coverage pulls reach the tips a whole pull cannot (gargoyle)"
   CHECK(off_input == 0);
 }
 
-TEST_CASE("kernel untangling removes the folds along curved feature curves (anchor, camelhead)", "[hierarchy][shared]") {
+TEST_CASE("kernel untangling removes the folds along curved feature curves (anchor, camelhead, holes)", "[hierarchy][shared]") {
   struct Case {
     const char* file;
     double feature_angle;
   };
-  for (const Case c : {Case{"anchor_cad.obj", 40.0}, Case{"camelhead.obj", 0.0}}) {
+  for (const Case c : {Case{"anchor_cad.obj", 40.0}, Case{"camelhead.obj", 0.0}, Case{"bunny_original_holes.obj", 0.0}}) {
     INFO(c.file);
     const TriangleMesh input = load_mesh(qptest::shared_data(c.file).string()).mesh;
     const SurfaceQuery query(input);
@@ -303,7 +309,15 @@ TEST_CASE("kernel untangling removes the folds along curved feature curves (anch
       CHECK(s.boundary_loops == t.boundary_loops);
     }
     long off_input = 0;
-    for (const Vec3& p : h_on.finest().positions) off_input += query.closest_point_near(p).distance > 1e-9 * d_on.bbox_diagonal;
+    // on the input up to the rounding of closest points (measured: up to 1.5e-9 of the diagonal)
+    for (const Vec3& p : h_on.finest().positions) off_input += query.closest_point_near(p).distance > 1e-8 * d_on.bbox_diagonal;
     CHECK(off_input == 0);
+    // no two vertices of any level in one place (zero-area faces)
+    for (const PolyMesh& level : h_on.levels) {
+      std::vector<std::array<double, 3>> p;
+      for (const Vec3& q : level.positions) p.push_back({q.x(), q.y(), q.z()});
+      std::sort(p.begin(), p.end());
+      CHECK(std::adjacent_find(p.begin(), p.end()) == p.end());
+    }
   }
 }

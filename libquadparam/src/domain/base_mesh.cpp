@@ -2,7 +2,8 @@
 // number of regular vertices", vertices on the input (§4.2: "the vertices of M_B lie on the input
 // mesh"); data along tagged edges follows the constraint curves by arc length (§5 "Resampling").
 // Added here: a repair of faces that the placement folds or collapses (closest points across a
-// feature edge or on another sheet of the surface), see untangle().
+// feature edge or on another sheet of the surface), and an evening out of the quads' shapes, see
+// repair_and_even_out().
 #include "quadparam/domain/base_mesh.h"
 
 #include "internal/subdivision.h"
@@ -11,8 +12,11 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <map>
+#include <numbers>
+#include <optional>
 
 namespace quadparam {
 
@@ -25,7 +29,7 @@ std::uint64_t key(int a, int b) {
 using internal::closest_on_triangle;
 using internal::point_triangle_d2;
 
-// Closest points on the input for the repair of folded faces (untangle below): unrestricted, or
+// Closest points on the input for the repair of folded faces (repair_and_even_out below): unrestricted, or
 // restricted to the regions of the vertex's own faces. A face of M_H0 covers part of one region
 // (one face of M_B), so its vertices lie on that region or on its border; the unrestricted closest
 // point can lie on another region -- across a feature edge next to a thin polygon, or on a nearby
@@ -79,6 +83,16 @@ public:
     return out;
   }
 
+  //! The closest point to p on the input when it lies on the regions around vertex v.
+  std::optional<Vec3> project_if_allowed(int v, const Vec3& p) const {
+    const ClosestPoint cp = surface_.closest_point_near(p);
+    if (!cp.found()) return std::nullopt;
+    const auto& allowed = allowed_[v];
+    if (!allowed.empty() && !std::binary_search(allowed.begin(), allowed.end(), triangle_region_[cp.triangle]))
+      return std::nullopt;
+    return cp.point;
+  }
+
 private:
   const TriangleMesh& mesh_;
   const SurfaceQuery& surface_;
@@ -99,20 +113,23 @@ double oriented_quad_shape(const Vec3* p, const Vec3& n) {
   return 0.25 * sum;
 }
 
-// Last step of the placement (§4.1 asks for vertices on the input and a quad mesh that the
-// resampling of §4.2 can start from): faces that came out folded or nearly degenerate (oriented
-// shape number above options.untangle_shape) get their free vertices moved to the best of a few
-// positions on the input: where they are, the projection of the mean of their neighbours, of the
+// Last steps of the placement (§4.1 asks for vertices on the input and a quad mesh that the
+// resampling of §4.2 can start from), first the repair: faces that came out folded or nearly
+// degenerate (oriented shape number above options.untangle_shape) get their free vertices moved to
+// the best of a few positions on the input: where they are, the projection of the mean of their neighbours, of the
 // halfway point, of their subdivided position, or of the exact placement (a corner on its input
 // vertex, a border's edge point at the border's middle, a face point at its corners' mean), onto
 // the whole input or only the vertex's regions. Face points first, then untagged corners (each
 // an independent set: no two in one face, so they move in parallel), then edge points in index
 // order; a move must lower the worst shape number of the faces around the vertex. Only where no
 // position on the input removes a fold or a collapse and the subdivided position does, a face
-// point keeps that position, off the input by less than its face's size.
-void untangle(PolyMesh& m, const std::vector<std::array<int, 2>>& origin, const CoarseMesh& coarse,
+// point keeps that position, off the input by less than its face's size. Then the evening out
+// (options.shape_passes): face points and edge points move where the shape numbers of their faces
+// drop, edge points on region borders along the border.
+void repair_and_even_out(PolyMesh& m, const std::vector<std::array<int, 2>>& origin, const CoarseMesh& coarse,
               const std::vector<int>& face_coarse_face, const RegionProjector& projector,
               const std::vector<Vec3>& subdivided, const std::vector<Vec3>& exact,
+              const std::vector<const std::vector<int>*>& border_path, const TriangleMesh& mesh,
               const BaseMeshOptions& options) {
   const int nv = m.n_vertices(), nf = m.n_faces();
   // orientation of every face: the normal of its diagonals as subdivided, unless that points
@@ -192,7 +209,7 @@ void untangle(PolyMesh& m, const std::vector<std::array<int, 2>>& origin, const 
       pick = subdivided[v];
     m.positions[v] = pick;
   };
-  for (int round = 0; round < 4; ++round) {
+  for (int round = 0; round < 4 && limit > 0; ++round) {
     std::vector<std::uint8_t> on_bad(nv, 0);
     bool any = false;
     for (int f = 0; f < nf; ++f) {
@@ -209,6 +226,103 @@ void untangle(PolyMesh& m, const std::vector<std::array<int, 2>>& origin, const 
       });
     for (int v = 0; v < nv; ++v)
       if (on_bad[v] && origin[v][0] == 1) improve(v);
+  }
+  // Evening out: a free vertex searches its tangent plane for a place that lowers the sum of the
+  // oriented shape numbers of its faces (eight directions, the step halving from a quarter of its
+  // mean edge); the step is kept when that sum drops at its closest input point, which must lie on
+  // the vertex's regions (a border's edge point: at its closest point on the border's path), within
+  // options.shape_reach mean edges of where the vertex started.
+  // even_out(v): v's best place (its own if nothing is better); reads the other vertices only
+  auto even_out = [&](int v) -> Vec3 {
+    if (fixed[v] || nbr[v].empty() || vertex_faces[v].empty()) return m.positions[v];
+    // corners (where three or more regions meet, often a tip of the shape) stay; an edge point on
+    // a region border slides along the border's input path, so the regions keep their borders
+    if (origin[v][0] == 2) return m.positions[v];
+    const std::vector<int>* path = border_path[v];
+    auto place = [&](const Vec3& p) -> std::optional<Vec3> {
+      if (!path) return projector.project_if_allowed(v, p);
+      Vec3 best_q = mesh.positions[path->front()];
+      double best_d = std::numeric_limits<double>::infinity();
+      for (std::size_t k = 0; k + 1 < path->size(); ++k) {
+        const Vec3& a = mesh.positions[(*path)[k]];
+        const Vec3 d = mesh.positions[(*path)[k + 1]] - a;
+        const double dd = d.squaredNorm();
+        const double t = dd > 0 ? std::clamp((p - a).dot(d) / dd, 0.0, 1.0) : 0.0;
+        const Vec3 q = a + t * d;
+        if ((q - p).squaredNorm() < best_d) {
+          best_d = (q - p).squaredNorm();
+          best_q = q;
+        }
+      }
+      return best_q;
+    };
+    auto energy = [&](const Vec3& p) {
+      double e = 0;
+      for (int f : vertex_faces[v]) e += shape(f, v, p);
+      return e;
+    };
+    Vec3 n = Vec3::Zero();
+    for (int f : vertex_faces[v]) n += face_normal[f];
+    if (!(n.norm() > 0)) return m.positions[v];
+    n.normalize();
+    const Vec3 axis = std::abs(n.x()) < 0.6 ? Vec3::UnitX() : (std::abs(n.y()) < 0.6 ? Vec3::UnitY() : Vec3::UnitZ());
+    const Vec3 t1 = (axis - n * n.dot(axis)).normalized(), t2 = n.cross(t1);
+    double len = 0;
+    for (int w : nbr[v]) len += (m.positions[w] - m.positions[v]).norm();
+    len /= static_cast<double>(nbr[v].size());
+    const Vec3 start = m.positions[v];
+    Vec3 cur = start;
+    double e_cur = energy(cur);
+    if (!(e_cur < 1e5)) return start; // folded or degenerate: the repair above decides
+    double h = 0.25 * len;
+    for (int it = 0; it < 8 && h > 1e-3 * len; ++it) {
+      Vec3 best = cur;
+      double e_best = e_cur;
+      for (int k = 0; k < 8; ++k) {
+        const double a = k * (std::numbers::pi / 4);
+        const Vec3 c = cur + h * (std::cos(a) * t1 + std::sin(a) * t2);
+        const double e = energy(c);
+        if (e < e_best) {
+          e_best = e;
+          best = c;
+        }
+      }
+      if (best == cur) {
+        h *= 0.5;
+        continue;
+      }
+      const std::optional<Vec3> on = place(best);
+      const double e_on = on ? energy(*on) : e_cur;
+      if (on && e_on < e_cur - 1e-9 && (*on - start).norm() <= options.shape_reach * len) {
+        cur = *on;
+        e_cur = e_on;
+      } else {
+        h *= 0.5;
+      }
+    }
+    return cur;
+  };
+  // Face points first, in parallel (no two share a face, so each reads only fixed corners and edge
+  // points: deterministic at any thread count), then edge points one after another in index order.
+  std::vector<int> face_points, edge_points;
+  for (int v = 0; v < nv; ++v) (origin[v][0] == 0 ? face_points : edge_points).push_back(v);
+  std::vector<Vec3> placed(face_points.size());
+  for (int pass = 0; pass < options.shape_passes; ++pass) {
+    int moved = 0;
+    tbb::parallel_for(std::size_t(0), face_points.size(), [&](std::size_t i) { placed[i] = even_out(face_points[i]); });
+    for (std::size_t i = 0; i < face_points.size(); ++i)
+      if (placed[i] != m.positions[face_points[i]]) {
+        m.positions[face_points[i]] = placed[i];
+        ++moved;
+      }
+    for (const int v : edge_points) {
+      const Vec3 p = even_out(v);
+      if (p != m.positions[v]) {
+        m.positions[v] = p;
+        ++moved;
+      }
+    }
+    if (moved == 0) break;
   }
 }
 
@@ -325,10 +439,17 @@ BaseMesh build_base_mesh(const TriangleMesh& mesh, const SurfaceQuery& surface, 
       m.positions.swap(next);
     }
   }
-  if (options.project && options.untangle_shape > 0) {
+  if (options.project && (options.untangle_shape > 0 || options.shape_passes > 0)) {
     const RegionProjector projector(mesh, surface, triangle_region, coarse.mesh.n_faces(), m,
                                     out.face_coarse_face);
-    untangle(m, origin, coarse, out.face_coarse_face, projector, subdivided, exact, options);
+    // an edge point on a region border (a face of M_B each side) keeps to the border's input path
+    std::vector<const std::vector<int>*> border_path(m.n_vertices(), nullptr);
+    for (int v = 0; v < m.n_vertices(); ++v)
+      if (origin[v][0] == 1) {
+        const auto it = arc_of.find(key(cedges[origin[v][1]][0], cedges[origin[v][1]][1]));
+        if (it != arc_of.end()) border_path[v] = &coarse.edge_paths[it->second];
+      }
+    repair_and_even_out(m, origin, coarse, out.face_coarse_face, projector, subdivided, exact, border_path, mesh, options);
   }
   std::map<std::uint64_t, int> cedge_index;
   for (int k = 0; k < static_cast<int>(cedges.size()); ++k) cedge_index[key(cedges[k][0], cedges[k][1])] = k;

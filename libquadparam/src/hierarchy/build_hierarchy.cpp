@@ -532,6 +532,13 @@ void Resampler::project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelSt
         const ClosestPoint c = surface_.closest_point_near(target);
         // onto the input near the centre, within the vertex's part of the domain
         if (!c.found() || (c.point - target).norm() > 0.5 * len || !hit_allowed(m, adj, v, c.triangle)) continue;
+        // not onto (or next to) another vertex of its faces: closest points gather at the input's
+        // convex corners
+        bool crowded = false;
+        for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1] && !crowded; ++k)
+          for (int w : m.face(adj.faces[k]))
+            if (w != v && (out[w] - c.point).norm() < 0.01 * len) crowded = true;
+        if (crowded) continue;
         const Vec3 old_n = n_in[v];
         const Placement old_how = how[v];
         out[v] = c.point;

@@ -34,6 +34,22 @@ struct BaseMeshOptions {
   //! each move lowering the worst shape number around the vertex. A face point whose faces stay
   //! folded or collapsed at every such position but not at its subdivided one keeps that. 0 = off.
   double untangle_shape = 4;
+  //! Then passes evening out the quads: each face point and edge point moves where the sum of its
+  //! faces' shape numbers drops (a pattern search in its tangent plane, then onto the input, kept
+  //! only on the regions of its faces; an edge point on a region border along the border's input
+  //! path). Face points move in parallel (no two share a face), then edge points in index order.
+  //! The corners of M_B stay: where three or more regions meet is often a tip of the shape, and
+  //! moving them lost tips on armadillo. 0 = off. Measured on the 17 scans of ../shared/data
+  //! against 0: the mean shape number drops on every scan (bunny 1.180 -> 1.159, fandisk 1.312 ->
+  //! 1.281, springer_chess 1.350 -> 1.306, anchor_cad 1.416 -> 1.368, pipe 1.568 -> 1.522); the
+  //! finest level's Hausdorff distance drops on 11 (armadillo 0.00575 -> 0.00358, springer
+  //! 0.00459 -> 0.00378, igea_large 0.00199 -> 0.00165) and rises on 6 (bunny 0.00204 -> 0.00228,
+  //! eight 0.00258 -> 0.00278, rocker_arm 0.00091 -> 0.00114, pipe 0.0134 -> 0.0169). Moving the
+  //! corners too (and edge points off their borders) lowered the shape numbers further (fandisk
+  //! 1.248, eight 1.213) but broke the fit of pipe (Hausdorff 0.10).
+  int shape_passes = 4;
+  //! Farthest a vertex moves from its place in one pass, in mean lengths of its edges.
+  double shape_reach = 0.3;
 };
 
 //! Result of build_base_mesh().

@@ -27,8 +27,10 @@ struct HierarchyOptions {
   //! after 6); a move is kept when fewer of the vertex's faces point against the input, or as many
   //! with a larger worst corner. 0: off. Found on the CAD scans: thin faces along a curved feature
   //! curve fold when a subdivision step moves the curve's vertices across the next row, and the
-  //! centroid moves cannot unfold them while the curve's vertices stay fixed. Measured on the 17
-  //! scans of ../shared/data against 0: flipped faces anchor_cad (--feature-angle 40) 76 -> 20,
+  //! centroid moves cannot unfold them while the curve's vertices stay fixed. A move never lands
+  //! within 1 % of its mean edge of another vertex of its faces (closest points gather at the
+  //! input's convex corners: coincident vertices, zero-area faces). Measured on the 17 scans of
+  //! ../shared/data against 0, on the domain before BaseMeshOptions::shape_passes: flipped faces anchor_cad (--feature-angle 40) 76 -> 20,
   //! springer_chess (fa 40) 98 -> 34, bunny_original_holes 29 -> 8, camelhead 9 -> 0, fandisk (fa
   //! 40) 1 -> 0, gargoyle_vcolor 0 -> 1; Hausdorff distance camelhead 0.00519 -> 0.00379,
   //! springer 0.00439 -> 0.00459, anchor 0.00065 -> 0.00082; armadillo keeps every figure and the
