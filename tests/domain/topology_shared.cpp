@@ -69,11 +69,25 @@ TEST_CASE("quality targets: domain size and quality on the shared scans", "[shar
     const QuadQuality q = measure_quad_quality(d.base);
     CHECK(q.regular_fraction >= 0.8);
     CHECK(q.shape_mean <= 1.25);
-    if (mesh.triangles.size() >= 50000 && mesh.triangles.size() <= 100000) { // bunny-sized
-      CHECK(d.coarse.n_faces() >= 100);
-      CHECK(d.coarse.n_faces() <= 300);
-    }
   }
+}
+
+// Size of the domain (issue: bunny-sized scans give 100-300 coarse faces); gargoyle_vcolor needs
+// the cleanup's second merge round (unions of up to 10 corners) to come down from 309.
+TEST_CASE("bunny-sized scans give 100-300 coarse faces", "[shared][domain]") {
+  int scans = 0;
+  for (const auto& file : shared_meshes()) {
+    LoadOptions lo;
+    lo.load_textures = false;
+    const TriangleMesh mesh = load_mesh(file.string(), lo).mesh;
+    if (mesh.triangles.size() < 50000 || mesh.triangles.size() > 100000) continue;
+    INFO(file.filename().string());
+    const Domain d = build_domain(mesh);
+    CHECK(d.coarse.n_faces() >= 100);
+    CHECK(d.coarse.n_faces() <= 300);
+    ++scans;
+  }
+  CHECK(scans >= 4);
 }
 
 // CAD models with feature constraints (§5): tagged corners along the curves (T-junctions, bends)

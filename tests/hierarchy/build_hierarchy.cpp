@@ -251,10 +251,12 @@ TEST_CASE("quality targets: hierarchies of real scans meet the distance bounds",
 TEST_CASE("partial coverage pulls reach the tips a whole pull cannot (gargoyle)", "[hierarchy][shared]") {
   const TriangleMesh input = load_mesh(qptest::shared_data("gargoyle_vcolor.ply").string()).mesh;
   const SurfaceQuery query(input);
-  // the domain without the quads' evening out, where the horn tips lie two level edges beyond the
-  // nearest level vertex (with it the fit reaches them differently, and partial pulls gain nothing)
+  // the domain without the quads' evening out and the cleanup's second merge round, where the horn
+  // tips lie two level edges beyond the nearest level vertex (on the default domain the fit
+  // reaches them differently, and partial pulls gain nothing there)
   DomainOptions dopt;
   dopt.base.shape_passes = 0;
+  dopt.cleanup.merge_extra_corners = 0;
   const Domain domain = build_domain(input, dopt);
   HierarchyOptions whole;
   whole.cover_partial = false;

@@ -340,6 +340,12 @@ CleanupResult cleanup_regions(const TriangleMesh& mesh, const MeshTopology& topo
     out.passing_merges = merge_passing_regions(mesh, topology, partition, raw_normals, blocked, options.shape,
                                                options.target_regions, options.merge_rounds,
                                                options.merge_max_corners);
+    // still above the requested count: unions of a few more corners may merge, down to it
+    if (options.target_regions > 0 && partition.n_regions > options.target_regions && options.merge_max_corners > 0 &&
+        options.merge_extra_corners > 0)
+      out.passing_merges += merge_passing_regions(mesh, topology, partition, raw_normals, blocked, options.shape,
+                                                  options.target_regions, options.merge_rounds,
+                                                  options.merge_max_corners + options.merge_extra_corners);
   }
   const ShapeTest final_test = test_shapes(mesh, topology, partition, raw_normals, blocked, options.shape);
   out.accepted_failing = static_cast<int>(final_test.regions.size()) - final_test.passed;

@@ -59,7 +59,10 @@ struct HierarchyOptions {
   //! the other 15 keep theirs (armadillo and camelhead change only in self-intersecting faces,
   //! 112 -> 121 and 68 -> 60). Applied to every rejected pull (not only those longer than the mean
   //! edge) it made eight, mountain_terrain and springer_chess worse; without the crossing test the
-  //! self-intersecting faces rose on most scans (gargoyle 209 -> 313).
+  //! self-intersecting faces rose on most scans (gargoyle 209 -> 313). Those figures are from the
+  //! domain before BaseMeshOptions::shape_passes; on the evened-out domain, off instead of on gave
+  //! gargoyle 0.0092 -> 0.0083 and bunny_original_holes 0.0077 -> 0.0075 but camelhead 0.0036 ->
+  //! 0.0047 (the other 14 keep their Hausdorff distances): on, for the larger relative change.
   bool cover_partial = true;
   LogCallback log;                //!< progress and per-level counts (may be empty)
 };

@@ -41,6 +41,11 @@ struct CleanupOptions {
   //! a union with more corners (coarse polygon sides) than this is not merged: many-sided
   //! polygons give quads of poor shape (0 = no limit)
   int merge_max_corners = 8;
+  //! While more than target_regions are left after that, a second round allows this many corners
+  //! more (0 = none). gargoyle_vcolor: 309 -> 300 regions; Hausdorff distance of its finest level
+  //! 0.00892 -> 0.00928, regular vertices 0.822 -> 0.817; no other scan of ../shared/data has more
+  //! than 300 regions after the first round.
+  int merge_extra_corners = 2;
 };
 
 //! Result of cleanup_regions().
