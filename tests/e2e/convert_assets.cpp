@@ -73,7 +73,7 @@ void check_report_keys(const json& r) {
     CHECK(r["atlas"].contains(k));
   if (r["atlas"].contains("chart_projections")) { // every chart has exactly one projection
     int sum = 0;
-    for (const char* k : {"skewed", "rectangle", "patch_grid", "folded_patch_grid"}) sum += r["atlas"]["chart_projections"].value(k, -1000000);
+    for (const char* k : {"skewed", "rectangle", "projective", "patch_grid", "folded_patch_grid"}) sum += r["atlas"]["chart_projections"].value(k, -1000000);
     CHECK(sum == r["atlas"]["charts"].get<int>());
     CHECK(r["atlas"]["occluded_charts"].get<int>() >= 0);
     CHECK(r["atlas"]["occluded_charts"].get<int>() <= r["atlas"]["charts"].get<int>());

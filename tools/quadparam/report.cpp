@@ -59,12 +59,13 @@ json atlas_block(const quadparam::AtlasLayout& layout, const quadparam::BakeResu
   j["missed_texels"] = baked.stats.missed_texels;
   j["texel_density"] = layout.stats.texel_density;
   j["gutter"] = layout.gutter;
-  // How the charts map the surface (atlas.h): orthographic with the parallelogram or the rectangle
-  // basis, the patch grid for coverage, the patch grid because every view folds; and the charts with
+  // How the charts map the surface (atlas.h): orthographic with the parallelogram, the rectangle or
+  // the projective (corner homography) basis, the patch grid for coverage, the patch grid because every view folds; and the charts with
   // more than 1 % of their input area facing away from their view (occluded texels).
   const quadparam::AtlasStats& st = layout.stats;
   j["chart_projections"] = {{"skewed", st.skewed_charts},
                             {"rectangle", st.rectangle_charts},
+                            {"projective", st.projective_charts},
                             {"patch_grid", st.grid_charts},
                             {"folded_patch_grid", st.fallback_charts}};
   j["occluded_charts"] = st.occluded_charts;

@@ -27,6 +27,7 @@ const char* to_string(ChartProjection projection) {
   switch (projection) {
   case ChartProjection::skewed: return "skewed";
   case ChartProjection::rectangle: return "rectangle";
+  case ChartProjection::projective: return "projective";
   case ChartProjection::patch_uv: return "patch_uv";
   }
   return "unknown";
@@ -158,6 +159,9 @@ struct ChartWork {
   ChartProjection projection = ChartProjection::skewed;
   Vec3 view = Vec3::UnitZ();
   Mat23 unit_map = Mat23::Zero();  // world -> unit-density texel-frame coordinates (y down)
+  // projective: world -> image plane (y up), then the homography to unit-density coordinates (y down)
+  Mat23 image = Mat23::Zero();
+  Eigen::Matrix3d homography = Eigen::Matrix3d::Identity();
   Vec2 qmin = Vec2::Zero(), qmax = Vec2::Zero();
   // patch_uv: per level, control vertex -> unit-density coordinates
   std::vector<std::unordered_map<int, Vec2>> grid;
@@ -551,8 +555,15 @@ private:
     }
     orthographic_basis(c);
     extents(c);
-    // Patches that cover too little of their rectangle use their own grid when that is allowed.
-    if (cw.one_to_one && cw.fill < opt_.min_orthographic_fill && patch_grid(c)) {
+    // Patches that cover too little of their rectangle: the projective basis, when it is one-to-one
+    // and fills more; below the threshold still, their own grid when that is allowed.
+    const double thr = opt_.min_orthographic_fill;
+    if (cw.one_to_one && cw.fill < thr && opt_.projective_basis) {
+      const ChartWork affine = cw;
+      if (projective_basis(c) && cw.fill > affine.fill * 1.001) extents(c);
+      else cw = affine;
+    }
+    if (cw.one_to_one && cw.fill < thr && patch_grid(c)) {
       cw.projection = ChartProjection::patch_uv;
       extents(c);
     }
@@ -646,6 +657,93 @@ private:
     cw.fill = fill_of(L);
   }
 
+  // The projective image basis (ChartProjection::projective): the homography of the image plane that
+  // sends the projections of the patch's four outer corners (level 0) onto a rectangle with the
+  // patch's mean side lengths. Every level's vertices of the chart must lie where the homography
+  // keeps orientation (h.z > 0 with det > 0: triangles keep their orientation, so a one-to-one view
+  // stays one-to-one) and the local area scale may vary by at most max_projective_scale. Sets the
+  // chart's map and fill; false (chart unchanged but for its scratch) when not applicable.
+  bool projective_basis(int c) {
+    ChartWork& cw = charts_[c];
+    const auto fv = chart_corners_[c];
+    if (fv[0] < 0) return false;
+    Vec3 e1, e2;
+    frame_of(cw.view, e1, e2);
+    Mat23 E;
+    E.row(0) = e1.transpose();
+    E.row(1) = e2.transpose();
+    const auto& P0 = hier_.levels[0].positions;
+    Vec2 a[4];
+    for (int i = 0; i < 4; ++i) a[i] = E * P0[fv[i]];
+    const double len_u = 0.5 * ((a[1] - a[0]).norm() + (a[2] - a[3]).norm());
+    const double len_v = 0.5 * ((a[3] - a[0]).norm() + (a[2] - a[1]).norm());
+    if (!(len_u > 0 && len_v > 0)) return false;
+    // a convex, counter-clockwise quadrilateral in the view
+    for (int i = 0; i < 4; ++i)
+      if (!(cross2(a[(i + 1) % 4] - a[i], a[(i + 2) % 4] - a[(i + 1) % 4]) > 0)) return false;
+    // corners -> (0, 0), (len_u, 0), (len_u, len_v), (0, len_v), in coordinates centred on the
+    // quad and scaled to unit size for the conditioning of the 8 x 8 system (h33 = 1)
+    const Vec2 centre = 0.25 * (a[0] + a[1] + a[2] + a[3]);
+    const double scale = std::max(len_u, len_v);
+    const Vec2 b[4] = {Vec2(0, 0), Vec2(len_u, 0), Vec2(len_u, len_v), Vec2(0, len_v)};
+    Eigen::Matrix<double, 8, 8> M;
+    Eigen::Matrix<double, 8, 1> r;
+    for (int i = 0; i < 4; ++i) {
+      const Vec2 x = (a[i] - centre) / scale, y = b[i] / scale;
+      M.row(2 * i) << x.x(), x.y(), 1, 0, 0, 0, -y.x() * x.x(), -y.x() * x.y();
+      M.row(2 * i + 1) << 0, 0, 0, x.x(), x.y(), 1, -y.y() * x.x(), -y.y() * x.y();
+      r(2 * i) = y.x();
+      r(2 * i + 1) = y.y();
+    }
+    const Eigen::FullPivLU<Eigen::Matrix<double, 8, 8>> lu(M);
+    if (!lu.isInvertible()) return false;
+    const Eigen::Matrix<double, 8, 1> h = lu.solve(r);
+    Eigen::Matrix3d Hn;
+    Hn << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), 1;
+    if (!Hn.allFinite() || !(Hn.determinant() > 0)) return false;
+    Eigen::Matrix3d S_in = Eigen::Matrix3d::Identity(), S_out = Eigen::Matrix3d::Identity();
+    S_in.topLeftCorner<2, 2>() /= scale;
+    S_in.topRightCorner<2, 1>() = -centre / scale;
+    S_out.topLeftCorner<2, 2>() *= scale;
+    const Eigen::Matrix3d flip = Eigen::Vector3d(1, -1, 1).asDiagonal(); // y down, as the affine bases
+    const Eigen::Matrix3d H = flip * S_out * Hn * S_in;
+    // every vertex of the chart on the positive side of the horizon, with bounded area scale
+    // (det of the homography over h.z^3)
+    double wmin = std::numeric_limits<double>::infinity(), wmax = 0;
+    bool ok = true;
+    for_chart_tris(c, [&](int k, int t) {
+      for (int v : levels_[k].tris[t]) {
+        const double w = H.row(2).dot((E * hier_.levels[k].positions[v]).homogeneous());
+        if (!(w > 0)) ok = false;
+        wmin = std::min(wmin, w);
+        wmax = std::max(wmax, w);
+      }
+    });
+    if (!ok || !(std::pow(wmax / wmin, 3) <= opt_.max_projective_scale)) return false;
+    cw.projection = ChartProjection::projective;
+    cw.image = E;
+    cw.homography = H;
+    // fill: finest projected area / bounding box, in unit coordinates
+    const int kf = static_cast<int>(levels_.size()) - 1;
+    double area = 0;
+    for (int i = chart_first_[kf][c]; i < chart_first_[kf][c + 1]; ++i) {
+      const auto& tr = levels_[kf].tris[chart_tris_[kf][i]];
+      const Vec2 p = unit_coords(c, kf, tr[0]), q = unit_coords(c, kf, tr[1]), u = unit_coords(c, kf, tr[2]);
+      area += 0.5 * std::abs(cross2(q - p, u - p));
+    }
+    Vec2 lo = Vec2::Constant(1e300), hi = Vec2::Constant(-1e300);
+    for_chart_tris(c, [&](int k, int t) {
+      for (int v : levels_[k].tris[t]) {
+        const Vec2 q = unit_coords(c, k, v);
+        lo = lo.cwiseMin(q);
+        hi = hi.cwiseMax(q);
+      }
+    });
+    const double box = (hi - lo).prod();
+    cw.fill = box > 0 ? area / box : 0.0;
+    return true;
+  }
+
   void extents(int c) {
     ChartWork& cw = charts_[c];
     Vec2 lo = Vec2::Constant(1e300), hi = Vec2::Constant(-1e300);
@@ -664,6 +762,10 @@ private:
   Vec2 unit_coords(int c, int k, int v) const {
     const ChartWork& cw = charts_[c];
     if (cw.projection == ChartProjection::patch_uv) return cw.grid[k].at(v);
+    if (cw.projection == ChartProjection::projective) {
+      const Eigen::Vector3d h = cw.homography * (cw.image * hier_.levels[k].positions[v]).homogeneous();
+      return h.head<2>() / h.z();
+    }
     return cw.unit_map * hier_.levels[k].positions[v];
   }
 
@@ -836,7 +938,13 @@ private:
       ch.region = static_cast<std::size_t>(ch.base_face) < domain_.base_face_region.size() ? domain_.base_face_region[ch.base_face] : -1;
       ch.projection = cw.projection;
       ch.view = cw.view;
-      if (cw.projection != ChartProjection::patch_uv) {
+      if (cw.projection == ChartProjection::projective) {
+        Eigen::Matrix3d place = Eigen::Matrix3d::Identity();
+        place.topLeftCorner<2, 2>() = cw.place_linear;
+        place.topRightCorner<2, 1>() = cw.place_offset;
+        ch.to_image = cw.image;
+        ch.homography = place * cw.homography;
+      } else if (cw.projection != ChartProjection::patch_uv) {
         ch.to_texel = cw.place_linear * cw.unit_map;
         ch.offset = cw.place_offset;
       }
@@ -854,6 +962,7 @@ private:
       ++st.charts;
       if (cw.projection == ChartProjection::skewed) ++st.skewed_charts;
       if (cw.projection == ChartProjection::rectangle) ++st.rectangle_charts;
+      if (cw.projection == ChartProjection::projective) ++st.projective_charts;
       if (cw.projection == ChartProjection::patch_uv) (cw.one_to_one ? ++st.grid_charts : ++st.fallback_charts);
       if (cw.view_attempt > 0 || !cw.one_to_one) ++st.retried_charts;
       if (cw.backfacing > 0.01) ++st.occluded_charts;
@@ -960,6 +1069,7 @@ private:
   std::vector<std::vector<int>> input_tris_;
   std::vector<ChartWork> charts_;
   PackResult pack_;
+
   int atlas_w_ = 0, atlas_h_ = 0;
 };
 

@@ -587,7 +587,17 @@ private:
         Vec3 Q = interp3(fm.positions, id, cl);
         Ray r;
         if (ortho) {
-          Q += to_world * (q - ch.texel(Q)); // onto the texel's view line
+          if (ch.projection == ChartProjection::projective) {
+            // the homography is not linear: Gauss-Newton steps with its derivative at Q
+            for (int it = 0; it < 3; ++it) {
+              const Eigen::Matrix<double, 2, 3> J = ch.texel_jacobian(Q);
+              const Eigen::Matrix2d g = J * J.transpose();
+              if (!(std::abs(g.determinant()) > 0)) break;
+              Q += J.transpose() * g.inverse() * (q - ch.texel(Q));
+            }
+          } else {
+            Q += to_world * (q - ch.texel(Q)); // onto the texel's view line
+          }
           r.origin = Q;
           r.dir = -ch.view;
         } else {

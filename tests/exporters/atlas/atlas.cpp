@@ -289,3 +289,49 @@ TEST_CASE("bad atlas inputs are refused", "[atlas]") {
   s.hierarchy.face_base[1][0] = 99;
   CHECK_THROWS_AS(build_atlas(s.input, s.domain, s.hierarchy, {}), std::invalid_argument);
 }
+
+TEST_CASE("patches that fill their parallelogram poorly take the projective basis: exact map, no overlap", "[atlas]") {
+  const qpfix::Scene s = qpfix::make_sphere_scene(2, 4, 4);
+  AtlasOptions on;
+  on.atlas_size = 1024;
+  on.max_projective_scale = 16; // the cube-sphere's corner patches vary more than the default allows
+  AtlasOptions off = on;
+  off.projective_basis = false;
+  const AtlasLayout a = build_atlas(s.input, s.domain, s.hierarchy, on);
+  const AtlasLayout b = build_atlas(s.input, s.domain, s.hierarchy, off);
+  INFO("projective " << a.stats.projective_charts << ", grid " << a.stats.grid_charts << " vs " << b.stats.grid_charts);
+  CHECK(b.stats.projective_charts == 0);
+  REQUIRE(a.stats.projective_charts > 0);
+  // charts that took the projective basis would otherwise use the patch grid or an affine basis
+  CHECK(a.stats.grid_charts < b.stats.grid_charts);
+  CHECK(a.stats.charts - a.stats.grid_charts - a.stats.fallback_charts >
+        b.stats.charts - b.stats.grid_charts - b.stats.fallback_charts);
+  check_no_overlap(a);
+  CHECK(a.stats.utilization > 0.6);
+  int checked = 0;
+  for (const LevelMesh& m : a.levels)
+    for (std::size_t t = 0; t < m.n_triangles(); ++t) {
+      const Chart& c = a.charts[m.triangle_chart[t]];
+      if (c.projection != ChartProjection::projective) continue;
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t v = m.indices[3 * t + k];
+        const Vec3 p = m.positions[v].cast<double>();
+        // the chart map gives the vertex UV
+        const Vec2 tx = c.texel(p);
+        REQUIRE(std::abs(tx.x() - m.uvs[v].x() * a.width) < 1e-2);
+        REQUIRE(std::abs(tx.y() - m.uvs[v].y() * a.height) < 1e-2);
+        // the view line maps to one texel; the derivative matches central differences
+        REQUIRE((c.texel(p + 0.1 * c.view) - tx).norm() < 1e-6);
+        const Eigen::Matrix<double, 2, 3> J = c.texel_jacobian(p);
+        for (int d = 0; d < 3; ++d) {
+          const Vec3 h = 1e-5 * Vec3::Unit(d);
+          const Vec2 fd = (c.texel(p + h) - c.texel(p - h)) / 2e-5;
+          REQUIRE((J.col(d) - fd).norm() < 1e-4 * (1 + fd.norm()));
+        }
+        ++checked;
+      }
+      // not mirrored: the tangent frame keeps w = +1
+      for (int k = 0; k < 3; ++k) REQUIRE(m.tangents[m.indices[3 * t + k]].w() == 1.0f);
+    }
+  CHECK(checked > 0);
+}

@@ -36,8 +36,18 @@
 //! Input triangles facing away from the chosen view (occluded texels) are measured per chart.
 //!
 //! Coverage: many M_H0 quads are kites or trapezoids (children of quadrangulated hexagons) that fill
-//! only 60-80 % of any enclosing parallelogram; charts below AtlasOptions::min_orthographic_fill use
-//! the patch grid instead, which fills its rectangle. Their texels are baked along the finest
+//! only 60-80 % of any enclosing parallelogram. Charts below AtlasOptions::min_orthographic_fill try
+//! a projective image basis next: still an orthographic camera (texels see parallel view lines), but
+//! the image plane goes to the chart through the homography that sends the patch's four projected
+//! outer corners onto a rectangle, kept when one-to-one, fuller, and with the local texel area
+//! varying by at most AtlasOptions::max_projective_scale. The finest level's colour is exact there as
+//! on the affine charts (its triangles span a few texels, over which the homography is linear to
+//! well below a texel); a coarser level's triangle interpolates its UVs linearly, so along a
+//! projective chart's border its two sides read points a fraction of the triangle apart (on the
+//! cube-sphere of the bake's seam test a bound of 16 lets its 12 corner patches take the projective
+//! basis, and the coarsest level's mean seam difference rises from 1.0 to 2.6 of 255; the default
+//! 4 leaves them affine). Charts
+//! still below the threshold use the patch grid instead, which fills its rectangle. Their texels are baked along the finest
 //! level's normals; coarser levels read the shared colour at the same patch parameter (the usual
 //! LOD correspondence) rather than along one view line.
 //!
@@ -60,10 +70,14 @@ namespace quadparam {
 enum class ChartProjection {
   skewed,    //!< orthographic along -view, affine basis from the patch's enclosing parallelogram
   rectangle, //!< orthographic along -view, minimum-area bounding rectangle basis
+  //! orthographic along -view, the image plane mapped by the homography that sends the patch's four
+  //! projected corners onto a rectangle (a quad patch that is a kite or a trapezoid in its view fills
+  //! its chart; texel density varies within the chart, bounded by AtlasOptions::max_projective_scale)
+  projective,
   patch_uv,  //!< the patch's own grid (u, v) (folded patches, or poor orthographic coverage); not orthographic
 };
 
-//! Name of a ChartProjection ("skewed", "rectangle", "patch_uv").
+//! Name of a ChartProjection ("skewed", "rectangle", "projective", "patch_uv").
 const char* to_string(ChartProjection projection);
 
 //! One chart: a patch of the domain with its camera and its place in the atlas.
@@ -73,10 +87,14 @@ struct Chart {
   int region = -1;               //!< the face of M_B containing it (-1 if unknown)
   ChartProjection projection = ChartProjection::skewed;
   Vec3 view = Vec3::UnitZ();     //!< unit, outward; the camera looks along -view (orthographic charts)
-  //! World (model units) -> atlas texels: texel = to_texel * p + offset (orthographic charts only;
+  //! World (model units) -> atlas texels: texel = to_texel * p + offset (skewed and rectangle charts;
   //! to_texel * view = 0). Includes the chart's rotation and placement in the atlas.
   Eigen::Matrix<double, 2, 3> to_texel = Eigen::Matrix<double, 2, 3>::Zero();
   Vec2 offset = Vec2::Zero();    //!< texels
+  //! Projective charts: texel = (h.x, h.y) / h.z with h = homography * (to_image * p, 1); to_image
+  //! projects onto the image plane (to_image * view = 0), homography includes the placement.
+  Eigen::Matrix<double, 2, 3> to_image = Eigen::Matrix<double, 2, 3>::Zero();
+  Eigen::Matrix3d homography = Eigen::Matrix3d::Identity();
   int x = 0, y = 0;              //!< top-left of the chart's rectangle in the atlas, texels (gutter included)
   int width = 0, height = 0;     //!< rectangle size in texels, gutter included (as placed, after rotation)
   bool rotated = false;          //!< turned by 90 degrees when packed
@@ -86,7 +104,19 @@ struct Chart {
   double input_area = 0;         //!< input area of the patch, model units^2
 
   //! Atlas texel coordinates of a world point (orthographic charts).
-  Vec2 texel(const Vec3& p) const { return to_texel * p + offset; }
+  Vec2 texel(const Vec3& p) const {
+    if (projection != ChartProjection::projective) return to_texel * p + offset;
+    const Eigen::Vector3d h = homography * (to_image * p).homogeneous();
+    return h.head<2>() / h.z();
+  }
+  //! Derivative of texel() at p (texels per model unit; its null space is the view line).
+  Eigen::Matrix<double, 2, 3> texel_jacobian(const Vec3& p) const {
+    if (projection != ChartProjection::projective) return to_texel;
+    const Eigen::Vector3d h = homography * (to_image * p).homogeneous();
+    const Vec2 t = h.head<2>() / h.z();
+    const Eigen::Matrix2d d = (homography.topLeftCorner<2, 2>() - t * homography.block<1, 2>(2, 0)) / h.z();
+    return d * to_image;
+  }
 };
 
 //! Options of build_atlas().
@@ -102,6 +132,12 @@ struct AtlasOptions {
   //! the patch's own grid (u, v) instead (ChartProjection::patch_uv); 0 = orthographic wherever it
   //! is one-to-one.
   double min_orthographic_fill = 0.85;
+  //! Orthographic charts below min_orthographic_fill try the projective image basis first (the
+  //! homography taking the patch's four projected corners to a rectangle), kept when it is
+  //! one-to-one, fills the rectangle better, and its local texel area varies across the chart by at
+  //! most max_projective_scale (largest / smallest); false = skip it.
+  bool projective_basis = true;
+  double max_projective_scale = 4;
   bool block_charts = true;     //!< merge 2 x 2 blocks of M_H0 quads (one region) into one chart
   double block_min_cosine = 0.5;//!< a block's quad normals must be within acos(this) of their mean
   //! With at most this many charts, the layout with every block dissolved into its quads is also
@@ -116,6 +152,7 @@ struct AtlasStats {
   int charts = 0;               //!< number of charts
   int skewed_charts = 0;        //!< charts with the affine parallelogram basis
   int rectangle_charts = 0;     //!< charts with the minimum-area rectangle basis
+  int projective_charts = 0;    //!< charts with the projective (corner homography) basis
   int fallback_charts = 0;      //!< charts that folded along every view and use the patch (u, v)
   int grid_charts = 0;          //!< one-to-one charts using the patch (u, v) for coverage (min_orthographic_fill)
   int retried_charts = 0;       //!< charts that folded along the input average normal (fixed by another view)
