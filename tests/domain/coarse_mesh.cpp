@@ -151,3 +151,59 @@ TEST_CASE("a border bent far from its chord gets a corner at its bend", "[domain
   CHECK_FALSE(has(corners_of_a(plain), Vec3(3.0 / 8, 5.0 / 8, 0)));
   CHECK(plain.inserted_corners < bent.inserted_corners);
 }
+
+TEST_CASE("a feature curve bowing into its face gets a corner, whatever its input edge lengths", "[domain]") {
+  // A polar sector of 100 degrees in four bands: a flat fan r < 0.5 (region C) and ring r < 1 (A),
+  // then a cone rising at 60 degrees (B: r < 1.5, D: r < 2). The border of A and B is the arc r = 1
+  // in six input edges (0.29 long), a feature curve (dihedral 60 degrees) between two corners where
+  // A and B meet the boundary; it bows 0.23 of its chord into A, less than two of its input edges.
+  const int na = 6;
+  const double span = 100.0 * std::numbers::pi / 180.0;
+  const std::vector<double> radii = {0.0, 0.5, 1.0, 1.5, 2.0};
+  const int band_region[4] = {2, 0, 1, 3};
+  TriangleMesh m;
+  auto vid = [&](int ring, int k) { return ring == 0 ? 0 : 1 + (ring - 1) * (na + 1) + k; };
+  m.positions.push_back(Vec3::Zero());
+  for (std::size_t ring = 1; ring < radii.size(); ++ring)
+    for (int k = 0; k <= na; ++k) {
+      const double a = span * k / na, r = radii[ring];
+      m.positions.push_back(Vec3(r * std::cos(a), r * std::sin(a), std::max(0.0, r - 1.0) * std::sqrt(3.0)));
+    }
+  std::vector<int> labels;
+  for (int k = 0; k < na; ++k) {
+    m.triangles.push_back({vid(0, 0), vid(1, k), vid(1, k + 1)});
+    labels.push_back(band_region[0]);
+  }
+  for (int ring = 1; ring + 1 < static_cast<int>(radii.size()); ++ring)
+    for (int k = 0; k < na; ++k) {
+      m.triangles.push_back({vid(ring, k), vid(ring + 1, k), vid(ring + 1, k + 1)});
+      m.triangles.push_back({vid(ring, k), vid(ring + 1, k + 1), vid(ring, k + 1)});
+      labels.push_back(band_region[ring]);
+      labels.push_back(band_region[ring]);
+    }
+  const MeshTopology topo = build_topology(m);
+  ConstraintOptions copt;
+  copt.feature_angle_deg = 40;
+  const Constraints cons = find_constraints(m, topo, copt);
+  REQUIRE(cons.dihedral_edges == na);
+  const Partition p = connected_pieces(topo, labels);
+  REQUIRE(p.n_regions == 4);
+  auto on_arc_middle = [&](const CoarseMesh& cm) {
+    const Vec3 mid = m.positions[vid(2, na / 2)];
+    for (const Vec3& q : cm.mesh.positions)
+      if ((q - mid).norm() < 1e-9) return true;
+    return false;
+  };
+  const CoarseMesh split = extract_coarse_mesh(m, topo, p, cons.corner_constrained);
+  CHECK(on_arc_middle(split));
+  const auto t = qptest::poly_topology(split.mesh);
+  CHECK(t.manifold);
+  CHECK(t.euler() == 1);
+  // with the feature rule off it is judged as any other border, whose allowance for jagged input
+  // edges keeps it whole
+  CoarseMeshOptions off;
+  off.max_feature_bend = 0;
+  CHECK_FALSE(on_arc_middle(extract_coarse_mesh(m, topo, p, cons.corner_constrained, off)));
+  // the same border without its crease is no feature curve: kept whole
+  CHECK_FALSE(on_arc_middle(extract_coarse_mesh(m, topo, p, {})));
+}

@@ -31,6 +31,7 @@ struct Arc {
   std::vector<int> path;       // input vertices, from corner to corner
   std::vector<int> halfedges;  // region-boundary corners of the first side, in path order
   bool sharp = false;
+  bool boundary = false;       // along an input boundary (no triangle on the other side)
 };
 
 class Extractor {
@@ -143,6 +144,7 @@ private:
           }
           arc.path.push_back(internal::edge_to(mesh_, loop[(k1 - 1) % n]));
           arc.sharp = !constrained_.empty() && constrained_[h0];
+          arc.boundary = o < 0;
           arcs_.push_back(std::move(arc));
         }
         k0 = k1;
@@ -152,7 +154,7 @@ private:
     // Arcs bent far from their chord (a border round a rounded corner between two regions that
     // meet nowhere else) get a corner at their farthest vertex: faces with such sides give M_H0
     // quads whose points project onto the wrong side of the bend and fold.
-    if (opt_.max_arc_bend > 0)
+    if (opt_.max_arc_bend > 0 || opt_.max_feature_bend > 0)
       for (const Arc& arc : arcs_) {
         const auto& p = arc.path;
         if (p.size() < 3 || p.front() == p.back()) continue;
@@ -173,8 +175,11 @@ private:
           }
         }
         // jaggedness of a couple of input edges is no bend
-        const double jag = 2.0 * path_len / static_cast<double>(p.size() - 1);
-        if (far_k > 0 && far > opt_.max_arc_bend * std::sqrt(dd) && far > jag) {
+        const bool feature = arc.sharp && !arc.boundary && opt_.max_feature_bend > 0;
+        const double jag = feature ? 0.0 : 2.0 * path_len / static_cast<double>(p.size() - 1);
+        const double bend = feature ? opt_.max_feature_bend : opt_.max_arc_bend;
+        if (!(bend > 0)) continue;
+        if (far_k > 0 && far > bend * std::sqrt(dd) && far > jag) {
           corner_[p[far_k]] = 1;
           ++out_.inserted_corners;
           inserted = true;

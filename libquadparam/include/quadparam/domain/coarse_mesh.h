@@ -40,6 +40,13 @@ struct CoarseMeshOptions {
   //! there: a face side bent that far (round a rounded corner of the surface) leaves M_H0 quads
   //! whose points project past the bend and fold. 0 = off.
   double max_arc_bend = 0.3;
+  //! The same for a border along a feature curve (a constraint edge with triangles on both sides,
+  //! §5), with this fraction and no allowance for jagged input edges: a feature curve's polyline is
+  //! exact, and a CAD model's arcs have few long input edges (a quarter circle bows 0.21 of its
+  //! chord). On anchor_cad (--feature-angle 40) an arc between two corners bowing 0.23 of its chord
+  //! into its face, where M_H0's face and diagonal points fall onto the border's middle, made 18 of
+  //! the finest level's 19 flipped faces. 0 = as max_arc_bend.
+  double max_feature_bend = 0.2;
 };
 
 //! The coarse mesh M_B and its embedding in the input.
