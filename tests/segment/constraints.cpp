@@ -4,6 +4,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cmath>
+
 using namespace quadparam;
 
 TEST_CASE("boundaries are always constraints", "[segment]") {
@@ -37,4 +40,32 @@ TEST_CASE("explicit feature edges", "[segment]") {
   CHECK_THROWS_AS(find_constraints(grid, topo, opt), InputError);
   opt.feature_edges = {{0, 999}};
   CHECK_THROWS_AS(find_constraints(grid, topo, opt), InputError);
+}
+
+TEST_CASE("short lone creases are dropped, feature lines and creases reaching a boundary stay", "[segment]") {
+  // The cube's 36 dihedral edges form one connected set: kept at any minimum up to 36.
+  const TriangleMesh cube = qptest::make_cube_grid(3);
+  const MeshTopology topo = build_topology(cube);
+  ConstraintOptions opt;
+  opt.feature_angle_deg = 45;
+  opt.min_feature_edges = 36;
+  CHECK(find_constraints(cube, topo, opt).dihedral_edges == 36);
+  opt.min_feature_edges = 37; // closed: nothing anchors it
+  const Constraints dropped = find_constraints(cube, topo, opt);
+  CHECK(dropped.dihedral_edges == 0);
+  CHECK(dropped.dropped_short_edges == 36);
+  CHECK(std::count(dropped.corner_constrained.begin(), dropped.corner_constrained.end(), 1) == 0);
+  // An explicit feature edge stays whatever the minimum.
+  opt.feature_edges = {{cube.triangles[0][0], cube.triangles[0][1]}};
+  CHECK(find_constraints(cube, topo, opt).interior_edges() >= 1);
+  // A grid folded by 60 degrees along x = 1/3: a crease of three edges between two boundary vertices.
+  TriangleMesh grid = qptest::make_grid(3, 3);
+  for (Vec3& p : grid.positions)
+    if (p.x() > 1.0 / 3 + 1e-9) p.z() = (p.x() - 1.0 / 3) * std::sqrt(3.0);
+  const MeshTopology gt = build_topology(grid);
+  ConstraintOptions fold;
+  fold.feature_angle_deg = 40;
+  const Constraints c = find_constraints(grid, gt, fold); // default minimum 4
+  CHECK(c.dihedral_edges == 3);
+  CHECK(c.dropped_short_edges == 0);
 }

@@ -3,10 +3,60 @@
 // (automatic detection) and user feature edges are optional.
 #include "quadparam/segment/constraints.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <vector>
 #include <string>
 
 namespace quadparam {
+
+namespace {
+
+int find_root(std::vector<int>& parent, int v) {
+  while (parent[v] != v) v = parent[v] = parent[parent[v]];
+  return v;
+}
+
+// Connected sets of dihedral-angle edges (joined at shared vertices) with fewer than
+// options.min_feature_edges edges and no vertex on an input boundary are no feature lines: their
+// tags are removed again.
+void drop_short_features(const TriangleMesh& mesh, const MeshTopology& topology, const ConstraintOptions& options,
+                         Constraints& out) {
+  const int n_corners = static_cast<int>(topology.opposite.size());
+  const int nv = static_cast<int>(mesh.positions.size());
+  std::vector<int> parent(nv);
+  for (int v = 0; v < nv; ++v) parent[v] = v;
+  std::vector<std::uint8_t> on_boundary(nv, 0);
+  auto ends = [&](int c) { return std::array<int, 2>{mesh.triangles[c / 3][c % 3], mesh.triangles[c / 3][(c % 3 + 1) % 3]}; };
+  std::vector<int> dihedral; // one corner per dihedral edge
+  for (int c = 0; c < n_corners; ++c) {
+    const int o = topology.opposite[c];
+    if (o < 0) {
+      for (int v : ends(c)) on_boundary[v] = 1;
+    } else if (o > c && out.corner_constrained[c]) {
+      dihedral.push_back(c);
+      const auto [a, b] = ends(c);
+      const int ra = find_root(parent, a), rb = find_root(parent, b);
+      if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+    }
+  }
+  std::vector<int> edges(nv, 0);
+  std::vector<std::uint8_t> anchored(nv, 0);
+  for (int c : dihedral) ++edges[find_root(parent, ends(c)[0])];
+  for (int v = 0; v < nv; ++v)
+    if (on_boundary[v]) anchored[find_root(parent, v)] = 1;
+  for (int c : dihedral) {
+    const int r = find_root(parent, ends(c)[0]);
+    if (anchored[r] || edges[r] >= options.min_feature_edges) continue;
+    out.corner_constrained[c] = out.corner_constrained[topology.opposite[c]] = 0;
+    --out.dihedral_edges;
+    ++out.dropped_short_edges;
+  }
+}
+
+} // namespace
 
 Constraints find_constraints(const TriangleMesh& mesh, const MeshTopology& topology,
                              const ConstraintOptions& options) {
@@ -29,6 +79,7 @@ Constraints find_constraints(const TriangleMesh& mesh, const MeshTopology& topol
         ++out.dihedral_edges;
       }
     }
+    if (options.min_feature_edges > 1 && out.dihedral_edges > 0) drop_short_features(mesh, topology, options, out);
   }
   const int n_vert = static_cast<int>(mesh.positions.size());
   for (const auto& e : options.feature_edges) {
