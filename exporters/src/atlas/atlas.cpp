@@ -108,6 +108,16 @@ void frame_of(const Vec3& n, Vec3& e1, Vec3& e2) {
   e2 = n.cross(e1);
 }
 
+// World -> image plane of an orthographic camera looking along -view: rows e1, e2 of frame_of.
+Mat23 image_frame(const Vec3& view) {
+  Vec3 e1, e2;
+  frame_of(view, e1, e2);
+  Mat23 E;
+  E.row(0) = e1.transpose();
+  E.row(1) = e2.transpose();
+  return E;
+}
+
 // Andrew's monotone chain; returns the hull counter-clockwise.
 std::vector<Vec2> convex_hull(std::vector<Vec2> p) {
   std::sort(p.begin(), p.end(), [](const Vec2& a, const Vec2& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
@@ -560,8 +570,7 @@ private:
     const double thr = opt_.min_orthographic_fill;
     if (cw.one_to_one && cw.fill < thr && opt_.projective_basis) {
       const ChartWork affine = cw;
-      if (projective_basis(c) && cw.fill > affine.fill * 1.001) extents(c);
-      else cw = affine;
+      if (!projective_basis(c) || !(cw.fill > affine.fill * 1.001)) cw = affine;
     }
     if (cw.one_to_one && cw.fill < thr && patch_grid(c)) {
       cw.projection = ChartProjection::patch_uv;
@@ -571,11 +580,7 @@ private:
 
   void orthographic_basis(int c) {
     ChartWork& cw = charts_[c];
-    Vec3 e1, e2;
-    frame_of(cw.view, e1, e2);
-    Mat23 E;
-    E.row(0) = e1.transpose();
-    E.row(1) = e2.transpose();
+    const Mat23 E = image_frame(cw.view);
     // Projected points of every level (y up, (e1, e2) frame).
     // Each vertex once (a vertex is a corner of up to six triangles): the same point set, so the
     // same hull, rectangle and extents, with a fraction of the sorting.
@@ -662,16 +667,12 @@ private:
   // patch's mean side lengths. Every level's vertices of the chart must lie where the homography
   // keeps orientation (h.z > 0 with det > 0: triangles keep their orientation, so a one-to-one view
   // stays one-to-one) and the local area scale may vary by at most max_projective_scale. Sets the
-  // chart's map and fill; false (chart unchanged but for its scratch) when not applicable.
+  // chart's map, extents and fill; false (chart unchanged) when not applicable.
   bool projective_basis(int c) {
     ChartWork& cw = charts_[c];
     const auto fv = chart_corners_[c];
     if (fv[0] < 0) return false;
-    Vec3 e1, e2;
-    frame_of(cw.view, e1, e2);
-    Mat23 E;
-    E.row(0) = e1.transpose();
-    E.row(1) = e2.transpose();
+    const Mat23 E = image_frame(cw.view);
     const auto& P0 = hier_.levels[0].positions;
     Vec2 a[4];
     for (int i = 0; i < 4; ++i) a[i] = E * P0[fv[i]];
@@ -723,7 +724,8 @@ private:
     cw.projection = ChartProjection::projective;
     cw.image = E;
     cw.homography = H;
-    // fill: finest projected area / bounding box, in unit coordinates
+    // fill: finest projected area / bounding box of every level, in unit coordinates
+    extents(c);
     const int kf = static_cast<int>(levels_.size()) - 1;
     double area = 0;
     for (int i = chart_first_[kf][c]; i < chart_first_[kf][c + 1]; ++i) {
@@ -731,15 +733,7 @@ private:
       const Vec2 p = unit_coords(c, kf, tr[0]), q = unit_coords(c, kf, tr[1]), u = unit_coords(c, kf, tr[2]);
       area += 0.5 * std::abs(cross2(q - p, u - p));
     }
-    Vec2 lo = Vec2::Constant(1e300), hi = Vec2::Constant(-1e300);
-    for_chart_tris(c, [&](int k, int t) {
-      for (int v : levels_[k].tris[t]) {
-        const Vec2 q = unit_coords(c, k, v);
-        lo = lo.cwiseMin(q);
-        hi = hi.cwiseMax(q);
-      }
-    });
-    const double box = (hi - lo).prod();
+    const double box = (cw.qmax - cw.qmin).prod();
     cw.fill = box > 0 ? area / box : 0.0;
     return true;
   }
@@ -1069,7 +1063,6 @@ private:
   std::vector<std::vector<int>> input_tris_;
   std::vector<ChartWork> charts_;
   PackResult pack_;
-
   int atlas_w_ = 0, atlas_h_ = 0;
 };
 

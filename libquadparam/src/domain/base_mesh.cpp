@@ -265,8 +265,8 @@ void repair_and_even_out(PolyMesh& m, const std::vector<std::array<int, 2>>& ori
     for (int f : vertex_faces[v]) n += face_normal[f];
     if (!(n.norm() > 0)) return m.positions[v];
     n.normalize();
-    const Vec3 axis = std::abs(n.x()) < 0.6 ? Vec3::UnitX() : (std::abs(n.y()) < 0.6 ? Vec3::UnitY() : Vec3::UnitZ());
-    const Vec3 t1 = (axis - n * n.dot(axis)).normalized(), t2 = n.cross(t1);
+    Vec3 t1, t2;
+    internal::tangent_frame(n, t1, t2);
     double len = 0;
     for (int w : nbr[v]) len += (m.positions[w] - m.positions[v]).norm();
     len /= static_cast<double>(nbr[v].size());

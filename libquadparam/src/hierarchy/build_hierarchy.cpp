@@ -511,11 +511,7 @@ void Resampler::project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelSt
         if (!(nrm.norm() > 0)) continue;
         nrm.normalize();
         Vec3 t1, t2;
-        {
-          const Vec3 axis = std::abs(nrm.x()) < 0.6 ? Vec3::UnitX() : (std::abs(nrm.y()) < 0.6 ? Vec3::UnitY() : Vec3::UnitZ());
-          t1 = (axis - nrm * nrm.dot(axis)).normalized();
-          t2 = nrm.cross(t1);
-        }
+        internal::tangent_frame(nrm, t1, t2);
         const int flips_before = flipped_around(v);
         const double worst_before = worst_corner(v, nrm);
         lines.clear();

@@ -2,6 +2,7 @@
 // Point-triangle and polygon geometry shared by the library's stages (not installed).
 #include "quadparam/mesh/types.h"
 
+#include <cmath>
 #include <span>
 #include <vector>
 
@@ -73,6 +74,14 @@ inline Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, con
 //! Squared distance from p to triangle (a, b, c).
 inline double point_triangle_d2(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
   return (p - closest_on_triangle(p, a, b, c)).squaredNorm();
+}
+
+// Orthonormal t1, t2 with (t1, t2, n) right-handed, for a unit n: t1 is the coordinate axis least
+// aligned with n (x, then y, then z) made orthogonal to it.
+inline void tangent_frame(const Vec3& n, Vec3& t1, Vec3& t2) {
+  const Vec3 axis = std::abs(n.x()) < 0.6 ? Vec3::UnitX() : (std::abs(n.y()) < 0.6 ? Vec3::UnitY() : Vec3::UnitZ());
+  t1 = (axis - n * n.dot(axis)).normalized();
+  t2 = n.cross(t1);
 }
 
 } // namespace quadparam::internal

@@ -1,6 +1,8 @@
 // Corner adjacency, components, boundary loops and genus of a triangle mesh.
 #include "quadparam/mesh/topology.h"
 
+#include "internal/union_find.h"
+
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
@@ -26,13 +28,7 @@ std::uint64_t edge_key(int a, int b) {
   return (lo << 32) | hi;
 }
 
-int find_root(std::vector<int>& parent, int x) {
-  while (parent[x] != x) {
-    parent[x] = parent[parent[x]];
-    x = parent[x];
-  }
-  return x;
-}
+using internal::find_root;
 
 } // namespace
 
@@ -84,8 +80,7 @@ MeshTopology build_topology(const TriangleMesh& mesh) {
   for (int c = 0; c < 3 * n_tri; ++c) {
     const int o = topo.opposite[c];
     if (o < 0) continue;
-    const int a = find_root(parent, c / 3), b = find_root(parent, o / 3);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    internal::unite(parent, c / 3, o / 3);
   }
   topo.triangle_component.assign(n_tri, -1);
   std::vector<int> label(n_tri, -1);

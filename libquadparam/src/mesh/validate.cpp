@@ -9,6 +9,8 @@
 // (repaired) orientation.
 #include "quadparam/mesh/validate.h"
 
+#include "internal/union_find.h"
+
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <tbb/parallel_sort.h>
 
@@ -22,6 +24,9 @@
 namespace quadparam {
 namespace {
 
+using internal::find_root;
+using internal::unite;
+
 std::string count_text(long long n, const char* one, const char* many) {
   return std::to_string(n) + " " + (n == 1 ? one : many);
 }
@@ -30,20 +35,6 @@ std::string short_number(double x) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%g", x);
   return buf;
-}
-
-int find_root(std::vector<int>& parent, int x) {
-  while (parent[x] != x) {
-    parent[x] = parent[parent[x]];
-    x = parent[x];
-  }
-  return x;
-}
-
-void unite(std::vector<int>& parent, int a, int b) {
-  a = find_root(parent, a);
-  b = find_root(parent, b);
-  if (a != b) parent[std::max(a, b)] = std::min(a, b);
 }
 
 std::uint64_t edge_key(int a, int b) {

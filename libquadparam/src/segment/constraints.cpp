@@ -3,21 +3,19 @@
 // (automatic detection) and user feature edges are optional.
 #include "quadparam/segment/constraints.h"
 
-#include <algorithm>
+#include "internal/union_find.h"
+
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <vector>
 #include <string>
+#include <vector>
 
 namespace quadparam {
 
 namespace {
 
-int find_root(std::vector<int>& parent, int v) {
-  while (parent[v] != v) v = parent[v] = parent[parent[v]];
-  return v;
-}
+using internal::find_root;
 
 // Connected sets of dihedral-angle edges (joined at shared vertices) with fewer than
 // options.min_feature_edges edges and no vertex on an input boundary are no feature lines: their
@@ -38,8 +36,7 @@ void drop_short_features(const TriangleMesh& mesh, const MeshTopology& topology,
     } else if (o > c && out.corner_constrained[c]) {
       dihedral.push_back(c);
       const auto [a, b] = ends(c);
-      const int ra = find_root(parent, a), rb = find_root(parent, b);
-      if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+      internal::unite(parent, a, b);
     }
   }
   std::vector<int> edges(nv, 0);
