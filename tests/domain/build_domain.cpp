@@ -259,3 +259,33 @@ TEST_CASE("evening out the quads lowers their shape numbers and keeps corners an
     for (const Vec3& p : on.base.positions) CHECK(q.closest_point_near(p).distance < 1e-9 * diag);
   }
 }
+
+// CoarseMeshOptions::crease_border_deg: the normal clustering puts the cube's region borders on its
+// edges; each border runs along input edges at 90 degrees, so it becomes a constraint edge (§5) and
+// the domain keeps the cube's edges sharp, with no feature angle given.
+TEST_CASE("region borders on input creases become constraint edges", "[domain]") {
+  const TriangleMesh cube = qptest::make_cube_grid(4);
+  const Domain d = build_domain(cube);
+  CHECK(d.stats.crease_borders == 12);
+  CHECK(d.stats.constraint_edges == 0); // no dihedral or explicit constraint was asked for
+  CHECK(d.coarse.sharp_edges.size() == 12);
+  CHECK(d.coarse.sharp_vertices.size() == 8); // three creases meet at every corner
+  CHECK(d.base.sharp_edges.size() == 24);
+  check_valid(cube, d);
+  // every curve runs along the cube's edges: two of its coordinates at +-0.5
+  for (const ConstraintCurve& c : d.base_curves)
+    for (const Vec3& p : c.points) {
+      int on_face = 0;
+      for (int k = 0; k < 3; ++k) on_face += std::abs(std::abs(p[k]) - 0.5) < 1e-9 ? 1 : 0;
+      CHECK(on_face >= 2);
+    }
+  DomainOptions off;
+  off.coarse.crease_border_deg = 0;
+  const Domain plain = build_domain(cube, off);
+  CHECK(plain.stats.crease_borders == 0);
+  CHECK(plain.coarse.sharp_edges.empty());
+  CHECK(plain.base.sharp_edges.empty());
+  // a crease flatter than the threshold stays smooth: the icosphere's borders bend by a few degrees
+  const Domain sphere = build_domain(qptest::make_icosphere(3));
+  CHECK(sphere.stats.crease_borders == 0);
+}

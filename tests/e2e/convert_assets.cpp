@@ -115,9 +115,11 @@ void cross_check(const fs::path& input, const fs::path& out, const json& report)
   // bit, on every scan here. The measures then differ by their closest-point arithmetic (open3d in
   // float32) and by the vertex points meshio repeats at texture seams (OBJ corners split per (v, vt),
   // glTF's own split vertices), which move the RMS (by under 3 % on the banana) but not the maximum.
-  CHECK(h["hausdorff"].get<double>() == Approx(d["hausdorff"].get<double>()).epsilon(0.10));
+  // Where the finest level is the input itself (cube_quads.obj, whose edges are crease borders),
+  // both are zero but for open3d's float32 rounding (1e-7 of the diagonal): a margin of 1e-6.
+  CHECK(h["hausdorff"].get<double>() == Approx(d["hausdorff"].get<double>()).epsilon(0.10).margin(1e-6));
   const double rms_eval = std::max(d["ref_to_other"]["rms"].get<double>(), d["other_to_ref"]["rms"].get<double>());
-  CHECK(h["rms"].get<double>() == Approx(rms_eval).epsilon(0.10));
+  CHECK(h["rms"].get<double>() == Approx(rms_eval).epsilon(0.10).margin(1e-6));
   if (!h["volume_ratio"].is_null() && !d["volume_ratio"].is_null()) {
     const double ours = 1 - h["volume_ratio"].get<double>(), theirs = 1 - d["volume_ratio"].get<double>();
     CHECK(std::abs(ours - theirs) <= std::max(1e-4, 0.10 * std::abs(theirs)));

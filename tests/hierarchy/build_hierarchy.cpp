@@ -28,6 +28,17 @@ TopologySummary summary_of(const PolyMesh& m) {
   return summarize_topology(t, build_topology(t));
 }
 
+// Every level is manifold with the input's genus and boundary loops.
+void check_levels_keep_topology(const Hierarchy& h, const TopologySummary& input) {
+  for (const PolyMesh& level : h.levels) {
+    const TopologySummary s = summary_of(level);
+    CHECK(s.non_manifold_edges == 0);
+    CHECK(s.non_manifold_vertices == 0);
+    CHECK(s.genus == input.genus);
+    CHECK(s.boundary_loops == input.boundary_loops);
+  }
+}
+
 } // namespace
 
 TEST_CASE("the finest level of a quad cube over a sphere lies on the sphere", "[hierarchy]") {
@@ -221,13 +232,7 @@ TEST_CASE("hierarchies of real scans keep the input's topology at every level", 
   for (const char* name : {"fertility.obj", "camelhead.obj"}) {
     INFO(name);
     const FittedScan f = fit_shared_scan(name);
-    for (const PolyMesh& level : f.hierarchy.levels) {
-      const TopologySummary s = summary_of(level);
-      CHECK(s.non_manifold_edges == 0);
-      CHECK(s.non_manifold_vertices == 0);
-      CHECK(s.genus == f.topology.genus);
-      CHECK(s.boundary_loops == f.topology.boundary_loops);
-    }
+    check_levels_keep_topology(f.hierarchy, f.topology);
   }
 }
 
@@ -258,10 +263,14 @@ TEST_CASE("partial coverage pulls reach the tips a whole pull cannot (gargoyle)"
   dopt.base.shape_passes = 0;
   dopt.cleanup.merge_extra_corners = 0;
   const Domain domain = build_domain(input, dopt);
-  HierarchyOptions whole;
+  // and normal shooting bounded by two level edges, as when this was measured: with the default
+  // bound the projection itself reaches most tips
+  HierarchyOptions part;
+  part.projection_bound = 2.0;
+  HierarchyOptions whole = part;
   whole.cover_partial = false;
   const Hierarchy h_whole = build_hierarchy(input, query, domain, whole);
-  const Hierarchy h_part = build_hierarchy(input, query, domain);
+  const Hierarchy h_part = build_hierarchy(input, query, domain, part);
   const SurfaceDistance dw = measure_surface_distance(input, query, h_whole.finest());
   const SurfaceDistance dp = measure_surface_distance(input, query, h_part.finest());
   // measured: input -> finest max 0.01199 -> 0.00944 of the diagonal, flipped faces 1 -> 0
@@ -269,12 +278,7 @@ TEST_CASE("partial coverage pulls reach the tips a whole pull cannot (gargoyle)"
   CHECK(dp.hausdorff < dw.hausdorff);
   CHECK(dp.rms <= dw.rms);
   CHECK(dp.flipped_faces <= dw.flipped_faces);
-  const TopologySummary t = summarize_topology(input, build_topology(input));
-  for (const PolyMesh& level : h_part.levels) {
-    const TopologySummary s = summary_of(level);
-    CHECK(s.non_manifold_edges == 0);
-    CHECK(s.genus == t.genus);
-  }
+  check_levels_keep_topology(h_part, summarize_topology(input, build_topology(input)));
   long off_input = 0;
   for (const Vec3& p : h_part.finest().positions) off_input += query.closest_point_near(p).distance > 1e-9 * dp.bbox_diagonal;
   CHECK(off_input == 0);
@@ -322,4 +326,67 @@ TEST_CASE("kernel untangling removes the folds along curved feature curves (anch
       CHECK(std::adjacent_find(p.begin(), p.end()) == p.end());
     }
   }
+}
+
+// HierarchyOptions::projection_bound: where a coarser level's faces cut under a rim (the bunny's ear
+// rims, the camel's lips), the subdivided vertices lie two to three level edges below it and their
+// normal rays reach it only beyond two edges; the closest-point fallback then puts them on the
+// rim's flanks and the finest level keeps cutting under it.
+TEST_CASE("normal shooting beyond two level edges reaches the rims a coarser level cuts under", "[hierarchy][shared]") {
+  for (const char* name : {"bunny_original_holes.obj", "camelhead.obj"}) {
+    INFO(name);
+    const TriangleMesh input = load_mesh(qptest::shared_data(name).string()).mesh;
+    const SurfaceQuery query(input);
+    const Domain domain = build_domain(input, {});
+    HierarchyOptions near;
+    near.projection_bound = 2.0;
+    const Hierarchy h_near = build_hierarchy(input, query, domain, near);
+    const Hierarchy h_far = build_hierarchy(input, query, domain);
+    const SurfaceDistance d_near = measure_surface_distance(input, query, h_near.finest());
+    const SurfaceDistance d_far = measure_surface_distance(input, query, h_far.finest());
+    // measured: Hausdorff distance 0.00797 -> 0.00201 (holes), 0.00361 -> 0.00223 (camelhead)
+    CHECK(d_far.hausdorff < 0.8 * d_near.hausdorff);
+    CHECK(d_far.rms < d_near.rms);
+    CHECK(d_far.flipped_faces <= d_near.flipped_faces);
+    check_levels_keep_topology(h_far, summarize_topology(input, build_topology(input)));
+  }
+}
+
+// The domain's crease borders (CoarseMeshOptions::crease_border_deg) are infinitely sharp creases of
+// the hierarchy, resampled from their input paths: the finest level keeps a box's edges and a
+// pipe's rims instead of rounding them off by about a level edge.
+TEST_CASE("crease borders keep a box's edges sharp at every level", "[hierarchy]") {
+  const TriangleMesh cube = qptest::make_cube_grid(8);
+  const SurfaceQuery query(cube);
+  DomainOptions off;
+  off.coarse.crease_border_deg = 0;
+  const Hierarchy sharp = build_hierarchy(cube, query, build_domain(cube));
+  const Hierarchy round = build_hierarchy(cube, query, build_domain(cube, off));
+  const SurfaceDistance ds = measure_surface_distance(cube, query, sharp.finest());
+  const SurfaceDistance dr = measure_surface_distance(cube, query, round.finest());
+  WARN("cube Hausdorff distance with crease borders " << ds.hausdorff << ", without " << dr.hausdorff);
+  CHECK(ds.hausdorff < 1e-6); // the finest level is the cube, up to rounding
+  CHECK(dr.hausdorff > 0.005);
+  CHECK(ds.flipped_faces == 0);
+  CHECK(std::abs(1 - ds.volume_ratio) < 1e-9);
+}
+
+TEST_CASE("crease borders: pipe's rims stay sharp", "[hierarchy][shared]") {
+  const TriangleMesh input = load_mesh(qptest::shared_data("pipe.obj").string()).mesh;
+  const SurfaceQuery query(input);
+  const Domain domain = build_domain(input);
+  DomainOptions off;
+  off.coarse.crease_border_deg = 0;
+  const Hierarchy h = build_hierarchy(input, query, domain);
+  const Hierarchy h_round = build_hierarchy(input, query, build_domain(input, off));
+  const SurfaceDistance d = measure_surface_distance(input, query, h.finest());
+  const SurfaceDistance d_round = measure_surface_distance(input, query, h_round.finest());
+  // measured: Hausdorff distance 0.01606 -> 0.00073, RMS 0.00074 -> 0.00010, volume ratio 0.99739 -> 0.99979
+  CHECK(domain.stats.crease_borders > 0);
+  CHECK(d.hausdorff <= 0.0025);
+  CHECK(d.rms <= 0.0005);
+  CHECK(std::abs(1 - d.volume_ratio) <= 0.0005);
+  CHECK(d.flipped_faces == 0);
+  CHECK(d_round.hausdorff > 0.01);
+  check_levels_keep_topology(h, summarize_topology(input, build_topology(input)));
 }

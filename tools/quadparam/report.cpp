@@ -28,6 +28,7 @@ json domain_block(const quadparam::Domain& domain) {
                  {"spatial_generators", st.spatial_generators},
                  {"cleanup_splits", st.cleanup_splits},
                  {"collapsed_edges", st.collapsed_edges},
+                 {"crease_borders", st.crease_borders},
                  {"triangles_after_quadrangulation", st.triangles_after_quadrangulation}};
   return j;
 }

@@ -61,11 +61,63 @@ public:
     }
     assemble();
     if (opt_.collinear_angle_deg > 0 && opt_.collapse_ratio > 0) collapse();
+    mark_crease_borders();
     finish();
     return std::move(out_);
   }
 
 private:
+  // §5: a region border that runs along a crease of the input (every input edge of its path at a
+  // dihedral angle of at least crease_border_deg) becomes a constraint edge after the collapses,
+  // so that its corners stay on the crease, M_H0 keeps its points on it and the hierarchy keeps
+  // it infinitely sharp, resampled from its path. No region is clipped: only borders the
+  // clustering already put on a crease.
+  void mark_crease_borders() {
+    if (!(opt_.crease_border_deg > 0)) return;
+    const double cos_lim = std::cos(opt_.crease_border_deg * M_PI / 180.0);
+    const std::vector<Vec3> normals = face_normals(mesh_);
+    // the corner running from input vertex a to b, or -1
+    auto corner_of = [&](int a, int b) {
+      for (int k = topo_.vertex_offsets[a]; k < topo_.vertex_offsets[a + 1]; ++k) {
+        const int c = topo_.vertex_corners[k];
+        if (internal::edge_to(mesh_, c) == b) return c;
+      }
+      return -1;
+    };
+    std::vector<std::uint8_t> candidate(arcs_.size(), 0);
+    std::vector<int> degree(positions_.size(), 0); // constraint and candidate edges at each vertex
+    for (std::size_t e = 0; e < arcs_.size(); ++e) {
+      const Arc& arc = arcs_[e];
+      if (!edge_alive_[e]) continue;
+      bool on_crease = !arc.sharp && !arc.boundary && arc.path.size() >= 2;
+      for (std::size_t k = 0; k + 1 < arc.path.size() && on_crease; ++k) {
+        int c = corner_of(arc.path[k], arc.path[k + 1]);
+        if (c < 0) c = corner_of(arc.path[k + 1], arc.path[k]);
+        const int o = c >= 0 ? topo_.opposite[c] : -1;
+        on_crease = o >= 0 && normals[c / 3].dot(normals[o / 3]) <= cos_lim;
+      }
+      candidate[e] = on_crease ? 1 : 0;
+      if (arc.sharp || arc.boundary || on_crease) ++degree[edges_[e][0]], ++degree[edges_[e][1]];
+    }
+    // a crease that ends in the open (a vertex with no other constraint or crease edge) is no
+    // line of the shape's faces: peel such ends until every crease closes or meets a constraint
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (std::size_t e = 0; e < arcs_.size(); ++e)
+        if (candidate[e] && (degree[edges_[e][0]] < 2 || degree[edges_[e][1]] < 2)) {
+          candidate[e] = 0;
+          --degree[edges_[e][0]];
+          --degree[edges_[e][1]];
+          changed = true;
+        }
+    }
+    for (std::size_t e = 0; e < arcs_.size(); ++e)
+      if (candidate[e]) {
+        arcs_[e].sharp = true;
+        ++out_.crease_borders;
+      }
+  }
+
   // Loops with no corner get min(4, length) corners spread by arc length.
   bool insert_loop_corners() {
     bool changed = false;

@@ -47,6 +47,16 @@ struct CoarseMeshOptions {
   //! into its face, where M_H0's face and diagonal points fall onto the border's middle, made 18 of
   //! the finest level's 19 flipped faces. 0 = as max_arc_bend.
   double max_feature_bend = 0.2;
+  //! A region border (not on an input boundary) whose every input edge has a dihedral angle of at
+  //! least this many degrees lies on a crease of the input: after the collapses it becomes a
+  //! constraint edge (§5), its corners tagged, kept infinitely sharp by the hierarchy and resampled
+  //! from its input path, with no --feature-angle given. Such borders must close into loops or end
+  //! on other constraint edges (open ends are peeled off: a crease that fades out in a smooth
+  //! part is no line between a part's faces). The normal clustering puts the borders of a machined part's faces on its creases; a
+  //! subdivision surface rounds such a border off by about a level edge (pipe's rims: the finest
+  //! level cut 0.016 of the diagonal off them). No region is clipped, so a crease the clustering
+  //! did not follow stays smooth. 0 = off.
+  double crease_border_deg = 60;
 };
 
 //! The coarse mesh M_B and its embedding in the input.
@@ -63,6 +73,7 @@ struct CoarseMesh {
   int natural_corners = 0;   //!< corners where >= 3 regions meet or curves end
   int inserted_corners = 0;  //!< corners added so that every face is a valid polygon
   int collapsed_edges = 0;   //!< short collinear edges collapsed
+  int crease_borders = 0;    //!< region borders on input creases made constraint edges
 };
 
 //! Builds M_B from a partition whose regions are all disks.

@@ -38,7 +38,16 @@ struct HierarchyOptions {
   int untangle_kernel_passes = 10;
   //! Ray hits farther than this many local edge lengths (mean length of the vertex's edges at the
   //! current level) are ignored; the vertex then falls back to its closest point on the input.
-  double projection_bound = 2.0;
+  //! Where a coarser level's faces cut under a rim (the bunny's ear rims, the camel's lips,
+  //! gargoyle's horns), the subdivided vertices lie two to three level edges below it; bounded by
+  //! two edges, their rays missed it and the closest points put them on the rim's flanks, so the
+  //! finest level kept cutting under the rim. The ray's hit must still face the vertex's way and
+  //! lie in its part of the domain, which keeps far hits on the right sheet. Measured on the 17
+  //! scans of ../shared/data against 2: Hausdorff distance bunny_original_holes 0.00797 -> 0.00201,
+  //! camelhead 0.00361 -> 0.00223, bunny 0.00228 -> 0.00164, armadillo 0.00358 -> 0.00294,
+  //! gargoyle_vcolor 0.00928 -> 0.00366, pipe 0.0169 -> 0.0161; the other 11 keep theirs (3, 4, 6 and
+  //! 8 gave the same or worse).
+  double projection_bound = 10.0;
   //! Coverage passes after the final projection: every input vertex farther than cover_distance
   //! (fraction of the input's bounding-box diagonal) from the finest level pulls the nearest free
   //! vertex of the level face nearest to it onto itself, when no face around that vertex folds.
