@@ -263,10 +263,11 @@ TEST_CASE("partial coverage pulls reach the tips a whole pull cannot (gargoyle)"
   dopt.base.shape_passes = 0;
   dopt.cleanup.merge_extra_corners = 0;
   const Domain domain = build_domain(input, dopt);
-  // and normal shooting bounded by two level edges, as when this was measured: with the default
-  // bound the projection itself reaches most tips
+  // and normal shooting bounded by two level edges, the finest level the only one covered, as when
+  // this was measured: with the defaults the projection and the coarser levels reach most tips
   HierarchyOptions part;
   part.projection_bound = 2.0;
+  part.cover_coarse_edges = 0;
   HierarchyOptions whole = part;
   whole.cover_partial = false;
   const Hierarchy h_whole = build_hierarchy(input, query, domain, whole);
@@ -338,10 +339,14 @@ TEST_CASE("normal shooting beyond two level edges reaches the rims a coarser lev
     const TriangleMesh input = load_mesh(qptest::shared_data(name).string()).mesh;
     const SurfaceQuery query(input);
     const Domain domain = build_domain(input, {});
-    HierarchyOptions near;
+    // the finest level the only one covered, as when this was measured (the coarser levels' coverage
+    // reaches most of these rims too)
+    HierarchyOptions far;
+    far.cover_coarse_edges = 0;
+    HierarchyOptions near = far;
     near.projection_bound = 2.0;
     const Hierarchy h_near = build_hierarchy(input, query, domain, near);
-    const Hierarchy h_far = build_hierarchy(input, query, domain);
+    const Hierarchy h_far = build_hierarchy(input, query, domain, far);
     const SurfaceDistance d_near = measure_surface_distance(input, query, h_near.finest());
     const SurfaceDistance d_far = measure_surface_distance(input, query, h_far.finest());
     // measured: Hausdorff distance 0.00797 -> 0.00201 (holes), 0.00361 -> 0.00223 (camelhead)
@@ -389,4 +394,33 @@ TEST_CASE("crease borders: pipe's rims stay sharp", "[hierarchy][shared]") {
   CHECK(d.flipped_faces == 0);
   CHECK(d_round.hausdorff > 0.01);
   check_levels_keep_topology(h, summarize_topology(input, build_topology(input)));
+}
+
+// HierarchyOptions::cover_coarse_edges: a finger longer than M_H0's edges. The levels between cover
+// it while it is an edge or two beyond them; the finest level alone would have to pull its vertices
+// many of its own edges.
+TEST_CASE("coverage on the coarser levels reaches a long protrusion's tip", "[hierarchy]") {
+  TriangleMesh finger = qptest::make_icosphere(5);
+  const Vec3 axis = Vec3(0.3, 0.5, 0.8).normalized();
+  // a smooth finger: points within 0.35 rad of the axis pushed out by up to 0.6
+  for (Vec3& p : finger.positions) {
+    const double a = std::acos(std::clamp(p.normalized().dot(axis), -1.0, 1.0));
+    if (a < 0.35) p *= 1.0 + 0.6 * std::cos(0.5 * M_PI * a / 0.35) * std::cos(0.5 * M_PI * a / 0.35);
+  }
+  const SurfaceQuery query(finger);
+  const Domain domain = qptest::sphere_cube_domain(1.0);
+  HierarchyOptions finest_only;
+  finest_only.cover_coarse_edges = 0;
+  std::vector<ResamplingLevelStats> stats;
+  const Hierarchy h_fine = build_hierarchy(finger, query, domain, finest_only);
+  const Hierarchy h_all = build_hierarchy(finger, query, domain, {}, &stats);
+  const SurfaceDistance d_fine = measure_surface_distance(finger, query, h_fine.finest());
+  const SurfaceDistance d_all = measure_surface_distance(finger, query, h_all.finest());
+  WARN("finger Hausdorff distance finest-level coverage only " << d_fine.hausdorff << ", every level " << d_all.hausdorff
+       << "; flipped " << d_fine.flipped_faces << " / " << d_all.flipped_faces);
+  CHECK(d_all.hausdorff < 0.7 * d_fine.hausdorff);
+  CHECK(d_all.flipped_faces <= d_fine.flipped_faces);
+  CHECK(stats[1].covered > 0);
+  for (const Vec3& p : h_all.finest().positions) CHECK(query.closest_point(p).distance < 1e-9);
+  check_levels_keep_topology(h_all, summarize_topology(finger, build_topology(finger)));
 }

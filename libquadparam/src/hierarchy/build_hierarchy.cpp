@@ -134,7 +134,7 @@ private:
   void apply_curves(PolyMesh& m, ResamplingLevelStats& st);
   void project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st);
   void regularize(PolyMesh& m, const PolyAdjacency& adj);
-  void cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st);
+  void cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st, double limit, int passes);
   void refine_curve_edges(const internal::CatmullClarkStep& step);
 
   const TriangleMesh& input_;
@@ -163,8 +163,8 @@ void Resampler::validate() const {
   if (!(options_.regularize_weight > 0 && options_.regularize_weight <= 1))
     throw std::invalid_argument("build_hierarchy: regularize_weight must be in (0, 1]");
   if (!(options_.projection_bound > 0)) throw std::invalid_argument("build_hierarchy: projection_bound must be > 0");
-  if (options_.cover_passes < 0 || !(options_.cover_distance >= 0))
-    throw std::invalid_argument("build_hierarchy: cover_passes and cover_distance must be >= 0");
+  if (options_.cover_passes < 0 || !(options_.cover_distance >= 0) || !(options_.cover_coarse_edges >= 0))
+    throw std::invalid_argument("build_hierarchy: cover_passes, cover_distance and cover_coarse_edges must be >= 0");
   if (b.n_faces() <= 0) throw ProcessingError("build_hierarchy: the base domain has no faces");
   if (input_.triangles.empty()) throw std::invalid_argument("build_hierarchy: the input has no triangles");
   if (b.face_offsets.empty() || b.face_offsets.front() != 0 ||
@@ -252,6 +252,19 @@ void Resampler::setup_level0() {
     ce.sb = 1;
     curve_edges_.push_back(ce);
   }
+}
+
+// Median length of the mesh's face sides (an interior edge counts twice).
+double median_edge_length(const PolyMesh& m) {
+  std::vector<double> len;
+  len.reserve(m.face_vertices.size());
+  for (int f = 0; f < m.n_faces(); ++f) {
+    const auto fv = m.face(f);
+    for (std::size_t i = 0; i < fv.size(); ++i) len.push_back((m.positions[fv[i]] - m.positions[fv[(i + 1) % fv.size()]]).norm());
+  }
+  if (len.empty()) return 0;
+  std::nth_element(len.begin(), len.begin() + len.size() / 2, len.end());
+  return len[len.size() / 2];
 }
 
 void Resampler::setup_constraints(const PolyMesh& m) {
@@ -602,8 +615,7 @@ void Resampler::regularize(PolyMesh& m, const PolyAdjacency& adj) {
 // cannot follow goes part of the way (HierarchyOptions::cover_partial) and is taken on later. Each
 // pass measures against an Embree scene of the level, built once and refitted after the moves
 // (after the first pass, only the samples still uncovered or next to a move are measured).
-void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st) {
-  const double limit = options_.cover_distance * bounding_box_diagonal(input_.positions);
+void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st, double limit, int passes) {
   std::vector<Vec3> sample_point = input_.positions, sample_normal = input_vertex_normals_;
   for (std::size_t t = 0; t < input_.triangles.size(); ++t) {
     const auto& tri = input_.triangles[t];
@@ -735,7 +747,7 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
     return crosses.load();
   };
   std::vector<char> face_dirty(n_f, 1); // faces changed by the last pass (all, at first)
-  for (int pass = 0; pass < options_.cover_passes; ++pass) {
+  for (int pass = 0; pass < passes; ++pass) {
     measure(face_dirty, pass == 0);
     std::vector<Pull> pulls(n_in + n_f);
     // input -> level
@@ -903,6 +915,16 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
       if (adj.boundary[v]) fixed_[v] = 1;
     project(m, adj, st[l + 1]);
     if (l + 1 >= options_.regularize_from_level) regularize(m, adj);
+    if (l + 2 < L && options_.cover_coarse_edges > 0) {
+      // coverage of a coarser level, against its own edge length: a protrusion the levels above
+      // cut under is reached while it is an edge or two away, not many finest-level edges
+      ResamplingLevelStats coarse_stats;
+      cover(m, adj, coarse_stats,
+            std::max(options_.cover_distance * bounding_box_diagonal(input_.positions),
+                     options_.cover_coarse_edges * median_edge_length(m)),
+            options_.cover_passes);
+      st[l + 1].covered += coarse_stats.covered;
+    }
     if (l + 2 == L) {
       // Alg. 3 step 7: the final projection puts the finest level on the input.
       ResamplingLevelStats final_stats;
@@ -912,7 +934,7 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
       st[l + 1].kept = final_stats.kept;
       st[l + 1].untangled += final_stats.untangled;
       st[l + 1].flipped_left = final_stats.flipped_left;
-      cover(m, adj, st[l + 1]);
+      cover(m, adj, st[l + 1], options_.cover_distance * bounding_box_diagonal(input_.positions), options_.cover_passes);
     }
     log_message(options_.log, LogLevel::debug,
                 "hierarchy: level " + std::to_string(l + 1) + ": " + std::to_string(m.n_faces()) + " faces, " +

@@ -46,7 +46,8 @@ struct HierarchyOptions {
   //! scans of ../shared/data against 2: Hausdorff distance bunny_original_holes 0.00797 -> 0.00201,
   //! camelhead 0.00361 -> 0.00223, bunny 0.00228 -> 0.00164, armadillo 0.00358 -> 0.00294,
   //! gargoyle_vcolor 0.00928 -> 0.00366, pipe 0.0169 -> 0.0161; the other 11 keep theirs (3, 4, 6 and
-  //! 8 gave the same or worse).
+  //! 8 gave the same or worse). Those figures are from before cover_coarse_edges; with it, 2 instead
+  //! of 10 changes armadillo (0.00146 -> 0.00232) and gargoyle (0.00408 -> 0.00437) and little else.
   double projection_bound = 10.0;
   //! Coverage passes after the final projection: every input vertex farther than cover_distance
   //! (fraction of the input's bounding-box diagonal) from the finest level pulls the nearest free
@@ -73,6 +74,20 @@ struct HierarchyOptions {
   //! gargoyle 0.0092 -> 0.0083 and bunny_original_holes 0.0077 -> 0.0075 but camelhead 0.0036 ->
   //! 0.0047 (the other 14 keep their Hausdorff distances): on, for the larger relative change.
   bool cover_partial = true;
+  //! Coverage passes on the levels between M_H0 and the finest, after their regularization, with
+  //! this fraction of the level's median edge length as the distance limit (at least
+  //! cover_distance): a protrusion that M_H0's faces cut under (armadillo's claws, a finger tip
+  //! 1.3 M_H0 edges beyond the nearest face) lies one or two edges away at level 1, and only the
+  //! levels subdivided from a level that reached it follow it; the finest level's own passes would
+  //! have to pull it ten of its edges. A smooth surface's chords stay far below a quarter of an
+  //! edge, so only such misses move. 0: off. Measured on the 17 scans of ../shared/data against
+  //! off: Hausdorff distance armadillo 0.00294 -> 0.00146, eight 0.00278 -> 0.00204, camelhead
+  //! 0.00223 -> 0.00124, bunny 0.00164 -> 0.00130, spot 0.00131 -> 0.00102, rocker_arm 0.00114 ->
+  //! 0.00083, fertility 0.00096 -> 0.00079, avocado 0.00734 -> 0.00446; worse on springer_chess
+  //! (--feature-angle 40) 0.00211 -> 0.00279, gargoyle_vcolor 0.00366 -> 0.00408, igea_large
+  //! 0.00165 -> 0.00174; self-intersecting faces fall on 9 scans (armadillo 62 -> 19, eight 11 ->
+  //! 0). 0.5 gained less, 0.125 lost more (springer 0.00299, eight 0.00253) and took twice the time.
+  double cover_coarse_edges = 0.25;
   LogCallback log;                //!< progress and per-level counts (may be empty)
 };
 
@@ -84,7 +99,7 @@ struct ResamplingLevelStats {
   int untangled = 0;       //!< moves of vertices of flipped faces to their neighbours' projected centroid
   int flipped_left = 0;    //!< faces still pointing against the input normal after the projection
   int on_curves = 0;       //!< vertices resampled from constraint curves by arc length
-  int covered = 0;         //!< finest level: vertices pulled onto uncovered input vertices
+  int covered = 0;         //!< vertices pulled onto uncovered input (finest level; levels between with cover_coarse_edges)
 };
 
 //! Builds the hierarchy over domain.base and fits it to the input surface.
@@ -109,7 +124,7 @@ struct ResamplingLevelStats {
 //! \param options see HierarchyOptions
 //! \param stats   optional per-level resampling counts (resized to options.levels)
 //! \pre options.levels in [1, 10], regularize_steps >= 0, regularize_weight in (0, 1],
-//!      projection_bound > 0, cover_passes >= 0, cover_distance >= 0; every index of domain.base and base_curves in range; each curve's
+//!      projection_bound > 0, cover_passes >= 0, cover_distance >= 0, cover_coarse_edges >= 0; every index of domain.base and base_curves in range; each curve's
 //!      ends are a sharp edge of base
 //! \throw std::invalid_argument on a violated precondition
 //! \throw ProcessingError if the base mesh is empty or OpenSubdiv rejects its topology
