@@ -181,3 +181,30 @@ TEST_CASE("pipe: coarse edges follow their region borders and do not run round t
     else CHECK(worst > 1.0);          // the case this guards against
   }
 }
+
+// CleanupOptions::sliver_fraction: the forced splits left bunny_original_holes a region of a few
+// triangles at a hole's rim (an M_B triangle with sides a fifth of an input edge), which crowded
+// the levels' vertices into a point. Merged after the forced phase, M_H0's worst quad drops from a
+// shape number of 19.6 to 3.7 and every region stays a disk.
+TEST_CASE("slivers the forced splits leave merge into a neighbour (bunny_original_holes)", "[shared][domain]") {
+  const auto path = qptest::shared_data("bunny_original_holes.obj");
+  REQUIRE(std::filesystem::exists(path));
+  const TriangleMesh mesh = load_mesh(path.string()).mesh;
+  DomainOptions off;
+  off.cleanup.sliver_fraction = 0;
+  const Domain d_off = build_domain(mesh, off);
+  const Domain d_on = build_domain(mesh);
+  CHECK(d_off.stats.cleanup_sliver_merges == 0);
+  CHECK(d_on.stats.cleanup_sliver_merges > 0);
+  CHECK(d_on.coarse.n_faces() < d_off.coarse.n_faces());
+  const QuadQuality q_off = measure_quad_quality(d_off.base), q_on = measure_quad_quality(d_on.base);
+  CHECK(q_off.shape_max > 10);
+  CHECK(q_on.shape_max < 5);
+  CHECK(q_on.shape_mean <= q_off.shape_mean);
+  // the smallest region: a fifth of an input edge across before, now no sliver
+  const int min_faces = std::max(8, static_cast<int>(mesh.triangles.size()) / 1000);
+  const std::vector<int> sizes = region_sizes(Partition{d_on.triangle_region, d_on.coarse.n_faces()});
+  CHECK(*std::min_element(sizes.begin(), sizes.end()) >= min_faces / 2);
+  const std::vector<int> sizes_off = region_sizes(Partition{d_off.triangle_region, d_off.coarse.n_faces()});
+  CHECK(*std::min_element(sizes_off.begin(), sizes_off.end()) < min_faces / 2);
+}

@@ -63,6 +63,7 @@ Segmentation segment(const TriangleMesh& mesh, const MeshTopology& topo, const C
   st.cleanup_spatial_splits = cr.spatial_splits;
   st.cleanup_splits = cr.normal_splits + cr.spatial_splits + cr.forced_splits;
   st.cleanup_merges = cr.merges;
+  st.cleanup_sliver_merges = cr.sliver_merges;
   st.cleanup_forced_splits = cr.forced_splits;
   st.accepted_failing = cr.accepted_failing;
   st.seconds_cleanup = seconds_since(t0);

@@ -336,6 +336,23 @@ CleanupResult cleanup_regions(const TriangleMesh& mesh, const MeshTopology& topo
     }
     partition = connected_pieces(topology, labels, blocked);
   }
+  // The forced splits can leave slivers of a few triangles (at a hole's rim, say), whose coarse
+  // faces crowd every level's vertices into a point: they merge into their neighbour across the
+  // longest border whatever its normal, when every region then stays a disk.
+  if (options.sliver_fraction > 0) {
+    Partition merged = partition;
+    const int sliver = std::max(2, static_cast<int>(options.sliver_fraction * min_faces));
+    const int n = merge_tiny_regions(topology, merged, sliver, normals, 180.0, blocked);
+    if (n > 0) {
+      const internal::RegionAnalysis a = internal::analyze_regions(mesh, topology, merged, blocked);
+      bool disks = true;
+      for (int r = 0; r < merged.n_regions && disks; ++r) disks = a.is_disk(r);
+      if (disks) {
+        partition = std::move(merged);
+        out.sliver_merges = n;
+      }
+    }
+  }
   if (options.merge_passing) {
     out.passing_merges = merge_passing_regions(mesh, topology, partition, raw_normals, blocked, options.shape,
                                                options.target_regions, options.merge_rounds,

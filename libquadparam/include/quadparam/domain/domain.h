@@ -30,6 +30,7 @@ struct DomainStats {
   int cleanup_normal_splits = 0;  //!< R3 failures split by normal clustering
   int cleanup_spatial_splits = 0; //!< R1/R2 failures split by spatial clustering
   int cleanup_merges = 0;       //!< tiny regions merged
+  int cleanup_sliver_merges = 0; //!< slivers merged after the forced splits (§3.3)
   int cleanup_forced_splits = 0;  //!< splits to reach R1 after the rounds
   int accepted_failing = 0;     //!< final regions accepted though failing R2 or R3
   int natural_corners = 0;      //!< corners where >= 3 regions meet (or curves end)

@@ -46,6 +46,18 @@ struct CleanupOptions {
   //! 0.00892 -> 0.00928, regular vertices 0.822 -> 0.817; no other scan of ../shared/data has more
   //! than 300 regions after the first round.
   int merge_extra_corners = 2;
+  //! After the forced splits, regions with fewer than this fraction of min_region_faces merge into
+  //! the neighbour they share the longest border with, whatever its normal, when every region then
+  //! stays a disk (else none does). The forced splits can leave slivers of a few triangles: on
+  //! bunny_original_holes a triangle face of M_B with sides a fifth of an input edge at a hole's
+  //! rim crowded 137 finest-level vertices into 3e-4 and made 5 of its 9 flipped faces. Measured
+  //! on the 17 scans of ../shared/data against 0: bunny_original_holes flipped faces 9 -> 4,
+  //! self-intersecting faces 61 -> 29, max shape number 19.6 -> 3.7; bunny max shape 3.9 -> 2.7
+  //! (self-intersecting faces 3 -> 9); gargoyle_vcolor Hausdorff distance 0.00408 -> 0.00297,
+  //! flipped faces 1 -> 0, regular vertices 0.817 -> 0.828; the other 14 keep every figure (0.25
+  //! changed the same three, gargoyle to 0.00428 with 4 flipped faces; 0.125 gave gargoyle
+  //! 0.00347). 0 = off.
+  double sliver_fraction = 0.5;
 };
 
 //! Result of cleanup_regions().
@@ -58,6 +70,7 @@ struct CleanupResult {
   int forced_splits = 0;    //!< splits after max_rounds to reach R1
   int accepted_failing = 0; //!< regions accepted although they fail R2 or R3
   int passing_merges = 0;   //!< pairs merged by merge_passing_regions()
+  int sliver_merges = 0;    //!< slivers merged after the forced splits (sliver_fraction)
 };
 
 //! Cleanup of §3.3: a region failing R3 is split by normal clustering (Alg. 1 on its normals with
