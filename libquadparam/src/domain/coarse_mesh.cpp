@@ -76,14 +76,6 @@ private:
     if (!(opt_.crease_border_deg > 0)) return;
     const double cos_lim = std::cos(opt_.crease_border_deg * M_PI / 180.0);
     const std::vector<Vec3> normals = face_normals(mesh_);
-    // the corner running from input vertex a to b, or -1
-    auto corner_of = [&](int a, int b) {
-      for (int k = topo_.vertex_offsets[a]; k < topo_.vertex_offsets[a + 1]; ++k) {
-        const int c = topo_.vertex_corners[k];
-        if (internal::edge_to(mesh_, c) == b) return c;
-      }
-      return -1;
-    };
     std::vector<std::uint8_t> candidate(arcs_.size(), 0);
     std::vector<int> degree(positions_.size(), 0); // constraint and candidate edges at each vertex
     for (std::size_t e = 0; e < arcs_.size(); ++e) {
@@ -91,8 +83,7 @@ private:
       if (!edge_alive_[e]) continue;
       bool on_crease = !arc.sharp && !arc.boundary && arc.path.size() >= 2;
       for (std::size_t k = 0; k + 1 < arc.path.size() && on_crease; ++k) {
-        int c = corner_of(arc.path[k], arc.path[k + 1]);
-        if (c < 0) c = corner_of(arc.path[k + 1], arc.path[k]);
+        const int c = internal::edge_corner(mesh_, topo_, arc.path[k], arc.path[k + 1]);
         const int o = c >= 0 ? topo_.opposite[c] : -1;
         on_crease = o >= 0 && normals[c / 3].dot(normals[o / 3]) <= cos_lim;
       }

@@ -134,7 +134,7 @@ private:
   void apply_curves(PolyMesh& m, ResamplingLevelStats& st);
   void project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st);
   void regularize(PolyMesh& m, const PolyAdjacency& adj);
-  void cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st, double limit, int passes);
+  void cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st, double limit);
   void refine_curve_edges(const internal::CatmullClarkStep& step);
 
   const TriangleMesh& input_;
@@ -153,6 +153,11 @@ private:
   std::vector<int> base_nbr_offsets_, base_nbr_;
   bool restrict_hits_ = false;
   bool hit_allowed(const PolyMesh& m, const PolyAdjacency& adj, int v, int triangle) const;
+  // cover()'s input samples (vertices, then triangle centroids), their normals and spatial order,
+  // the same at every level: built by the first cover() call
+  std::vector<Vec3> cover_points_, cover_normals_;
+  std::vector<std::uint32_t> cover_order_;
+  double cover_floor_ = 0; // options_.cover_distance as a length
 };
 
 void Resampler::validate() const {
@@ -615,15 +620,21 @@ void Resampler::regularize(PolyMesh& m, const PolyAdjacency& adj) {
 // cannot follow goes part of the way (HierarchyOptions::cover_partial) and is taken on later. Each
 // pass measures against an Embree scene of the level, built once and refitted after the moves
 // (after the first pass, only the samples still uncovered or next to a move are measured).
-void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st, double limit, int passes) {
-  std::vector<Vec3> sample_point = input_.positions, sample_normal = input_vertex_normals_;
-  for (std::size_t t = 0; t < input_.triangles.size(); ++t) {
-    const auto& tri = input_.triangles[t];
-    sample_point.push_back((input_.positions[tri[0]] + input_.positions[tri[1]] + input_.positions[tri[2]]) / 3.0);
-    sample_normal.push_back(input_face_normals_[t]);
+void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st, double limit) {
+  if (cover_points_.empty()) {
+    cover_points_ = input_.positions;
+    cover_normals_ = input_vertex_normals_;
+    for (std::size_t t = 0; t < input_.triangles.size(); ++t) {
+      const auto& tri = input_.triangles[t];
+      cover_points_.push_back((input_.positions[tri[0]] + input_.positions[tri[1]] + input_.positions[tri[2]]) / 3.0);
+      cover_normals_.push_back(input_face_normals_[t]);
+    }
+    cover_order_ = internal::spatial_order(cover_points_);
   }
+  const std::vector<Vec3>& sample_point = cover_points_;
+  const std::vector<Vec3>& sample_normal = cover_normals_;
+  const std::vector<std::uint32_t>& sample_order = cover_order_;
   const int n_in = static_cast<int>(sample_point.size());
-  const std::vector<std::uint32_t> sample_order = internal::spatial_order(sample_point);
   const int n_f = m.n_faces();
   std::vector<char> movable(m.n_vertices(), 0);
   for (int v = 0; v < m.n_vertices(); ++v) movable[v] = !fixed_[v] && !on_curve_[v] && !adj.boundary[v];
@@ -747,7 +758,7 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
     return crosses.load();
   };
   std::vector<char> face_dirty(n_f, 1); // faces changed by the last pass (all, at first)
-  for (int pass = 0; pass < passes; ++pass) {
+  for (int pass = 0; pass < options_.cover_passes; ++pass) {
     measure(face_dirty, pass == 0);
     std::vector<Pull> pulls(n_in + n_f);
     // input -> level
@@ -877,6 +888,7 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
   validate();
   input_face_normals_ = face_normals(input_);
   input_vertex_normals_ = vertex_normals(input_);
+  cover_floor_ = options_.cover_distance * bounding_box_diagonal(input_.positions);
   setup_level0();
   const int L = options_.levels;
   std::vector<ResamplingLevelStats> st(L);
@@ -918,12 +930,7 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
     if (l + 2 < L && options_.cover_coarse_edges > 0) {
       // coverage of a coarser level, against its own edge length: a protrusion the levels above
       // cut under is reached while it is an edge or two away, not many finest-level edges
-      ResamplingLevelStats coarse_stats;
-      cover(m, adj, coarse_stats,
-            std::max(options_.cover_distance * bounding_box_diagonal(input_.positions),
-                     options_.cover_coarse_edges * median_edge_length(m)),
-            options_.cover_passes);
-      st[l + 1].covered += coarse_stats.covered;
+      cover(m, adj, st[l + 1], std::max(cover_floor_, options_.cover_coarse_edges * median_edge_length(m)));
     }
     if (l + 2 == L) {
       // Alg. 3 step 7: the final projection puts the finest level on the input.
@@ -934,7 +941,7 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
       st[l + 1].kept = final_stats.kept;
       st[l + 1].untangled += final_stats.untangled;
       st[l + 1].flipped_left = final_stats.flipped_left;
-      cover(m, adj, st[l + 1], options_.cover_distance * bounding_box_diagonal(input_.positions), options_.cover_passes);
+      cover(m, adj, st[l + 1], cover_floor_);
     }
     log_message(options_.log, LogLevel::debug,
                 "hierarchy: level " + std::to_string(l + 1) + ": " + std::to_string(m.n_faces()) + " faces, " +

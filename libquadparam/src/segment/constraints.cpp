@@ -4,6 +4,7 @@
 #include "quadparam/segment/constraints.h"
 
 #include "internal/union_find.h"
+#include "segment/region_analysis.h"
 
 #include <array>
 #include <cmath>
@@ -83,13 +84,7 @@ Constraints find_constraints(const TriangleMesh& mesh, const MeshTopology& topol
     if (e[0] < 0 || e[1] < 0 || e[0] >= n_vert || e[1] >= n_vert || e[0] == e[1])
       throw InputError("feature edges", "vertex pair " + std::to_string(e[0]) + " " +
                                             std::to_string(e[1]) + " is not an edge of the mesh");
-    int found = -1;
-    for (int k = topology.vertex_offsets[e[0]]; k < topology.vertex_offsets[e[0] + 1] && found < 0; ++k) {
-      const int c = topology.vertex_corners[k];
-      const int t = c / 3, i = c % 3;
-      if (mesh.triangles[t][(i + 1) % 3] == e[1]) found = c;             // edge e0 -> e1
-      else if (mesh.triangles[t][(i + 2) % 3] == e[1]) found = 3 * t + (i + 2) % 3; // edge e1 -> e0
-    }
+    const int found = internal::edge_corner(mesh, topology, e[0], e[1]);
     if (found < 0)
       throw InputError("feature edges", "vertex pair " + std::to_string(e[0]) + " " +
                                             std::to_string(e[1]) + " is not an edge of the mesh");

@@ -2,6 +2,7 @@
 // Private: boundary structure of a partition (R1 test, corners where >= 3 regions meet with empty
 // space counted as a region, boundary loops), shared by the shape test (§6), the cleanup (§3.3) and
 // the coarse mesh extraction (§3.4).
+#include "quadparam/mesh/topology.h"
 #include "quadparam/mesh/triangle_mesh.h"
 #include "quadparam/segment/partition.h"
 
@@ -33,5 +34,17 @@ RegionAnalysis analyze_regions(const TriangleMesh& mesh, const MeshTopology& top
 //! Start vertex of corner c's edge / end vertex.
 inline int edge_from(const TriangleMesh& m, int c) { return m.triangles[c / 3][c % 3]; }
 inline int edge_to(const TriangleMesh& m, int c) { return m.triangles[c / 3][(c % 3 + 1) % 3]; }
+
+//! A corner along the input edge {a, b} (running a -> b or b -> a, the first met among a's
+//! corners), or -1 when a and b share no edge.
+inline int edge_corner(const TriangleMesh& m, const MeshTopology& topo, int a, int b) {
+  for (int k = topo.vertex_offsets[a]; k < topo.vertex_offsets[a + 1]; ++k) {
+    const int c = topo.vertex_corners[k];
+    const int t = c / 3, i = c % 3;
+    if (m.triangles[t][(i + 1) % 3] == b) return c;                  // a -> b
+    if (m.triangles[t][(i + 2) % 3] == b) return 3 * t + (i + 2) % 3; // b -> a
+  }
+  return -1;
+}
 
 } // namespace quadparam::internal
