@@ -2,6 +2,7 @@
 // outputs read back by third-party readers: the Khronos glTF validator and three.js's USDLoader (npm,
 // under Node), and for the [shared] cases the independent measures of ../shared/eval (Python).
 #include "test_common.h"
+#include "usd_layer.h"
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
@@ -82,13 +83,48 @@ void check_report_keys(const json& r) {
   CHECK(r.contains("peak_rss_mb"));
 }
 
-//! The USDZ as three.js reads it: the base mesh (variants are not composed by that reader).
+//! The USD asset (usdz or usda): three.js's USDLoader parses it (package and layer; it composes
+//! neither the base domain's reference nor the lod variants, so it sees /root/mesh without points),
+//! and the root layer composed in USD's strength order gives, with no variant, the quad domain of
+//! domain.obj and, with the default selection level{L-1}, that level's control vertices and two
+//! triangles per quad.
 void check_usdz(const fs::path& file, const json& report) {
   const json u = node_json("read_usd.mjs", file);
   INFO(u.dump().substr(0, 2000));
-  REQUIRE(u["meshes"].size() >= 1);
-  CHECK(u["meshes"][0]["triangles"].get<long long>() > 0);
-  CHECK(report["domain"]["quads"].get<int>() > 0);
+  REQUIRE(u["meshes"].size() == 1);
+  CHECK(u["meshes"][0]["name"] == "mesh");
+  std::ifstream in(file, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::vector<std::uint8_t> bytes(text.begin(), text.end());
+  std::string layer = text;
+  if (file.extension() == ".usdz") { // the root layer is the first entry, stored
+    REQUIRE(bytes.size() > 30);
+    const auto u16 = [&](std::size_t at) { return static_cast<std::size_t>(bytes[at] | (bytes[at + 1] << 8)); };
+    const std::size_t size = u16(18) | (u16(20) << 16);
+    const std::size_t data = 30 + u16(26) + u16(28);
+    REQUIRE(data + size <= bytes.size());
+    layer = layer.substr(data, size);
+  }
+  const qptest::UsdRootMesh rm = qptest::read_root_mesh(layer);
+  const int levels = report["hierarchy"]["levels"].get<int>();
+  const auto composed = qptest::compose_root_mesh(rm, "level" + std::to_string(levels - 1));
+  const long finest_quads = report["hierarchy"]["faces_per_level"][levels - 1].get<long>();
+  CHECK(qptest::usda_array_length(composed.at("faceVertexCounts")) == 2 * finest_quads);
+  CHECK(composed.at("subdivisionScheme").find("\"none\"") != std::string::npos);
+  CHECK(rm.mesh_metadata.find("string lod = \"level" + std::to_string(levels - 1) + "\"") != std::string::npos);
+  const auto base = qptest::compose_root_mesh(rm, "");
+  CHECK(qptest::usda_array_length(base.at("faceVertexCounts")) == report["domain"]["quads"].get<long>());
+  CHECK(base.at("subdivisionScheme").find("\"catmullClark\"") != std::string::npos);
+  const fs::path dir = file.parent_path();
+  const auto obj_vertices = [](const fs::path& obj) {
+    long v = 0;
+    std::ifstream in(obj);
+    for (std::string line; std::getline(in, line);) v += line.rfind("v ", 0) == 0;
+    return v;
+  };
+  CHECK(qptest::usda_array_length(base.at("points")) == obj_vertices(dir / "domain.obj"));
+  CHECK(qptest::usda_array_length(composed.at("points")) ==
+        obj_vertices(dir / ("level" + std::to_string(levels - 1) + ".obj")));
 }
 
 fs::path eval_script(const std::string& name) { return fs::path(QUADPARAM_EVAL_DIR) / name; }

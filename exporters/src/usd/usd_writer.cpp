@@ -215,8 +215,11 @@ void write_extent(UsdaText& t, int indent, const std::vector<Vec3f>& points) {
 }
 
 // The attributes of one Mesh opinion, in a fixed order.
+// `under`: the base opinions a variant composes over (nullptr for the base itself); a normals
+// attribute the base authors and the variant does not is blocked, so that it cannot pair the base's
+// normals with the variant's points.
 void write_mesh_attributes(UsdaText& t, int indent, const UsdMeshData& m, bool subdivision, bool clear_creases,
-                           const std::string& material) {
+                           const std::string& material, const UsdMeshData* under) {
   if (subdivision) {
     if (!m.corner_indices.empty()) {
       t.int_array(indent, "int[] cornerIndices", m.corner_indices);
@@ -248,6 +251,18 @@ void write_mesh_attributes(UsdaText& t, int indent, const UsdMeshData& m, bool s
     } else {
       t.tuple_array(indent, "normal3f[] primvars:normals", m.normals, 3, "faceVarying");
       t.int_array(indent, "int[] primvars:normals:indices", m.normal_indices);
+    }
+  }
+  if (under != nullptr && !under->normals.empty()) {
+    const bool base_face_varying = !under->normal_indices.empty();
+    const bool face_varying = !m.normal_indices.empty();
+    if (m.normals.empty() || base_face_varying != face_varying) {
+      if (base_face_varying) {
+        t.line(indent, "normal3f[] primvars:normals = None");
+        t.line(indent, "int[] primvars:normals:indices = None");
+      } else {
+        t.line(indent, "normal3f[] normals = None");
+      }
     }
   }
   t.line(indent, "uniform token orientation = \"rightHanded\"");
@@ -338,8 +353,16 @@ std::string make_usda(const AssetContent& content) {
   t.line(1, "upAxis = \"Y\"");
   t.line(0, ")");
   t.line(0, "");
+  // Composition (LIVRPS): a prim's local opinions are stronger than its variants', so opinions the
+  // lod variants must override cannot be authored on /root/mesh itself. The base domain lives in
+  // the class prim /base_domain, which /root references (an internal reference, weaker than the
+  // variant set authored on /root/mesh): with no variant selected /root/mesh composes to the base
+  // domain, with level{k} selected the variant's points, topology, st, creases, normals and
+  // binding win. The base's binding targets /base_domain/materials/base, inside the referenced
+  // prim, so the reference maps it to /root/materials/base.
   t.line(0, "def Xform \"root\" (");
   t.line(1, "kind = \"component\"");
+  t.line(1, "prepend references = </base_domain>");
   t.line(0, ")");
   t.line(0, "{");
   t.line(1, "def Mesh \"mesh\" (");
@@ -350,12 +373,12 @@ std::string make_usda(const AssetContent& content) {
   t.line(2, "prepend variantSets = \"lod\"");
   t.line(1, ")");
   t.line(1, "{");
-  write_mesh_attributes(t, 2, base, has_base, false, "/root/materials/base");
   t.line(2, "variantSet \"lod\" = {");
   for (int k = 0; k < L; ++k) {
     const UsdMeshData level = level_mesh_data(content.levels[k], content.up_axis);
     t.line(3, "\"level" + std::to_string(k) + "\" {");
-    write_mesh_attributes(t, 4, level, false, base_has_creases, "/root/materials/level" + std::to_string(k));
+    write_mesh_attributes(t, 4, level, false, base_has_creases, "/root/materials/level" + std::to_string(k),
+                          &base);
     t.line(3, "}");
   }
   t.line(2, "}");
@@ -368,6 +391,16 @@ std::string make_usda(const AssetContent& content) {
     t.line(2, "");
     write_material(t, 2, content, "level" + std::to_string(k), k);
   }
+  t.line(1, "}");
+  t.line(0, "}");
+  t.line(0, "");
+  t.line(0, "class \"base_domain\" (");
+  t.line(1, "doc = \"The quad base domain of /root/mesh, referenced by /root so that the lod variants override it\"");
+  t.line(0, ")");
+  t.line(0, "{");
+  t.line(1, "over \"mesh\"");
+  t.line(1, "{");
+  write_mesh_attributes(t, 2, base, has_base, false, "/base_domain/materials/base", nullptr);
   t.line(1, "}");
   t.line(0, "}");
   return std::move(t.str());

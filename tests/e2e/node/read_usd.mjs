@@ -1,6 +1,6 @@
 // Reads .usda / .usdz files with three.js's USDLoader (written apart from quadparam) and prints one
 // JSON line per file: {file, meshes: [{name, positions, indices, triangles, attributes, material,
-// textures}]}. Node has no DOM, so image decoding is stubbed: textures are counted, not decoded.
+// textures}]} (positions 0 for a mesh without points). Node has no DOM, so image decoding is stubbed: textures are counted, not decoded.
 // Usage: node read_usd.mjs NODE_DIR FILE...   (NODE_DIR holds node_modules/three)
 import fs from 'fs';
 import path from 'path';
@@ -29,7 +29,7 @@ for (const file of files) {
   group.traverse(o => {
     if (!o.isMesh) return;
     const g = o.geometry;
-    const positions = g.attributes.position.count;
+    const positions = g.attributes.position ? g.attributes.position.count : 0;
     const indices = g.index ? g.index.count : 0;
     const material = Array.isArray(o.material) ? o.material[0] : o.material;
     meshes.push({ name: o.name, positions, indices, triangles: (indices || positions) / 3,

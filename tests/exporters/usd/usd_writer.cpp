@@ -1,11 +1,13 @@
 // Tests of the USD writer: usdz zip structure (stored, 64-byte aligned, root layer first, CRC-32),
-// the layer read by three.js's USDLoader under Node, and a structural check of the layer text
-// (stage metadata, catmullClark base with creases, one lod variant per level with points,
-// topology, st and its material binding, UsdPreviewSurface materials).
+// the package and layer parsed by three.js's USDLoader under Node, and a structural check of the
+// layer text (stage metadata, catmullClark base domain with creases behind /root's reference, one
+// lod variant per level with points, topology, st and its material binding composed over it in
+// USD's strength order, UsdPreviewSurface materials).
 #include "quadparam/export/usd_writer.h"
 
 #include "../gltf/asset_fixture.h"
 #include "test_common.h"
+#include "usd_layer.h"
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
@@ -100,19 +102,6 @@ std::vector<ZipFile> check_usdz(const std::vector<std::uint8_t>& z) {
   }
   CHECK(at == eocd);
   return files;
-}
-
-// The text of `"name" { ... }` / `def X "name" ... { ... }` starting at the first '{' after `from`.
-std::string braced_block(const std::string& text, std::size_t from) {
-  const std::size_t open = text.find('{', from);
-  REQUIRE(open != std::string::npos);
-  int depth = 0;
-  for (std::size_t i = open; i < text.size(); ++i) {
-    if (text[i] == '{') ++depth;
-    else if (text[i] == '}' && --depth == 0) return text.substr(open + 1, i - open - 1);
-  }
-  FAIL("unbalanced braces");
-  return {};
 }
 
 // Number of elements of `decl = [ ... ]` in `block` (tuples counted as one element); -1 when absent.
@@ -211,29 +200,48 @@ TEST_CASE("USD layer: stage metadata, catmullClark base domain, lod variants, ma
   CHECK(header.find("upAxis = \"Y\"") != std::string::npos);
   CHECK(header.find("metersPerUnit = 0.001\n") != std::string::npos);
 
-  // /root Xform with the Mesh "mesh".
+  // /root Xform with the Mesh "mesh" and its lod variant set; the base domain in the class prim
+  // /base_domain that /root references.
   const std::size_t root_at = layer.find("def Xform \"root\"");
   REQUIRE(root_at != std::string::npos);
-  const std::string root = braced_block(layer, root_at);
+  const std::string root = qptest::usda_block(layer, root_at);
+  const qptest::UsdRootMesh rm = qptest::read_root_mesh(layer);
+  CHECK(rm.root_metadata.find("prepend references = </base_domain>") != std::string::npos);
+  CHECK(rm.mesh_metadata.find("string lod = \"level" + std::to_string(L - 1) + "\"") != std::string::npos);
+  CHECK(rm.mesh_metadata.find("prepend variantSets = \"lod\"") != std::string::npos);
   const std::size_t mesh_at = root.find("def Mesh \"mesh\"");
   REQUIRE(mesh_at != std::string::npos);
-  // Prim metadata in ( ... ) (which holds the `variants = { ... }` dictionary), then the body.
-  const std::size_t meta_open = root.find('(', mesh_at);
-  REQUIRE(meta_open != std::string::npos);
-  std::size_t meta_close = meta_open;
-  for (int depth = 0; meta_close < root.size(); ++meta_close) {
-    if (root[meta_close] == '(') ++depth;
-    else if (root[meta_close] == ')' && --depth == 0) break;
-  }
-  REQUIRE(meta_close < root.size());
-  const std::string mesh_meta = root.substr(meta_open, meta_close - meta_open);
-  CHECK(mesh_meta.find("string lod = \"level" + std::to_string(L - 1) + "\"") != std::string::npos);
-  CHECK(mesh_meta.find("prepend variantSets = \"lod\"") != std::string::npos);
-  const std::string mesh = braced_block(root, meta_close);
+  const std::string mesh = qptest::usda_block(root, root.find(rm.mesh_metadata, mesh_at) + rm.mesh_metadata.size());
   const std::size_t vset_at = mesh.find("variantSet \"lod\" = {");
   REQUIRE(vset_at != std::string::npos);
-  const std::string base = mesh.substr(0, vset_at); // the prim's own opinions
-  const std::string variants = braced_block(mesh, vset_at);
+  const std::string variants = qptest::usda_block(mesh, vset_at);
+  const std::size_t class_at = layer.find("\nclass \"base_domain\"");
+  REQUIRE(class_at != std::string::npos);
+  const std::string cls = qptest::usda_block(layer, class_at);
+  const std::string base = qptest::usda_block(cls, cls.find("over \"mesh\"")); // the base domain's opinions
+
+  // Composition (LIVRPS): /root/mesh authors no property itself (its local opinions would beat
+  // every variant); with level k selected, the variant's opinions cover every property of the base
+  // but the two subdivision-only tokens, which subdivisionScheme "none" ignores; with none selected,
+  // the mesh is the base domain.
+  CHECK(rm.local.empty());
+  CHECK(rm.lod.size() == static_cast<std::size_t>(L));
+  CHECK(qptest::compose_root_mesh(rm, "") == rm.base);
+  for (int k = 0; k < L; ++k) {
+    const std::string sel = "level" + std::to_string(k);
+    const auto composed = qptest::compose_root_mesh(rm, sel);
+    for (const auto& [name, value] : composed) {
+      INFO(sel << ": " << name);
+      if (name == "faceVaryingLinearInterpolation" || name == "interpolateBoundary") continue;
+      CHECK(rm.lod.at(sel).count(name) == 1);
+    }
+    CHECK(composed.at("subdivisionScheme").find("\"none\"") != std::string::npos);
+    CHECK(qptest::usda_array_length(composed.at("points")) == qptest::usda_array_length(rm.lod.at(sel).at("points")));
+  }
+  CHECK(rm.base.at("subdivisionScheme").find("\"catmullClark\"") != std::string::npos);
+  // The base's binding targets a path inside the referenced prim (mapped to /root/materials/base);
+  // a target outside it would be dropped by the reference.
+  CHECK(rm.base.at("material:binding").find("</base_domain/materials/base>") != std::string::npos);
 
   // Base: the quad domain as a catmullClark surface with creases and corners.
   const PolyMesh& b = content.base;
@@ -250,7 +258,6 @@ TEST_CASE("USD layer: stage metadata, catmullClark base domain, lod variants, ma
   CHECK(numbers(base, "float[] cornerSharpnesses") == std::vector<double>(b.sharp_vertices.size(), 10.0));
   CHECK(array_length(base, "int[] primvars:st:indices") == static_cast<long>(b.face_vertices.size()));
   CHECK(base.find("texCoord2f[] primvars:st = [") != std::string::npos);
-  CHECK(base.find("rel material:binding = </root/materials/base>") != std::string::npos);
   // Points are Y-up in input units (metersPerUnit carries the scale).
   const auto pts = numbers(base, "point3f[] points");
   REQUIRE(pts.size() == 3 * static_cast<std::size_t>(b.n_vertices()));
@@ -275,7 +282,7 @@ TEST_CASE("USD layer: stage metadata, catmullClark base domain, lod variants, ma
     const std::string name = "\"level" + std::to_string(k) + "\" {";
     const std::size_t at = variants.find(name);
     REQUIRE(at != std::string::npos);
-    const std::string v = braced_block(variants, at);
+    const std::string v = qptest::usda_block(variants, at);
     const LevelMesh& lm = content.levels[k];
     const int n_points = *std::max_element(lm.vertex_source.begin(), lm.vertex_source.end()) + 1;
     CHECK(array_length(v, "point3f[] points") == n_points);
@@ -297,23 +304,23 @@ TEST_CASE("USD layer: stage metadata, catmullClark base domain, lod variants, ma
   // Materials: UsdPreviewSurface + UsdUVTexture + UsdPrimvarReader_float2.
   const std::size_t mats_at = root.find("def Scope \"materials\"");
   REQUIRE(mats_at != std::string::npos);
-  const std::string mats = braced_block(root, mats_at);
+  const std::string mats = qptest::usda_block(root, mats_at);
   for (int k = 0; k < L; ++k) {
     const std::size_t at = mats.find("def Material \"level" + std::to_string(k) + "\"");
     REQUIRE(at != std::string::npos);
-    const std::string m = braced_block(mats, at);
+    const std::string m = qptest::usda_block(mats, at);
     CHECK(count_of(m, "info:id = \"UsdPreviewSurface\"") == 1);
     CHECK(count_of(m, "info:id = \"UsdUVTexture\"") == 2);
     CHECK(count_of(m, "info:id = \"UsdPrimvarReader_float2\"") == 1);
     CHECK(m.find("asset inputs:file = @./textures/atlas_color.png@") != std::string::npos);
     const std::size_t nt = m.find("def Shader \"normal_texture\"");
     REQUIRE(nt != std::string::npos);
-    const std::string normal = braced_block(m, nt);
+    const std::string normal = qptest::usda_block(m, nt);
     CHECK(normal.find("@./textures/atlas_normal_level" + std::to_string(k) + ".png@") != std::string::npos);
     CHECK(normal.find("float4 inputs:scale = (2, 2, 2, 1)") != std::string::npos);
     CHECK(normal.find("float4 inputs:bias = (-1, -1, -1, 0)") != std::string::npos);
     CHECK(normal.find("token inputs:sourceColorSpace = \"raw\"") != std::string::npos);
-    const std::string color = braced_block(m, m.find("def Shader \"color_texture\""));
+    const std::string color = qptest::usda_block(m, m.find("def Shader \"color_texture\""));
     CHECK(color.find("token inputs:sourceColorSpace = \"sRGB\"") != std::string::npos);
     CHECK(m.find("normal3f inputs:normal.connect = </root/materials/level" + std::to_string(k) +
                  "/normal_texture.outputs:rgb>") != std::string::npos);
@@ -329,7 +336,12 @@ TEST_CASE("USD layer: stage metadata, catmullClark base domain, lod variants, ma
   }
 }
 
-TEST_CASE("three.js USDLoader reads asset.usdz and asset.usda: the base mesh with its counts", "[usd]") {
+// three.js's USDLoader unzips the package and parses the layer, but composes neither an internal
+// reference (it resolves only asset-path references to files in the package) nor a prim's own variant
+// set (only variants on ancestors), so it sees /root/mesh without points: the composed counts are
+// checked by the structural test above. This test fails when three.js starts reading the geometry,
+// which would make it the third-party check of those counts.
+TEST_CASE("three.js USDLoader parses asset.usdz and asset.usda: one Mesh prim, no composed geometry", "[usd]") {
   const AssetContent content = qptest::make_test_asset({});
   const fs::path dir = qptest::temp_dir("usd_three");
   UsdOptions options;
@@ -338,8 +350,6 @@ TEST_CASE("three.js USDLoader reads asset.usdz and asset.usda: the base mesh wit
   std::istringstream lines(qptest::run_node_script(
       "read_usd.mjs", (dir / "asset.usdz").string() + " " + (dir / "asset.usda").string()));
   int files = 0;
-  std::size_t base_triangles = 0;
-  for (int f = 0; f < content.base.n_faces(); ++f) base_triangles += content.base.face_size(f) - 2;
   for (std::string line; std::getline(lines, line);) {
     if (line.empty()) continue;
     ++files;
@@ -348,14 +358,7 @@ TEST_CASE("three.js USDLoader reads asset.usdz and asset.usda: the base mesh wit
     REQUIRE(r["meshes"].size() == 1);
     const Json& m = r["meshes"][0];
     CHECK(m["name"] == "mesh");
-    // three triangulates the quads and expands face-varying data per corner.
-    CHECK(m["triangles"].get<std::size_t>() == base_triangles);
-    const std::size_t positions = m["positions"];
-    CHECK((positions == 3 * base_triangles || positions == static_cast<std::size_t>(content.base.n_vertices())));
-    const auto attrs = m["attributes"].get<std::vector<std::string>>();
-    CHECK(std::count(attrs.begin(), attrs.end(), "uv") == 1);
-    CHECK(m["material"] == "MeshPhysicalMaterial");
-    CHECK(std::count(m["textures"].begin(), m["textures"].end(), "map") == 1);
+    CHECK(m["positions"].get<std::size_t>() == 0);
   }
   CHECK(files == 2);
 }
@@ -382,7 +385,7 @@ TEST_CASE("USD layer: long arrays (formatted in parallel chunks) read back exact
   const std::string name = "\"level" + std::to_string(o.levels - 1) + "\" {";
   const std::size_t at = layer.find(name);
   REQUIRE(at != std::string::npos);
-  const std::string v = braced_block(layer, at);
+  const std::string v = qptest::usda_block(layer, at);
   const int n_points = *std::max_element(lm.vertex_source.begin(), lm.vertex_source.end()) + 1;
   REQUIRE(n_points > 3 * 16384);
   std::vector<Vec3f> expected(n_points, Vec3f::Zero());

@@ -4,27 +4,34 @@
 //! layers and an uncompressed, 64-byte aligned zip following the USD and usdz specifications.
 //!
 //! Layer layout (DESIGN.md "USD layout"): `defaultPrim = "root"`, `upAxis = "Y"`,
-//! `metersPerUnit = AssetContent::unit_scale`; `/root` is an Xform; `/root/mesh` is a Mesh whose own
-//! attributes are the quad base domain with `subdivisionScheme = "catmullClark"`
-//! (`interpolateBoundary = "edgeOnly"`, `faceVaryingLinearInterpolation = "all"`, as the library's
-//! OpenSubdiv adapter), its sharp edges as creases and sharp vertices as corners (sharpness 10 =
-//! infinitely sharp), face-varying indexed `primvars:st` and a binding to the colour-only material
-//! `/root/materials/base`. A variant set `lod` on that prim has one variant `level{k}` per level
-//! overriding points, faceVertexCounts / faceVertexIndices (the level's triangles, control vertices
-//! welded through vertex_source), normals, `primvars:st` (face-varying, indexed),
-//! `subdivisionScheme = "none"`, empty creases / corners and a binding to `/root/materials/level{k}`;
-//! the default selection is `level{L-1}`. Materials are UsdPreviewSurface networks reading the atlas
-//! through UsdUVTexture (colour: sourceColorSpace "sRGB"; normal maps: "raw", scale (2,2,2,1),
-//! bias (-1,-1,-1,0)) and a UsdPrimvarReader_float2 for `st`. Texture paths are
-//! `textures/<DESIGN.md name>` relative to the layer, in asset.usda and inside asset.usdz.
+//! `metersPerUnit = AssetContent::unit_scale`; `/root` is an Xform; `/root/mesh` is a Mesh whose
+//! attributes, with no variant selected, are the quad base domain with
+//! `subdivisionScheme = "catmullClark"` (`interpolateBoundary = "edgeOnly"`,
+//! `faceVaryingLinearInterpolation = "all"`, as the library's OpenSubdiv adapter), its sharp edges
+//! as creases and sharp vertices as corners (sharpness 10 = infinitely sharp), face-varying indexed
+//! `primvars:st` and a binding to the colour-only material `/root/materials/base`. A variant set
+//! `lod` on that prim has one variant `level{k}` per level overriding points, faceVertexCounts /
+//! faceVertexIndices (the level's triangles, control vertices welded through vertex_source),
+//! normals, `primvars:st` (face-varying, indexed), `subdivisionScheme = "none"`, empty creases /
+//! corners and the binding (to `/root/materials/level{k}`); the default selection is `level{L-1}`.
+//! Materials are UsdPreviewSurface networks reading the atlas through UsdUVTexture (colour:
+//! sourceColorSpace "sRGB"; normal maps: "raw", scale (2,2,2,1), bias (-1,-1,-1,0)) and a
+//! UsdPrimvarReader_float2 for `st`. Texture paths are `textures/<DESIGN.md name>` relative to the
+//! layer, in asset.usda and inside asset.usdz.
+//!
+//! Composition: in USD's strength order (LIVRPS) a prim's local opinions are stronger than its
+//! variants', so the base domain is not authored on /root/mesh itself (the variants could not
+//! override it): it is `over "mesh"` inside the class prim `/base_domain`, which `/root` references
+//! (an internal reference, weaker than the variant set). A composing reader therefore sees level k
+//! when `lod = level{k}` is selected and the subdivision base domain when no variant is selected.
+//! The base's binding targets `/base_domain/materials/base`, inside the referenced prim, which the
+//! reference maps to `/root/materials/base` (a target outside the referenced prim would be dropped).
+//! A variant that does not author the base's kind of normals blocks it (`= None`).
+//! Readers that compose neither references nor a prim's own variants (three.js's USDLoader) see
+//! /root/mesh without geometry.
 //!
 //! Frames: points are the input's model units rotated to Y-up (not scaled: metersPerUnit carries the
 //! unit); `st` = (u, 1 - v) of the glTF-convention atlas UVs (USD's t axis points up the image).
-//!
-//! Note on composition: in USD's strength order a prim's local opinions are stronger than its
-//! variants' (LIVRPS), so a composing USD reader keeps the base domain's locally authored
-//! attributes whatever variant is selected; the variants contribute only what the base does not
-//! author. Readers that ignore variants (and three.js's USDLoader) see the base mesh.
 //!
 //! Output bytes depend only on the content and options.
 

@@ -1,0 +1,144 @@
+#pragma once
+// Test-side reading of the usda layers quadparam writes (DESIGN.md "USD layout"), independent of the
+// writer: braced blocks, the attribute / relationship opinions of one prim body, and the composed
+// opinions of /root/mesh for a `lod` variant selection under USD's strength order (LIVRPS: the
+// prim's local opinions, then the selected variant's, then the base domain's, which come through
+// /root's internal reference to the class prim /base_domain). No USD library is available on
+// Debian 12, so this reads only the constructs the layout uses.
+#include <catch2/catch.hpp>
+
+#include <cstddef>
+#include <map>
+#include <regex>
+#include <string>
+
+namespace qptest {
+
+//! The text between the first '{' at or after `from` and its matching '}'.
+inline std::string usda_block(const std::string& text, std::size_t from) {
+  const std::size_t open = text.find('{', from);
+  REQUIRE(open != std::string::npos);
+  int depth = 0;
+  for (std::size_t i = open; i < text.size(); ++i) {
+    if (text[i] == '{') ++depth;
+    else if (text[i] == '}' && --depth == 0) return text.substr(open + 1, i - open - 1);
+  }
+  FAIL("unbalanced braces");
+  return {};
+}
+
+//! The text between the first '(' at or after `from` and its matching ')' (a prim's metadata).
+inline std::string usda_metadata(const std::string& text, std::size_t from) {
+  const std::size_t open = text.find('(', from);
+  REQUIRE(open != std::string::npos);
+  int depth = 0;
+  for (std::size_t i = open; i < text.size(); ++i) {
+    if (text[i] == '(') ++depth;
+    else if (text[i] == ')' && --depth == 0) return text.substr(open + 1, i - open - 1);
+  }
+  FAIL("unbalanced parentheses");
+  return {};
+}
+
+//! Attribute and relationship opinions at the top level of a prim body: property name -> the text
+//! after '=' (value and any trailing metadata). Nested prims and variant sets are not entered.
+inline std::map<std::string, std::string> usda_opinions(const std::string& body) {
+  static const std::regex head(R"(^\s*(?:uniform\s+|custom\s+)*(rel|[A-Za-z0-9_]+(?:\[\])?)\s+([A-Za-z0-9_:]+)\s*=)");
+  std::map<std::string, std::string> out;
+  std::size_t i = 0;
+  while (i < body.size()) {
+    const std::size_t start = i;
+    int depth = 0;
+    for (; i < body.size(); ++i) {
+      const char c = body[i];
+      if (c == '(' || c == '[' || c == '{') ++depth;
+      else if (c == ')' || c == ']' || c == '}') --depth;
+      else if (c == '\n' && depth == 0) break;
+    }
+    const std::string statement = body.substr(start, i - start);
+    ++i;
+    // Match the declaration on its first characters only: values run to megabytes.
+    const std::string first = statement.substr(0, std::min<std::size_t>(statement.size(), 160));
+    std::smatch m;
+    if (std::regex_search(first, m, head)) out[m[2]] = statement.substr(static_cast<std::size_t>(m.length(0)));
+  }
+  return out;
+}
+
+//! Number of top-level elements of an array value `[a, (b, c), ...]` (tuples count once); -1 when
+//! the value is not an array, 0 for `[]`.
+inline long usda_array_length(const std::string& value) {
+  const std::size_t open = value.find('[');
+  if (open == std::string::npos || value.find_first_not_of(" ") != open) return -1;
+  long count = 0;
+  int depth = 0;
+  bool any = false;
+  for (std::size_t i = open; i < value.size(); ++i) {
+    const char c = value[i];
+    if (c == '[' || c == '(') ++depth;
+    else if (c == ']' || c == ')') {
+      if (--depth == 0) break;
+    } else if (c == ',' && depth == 1) ++count;
+    else if (depth >= 1 && c != ' ' && c != '\n') any = true;
+  }
+  return any ? count + 1 : 0;
+}
+
+//! The prim opinions of quadparam's layer that compose /root/mesh.
+struct UsdRootMesh {
+  std::string root_metadata;                                      //!< /root's ( ... )
+  std::string mesh_metadata;                                      //!< /root/mesh's ( ... )
+  std::map<std::string, std::string> local;                       //!< authored on /root/mesh itself
+  std::map<std::string, std::map<std::string, std::string>> lod;  //!< variant name -> opinions
+  std::map<std::string, std::string> base;                        //!< /base_domain/mesh (referenced)
+};
+
+inline UsdRootMesh read_root_mesh(const std::string& layer) {
+  UsdRootMesh r;
+  const std::size_t root_at = layer.find("def Xform \"root\"");
+  REQUIRE(root_at != std::string::npos);
+  r.root_metadata = usda_metadata(layer, root_at);
+  const std::string root = usda_block(layer, layer.find(r.root_metadata, root_at) + r.root_metadata.size());
+  const std::size_t mesh_at = root.find("def Mesh \"mesh\"");
+  REQUIRE(mesh_at != std::string::npos);
+  r.mesh_metadata = usda_metadata(root, mesh_at);
+  const std::string mesh = usda_block(root, root.find(r.mesh_metadata, mesh_at) + r.mesh_metadata.size());
+  r.local = usda_opinions(mesh);
+  const std::size_t vset_at = mesh.find("variantSet \"lod\" = {");
+  REQUIRE(vset_at != std::string::npos);
+  const std::string variants = usda_block(mesh, vset_at);
+  static const std::regex variant_head("\"(level[0-9]+)\" \\{");
+  std::size_t at = 0;
+  while ((at = variants.find("\"level", at)) != std::string::npos) {
+    const std::string head = variants.substr(at, 32);
+    std::smatch m;
+    REQUIRE(std::regex_search(head, m, variant_head));
+    REQUIRE(m.position(0) == 0);
+    const std::size_t open = variants.find('{', at);
+    const std::string body = usda_block(variants, at);
+    r.lod[m[1]] = usda_opinions(body);
+    at = open + body.size() + 2;
+  }
+  const std::size_t class_at = layer.find("\nclass \"base_domain\"");
+  REQUIRE(class_at != std::string::npos);
+  const std::string cls = usda_block(layer, class_at);
+  const std::size_t over_at = cls.find("over \"mesh\"");
+  REQUIRE(over_at != std::string::npos);
+  r.base = usda_opinions(usda_block(cls, over_at));
+  return r;
+}
+
+//! /root/mesh's composed opinions with `lod = selection` ("" = no variant): local over the
+//! variant over the referenced base domain.
+inline std::map<std::string, std::string> compose_root_mesh(const UsdRootMesh& r, const std::string& selection) {
+  REQUIRE(r.root_metadata.find("prepend references = </base_domain>") != std::string::npos);
+  std::map<std::string, std::string> out = r.base;
+  if (!selection.empty()) {
+    REQUIRE(r.lod.count(selection) == 1);
+    for (const auto& [k, v] : r.lod.at(selection)) out[k] = v;
+  }
+  for (const auto& [k, v] : r.local) out[k] = v;
+  return out;
+}
+
+} // namespace qptest
