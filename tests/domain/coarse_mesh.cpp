@@ -207,3 +207,52 @@ TEST_CASE("a feature curve bowing into its face gets a corner, whatever its inpu
   // the same border without its crease is no feature curve: kept whole
   CHECK_FALSE(on_arc_middle(extract_coarse_mesh(m, topo, p, {})));
 }
+
+TEST_CASE("a constraint curve ending between two regions loses its last stretch, not a two-face corner", "[domain]") {
+  // flat grid 8x8 on the unit square, A = the cells i < 4, B = the rest: their border is x = 0.5
+  // from the bottom boundary to the top one. A feature curve of four edges runs up that border
+  // from (0.5, 0) and ends at (0.5, 0.5), where only A and B meet.
+  const TriangleMesh grid = qptest::make_grid(8, 8);
+  const MeshTopology topo = build_topology(grid);
+  std::vector<int> labels(grid.triangles.size());
+  for (std::size_t t = 0; t < labels.size(); ++t) labels[t] = static_cast<int>((t / 2) % 8) < 4 ? 0 : 1;
+  const Partition p = connected_pieces(topo, labels);
+  REQUIRE(p.n_regions == 2);
+  ConstraintOptions co;
+  auto vid = [](int i, int j) { return j * 9 + i; };
+  for (int j = 0; j < 4; ++j) co.feature_edges.push_back({vid(4, j), vid(4, j + 1)});
+  const Constraints cons = find_constraints(grid, topo, co);
+  REQUIRE(cons.explicit_edges == 4);
+  const int end = vid(4, 4);
+  auto faces_at = [](const CoarseMesh& cm, int input_vertex) {
+    int v = -1;
+    for (int i = 0; i < cm.mesh.n_vertices(); ++i)
+      if (cm.vertex_input[i] == input_vertex) v = i;
+    int n = 0;
+    for (int f = 0; v >= 0 && f < cm.mesh.n_faces(); ++f)
+      for (int k = 0; k < cm.mesh.face_size(f); ++k) n += cm.mesh.face(f)[k] == v ? 1 : 0;
+    return v < 0 ? -1 : n;
+  };
+  auto interior_sharp = [](const CoarseMesh& cm) {
+    int n = 0;
+    for (std::size_t e = 0; e < cm.edges.size(); ++e) {
+      const Vec3 a = cm.mesh.positions[cm.edges[e][0]], b = cm.mesh.positions[cm.edges[e][1]];
+      n += cm.edge_sharp[e] && std::abs(a.x() - 0.5) < 1e-12 && std::abs(b.x() - 0.5) < 1e-12 ? 1 : 0;
+    }
+    return n;
+  };
+  CoarseMeshOptions off;
+  off.retract_dangling_curves = false;
+  const CoarseMesh before = extract_coarse_mesh(grid, topo, p, cons.corner_constrained, off);
+  CHECK(faces_at(before, end) == 2); // the free end: a corner of both faces, a straight angle in each
+  CHECK(interior_sharp(before) == 1);
+  CHECK(before.retracted_curve_edges == 0);
+  const CoarseMesh after = extract_coarse_mesh(grid, topo, p, cons.corner_constrained);
+  CHECK(after.retracted_curve_edges == 4);
+  CHECK(faces_at(after, end) == -1);
+  CHECK(interior_sharp(after) == 0);
+  for (int f = 0; f < after.mesh.n_faces(); ++f) CHECK(after.mesh.face_size(f) == 4);
+  const auto t = qptest::poly_topology(after.mesh);
+  CHECK(t.manifold);
+  CHECK(t.euler() == 1);
+}

@@ -29,6 +29,7 @@ json domain_block(const quadparam::Domain& domain) {
                  {"cleanup_splits", st.cleanup_splits},
                  {"collapsed_edges", st.collapsed_edges},
                  {"crease_borders", st.crease_borders},
+                 {"retracted_curve_edges", st.retracted_curve_edges},
                  {"triangles_after_quadrangulation", st.triangles_after_quadrangulation}};
   return j;
 }

@@ -150,6 +150,7 @@ Domain build_domain(const TriangleMesh& input, const SurfaceQuery& surface, cons
   st.inserted_corners = coarse.inserted_corners;
   st.collapsed_edges = coarse.collapsed_edges;
   st.crease_borders = coarse.crease_borders;
+  st.retracted_curve_edges = coarse.retracted_curve_edges;
   st.coarse_faces = coarse.mesh.n_faces();
   st.coarse_vertices = coarse.mesh.n_vertices();
   st.seconds_coarse = seconds_since(t0);

@@ -42,6 +42,8 @@ public:
 
   CoarseMesh run() {
     a_ = internal::analyze_regions(mesh_, topo_, part_, constrained_);
+    if (opt_.retract_dangling_curves && !constrained_.empty() && retract_dangling_curves())
+      a_ = internal::analyze_regions(mesh_, topo_, part_, constrained_);
     for (int r = 0; r < part_.n_regions; ++r)
       if (!a_.is_disk(r))
         throw ProcessingError("domain: region " + std::to_string(r) + " is not a disk; coarse mesh impossible");
@@ -67,6 +69,53 @@ public:
   }
 
 private:
+  // §5: a constraint curve that ends where only two regions meet (a feature that fades out along a
+  // region border) would need an M_B corner there with two faces: a straight angle in both, which
+  // the quadrangulation turns into quads that fold. Its last stretch, from that end back to the
+  // curve's previous corner (three or more regions, or a branching of curves), is dropped from the
+  // constraints instead; it stays a region border. (Continuing the curve along the border to the
+  // next corner was tried: smooth borders are jagged, and a sharp jagged border folded more.)
+  // The constraints become this Extractor's own copy. Returns whether any edge was dropped.
+  bool retract_dangling_curves() {
+    const std::vector<std::uint8_t> natural = internal::analyze_regions(mesh_, topo_, part_, {}).corner;
+    std::vector<int> degree(mesh_.positions.size(), 0);
+    for (int c = 0; c < static_cast<int>(constrained_.size()); ++c) {
+      const int o = topo_.opposite[c];
+      if (!constrained_[c] || (o >= 0 && o < c)) continue;
+      ++degree[edge_from(mesh_, c)];
+      ++degree[internal::edge_to(mesh_, c)];
+    }
+    own_constraints_.assign(constrained_.begin(), constrained_.end());
+    std::vector<std::uint8_t>& con = own_constraints_;
+    int dropped = 0;
+    for (const auto& loop : a_.loops) {
+      const int n = static_cast<int>(loop.size());
+      for (int k = 0; k < n; ++k) {
+        const int h = loop[k], prev = loop[(k + n - 1) % n];
+        const int v = edge_from(mesh_, h);
+        if (con[prev] == con[h] || degree[v] != 1 || natural[v]) continue;
+        // along the curve (this loop follows it up to the next corner), away from its free end v
+        const int step = con[h] ? 1 : -1;
+        int j = con[h] ? k : (k + n - 1) % n;
+        for (int guard = 0; guard < n; ++guard, j = (j + step + n) % n) {
+          const int e = loop[j];
+          if (!con[e]) break;
+          con[e] = 0;
+          if (topo_.opposite[e] >= 0) con[topo_.opposite[e]] = 0;
+          ++dropped;
+          const int a = edge_from(mesh_, e), b = internal::edge_to(mesh_, e);
+          const int far = step > 0 ? b : a;
+          --degree[a];
+          --degree[b];
+          if (natural[far] || degree[far] != 1) break;
+        }
+      }
+    }
+    out_.retracted_curve_edges = dropped;
+    if (dropped > 0) constrained_ = own_constraints_;
+    return dropped > 0;
+  }
+
   // §5: a region border that runs along a crease of the input (every input edge of its path at a
   // dihedral angle of at least crease_border_deg) becomes a constraint edge after the collapses,
   // so that its corners stay on the crease, M_H0 keeps its points on it and the hierarchy keeps
@@ -503,6 +552,7 @@ private:
   const MeshTopology& topo_;
   const Partition& part_;
   std::span<const std::uint8_t> constrained_;
+  std::vector<std::uint8_t> own_constraints_; // constrained_ without the dangling curves' last stretches
   const CoarseMeshOptions& opt_;
   internal::RegionAnalysis a_;
   std::vector<std::uint8_t> corner_;

@@ -57,6 +57,13 @@ struct CoarseMeshOptions {
   //! level cut 0.016 of the diagonal off them). No region is clipped, so a crease the clustering
   //! did not follow stays smooth. 0 = off.
   double crease_border_deg = 60;
+  //! A constraint curve (--feature-angle, --features) that ends on a region border where only two
+  //! regions meet loses its last stretch, from that end back to its previous corner where three or
+  //! more regions meet or curves branch (§5); that stretch stays a plain region border. Otherwise
+  //! the free end is an M_B corner with two faces, a straight angle in both, which the
+  //! quadrangulation turns into quads that fold: springer_chess at --feature-angle 40 had 6
+  //! flipped faces at its finest level, 4 of them at two such ends (2 with the rule). false = off.
+  bool retract_dangling_curves = true;
 };
 
 //! The coarse mesh M_B and its embedding in the input.
@@ -74,6 +81,7 @@ struct CoarseMesh {
   int inserted_corners = 0;  //!< corners added so that every face is a valid polygon
   int collapsed_edges = 0;   //!< short collinear edges collapsed
   int crease_borders = 0;    //!< region borders on input creases made constraint edges
+  int retracted_curve_edges = 0; //!< constraint edges dropped from curves ending between two regions
 };
 
 //! Builds M_B from a partition whose regions are all disks.

@@ -17,6 +17,7 @@ struct DomainStats {
   int cleanup_splits = 0;      //!< regions split in cleanup (§3.3)
   int collapsed_edges = 0;     //!< short collinear edges collapsed (§3.4)
   int crease_borders = 0;      //!< region borders on input creases made constraint edges (§5)
+  int retracted_curve_edges = 0; //!< constraint edges dropped from curves ending between two regions (§5)
   int triangles_after_quadrangulation = 0; //!< triangles left by odd-sided faces (§4.1)
   // Added by the domain stage (additive):
   int input_faces = 0;          //!< triangles of the input
