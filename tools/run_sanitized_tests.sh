@@ -55,8 +55,11 @@ start=$(date +%s)
 status=0
 log="$build/sanitized_tests.log"
 set +e
+# The same selection for the run and its retry: ctest numbers the selected tests, and
+# --rerun-failed finds the failed ones by those numbers.
+selection=(-E "SIGINT and SIGTERM during a run|byte-deterministic|shared_data_tests" "$@")
 timeout --signal=TERM "$budget" ctest --test-dir "$build" --output-on-failure -j"$(nproc)" --timeout 600 \
-  -E "SIGINT and SIGTERM during a run|byte-deterministic|shared_data_tests" "$@" 2>&1 | tee "$log"
+  "${selection[@]}" 2>&1 | tee "$log"
 status=${PIPESTATUS[0]}
 # LeakSanitizer's exit-time tracer itself sometimes crashes on a loaded machine ("Tracer caught
 # signal 11 ... LeakSanitizer has encountered a fatal error"): no finding, but the test fails. When
@@ -67,7 +70,7 @@ if [ "$status" -ne 0 ] && [ "$status" -ne 124 ]; then
   tracer=$(grep -c "LeakSanitizer has encountered a fatal error" "$log" || true)
   if [ "$failed" -gt 0 ] && [ "$tracer" -ge "$failed" ]; then
     echo "run_sanitized_tests: $failed failed test(s) with $tracer LeakSanitizer tracer crash(es): running them once more"
-    ctest --test-dir "$build" --output-on-failure --timeout 600 --rerun-failed 2>&1 | tee -a "$log"
+    ctest --test-dir "$build" --output-on-failure --timeout 600 "${selection[@]}" --rerun-failed 2>&1 | tee -a "$log"
     status=${PIPESTATUS[0]}
   fi
 fi
