@@ -116,6 +116,12 @@ DirectedDistance directed(const std::vector<Vec3>& pts, const SurfaceQuery& q, d
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pts.size(), 1024), [&](const auto& r) {
     for (std::size_t j = r.begin(); j != r.end(); ++j) {
       const std::size_t i = order[j];
+      // a point repeated (the vertices that OBJ texture seams split, as meshio reads them) lies
+      // next to its copy in the spatial order: the same distance without a query
+      if (j > r.begin() && pts[order[j - 1]] == pts[i]) {
+        d[i] = d[order[j - 1]];
+        continue;
+      }
       const ClosestPoint c = q.closest_point_near(pts[i]);
       d[i] = c.found() ? c.distance : 0.0;
     }
