@@ -14,30 +14,32 @@
 
 namespace qptest {
 
-//! The text between the first '{' at or after `from` and its matching '}'.
-inline std::string usda_block(const std::string& text, std::size_t from) {
-  const std::size_t open = text.find('{', from);
-  REQUIRE(open != std::string::npos);
+//! The text between the first `open` at or after `from` and its matching `close`; `end` (if
+//! given) gets the position of that `close`.
+inline std::string usda_enclosed(const std::string& text, std::size_t from, char open, char close,
+                                 std::size_t* end = nullptr) {
+  const std::size_t first = text.find(open, from);
+  REQUIRE(first != std::string::npos);
   int depth = 0;
-  for (std::size_t i = open; i < text.size(); ++i) {
-    if (text[i] == '{') ++depth;
-    else if (text[i] == '}' && --depth == 0) return text.substr(open + 1, i - open - 1);
+  for (std::size_t i = first; i < text.size(); ++i) {
+    if (text[i] == open) ++depth;
+    else if (text[i] == close && --depth == 0) {
+      if (end) *end = i;
+      return text.substr(first + 1, i - first - 1);
+    }
   }
-  FAIL("unbalanced braces");
+  FAIL("unbalanced " << open << close);
   return {};
 }
 
-//! The text between the first '(' at or after `from` and its matching ')' (a prim's metadata).
-inline std::string usda_metadata(const std::string& text, std::size_t from) {
-  const std::size_t open = text.find('(', from);
-  REQUIRE(open != std::string::npos);
-  int depth = 0;
-  for (std::size_t i = open; i < text.size(); ++i) {
-    if (text[i] == '(') ++depth;
-    else if (text[i] == ')' && --depth == 0) return text.substr(open + 1, i - open - 1);
-  }
-  FAIL("unbalanced parentheses");
-  return {};
+//! A braced block `{ ... }` (a prim's body, a variant set) from `from` on.
+inline std::string usda_block(const std::string& text, std::size_t from, std::size_t* end = nullptr) {
+  return usda_enclosed(text, from, '{', '}', end);
+}
+
+//! A prim's metadata `( ... )` from `from` on.
+inline std::string usda_metadata(const std::string& text, std::size_t from, std::size_t* end = nullptr) {
+  return usda_enclosed(text, from, '(', ')', end);
 }
 
 //! Attribute and relationship opinions at the top level of a prim body: property name -> the text
@@ -97,12 +99,13 @@ inline UsdRootMesh read_root_mesh(const std::string& layer) {
   UsdRootMesh r;
   const std::size_t root_at = layer.find("def Xform \"root\"");
   REQUIRE(root_at != std::string::npos);
-  r.root_metadata = usda_metadata(layer, root_at);
-  const std::string root = usda_block(layer, layer.find(r.root_metadata, root_at) + r.root_metadata.size());
+  std::size_t meta_end = 0;
+  r.root_metadata = usda_metadata(layer, root_at, &meta_end);
+  const std::string root = usda_block(layer, meta_end);
   const std::size_t mesh_at = root.find("def Mesh \"mesh\"");
   REQUIRE(mesh_at != std::string::npos);
-  r.mesh_metadata = usda_metadata(root, mesh_at);
-  const std::string mesh = usda_block(root, root.find(r.mesh_metadata, mesh_at) + r.mesh_metadata.size());
+  r.mesh_metadata = usda_metadata(root, mesh_at, &meta_end);
+  const std::string mesh = usda_block(root, meta_end);
   r.local = usda_opinions(mesh);
   const std::size_t vset_at = mesh.find("variantSet \"lod\" = {");
   REQUIRE(vset_at != std::string::npos);
@@ -114,10 +117,9 @@ inline UsdRootMesh read_root_mesh(const std::string& layer) {
     std::smatch m;
     REQUIRE(std::regex_search(head, m, variant_head));
     REQUIRE(m.position(0) == 0);
-    const std::size_t open = variants.find('{', at);
-    const std::string body = usda_block(variants, at);
-    r.lod[m[1]] = usda_opinions(body);
-    at = open + body.size() + 2;
+    std::size_t body_end = 0;
+    r.lod[m[1]] = usda_opinions(usda_block(variants, at, &body_end));
+    at = body_end + 1;
   }
   const std::size_t class_at = layer.find("\nclass \"base_domain\"");
   REQUIRE(class_at != std::string::npos);

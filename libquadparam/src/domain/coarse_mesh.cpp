@@ -77,14 +77,8 @@ private:
   // next corner was tried: smooth borders are jagged, and a sharp jagged border folded more.)
   // The constraints become this Extractor's own copy. Returns whether any edge was dropped.
   bool retract_dangling_curves() {
-    const std::vector<std::uint8_t> natural = internal::analyze_regions(mesh_, topo_, part_, {}).corner;
-    std::vector<int> degree(mesh_.positions.size(), 0);
-    for (int c = 0; c < static_cast<int>(constrained_.size()); ++c) {
-      const int o = topo_.opposite[c];
-      if (!constrained_[c] || (o >= 0 && o < c)) continue;
-      ++degree[edge_from(mesh_, c)];
-      ++degree[internal::edge_to(mesh_, c)];
-    }
+    const std::vector<std::uint8_t>& natural = a_.junction;
+    std::vector<int> degree = internal::constraint_degree(mesh_, topo_, constrained_);
     own_constraints_.assign(constrained_.begin(), constrained_.end());
     std::vector<std::uint8_t>& con = own_constraints_;
     int dropped = 0;

@@ -19,6 +19,7 @@ RegionAnalysis analyze_regions(const TriangleMesh& mesh, const MeshTopology& top
   a.n_loops.assign(n_reg, 0);
   a.simple.assign(n_reg, 1);
   a.corner.assign(n_vert, 0);
+  a.junction.assign(n_vert, 0);
   a.region_loops.assign(n_reg, {});
   for (int t = 0; t < n_tri; ++t) ++a.faces[region[t]];
   for (int r = 0; r < n_reg; ++r) a.euler[r] += a.faces[r];
@@ -37,16 +38,7 @@ RegionAnalysis analyze_regions(const TriangleMesh& mesh, const MeshTopology& top
     }
   }
   // Constraint degree of every vertex (curve ends and branchings become corners, §5).
-  std::vector<int> constraint_degree;
-  if (!constrained.empty()) {
-    constraint_degree.assign(n_vert, 0);
-    for (int c = 0; c < 3 * n_tri; ++c) {
-      const int o = topo.opposite[c];
-      if (!constrained[c] || (o >= 0 && o < c)) continue;
-      ++constraint_degree[edge_from(mesh, c)];
-      ++constraint_degree[edge_to(mesh, c)];
-    }
-  }
+  const std::vector<int> degree = constrained.empty() ? std::vector<int>{} : constraint_degree(mesh, topo, constrained);
   // Vertices: per distinct region around the vertex; corners.
   for (int v = 0; v < n_vert; ++v) {
     std::array<int, 16> seen{};
@@ -69,8 +61,8 @@ RegionAnalysis analyze_regions(const TriangleMesh& mesh, const MeshTopology& top
       }
     }
     const int distinct = n_seen + overflow_distinct + (boundary ? 1 : 0);
-    if (distinct >= 3) a.corner[v] = 1;
-    if (!constraint_degree.empty() && constraint_degree[v] != 0 && constraint_degree[v] != 2 && distinct >= 2)
+    if (distinct >= 3) a.corner[v] = a.junction[v] = 1;
+    if (!degree.empty() && degree[v] != 0 && degree[v] != 2 && distinct >= 2)
       a.corner[v] = 1;
   }
   // Boundary loops, the region on the left.

@@ -19,6 +19,7 @@ struct RegionAnalysis {
   std::vector<std::uint8_t> simple;     // per region: no boundary vertex visited twice
   std::vector<std::uint8_t> corner;     // per mesh vertex: >= 3 regions meet (empty space counts),
                                         // or a constraint curve ends / branches there
+  std::vector<std::uint8_t> junction;   // per mesh vertex: >= 3 regions meet (empty space counts)
   std::vector<std::vector<int>> region_loops; // per region: its loops
   std::vector<std::vector<int>> loops;  // per loop: region-boundary corners (half-edges), in order,
                                         // the region on the left
@@ -34,6 +35,20 @@ RegionAnalysis analyze_regions(const TriangleMesh& mesh, const MeshTopology& top
 //! Start vertex of corner c's edge / end vertex.
 inline int edge_from(const TriangleMesh& m, int c) { return m.triangles[c / 3][c % 3]; }
 inline int edge_to(const TriangleMesh& m, int c) { return m.triangles[c / 3][(c % 3 + 1) % 3]; }
+
+//! Per vertex: the number of constraint edges at it (an interior edge once, with both of its
+//! corners flagged). constrained: one flag per corner.
+inline std::vector<int> constraint_degree(const TriangleMesh& m, const MeshTopology& topo,
+                                          std::span<const std::uint8_t> constrained) {
+  std::vector<int> degree(m.positions.size(), 0);
+  for (int c = 0; c < static_cast<int>(constrained.size()); ++c) {
+    const int o = topo.opposite[c];
+    if (!constrained[c] || (o >= 0 && o < c)) continue;
+    ++degree[edge_from(m, c)];
+    ++degree[edge_to(m, c)];
+  }
+  return degree;
+}
 
 //! A corner along the input edge {a, b} (running a -> b or b -> a, the first met among a's
 //! corners), or -1 when a and b share no edge.

@@ -211,7 +211,9 @@ TEST_CASE("USD layer: stage metadata, catmullClark base domain, lod variants, ma
   CHECK(rm.mesh_metadata.find("prepend variantSets = \"lod\"") != std::string::npos);
   const std::size_t mesh_at = root.find("def Mesh \"mesh\"");
   REQUIRE(mesh_at != std::string::npos);
-  const std::string mesh = qptest::usda_block(root, root.find(rm.mesh_metadata, mesh_at) + rm.mesh_metadata.size());
+  std::size_t mesh_meta_end = 0;
+  qptest::usda_metadata(root, mesh_at, &mesh_meta_end);
+  const std::string mesh = qptest::usda_block(root, mesh_meta_end);
   const std::size_t vset_at = mesh.find("variantSet \"lod\" = {");
   REQUIRE(vset_at != std::string::npos);
   const std::string variants = qptest::usda_block(mesh, vset_at);
