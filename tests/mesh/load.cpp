@@ -331,7 +331,7 @@ TEST_CASE("glTF COLOR_0 (linear) becomes sRGB vertex colour", "[mesh][load]") {
     CHECK((r.mesh.colors[r.mesh.file_vertex_to_vertex[v]] - grid.colors[v]).cwiseAbs().maxCoeff() < 1e-4f);
 }
 
-TEST_CASE("glTF triangle strips and fans; points skipped", "[mesh][load]") {
+TEST_CASE("glTF triangle strips and fans are read, points skipped", "[mesh][load]") {
   const fs::path dir = qptest::temp_dir("load_gltf_modes");
   qptest::GltfBuilder b;
   const float pos[] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0, 0, 2, 0, 1, 2, 0};

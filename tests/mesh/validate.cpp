@@ -75,7 +75,7 @@ TEST_CASE("duplicate vertices are welded within the relative tolerance", "[mesh]
   CHECK(e.mesh.n_vertices() > cube.n_vertices());
 }
 
-TEST_CASE("degenerate, zero-area and duplicate triangles are dropped; unreferenced vertices too", "[mesh][validate]") {
+TEST_CASE("degenerate, zero-area and duplicate triangles are dropped, unreferenced vertices too", "[mesh][validate]") {
   TriangleMesh m = qptest::make_tetrahedron();
   const std::size_t n = m.triangles.size();
   m.triangles.push_back({0, 0, 1});                                       // repeated vertex

@@ -35,7 +35,7 @@ TEST_CASE("tiny regions merge into a compatible neighbour", "[segment]") {
   CHECK(p.n_regions == 1);
 }
 
-TEST_CASE("small regions that fold round a tip are still split; other small ones are accepted", "[segment]") {
+TEST_CASE("small regions that fold round a tip are still split, other small ones are accepted", "[segment]") {
   // A cap of an icosphere reaching well below the equator: its normals spread beyond 90 degrees of
   // their mean, so a coarse face over it can face against the surface. It is smaller than twice
   // min_region_faces (normally "too small to split"); the bottom cap is small and flat enough.

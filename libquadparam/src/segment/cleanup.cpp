@@ -112,11 +112,26 @@ public:
   std::vector<int> offsets_, faces_;
 };
 
+// Per region: the widest angle (degrees) between a face's normal and the region's mean normal.
+std::vector<double> widest_normal_angles(const Partition& p, std::span<const Vec3> normals) {
+  std::vector<Vec3> mean(p.n_regions, Vec3::Zero());
+  for (std::size_t t = 0; t < p.triangle_region.size(); ++t) mean[p.triangle_region[t]] += normals[t];
+  for (Vec3& n : mean) n = n.norm() > 0 ? Vec3(n.normalized()) : Vec3::Zero();
+  std::vector<double> min_cos(p.n_regions, 1.0);
+  for (std::size_t t = 0; t < p.triangle_region.size(); ++t) {
+    const int r = p.triangle_region[t];
+    min_cos[r] = std::min(min_cos[r], std::clamp(mean[r].dot(normals[t]), -1.0, 1.0));
+  }
+  std::vector<double> out(p.n_regions);
+  for (int r = 0; r < p.n_regions; ++r) out[r] = std::acos(min_cos[r]) * 180.0 / M_PI;
+  return out;
+}
+
 } // namespace
 
 int merge_tiny_regions(const MeshTopology& topology, Partition& partition, int min_faces,
                        std::span<const Vec3> normals, double max_normal_angle_deg,
-                       std::span<const std::uint8_t> blocked) {
+                       std::span<const std::uint8_t> blocked, std::span<const std::uint8_t> keep) {
   if (min_faces <= 1) return 0;
   const std::vector<int> sizes = region_sizes(partition);
   const int n_tri = static_cast<int>(partition.triangle_region.size());
@@ -140,7 +155,7 @@ int merge_tiny_regions(const MeshTopology& topology, Partition& partition, int m
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return sizes[a] < sizes[b]; });
   for (int r : order) {
-    if (sizes[r] >= min_faces || border[r].empty()) continue;
+    if (sizes[r] >= min_faces || border[r].empty() || (!keep.empty() && keep[r])) continue;
     int best = -1, best_len = -1;
     for (const auto& [n, len] : border[r])
       if (mean[r].dot(mean[n]) >= cos_max && (len > best_len || (len == best_len && sizes[n] > sizes[best]))) {
@@ -339,11 +354,36 @@ CleanupResult cleanup_regions(const TriangleMesh& mesh, const MeshTopology& topo
   // The forced splits can leave slivers of a few triangles (at a hole's rim, say), whose coarse
   // faces crowd every level's vertices into a point: they merge into their neighbour across the
   // longest border whatever its normal, when every region then stays a disk.
+  // A merge that makes a region fold (normals beyond fold_angle_deg of its mean, see above) when
+  // none of its parts did would undo a fold split: those slivers stay, and the rest merge again.
   if (options.sliver_fraction > 0) {
-    Partition merged = partition;
     const int sliver = std::max(2, static_cast<int>(options.sliver_fraction * min_faces));
-    const int n = merge_tiny_regions(topology, merged, sliver, normals, 180.0, blocked);
-    if (n > 0) {
+    const std::vector<int> sizes = region_sizes(partition);
+    const std::vector<double> widest = widest_normal_angles(partition, normals);
+    std::vector<std::uint8_t> keep(partition.n_regions, 0);
+    for (int pass = 0; pass < 8; ++pass) {
+      Partition merged = partition;
+      const int n = merge_tiny_regions(topology, merged, sliver, normals, 180.0, blocked, keep);
+      if (n == 0) break;
+      bool undo = false;
+      if (options.fold_angle_deg > 0) {
+        // widest angle of every merged region and of the widest part that went into it
+        const std::vector<double> merged_widest = widest_normal_angles(merged, normals);
+        std::vector<double> part_widest(merged.n_regions, 0.0);
+        for (std::size_t t = 0; t < partition.triangle_region.size(); ++t) {
+          const int m = merged.triangle_region[t];
+          part_widest[m] = std::max(part_widest[m], widest[partition.triangle_region[t]]);
+        }
+        for (std::size_t t = 0; t < partition.triangle_region.size(); ++t) {
+          const int r = partition.triangle_region[t], m = merged.triangle_region[t];
+          if (sizes[r] < sliver && !keep[r] && merged_widest[m] > options.fold_angle_deg &&
+              part_widest[m] <= options.fold_angle_deg) {
+            keep[r] = 1;
+            undo = true;
+          }
+        }
+      }
+      if (undo) continue;
       const internal::RegionAnalysis a = internal::analyze_regions(mesh, topology, merged, blocked);
       bool disks = true;
       for (int r = 0; r < merged.n_regions && disks; ++r) disks = a.is_disk(r);
@@ -351,6 +391,7 @@ CleanupResult cleanup_regions(const TriangleMesh& mesh, const MeshTopology& topo
         partition = std::move(merged);
         out.sliver_merges = n;
       }
+      break;
     }
   }
   if (options.merge_passing) {

@@ -365,7 +365,7 @@ TEST_CASE("three.js USDLoader parses asset.usdz and asset.usda: one Mesh prim, n
   CHECK(files == 2);
 }
 
-TEST_CASE("USD output bytes are deterministic; bad content is rejected", "[usd]") {
+TEST_CASE("USD output bytes are deterministic, bad content is rejected", "[usd]") {
   AssetContent content = qptest::make_test_asset({});
   CHECK(make_usdz(content) == make_usdz(content));
   content.unit_scale = 0.0;

@@ -56,7 +56,8 @@ struct CleanupOptions {
   //! (self-intersecting faces 3 -> 9); gargoyle_vcolor Hausdorff distance 0.00408 -> 0.00297,
   //! flipped faces 1 -> 0, regular vertices 0.817 -> 0.828; the other 14 keep every figure (0.25
   //! changed the same three, gargoyle to 0.00428 with 4 flipped faces; 0.125 gave gargoyle
-  //! 0.00347). 0 = off.
+  //! 0.00347). A sliver whose merge would make a region fold (fold_angle_deg) when none of its
+  //! parts did stays a region of its own. 0 = off.
   double sliver_fraction = 0.5;
 };
 
@@ -98,9 +99,11 @@ int merge_passing_regions(const TriangleMesh& mesh, const MeshTopology& topology
 
 //! Merges regions with fewer than min_faces triangles into the edge neighbour sharing the longest
 //! border among those whose mean normal is within max_normal_angle_deg of the tiny region's (so a
-//! merge never undoes a normal split), never across blocked edges. Returns the number of merges.
+//! merge never undoes a normal split), never across blocked edges. Regions flagged in keep (empty
+//! or one flag per region) are not merged themselves, though others may merge into them. Returns
+//! the number of merges.
 int merge_tiny_regions(const MeshTopology& topology, Partition& partition, int min_faces,
                        std::span<const Vec3> normals, double max_normal_angle_deg,
-                       std::span<const std::uint8_t> blocked = {});
+                       std::span<const std::uint8_t> blocked = {}, std::span<const std::uint8_t> keep = {});
 
 } // namespace quadparam
