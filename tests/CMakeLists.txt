@@ -22,6 +22,16 @@ target_compile_definitions(quadparam_test_common PRIVATE
   QUADPARAM_EXE="$<IF:$<TARGET_EXISTS:quadparam_cli>,$<TARGET_FILE:quadparam_cli>,quadparam>")
 quadparam_target_defaults(quadparam_test_common)
 
+# catch_discover_tests hands CTest the test names as a CMake list, so a ';' in a name splits it
+# into names that match no test case and the test silently never runs: refuse such names here.
+file(GLOB_RECURSE quadparam_test_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+foreach(src IN LISTS quadparam_test_sources)
+  file(STRINGS "${src}" bad_names REGEX "TEST_CASE\\(\"[^\"]*;")
+  if(bad_names)
+    message(FATAL_ERROR "${src}: a test name holds ';', which CTest would split: ${bad_names}")
+  endif()
+endforeach()
+
 # quadparam_add_test(NAME src... [LIBS libs...] [PRIVATE_INCLUDES]) : one Catch2 executable.
 # Test cases tagged [shared] run only when ../shared/data is present.
 function(quadparam_add_test name)
