@@ -197,6 +197,15 @@ TEST_CASE("build_hierarchy rejects bad options and domains", "[hierarchy]") {
   o = {};
   o.cover_distance = -0.1;
   CHECK_THROWS_AS(build_hierarchy(sphere, query, domain, o), std::invalid_argument);
+  o = {};
+  o.cover_edge_angle_deg = -1;
+  CHECK_THROWS_AS(build_hierarchy(sphere, query, domain, o), std::invalid_argument);
+  o = {};
+  o.cover_edge_min_length = 0;
+  CHECK_THROWS_AS(build_hierarchy(sphere, query, domain, o), std::invalid_argument);
+  o = {};
+  o.cover_edge_reach = std::nan("");
+  CHECK_THROWS_AS(build_hierarchy(sphere, query, domain, o), std::invalid_argument);
   Domain bad = domain;
   bad.base.face_vertices[0] = 99;
   CHECK_THROWS_AS(build_hierarchy(sphere, query, bad), std::invalid_argument);
@@ -268,6 +277,7 @@ TEST_CASE("partial coverage pulls reach the tips a whole pull cannot (gargoyle)"
   HierarchyOptions part;
   part.projection_bound = 2.0;
   part.cover_coarse_edges = 0;
+  part.cover_edge_angle_deg = 0; // no edge samples: this is about the pulls onto input points
   HierarchyOptions whole = part;
   whole.cover_partial = false;
   const Hierarchy h_whole = build_hierarchy(input, query, domain, whole);
@@ -283,6 +293,48 @@ TEST_CASE("partial coverage pulls reach the tips a whole pull cannot (gargoyle)"
   long off_input = 0;
   for (const Vec3& p : h_part.finest().positions) off_input += query.closest_point_near(p).distance > 1e-9 * dp.bbox_diagonal;
   CHECK(off_input == 0);
+}
+
+TEST_CASE("samples on creased input edges keep a coarse polyhedron's volume", "[hierarchy]") {
+  // A coarse polyhedron (an 80-triangle icosphere, dihedral angles of about 20 degrees): every
+  // finest-level vertex lies on the input, but where an input edge runs between them the level's
+  // faces cut under it. The edge samples pull vertices onto the edges.
+  const TriangleMesh input = qptest::make_icosphere(1);
+  const SurfaceQuery query(input);
+  const Domain domain = build_domain(input, query);
+  HierarchyOptions on;
+  HierarchyOptions off = on;
+  off.cover_edge_angle_deg = 0;
+  const Hierarchy h_on = build_hierarchy(input, query, domain, on);
+  const Hierarchy h_off = build_hierarchy(input, query, domain, off);
+  const SurfaceDistance d_on = measure_surface_distance(input, query, h_on.finest());
+  const SurfaceDistance d_off = measure_surface_distance(input, query, h_off.finest());
+  INFO("volume ratio " << d_off.volume_ratio << " -> " << d_on.volume_ratio << ", RMS " << d_off.rms << " -> "
+                       << d_on.rms << ", Hausdorff " << d_off.hausdorff << " -> " << d_on.hausdorff);
+  CHECK(std::abs(1 - d_on.volume_ratio) < 0.5 * std::abs(1 - d_off.volume_ratio));
+  CHECK(d_on.rms < d_off.rms);
+  CHECK(d_on.flipped_faces == 0);
+  check_levels_keep_topology(h_on, summarize_topology(input, build_topology(input)));
+  long off_input = 0;
+  for (const Vec3& p : h_on.finest().positions) off_input += query.closest_point_near(p).distance > 1e-9 * d_on.bbox_diagonal;
+  CHECK(off_input == 0);
+}
+
+TEST_CASE("samples on creased input edges keep eight.obj's volume", "[hierarchy][shared]") {
+  const TriangleMesh input = load_mesh(qptest::shared_data("eight.obj").string()).mesh;
+  const SurfaceQuery query(input);
+  const Domain domain = build_domain(input, query);
+  HierarchyOptions on;
+  HierarchyOptions off = on;
+  off.cover_edge_angle_deg = 0;
+  const SurfaceDistance d_on = measure_surface_distance(input, query, build_hierarchy(input, query, domain, on).finest());
+  const SurfaceDistance d_off = measure_surface_distance(input, query, build_hierarchy(input, query, domain, off).finest());
+  // measured: volume ratio 0.99901 -> 0.99967, RMS 0.000135 -> 0.000081, Hausdorff 0.00204 -> 0.00161
+  INFO("volume ratio " << d_off.volume_ratio << " -> " << d_on.volume_ratio);
+  CHECK(std::abs(1 - d_on.volume_ratio) <= 0.0005);
+  CHECK(std::abs(1 - d_off.volume_ratio) > 0.0005);
+  CHECK(d_on.rms < d_off.rms);
+  CHECK(d_on.flipped_faces == 0);
 }
 
 TEST_CASE("kernel untangling removes the folds along curved feature curves (anchor, camelhead, holes)", "[hierarchy][shared]") {

@@ -56,7 +56,8 @@ TEST_CASE("self-intersections: a sphere pushed through itself marks only the cro
   const SelfIntersections s = count_self_intersections(m);
   // Reference: a face with a vertex well inside the other sphere's polyhedron (distance < 0.95 from
   // its centre, below its inradius) and one outside its circumsphere (> 1) crosses its surface.
-  long long straddling = 0;
+  long long straddling = 0, marked = 0, straddling_marked = 0;
+  REQUIRE(s.intersecting.size() == static_cast<std::size_t>(m.n_faces()));
   for (int f = 0; f < m.n_faces(); ++f) {
     const Vec3 c = f < static_cast<int>(b.triangles.size()) ? Vec3(1.2, 0, 0) : Vec3(0, 0, 0);
     int in = 0, outside = 0;
@@ -66,7 +67,11 @@ TEST_CASE("self-intersections: a sphere pushed through itself marks only the cro
       outside += d > 1.0;
     }
     if (in > 0 && outside > 0) ++straddling;
+    if (in > 0 && outside > 0 && s.intersecting[f]) ++straddling_marked;
+    marked += s.intersecting[f];
   }
+  CHECK(marked == s.faces);
+  CHECK(straddling_marked == straddling); // the flags name the crossing faces
   CHECK(straddling > 0);
   CHECK(s.faces >= straddling);
   CHECK(s.faces < m.n_faces() / 2);

@@ -9,6 +9,8 @@
 #include "quadparam/hierarchy/build_hierarchy.h"
 
 #include "quadparam/hierarchy/multires.h"
+#include "quadparam/mesh/topology.h"
+#include "quadparam/metrics/self_intersection.h"
 #include "quadparam/metrics/surface_distance.h"
 
 #include "hierarchy/multires_internal.h"
@@ -134,7 +136,8 @@ private:
   void apply_curves(PolyMesh& m, ResamplingLevelStats& st);
   void project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st);
   void regularize(PolyMesh& m, const PolyAdjacency& adj);
-  void cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st, double limit);
+  void cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st, double limit, bool final_level = false);
+  void add_edge_samples(double spacing);
   void refine_curve_edges(const internal::CatmullClarkStep& step);
 
   const TriangleMesh& input_;
@@ -157,6 +160,7 @@ private:
   // the same at every level: built by the first cover() call
   std::vector<Vec3> cover_points_, cover_normals_;
   std::vector<std::uint32_t> cover_order_;
+  std::size_t cover_base_samples_ = 0; // vertices and centroids; after them, points on edges
   double cover_floor_ = 0; // options_.cover_distance as a length
 };
 
@@ -170,6 +174,10 @@ void Resampler::validate() const {
   if (!(options_.projection_bound > 0)) throw std::invalid_argument("build_hierarchy: projection_bound must be > 0");
   if (options_.cover_passes < 0 || !(options_.cover_distance >= 0) || !(options_.cover_coarse_edges >= 0))
     throw std::invalid_argument("build_hierarchy: cover_passes, cover_distance and cover_coarse_edges must be >= 0");
+  if (!(options_.cover_edge_angle_deg >= 0) || !(options_.cover_edge_distance >= 0) || options_.cover_edge_min_length < 1 ||
+      !(options_.cover_edge_reach >= 0))
+    throw std::invalid_argument("build_hierarchy: cover_edge_angle_deg, cover_edge_distance and cover_edge_reach must be "
+                                ">= 0, cover_edge_min_length >= 1");
   if (b.n_faces() <= 0) throw ProcessingError("build_hierarchy: the base domain has no faces");
   if (input_.triangles.empty()) throw std::invalid_argument("build_hierarchy: the input has no triangles");
   if (b.face_offsets.empty() || b.face_offsets.front() != 0 ||
@@ -620,7 +628,7 @@ void Resampler::regularize(PolyMesh& m, const PolyAdjacency& adj) {
 // cannot follow goes part of the way (HierarchyOptions::cover_partial) and is taken on later. Each
 // pass measures against an Embree scene of the level, built once and refitted after the moves
 // (after the first pass, only the samples still uncovered or next to a move are measured).
-void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st, double limit) {
+void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st, double limit, bool final_level) {
   if (cover_points_.empty()) {
     cover_points_ = input_.positions;
     cover_normals_ = input_vertex_normals_;
@@ -629,12 +637,18 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
       cover_points_.push_back((input_.positions[tri[0]] + input_.positions[tri[1]] + input_.positions[tri[2]]) / 3.0);
       cover_normals_.push_back(input_face_normals_[t]);
     }
+    cover_base_samples_ = cover_points_.size();
     cover_order_ = internal::spatial_order(cover_points_);
   }
+  if (final_level && options_.cover_edge_angle_deg > 0 && cover_points_.size() == cover_base_samples_)
+    add_edge_samples(median_edge_length(m));
   const std::vector<Vec3>& sample_point = cover_points_;
   const std::vector<Vec3>& sample_normal = cover_normals_;
   const std::vector<std::uint32_t>& sample_order = cover_order_;
-  const int n_in = static_cast<int>(sample_point.size());
+  const int n_in = static_cast<int>(final_level ? sample_point.size() : cover_base_samples_);
+  const int n_base = static_cast<int>(cover_base_samples_);
+  const double edge_limit = std::min(limit, options_.cover_edge_distance * bounding_box_diagonal(input_.positions));
+  auto limit_of = [&](int i) { return i < n_base ? limit : edge_limit; };
   const int n_f = m.n_faces();
   std::vector<char> movable(m.n_vertices(), 0);
   for (int v = 0; v < m.n_vertices(); ++v) movable[v] = !fixed_[v] && !on_curve_[v] && !adj.boundary[v];
@@ -663,6 +677,8 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
     for (int u : m.face(f))
       for (int k = adj.face_offsets[u]; k < adj.face_offsets[u + 1]; ++k) out.push_back(adj.faces[k]);
   };
+  std::vector<char> edge_tried(n_in, 0); // edge samples whose pull failed: not measured or tried again
+  std::vector<std::pair<int, Vec3>> edge_moves; // vertices pulled onto edge samples, from where
   std::vector<double> sample_d(n_in, 0.0);
   std::vector<int> sample_face(n_in, -1);
   std::vector<int> tri_face, face_tri(n_f + 1, 0); // fan triangle -> face; face -> its first fan triangle
@@ -685,7 +701,8 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
     tbb::parallel_for(tbb::blocked_range<int>(0, n_in, 512), [&](const tbb::blocked_range<int>& r) {
       for (int j = r.begin(); j != r.end(); ++j) {
         const int i = static_cast<int>(sample_order[j]); // spatial order: the level's BVH stays in cache
-        if (!all && !(sample_d[i] > limit) && !(sample_face[i] >= 0 && face_dirty[sample_face[i]])) continue;
+        if (i >= n_in || edge_tried[i]) continue;
+        if (!all && !(sample_d[i] > limit_of(i)) && !(sample_face[i] >= 0 && face_dirty[sample_face[i]])) continue;
         // a query bounded by the limit is quick and answers most samples
         ClosestPoint c = level.closest_point(sample_point[i], limit);
         if (!c.found()) c = level.closest_point_near(sample_point[i], limit);
@@ -699,6 +716,7 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
   struct Bridging {
     double distance = 0;
     int flipped = 0;
+    std::uint64_t flipped_mask = 0; // which of the first 64 faces around v
   };
   auto bridging = [&](int v) {
     Bridging b;
@@ -709,8 +727,10 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
       for (int u : fv) centroid += m.positions[u];
       const ClosestPoint q0 = surface_.closest_point_near(centroid / static_cast<double>(fv.size()));
       if (q0.found() && internal::faces_against_input(face_vector_area(m, m.positions, f), input_,
-                                                      input_vertex_normals_, input_face_normals_, q0))
+                                                      input_vertex_normals_, input_face_normals_, q0)) {
         ++b.flipped;
+        if (k - adj.face_offsets[v] < 64) b.flipped_mask |= std::uint64_t{1} << (k - adj.face_offsets[v]);
+      }
       for (std::size_t j = 1; j + 1 < fv.size(); ++j) {
         const ClosestPoint q = surface_.closest_point_near(fan_centroid(fv, j));
         if (q.found()) b.distance = std::max(b.distance, q.distance);
@@ -766,7 +786,7 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
       std::vector<int> near2;
       for (int i = r.begin(); i != r.end(); ++i) {
         int f = sample_face[i];
-        if (f < 0 || !(sample_d[i] > limit)) continue;
+        if (f < 0 || !(sample_d[i] > limit_of(i)) || edge_tried[i]) continue;
         const Vec3& q = sample_point[i];
         // the pulled vertex belongs to the nearest face that faces the way the input does there
         // (not the other side of a thin part): the closest face or one around its vertices
@@ -829,11 +849,16 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
         before.push_back(face_vector_area(m, m.positions, adj.faces[k]));
         before_faces.push_back(adj.faces[k]);
       }
+      // a pull onto an edge sample closes a small gap: it must neither make the level cut itself nor
+      // leave its faces farther from the input than they were
+      const bool edge_pull = p.key >= n_base && p.key < n_in;
       std::optional<Bridging> bridge_before; // measured once, when a move first gets that far
       // v moved onto target, unless that folds a face, nearly merges two vertices or leaves the faces
       // around v farther from the input than the gap the move closes (gap), or facing against it; and
       // with check_crossing, unless an edge from v then pierces the level (crosses_level)
       auto try_move = [&](const Vec3& target, double gap, bool check_crossing) {
+        // an edge sample pulls a vertex that is near it already: farther moves stretch its faces
+        if (edge_pull && (target - old).norm() > options_.cover_edge_reach * mean_len) return false;
         // no edge of v may shrink below a tenth of their mean length (two vertices pulled onto one
         // input point would leave zero-area faces)
         for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k)
@@ -847,7 +872,10 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
         if (ok && check_crossing && level_query && crosses_level(v, before_faces)) ok = false;
         if (ok) {
           const Bridging after = bridging(v);
-          if (after.distance > std::max({gap, bridge_before->distance, limit}) || after.flipped > bridge_before->flipped)
+          const double allowed = edge_pull ? std::max(bridge_before->distance, edge_limit)
+                                           : std::max({gap, bridge_before->distance, limit});
+          if (after.distance > allowed || after.flipped > bridge_before->flipped ||
+              (edge_pull && (after.flipped_mask & ~bridge_before->flipped_mask) != 0))
             ok = false;
         }
         if (!ok) m.positions[v] = old;
@@ -858,7 +886,7 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
       // of the chord, on a face oriented like v's faces: when no face around v then folds, cuts
       // through the level or lies farther from the input than before, v moves there and stays free,
       // and a later pass pulls it on from its new place.
-      const bool full = try_move(p.target, p.distance, false);
+      const bool full = try_move(p.target, p.distance, edge_pull);
       bool part = false;
       if (!full && options_.cover_partial && p.distance > mean_len) {
         Vec3 around = Vec3::Zero(); // the faces around v, summed
@@ -871,7 +899,11 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
           if ((part = try_move(c.point, 0.0, true))) break;
         }
       }
-      if (!full && !part) continue;
+      if (!full && !part) {
+        if (edge_pull) edge_tried[p.key] = 1;
+        continue;
+      }
+      if (edge_pull) edge_moves.emplace_back(v, old);
       locked[v] = 1;
       if (full) movable[v] = 0; // it covers its target from now on
       for (int k = nb0; k < nb1; ++k) locked[adj.neighbours[k]] = 1;
@@ -881,6 +913,100 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
     st.covered += moved;
     if (moved == 0) break;
   }
+  // Pulls onto edge samples test only the edges from the moved vertex for crossings: where the
+  // level now cuts itself at the faces around such a vertex, it goes back to where it was (on the
+  // input too), latest moves first, unless that folds a face around it.
+  // Measured on the faces within two rings of those vertices (a local copy of the level).
+  std::vector<int> local_faces;
+  if (!edge_moves.empty()) {
+    std::vector<char> in_ring(m.n_faces(), 0), near_vertex(m.n_vertices(), 0);
+    for (const auto& [v, from] : edge_moves)
+      for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k)
+        for (int u : m.face(adj.faces[k])) near_vertex[u] = 1;
+    for (int v = 0; v < m.n_vertices(); ++v)
+      if (near_vertex[v])
+        for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) in_ring[adj.faces[k]] = 1;
+    for (int f = 0; f < m.n_faces(); ++f)
+      if (in_ring[f]) local_faces.push_back(f);
+  }
+  std::vector<char> cut_face(m.n_faces(), 0);
+  for (int round = 0; round < 3 && !edge_moves.empty(); ++round) {
+    PolyMesh local;
+    local.positions = m.positions;
+    for (int f : local_faces) local.add_face(m.face(f));
+    const SelfIntersections si = count_self_intersections(local);
+    if (si.faces == 0) break;
+    for (std::size_t i = 0; i < local_faces.size(); ++i) cut_face[local_faces[i]] = si.intersecting[i];
+    int reverted = 0;
+    for (auto it = edge_moves.rbegin(); it != edge_moves.rend(); ++it) {
+      const int v = it->first;
+      bool cut = false;
+      for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1] && !cut; ++k) cut = cut_face[adj.faces[k]] != 0;
+      if (!cut || m.positions[v] == it->second) continue;
+      std::vector<Vec3> now;
+      for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) now.push_back(face_vector_area(m, m.positions, adj.faces[k]));
+      const Vec3 moved_to = m.positions[v];
+      m.positions[v] = it->second;
+      bool ok = true;
+      for (int k = adj.face_offsets[v], j = 0; k < adj.face_offsets[v + 1] && ok; ++k, ++j)
+        ok = face_vector_area(m, m.positions, adj.faces[k]).dot(now[j]) > 0;
+      if (!ok) {
+        m.positions[v] = moved_to;
+        continue;
+      }
+      ++reverted;
+    }
+    st.covered -= reverted;
+    if (reverted == 0) break;
+  }
+}
+
+// Points along the input's creased edges (dihedral angle at least cover_edge_angle_deg, at least
+// cover_edge_min_length spacings long), one per spacing (the finest level's median edge), for the finest level's
+// cover(): where an input edge runs between level vertices, the level's faces cut under a convex
+// edge and bridge a concave one (a coarse polyhedron loses volume so); its samples pull the
+// nearest vertices onto the edge. Their normal is the mean of the two faces'.
+void Resampler::add_edge_samples(double spacing) {
+  if (!(spacing > 0)) return;
+  const double cos_min = std::cos(options_.cover_edge_angle_deg * M_PI / 180.0);
+  const double min_len = options_.cover_edge_min_length * spacing;
+  // the long edges first (few on a scan; the input's topology is not needed for the rest), each
+  // by its two corners
+  std::unordered_map<std::uint64_t, std::array<int, 2>> long_edges;
+  const int n_tri = static_cast<int>(input_.triangles.size());
+  for (int t = 0; t < n_tri; ++t) {
+    const auto& tri = input_.triangles[t];
+    for (int i = 0; i < 3; ++i) {
+      const std::uint32_t a = tri[i], b = tri[(i + 1) % 3];
+      if (!((input_.positions[b] - input_.positions[a]).norm() >= min_len)) continue;
+      const std::uint64_t key = (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
+      auto [it, added] = long_edges.try_emplace(key, std::array<int, 2>{3 * t + i, -1});
+      if (!added) it->second[1] = it->second[1] == -1 ? 3 * t + i : -2; // a third face: not manifold
+    }
+  }
+  std::vector<std::array<int, 2>> pairs;
+  for (const auto& [key, c] : long_edges)
+    if (c[1] >= 0) pairs.push_back({std::min(c[0], c[1]), std::max(c[0], c[1])});
+  std::sort(pairs.begin(), pairs.end()); // the map's order is not deterministic
+  const std::size_t n0 = cover_points_.size();
+  for (const auto& [c, o] : pairs) {
+    const int t = c / 3, u = o / 3;
+    const Vec3& na = input_face_normals_[t];
+    const Vec3& nb = input_face_normals_[u];
+    if (!(na.dot(nb) <= cos_min)) continue;
+    const auto& tri = input_.triangles[t];
+    const Vec3& a = input_.positions[tri[c % 3]]; // corner c starts the edge
+    const Vec3& b = input_.positions[tri[(c + 1) % 3]];
+    const int n = static_cast<int>(std::floor((b - a).norm() / spacing));
+    if (n < options_.cover_edge_min_length) continue;
+    Vec3 normal = na + nb;
+    normal = normal.norm() > 0 ? Vec3(normal.normalized()) : na;
+    for (int j = 1; j < n; ++j) {
+      cover_points_.push_back(a + (b - a) * (static_cast<double>(j) / n));
+      cover_normals_.push_back(normal);
+    }
+  }
+  if (cover_points_.size() > n0) cover_order_ = internal::spatial_order(cover_points_);
 }
 
 Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
@@ -941,7 +1067,7 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
       st[l + 1].kept = final_stats.kept;
       st[l + 1].untangled += final_stats.untangled;
       st[l + 1].flipped_left = final_stats.flipped_left;
-      cover(m, adj, st[l + 1], cover_floor_);
+      cover(m, adj, st[l + 1], cover_floor_, true);
     }
     log_message(options_.log, LogLevel::debug,
                 "hierarchy: level " + std::to_string(l + 1) + ": " + std::to_string(m.n_faces()) + " faces, " +

@@ -26,7 +26,10 @@ SelfIntersections count_self_intersections(const PolyMesh& mesh, const SelfInter
   tri_face.reserve(tm.triangles.size());
   for (int f = 0; f < mesh.n_faces(); ++f)
     for (int k = 2; k < mesh.face_size(f); ++k) tri_face.push_back(f);
-  if (tm.triangles.empty()) return out;
+  if (tm.triangles.empty()) {
+    out.intersecting.assign(static_cast<std::size_t>(mesh.n_faces()), 0);
+    return out;
+  }
   const SurfaceQuery query(tm, SurfaceQuery::Build::fast); // one pass of rays: a quick build pays
   // Face f shares a vertex with face g: compared through the polygons' vertex lists.
   auto shares_vertex = [&](int f, int g) {
@@ -112,7 +115,11 @@ SelfIntersections count_self_intersections(const PolyMesh& mesh, const SelfInter
         hit_face[static_cast<std::size_t>(g)].store(1, std::memory_order_relaxed);
       }
   });
-  for (const auto& c : hit_face) out.faces += c.load(std::memory_order_relaxed) != 0;
+  out.intersecting.resize(hit_face.size());
+  for (std::size_t f = 0; f < hit_face.size(); ++f) {
+    out.intersecting[f] = hit_face[f].load(std::memory_order_relaxed) != 0 ? 1 : 0;
+    out.faces += out.intersecting[f];
+  }
   return out;
 }
 

@@ -88,6 +88,30 @@ struct HierarchyOptions {
   //! 0.00165 -> 0.00174; self-intersecting faces fall on 9 scans (armadillo 62 -> 19, eight 11 ->
   //! 0). 0.5 gained less, 0.125 lost more (springer 0.00299, eight 0.00253) and took twice the time.
   double cover_coarse_edges = 0.25;
+  //! The finest level's coverage passes also sample the input's creased edges: every edge whose
+  //! dihedral angle is at least cover_edge_angle_deg and that is at least cover_edge_min_length
+  //! finest-level median edges long gets a point per median edge, and a point farther than
+  //! cover_edge_distance (fraction of the bounding-box diagonal) from the level pulls the nearest
+  //! free vertex, if it lies within cover_edge_reach of its mean edges, onto the edge, when that
+  //! neither folds nor flips a face, nor makes an edge from it cut the level, nor leaves its faces
+  //! farther from the input; a pull that fails is not tried again. Afterwards a pulled vertex whose
+  //! faces cut the level (counted on the faces within two rings of the pulled vertices) goes back.
+  //! Where an input edge runs between level vertices the level's faces cut under a convex edge and
+  //! bridge a concave one: a coarse polyhedron loses volume (eight.obj, 634 triangles: volume
+  //! ratio 0.99901). 0: off. Measured on the 17 scans of ../shared/data against off: volume ratio
+  //! eight 0.99901 -> 0.99967; Hausdorff distance eight 0.00204 -> 0.00172, springer_chess 0.00279
+  //! -> 0.00256, anchor_cad 0.00066 -> 0.00056, camelhead 0.00124 -> 0.00101, avocado 0.00446 ->
+  //! 0.00369, but spot 0.00102 -> 0.00104, gargoyle 0.00297 -> 0.00305; RMS distance the same or
+  //! lower on all 17 (eight 0.000135 -> 0.000085, springer_chess 0.000125 -> 0.000105, avocado
+  //! 0.000152 -> 0.000091, spot 0.000065 -> 0.000049); flipped faces unchanged; self-intersecting
+  //! faces eight 0 -> 4, gargoyle 148 -> 151, springer_chess 15 -> 10, camelhead 2 -> 0; 8 scans
+  //! keep every figure. Sampling edges of 4 median edges changed more scans, armadillo's Hausdorff
+  //! distance to 0.00186 and gargoyle's hierarchy time by 1.1 s; without the reach limit eight kept
+  //! 2 flipped faces; without the check afterwards eight had 7 self-intersecting faces, spot 2.
+  double cover_edge_angle_deg = 10.0;
+  double cover_edge_distance = 0.0001;
+  int cover_edge_min_length = 6; //!< in finest-level median edges: shorter input edges are not sampled
+  double cover_edge_reach = 0.5;  //!< an edge sample pulls a vertex at most this many of its mean edges
   LogCallback log;                //!< progress and per-level counts (may be empty)
 };
 
@@ -124,7 +148,8 @@ struct ResamplingLevelStats {
 //! \param options see HierarchyOptions
 //! \param stats   optional per-level resampling counts (resized to options.levels)
 //! \pre options.levels in [1, 10], regularize_steps >= 0, regularize_weight in (0, 1],
-//!      projection_bound > 0, cover_passes >= 0, cover_distance >= 0, cover_coarse_edges >= 0; every index of domain.base and base_curves in range; each curve's
+//!      projection_bound > 0, cover_passes >= 0, cover_distance >= 0, cover_coarse_edges >= 0,
+//!      cover_edge_angle_deg, cover_edge_distance, cover_edge_reach >= 0, cover_edge_min_length >= 1; every index of domain.base and base_curves in range; each curve's
 //!      ends are a sharp edge of base
 //! \throw std::invalid_argument on a violated precondition
 //! \throw ProcessingError if the base mesh is empty or OpenSubdiv rejects its topology

@@ -13,6 +13,9 @@
 
 #include "quadparam/mesh/poly_mesh.h"
 
+#include <cstdint>
+#include <vector>
+
 namespace quadparam {
 
 //! Options of count_self_intersections().
@@ -26,6 +29,7 @@ struct SelfIntersectionOptions {
 struct SelfIntersections {
   long long faces = 0; //!< polygons that intersect a polygon they share no vertex with
   long long edges_tested = 0; //!< edge segments cast
+  std::vector<std::uint8_t> intersecting; //!< per polygon: 1 when it is one of the faces counted
 };
 
 //! Counts the polygons of mesh that intersect another polygon they share no vertex with.
