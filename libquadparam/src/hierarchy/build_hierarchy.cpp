@@ -137,7 +137,7 @@ private:
   void project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st);
   void regularize(PolyMesh& m, const PolyAdjacency& adj);
   void cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st, double limit, bool final_level = false);
-  void add_edge_samples(double spacing);
+  void add_edge_samples(double spacing, long long max_samples);
   void refine_curve_edges(const internal::CatmullClarkStep& step);
 
   const TriangleMesh& input_;
@@ -641,7 +641,7 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
     cover_order_ = internal::spatial_order(cover_points_);
   }
   if (final_level && options_.cover_edge_angle_deg > 0 && cover_points_.size() == cover_base_samples_)
-    add_edge_samples(median_edge_length(m));
+    add_edge_samples(median_edge_length(m), m.n_vertices());
   const std::vector<Vec3>& sample_point = cover_points_;
   const std::vector<Vec3>& sample_normal = cover_normals_;
   const std::vector<std::uint32_t>& sample_order = cover_order_;
@@ -962,11 +962,12 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
 }
 
 // Points along the input's creased edges (dihedral angle at least cover_edge_angle_deg, at least
-// cover_edge_min_length spacings long), one per spacing (the finest level's median edge), for the finest level's
+// cover_edge_min_length spacings long), one per spacing (the finest level's median edge; wider
+// where they would outnumber max_samples, the level's vertices), for the finest level's
 // cover(): where an input edge runs between level vertices, the level's faces cut under a convex
 // edge and bridge a concave one (a coarse polyhedron loses volume so); its samples pull the
 // nearest vertices onto the edge. Their normal is the mean of the two faces'.
-void Resampler::add_edge_samples(double spacing) {
+void Resampler::add_edge_samples(double spacing, long long max_samples) {
   if (!(spacing > 0)) return;
   const double cos_min = std::cos(options_.cover_edge_angle_deg * M_PI / 180.0);
   const double min_len = options_.cover_edge_min_length * spacing;
@@ -988,22 +989,39 @@ void Resampler::add_edge_samples(double spacing) {
   for (const auto& [key, c] : long_edges)
     if (c[1] >= 0) pairs.push_back({std::min(c[0], c[1]), std::max(c[0], c[1])});
   std::sort(pairs.begin(), pairs.end()); // the map's order is not deterministic
-  const std::size_t n0 = cover_points_.size();
+  // the creased ones among them, with their sample counts
+  struct Edge {
+    Vec3 a, b, normal;
+    long long n = 0;
+  };
+  std::vector<Edge> edges;
+  long long total = 0;
   for (const auto& [c, o] : pairs) {
     const int t = c / 3, u = o / 3;
     const Vec3& na = input_face_normals_[t];
     const Vec3& nb = input_face_normals_[u];
     if (!(na.dot(nb) <= cos_min)) continue;
     const auto& tri = input_.triangles[t];
-    const Vec3& a = input_.positions[tri[c % 3]]; // corner c starts the edge
-    const Vec3& b = input_.positions[tri[(c + 1) % 3]];
-    const int n = static_cast<int>(std::floor((b - a).norm() / spacing));
-    if (n < options_.cover_edge_min_length) continue;
-    Vec3 normal = na + nb;
-    normal = normal.norm() > 0 ? Vec3(normal.normalized()) : na;
-    for (int j = 1; j < n; ++j) {
-      cover_points_.push_back(a + (b - a) * (static_cast<double>(j) / n));
-      cover_normals_.push_back(normal);
+    Edge e;
+    e.a = input_.positions[tri[c % 3]]; // corner c starts the edge
+    e.b = input_.positions[tri[(c + 1) % 3]];
+    const double n = std::floor((e.b - e.a).norm() / spacing);
+    if (!(n >= options_.cover_edge_min_length)) continue;
+    e.n = static_cast<long long>(std::min(n, 1e9));
+    e.normal = na + nb;
+    e.normal = e.normal.norm() > 0 ? Vec3(e.normal.normalized()) : na;
+    edges.push_back(e);
+    total += e.n - 1;
+  }
+  // at most max_samples in all (a level with many tiny edges has a tiny median edge): wider
+  // spacing where there would be more
+  const double widen = total > max_samples ? static_cast<double>(total) / max_samples : 1.0;
+  const std::size_t n0 = cover_points_.size();
+  for (const Edge& e : edges) {
+    const long long n = widen > 1 ? static_cast<long long>(std::floor(e.n / widen)) : e.n;
+    for (long long j = 1; j < n; ++j) {
+      cover_points_.push_back(e.a + (e.b - e.a) * (static_cast<double>(j) / n));
+      cover_normals_.push_back(e.normal);
     }
   }
   if (cover_points_.size() > n0) cover_order_ = internal::spatial_order(cover_points_);
