@@ -3,7 +3,8 @@
 // writer: braced blocks, the attribute / relationship opinions of one prim body, and the composed
 // opinions of /root/mesh for a `lod` variant selection under USD's strength order (LIVRPS: the
 // prim's local opinions, then the selected variant's, then the base domain's, which come through
-// /root's internal reference to the class prim /base_domain). No USD library is available on
+// /root's reference: internal, to the class prim /base_domain, in asset.usda; to the package's
+// base_domain.usda in asset.usdz). No USD library is available on
 // Debian 12, so this reads only the constructs the layout uses.
 #include <catch2/catch.hpp>
 
@@ -93,9 +94,12 @@ struct UsdRootMesh {
   std::map<std::string, std::string> local;                       //!< authored on /root/mesh itself
   std::map<std::string, std::map<std::string, std::string>> lod;  //!< variant name -> opinions
   std::map<std::string, std::string> base;                        //!< /base_domain/mesh (referenced)
+  bool external_base = false; //!< the base domain from base_domain.usda (asset.usdz), not the class prim
 };
 
-inline UsdRootMesh read_root_mesh(const std::string& layer) {
+//! base_layer: empty (asset.usda: the base domain is the class prim /base_domain of `layer`) or
+//! asset.usdz's base_domain.usda (its defaultPrim /base_domain holds `def Mesh "mesh"`).
+inline UsdRootMesh read_root_mesh(const std::string& layer, const std::string& base_layer = {}) {
   UsdRootMesh r;
   const std::size_t root_at = layer.find("def Xform \"root\"");
   REQUIRE(root_at != std::string::npos);
@@ -121,6 +125,19 @@ inline UsdRootMesh read_root_mesh(const std::string& layer) {
     r.lod[m[1]] = usda_opinions(usda_block(variants, at, &body_end));
     at = body_end + 1;
   }
+  if (!base_layer.empty()) {
+    r.external_base = true;
+    REQUIRE(layer.find("\nclass \"base_domain\"") == std::string::npos);
+    REQUIRE(base_layer.find("defaultPrim = \"base_domain\"") != std::string::npos);
+    const std::size_t prim_at = base_layer.find("\ndef Xform \"base_domain\"");
+    REQUIRE(prim_at != std::string::npos);
+    const std::string prim = usda_block(base_layer, prim_at);
+    const std::size_t def_at = prim.find("def Mesh \"mesh\"");
+    REQUIRE(def_at != std::string::npos);
+    usda_metadata(prim, def_at, &meta_end);
+    r.base = usda_opinions(usda_block(prim, meta_end));
+    return r;
+  }
   const std::size_t class_at = layer.find("\nclass \"base_domain\"");
   REQUIRE(class_at != std::string::npos);
   const std::string cls = usda_block(layer, class_at);
@@ -133,7 +150,8 @@ inline UsdRootMesh read_root_mesh(const std::string& layer) {
 //! /root/mesh's composed opinions with `lod = selection` ("" = no variant): local over the
 //! variant over the referenced base domain.
 inline std::map<std::string, std::string> compose_root_mesh(const UsdRootMesh& r, const std::string& selection) {
-  REQUIRE(r.root_metadata.find("prepend references = </base_domain>") != std::string::npos);
+  REQUIRE(r.root_metadata.find(r.external_base ? "prepend references = @./base_domain.usda@"
+                                                : "prepend references = </base_domain>") != std::string::npos);
   std::map<std::string, std::string> out = r.base;
   if (!selection.empty()) {
     REQUIRE(r.lod.count(selection) == 1);

@@ -83,29 +83,48 @@ void check_report_keys(const json& r) {
   CHECK(r.contains("peak_rss_mb"));
 }
 
-//! The USD asset (usdz or usda): three.js's USDLoader parses it (package and layer; it composes
-//! neither the base domain's reference nor the lod variants, so it sees /root/mesh without points),
-//! and the root layer composed in USD's strength order gives, with no variant, the quad domain of
-//! domain.obj and, with the default selection level{L-1}, that level's control vertices and two
-//! triangles per quad.
+//! The USD asset (usdz or usda): three.js's USDLoader parses it (package and layers; it resolves the
+//! usdz's asset-path reference to base_domain.usda, so it reads the base domain as /root with two
+//! triangles per quad, de-indexed; it composes neither asset.usda's internal reference nor the lod
+//! variants, so /root/mesh has no points), and the layers composed in USD's strength order give,
+//! with no variant, the quad domain of domain.obj and, with the default selection level{L-1}, that
+//! level's control vertices and two triangles per quad.
 void check_usdz(const fs::path& file, const json& report) {
   const json u = node_json("read_usd.mjs", file);
   INFO(u.dump().substr(0, 2000));
-  REQUIRE(u["meshes"].size() == 1);
-  CHECK(u["meshes"][0]["name"] == "mesh");
+  const bool usdz = file.extension() == ".usdz";
+  const long quads = report["domain"]["quads"].get<long>();
+  REQUIRE(u["meshes"].size() == (usdz ? 2u : 1u));
+  CHECK(u["meshes"][usdz ? 1 : 0]["name"] == "mesh");
+  CHECK(u["meshes"][usdz ? 1 : 0]["positions"].get<long>() == 0);
+  if (usdz) {
+    CHECK(u["meshes"][0]["name"] == "root");
+    CHECK(u["meshes"][0]["triangles"].get<long>() == 2 * quads);
+    CHECK(u["meshes"][0]["positions"].get<long>() == 6 * quads);
+  }
   std::ifstream in(file, std::ios::binary);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const std::vector<std::uint8_t> bytes(text.begin(), text.end());
-  std::string layer = text;
-  if (file.extension() == ".usdz") { // the root layer is the first entry, stored
-    REQUIRE(bytes.size() > 30);
+  std::string layer = text, base_layer;
+  if (usdz) { // the root layer is the first entry, base_domain.usda the second, both stored
     const auto u16 = [&](std::size_t at) { return static_cast<std::size_t>(bytes[at] | (bytes[at + 1] << 8)); };
-    const std::size_t size = u16(18) | (u16(20) << 16);
-    const std::size_t data = 30 + u16(26) + u16(28);
-    REQUIRE(data + size <= bytes.size());
-    layer = layer.substr(data, size);
+    auto entry = [&](std::size_t header, std::string& name, std::size_t& data, std::size_t& size) {
+      REQUIRE(header + 30 <= bytes.size());
+      size = u16(header + 18) | (u16(header + 20) << 16);
+      name = text.substr(header + 30, u16(header + 26));
+      data = header + 30 + u16(header + 26) + u16(header + 28);
+      REQUIRE(data + size <= bytes.size());
+    };
+    std::string name;
+    std::size_t data = 0, size = 0;
+    entry(0, name, data, size);
+    CHECK(name == "asset.usda");
+    layer = text.substr(data, size);
+    entry(data + size, name, data, size);
+    CHECK(name == "base_domain.usda");
+    base_layer = text.substr(data, size);
   }
-  const qptest::UsdRootMesh rm = qptest::read_root_mesh(layer);
+  const qptest::UsdRootMesh rm = qptest::read_root_mesh(layer, base_layer);
   const int levels = report["hierarchy"]["levels"].get<int>();
   const auto composed = qptest::compose_root_mesh(rm, "level" + std::to_string(levels - 1));
   const long finest_quads = report["hierarchy"]["faces_per_level"][levels - 1].get<long>();
@@ -113,7 +132,7 @@ void check_usdz(const fs::path& file, const json& report) {
   CHECK(composed.at("subdivisionScheme").find("\"none\"") != std::string::npos);
   CHECK(rm.mesh_metadata.find("string lod = \"level" + std::to_string(levels - 1) + "\"") != std::string::npos);
   const auto base = qptest::compose_root_mesh(rm, "");
-  CHECK(qptest::usda_array_length(base.at("faceVertexCounts")) == report["domain"]["quads"].get<long>());
+  CHECK(qptest::usda_array_length(base.at("faceVertexCounts")) == quads);
   CHECK(base.at("subdivisionScheme").find("\"catmullClark\"") != std::string::npos);
   const fs::path dir = file.parent_path();
   const auto obj_vertices = [](const fs::path& obj) {

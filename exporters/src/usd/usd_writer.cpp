@@ -331,7 +331,25 @@ void write_bytes(const std::filesystem::path& path, const void* data, std::size_
 
 } // namespace
 
-std::string make_usda(const AssetContent& content) {
+namespace {
+
+void write_stage_metadata(UsdaText& t, const AssetContent& content, const std::string& default_prim,
+                          const std::string& doc) {
+  t.line(0, "#usda 1.0");
+  t.line(0, "(");
+  t.line(1, "defaultPrim = \"" + default_prim + "\"");
+  t.line(1, "doc = \"" + doc + "\"");
+  t.str().append("    metersPerUnit = ");
+  t.number(content.unit_scale);
+  t.str().push_back('\n');
+  t.line(1, "upAxis = \"Y\"");
+  t.line(0, ")");
+  t.line(0, "");
+}
+
+// The root layer; external_base: the base domain is the layer base_domain.usda beside it (the
+// usdz's second file), else the class prim /base_domain in this layer.
+std::string make_root_layer(const AssetContent& content, bool external_base) {
   validate_asset_content(content);
   const int L = static_cast<int>(content.levels.size());
   const bool has_base = content.base.n_faces() > 0;
@@ -342,17 +360,9 @@ std::string make_usda(const AssetContent& content) {
   std::size_t estimate = 1 << 16;
   for (const LevelMesh& m : content.levels) estimate += m.n_vertices() * 120 + m.indices.size() * 16;
   t.str().reserve(estimate);
-  t.line(0, "#usda 1.0");
-  t.line(0, "(");
-  t.line(1, "defaultPrim = \"root\"");
-  t.line(1, std::string("doc = \"quadparam ") + export_version() +
-                ": Catmull-Clark quad base domain with polygonal levels of detail in variant set lod\"");
-  t.str().append("    metersPerUnit = ");
-  t.number(content.unit_scale);
-  t.str().push_back('\n');
-  t.line(1, "upAxis = \"Y\"");
-  t.line(0, ")");
-  t.line(0, "");
+  write_stage_metadata(t, content, "root",
+                       std::string("quadparam ") + export_version() +
+                           ": Catmull-Clark quad base domain with polygonal levels of detail in variant set lod");
   // Composition (LIVRPS): a prim's local opinions are stronger than its variants', so opinions the
   // lod variants must override cannot be authored on /root/mesh itself. The base domain lives in
   // the class prim /base_domain, which /root references (an internal reference, weaker than the
@@ -362,7 +372,7 @@ std::string make_usda(const AssetContent& content) {
   // prim, so the reference maps it to /root/materials/base.
   t.line(0, "def Xform \"root\" (");
   t.line(1, "kind = \"component\"");
-  t.line(1, "prepend references = </base_domain>");
+  t.line(1, external_base ? "prepend references = @./base_domain.usda@" : "prepend references = </base_domain>");
   t.line(0, ")");
   t.line(0, "{");
   t.line(1, "def Mesh \"mesh\" (");
@@ -393,6 +403,7 @@ std::string make_usda(const AssetContent& content) {
   }
   t.line(1, "}");
   t.line(0, "}");
+  if (external_base) return std::move(t.str());
   t.line(0, "");
   t.line(0, "class \"base_domain\" (");
   t.line(1, "doc = \"The quad base domain of /root/mesh, referenced by /root so that the lod variants override it\"");
@@ -406,12 +417,47 @@ std::string make_usda(const AssetContent& content) {
   return std::move(t.str());
 }
 
+// The usdz's second layer: the base domain as /base_domain/mesh, the prim that /root references
+// (its defaultPrim). The binding's target lies inside the referenced prim, which the reference maps
+// to /root/materials/base.
+std::string make_base_layer(const AssetContent& content) {
+  const bool has_base = content.base.n_faces() > 0;
+  const UsdMeshData base = has_base ? base_mesh_data(content) : level_mesh_data(content.levels[0], content.up_axis);
+  UsdaText t;
+  t.str().reserve((1 << 12) + content.base.n_vertices() * 120 + content.base.face_vertices.size() * 16);
+  write_stage_metadata(t, content, "base_domain",
+                       "The quad base domain of /root/mesh, referenced by /root so that the lod variants override it");
+  t.line(0, "def Xform \"base_domain\"");
+  t.line(0, "{");
+  t.line(1, "def Mesh \"mesh\" (");
+  t.line(2, "prepend apiSchemas = [\"MaterialBindingAPI\"]");
+  t.line(1, ")");
+  t.line(1, "{");
+  write_mesh_attributes(t, 2, base, has_base, false, "/base_domain/materials/base", nullptr);
+  t.line(1, "}");
+  t.line(0, "}");
+  return std::move(t.str());
+}
+
+} // namespace
+
+std::string make_usda(const AssetContent& content) { return make_root_layer(content, false); }
+
+std::string make_usdz_root_layer(const AssetContent& content) { return make_root_layer(content, true); }
+
+std::string make_usdz_base_layer(const AssetContent& content) {
+  validate_asset_content(content);
+  return make_base_layer(content);
+}
+
 namespace {
-// The usdz files: the root layer first, then the textures under textures/ (spans into `layer` and
-// `content`).
-std::vector<internal::ZipEntry> usdz_entries(const AssetContent& content, const std::string& layer) {
+// The usdz files: the root layer first, the base domain's layer, then the textures under textures/
+// (spans into the layers and `content`).
+std::vector<internal::ZipEntry> usdz_entries(const AssetContent& content, const std::string& layer,
+                                             const std::string& base_layer) {
   std::vector<internal::ZipEntry> entries;
   entries.push_back({"asset.usda", {reinterpret_cast<const std::uint8_t*>(layer.data()), layer.size()}});
+  entries.push_back({"base_domain.usda", {reinterpret_cast<const std::uint8_t*>(base_layer.data()), base_layer.size()}});
   entries.push_back({"textures/" + color_texture_name(content.color.mime_type), content.color.bytes});
   for (std::size_t k = 0; k < content.normal_maps.size(); ++k)
     entries.push_back({"textures/" + normal_texture_name(static_cast<int>(k)), content.normal_maps[k].bytes});
@@ -420,7 +466,9 @@ std::vector<internal::ZipEntry> usdz_entries(const AssetContent& content, const 
 } // namespace
 
 std::vector<std::uint8_t> make_usdz(const AssetContent& content) {
-  return internal::make_usdz_archive(usdz_entries(content, make_usda(content)));
+  const std::string layer = make_usdz_root_layer(content);
+  const std::string base_layer = make_base_layer(content);
+  return internal::make_usdz_archive(usdz_entries(content, layer, base_layer));
 }
 
 AssetFiles write_usd_assets(const AssetContent& content, const std::filesystem::path& directory,
@@ -433,11 +481,12 @@ AssetFiles write_usd_assets(const AssetContent& content, const std::filesystem::
     log_message(options.log, LogLevel::info, "USD: wrote " + name + " (" + std::to_string(bytes) + " bytes)");
   };
   if (!options.write_usdz && !options.write_usda) return result;
-  const std::string layer = make_usda(content);
   if (options.write_usdz) {
+    const std::string layer = make_usdz_root_layer(content);
+    const std::string base_layer = make_base_layer(content);
     const std::filesystem::path path = directory / "asset.usdz";
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    internal::write_usdz_archive(usdz_entries(content, layer), [&](const std::uint8_t* data, std::size_t size) {
+    internal::write_usdz_archive(usdz_entries(content, layer, base_layer), [&](const std::uint8_t* data, std::size_t size) {
       if (out) out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
     });
     out.close();
@@ -445,6 +494,7 @@ AssetFiles write_usd_assets(const AssetContent& content, const std::filesystem::
     written("asset.usdz", std::filesystem::file_size(path));
   }
   if (options.write_usda) {
+    const std::string layer = make_usda(content);
     write_bytes(directory / "asset.usda", layer.data(), layer.size());
     written("asset.usda", layer.size());
     for (const std::string& name : write_texture_files(content, directory / "textures"))

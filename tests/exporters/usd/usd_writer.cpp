@@ -151,15 +151,18 @@ TEST_CASE("usdz: stored zip, 64-byte aligned data, root layer first, correct CRC
     const AssetContent content = qptest::make_test_asset(o);
     const auto usdz = make_usdz(content);
     const auto files = check_usdz(usdz);
-    REQUIRE(files.size() == 2 + content.levels.size());
+    REQUIRE(files.size() == 3 + content.levels.size());
     CHECK(files[0].name == "asset.usda");
-    CHECK(files[1].name == std::string("textures/") + (jpeg ? "atlas_color.jpg" : "atlas_color.png"));
-    const std::string layer = make_usda(content);
-    CHECK(std::string(reinterpret_cast<const char*>(usdz.data()) + files[0].data_offset, files[0].size) == layer);
-    CHECK(std::vector<std::uint8_t>(usdz.begin() + files[1].data_offset,
-                                    usdz.begin() + files[1].data_offset + files[1].size) == content.color.bytes);
+    CHECK(files[1].name == "base_domain.usda");
+    CHECK(files[2].name == std::string("textures/") + (jpeg ? "atlas_color.jpg" : "atlas_color.png"));
+    CHECK(std::string(reinterpret_cast<const char*>(usdz.data()) + files[0].data_offset, files[0].size) ==
+          make_usdz_root_layer(content));
+    CHECK(std::string(reinterpret_cast<const char*>(usdz.data()) + files[1].data_offset, files[1].size) ==
+          make_usdz_base_layer(content));
+    CHECK(std::vector<std::uint8_t>(usdz.begin() + files[2].data_offset,
+                                    usdz.begin() + files[2].data_offset + files[2].size) == content.color.bytes);
     for (std::size_t k = 0; k < content.levels.size(); ++k) {
-      const ZipFile& f = files[2 + k];
+      const ZipFile& f = files[3 + k];
       CHECK(f.name == "textures/atlas_normal_level" + std::to_string(k) + ".png");
       CHECK(std::vector<std::uint8_t>(usdz.begin() + f.data_offset, usdz.begin() + f.data_offset + f.size) ==
             content.normal_maps[k].bytes);
@@ -241,6 +244,16 @@ TEST_CASE("USD layer: stage metadata, catmullClark base domain, lod variants, ma
     CHECK(qptest::usda_array_length(composed.at("points")) == qptest::usda_array_length(rm.lod.at(sel).at("points")));
   }
   CHECK(rm.base.at("subdivisionScheme").find("\"catmullClark\"") != std::string::npos);
+  // asset.usdz: the same composition with the base domain in the package's base_domain.usda,
+  // referenced by asset path (no class prim in its root layer).
+  const qptest::UsdRootMesh zm = qptest::read_root_mesh(make_usdz_root_layer(content), make_usdz_base_layer(content));
+  CHECK(zm.root_metadata.find("prepend references = @./base_domain.usda@") != std::string::npos);
+  CHECK(zm.base == rm.base);
+  CHECK(zm.local.empty());
+  for (int k = -1; k < L; ++k) {
+    const std::string sel = k < 0 ? "" : "level" + std::to_string(k);
+    CHECK(qptest::compose_root_mesh(zm, sel) == qptest::compose_root_mesh(rm, sel));
+  }
   // The base's binding targets a path inside the referenced prim (mapped to /root/materials/base);
   // a target outside it would be dropped by the reference.
   CHECK(rm.base.at("material:binding").find("</base_domain/materials/base>") != std::string::npos);
@@ -338,12 +351,12 @@ TEST_CASE("USD layer: stage metadata, catmullClark base domain, lod variants, ma
   }
 }
 
-// three.js's USDLoader unzips the package and parses the layer, but composes neither an internal
-// reference (it resolves only asset-path references to files in the package) nor a prim's own variant
-// set (only variants on ancestors), so it sees /root/mesh without points: the composed counts are
-// checked by the structural test above. This test fails when three.js starts reading the geometry,
-// which would make it the third-party check of those counts.
-TEST_CASE("three.js USDLoader parses asset.usdz and asset.usda: one Mesh prim, no composed geometry", "[usd]") {
+// three.js's USDLoader unzips the package and parses its layers. It resolves asset-path references
+// to files in the package but not internal ones, and composes no variant set of a prim's own (only
+// variants on ancestors): in asset.usdz it reads the base domain through /root's reference to
+// base_domain.usda (merged into /root, triangulated and de-indexed: 2 triangles per quad, 3 positions
+// per triangle) and /root/mesh without points; in asset.usda (internal reference) only the latter.
+TEST_CASE("three.js USDLoader reads the base domain from asset.usdz, nothing composed from asset.usda", "[usd]") {
   const AssetContent content = qptest::make_test_asset({});
   const fs::path dir = qptest::temp_dir("usd_three");
   UsdOptions options;
@@ -352,15 +365,24 @@ TEST_CASE("three.js USDLoader parses asset.usdz and asset.usda: one Mesh prim, n
   std::istringstream lines(qptest::run_node_script(
       "read_usd.mjs", (dir / "asset.usdz").string() + " " + (dir / "asset.usda").string()));
   int files = 0;
+  const std::size_t quads = static_cast<std::size_t>(content.base.n_faces());
+  REQUIRE(quads > 0);
   for (std::string line; std::getline(lines, line);) {
     if (line.empty()) continue;
     ++files;
     const Json r = Json::parse(line);
     INFO(r.dump(1));
-    REQUIRE(r["meshes"].size() == 1);
-    const Json& m = r["meshes"][0];
+    const bool usdz = r["file"].get<std::string>().find(".usdz") != std::string::npos;
+    REQUIRE(r["meshes"].size() == (usdz ? 2u : 1u));
+    const Json& m = r["meshes"][usdz ? 1 : 0];
     CHECK(m["name"] == "mesh");
     CHECK(m["positions"].get<std::size_t>() == 0);
+    if (usdz) {
+      const Json& b = r["meshes"][0];
+      CHECK(b["name"] == "root");
+      CHECK(b["triangles"].get<std::size_t>() == 2 * quads);
+      CHECK(b["positions"].get<std::size_t>() == 6 * quads);
+    }
   }
   CHECK(files == 2);
 }

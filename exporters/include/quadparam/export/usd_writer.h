@@ -27,8 +27,11 @@
 //! The base's binding targets `/base_domain/materials/base`, inside the referenced prim, which the
 //! reference maps to `/root/materials/base` (a target outside the referenced prim would be dropped).
 //! A variant that does not author the base's kind of normals blocks it (`= None`).
-//! Readers that compose neither references nor a prim's own variants (three.js's USDLoader) see
-//! /root/mesh without geometry.
+//! In asset.usdz the base domain is a layer of its own, the package's second file base_domain.usda
+//! (defaultPrim /base_domain, the mesh as `def Mesh "mesh"`), which /root references by asset path
+//! (`@./base_domain.usda@`, resolved inside the package): the same composition, and readers that
+//! resolve file references but compose no variants (three.js's USDLoader) read the base domain
+//! from it. Readers that compose neither (three.js on asset.usda) see /root/mesh without geometry.
 //!
 //! Frames: points are the input's model units rotated to Y-up (not scaled: metersPerUnit carries the
 //! unit); `st` = (u, 1 - v) of the glTF-convention atlas UVs (USD's t axis points up the image).
@@ -47,7 +50,7 @@ namespace quadparam {
 
 //! Which USD files write_usd_assets() writes.
 struct UsdOptions {
-  bool write_usdz = true;  //!< asset.usdz: root layer asset.usda first, then the textures
+  bool write_usdz = true;  //!< asset.usdz: root layer asset.usda first, base_domain.usda, then the textures
   bool write_usda = false; //!< asset.usda + textures/atlas_*.png|jpg beside it
   LogCallback log;         //!< optional progress / diagnostic messages
 };
@@ -60,9 +63,19 @@ struct UsdOptions {
 AssetFiles write_usd_assets(const AssetContent& content, const std::filesystem::path& directory,
                             const UsdOptions& options = {});
 
-//! The root layer text (what asset.usda holds and asset.usdz starts with).
+//! The text of asset.usda (the base domain in its class prim /base_domain).
 //! \throw std::invalid_argument as write_usd_assets().
 std::string make_usda(const AssetContent& content);
+
+//! asset.usdz's root layer (its first file): as make_usda() but /root references the base domain
+//! in the package's second file, `prepend references = @./base_domain.usda@`.
+//! \throw std::invalid_argument as write_usd_assets().
+std::string make_usdz_root_layer(const AssetContent& content);
+
+//! asset.usdz's second file, base_domain.usda: defaultPrim /base_domain holding the base domain as
+//! `def Mesh "mesh"`.
+//! \throw std::invalid_argument as write_usd_assets().
+std::string make_usdz_base_layer(const AssetContent& content);
 
 //! The complete asset.usdz in memory.
 //! \throw std::invalid_argument, ProcessingError as write_usd_assets().
