@@ -347,32 +347,47 @@ void write_stage_metadata(UsdaText& t, const AssetContent& content, const std::s
   t.line(0, "");
 }
 
-// The root layer; external_base: the base domain is the layer base_domain.usda beside it (the
-// usdz's second file), else the class prim /base_domain in this layer.
-std::string make_root_layer(const AssetContent& content, bool external_base) {
+// The base domain's mesh data (level 0 where the content has no base domain).
+UsdMeshData base_domain_data(const AssetContent& content) {
+  return content.base.n_faces() > 0 ? base_mesh_data(content) : level_mesh_data(content.levels[0], content.up_axis);
+}
+
+// The root layer in two parts around /root's reference line, which differs between asset.usda
+// (internal reference to the class prim /base_domain, appended by usda_layer()) and the usdz
+// (asset-path reference to its base_domain.usda): each part is formatted once for both files.
+struct RootLayer {
+  std::string head; //!< stage metadata and /root's opening up to its references
+  std::string rest; //!< the rest of /root: the mesh with its lod variant set, the materials
+};
+
+RootLayer make_root_layer(const AssetContent& content) {
   validate_asset_content(content);
   const int L = static_cast<int>(content.levels.size());
   const bool has_base = content.base.n_faces() > 0;
-  const UsdMeshData base = has_base ? base_mesh_data(content) : level_mesh_data(content.levels[0], content.up_axis);
+  const UsdMeshData base = base_domain_data(content);
   const bool base_has_creases = has_base && (!base.crease_lengths.empty() || !base.corner_indices.empty());
+
+  RootLayer out;
+  UsdaText h;
+  write_stage_metadata(h, content, "root",
+                       std::string("quadparam ") + export_version() +
+                           ": Catmull-Clark quad base domain with polygonal levels of detail in variant set lod");
+  // Composition (LIVRPS): a prim's local opinions are stronger than its variants', so opinions the
+  // lod variants must override cannot be authored on /root/mesh itself. The base domain is a prim
+  // /base_domain that /root references (weaker than the variant set authored on /root/mesh): the
+  // class prim of asset.usda, the defaultPrim of the usdz's base_domain.usda. With no variant
+  // selected /root/mesh composes to the base domain, with level{k} selected the variant's points,
+  // topology, st, creases, normals and binding win. The base's binding targets
+  // /base_domain/materials/base, inside the referenced prim, so the reference maps it to
+  // /root/materials/base.
+  h.line(0, "def Xform \"root\" (");
+  h.line(1, "kind = \"component\"");
+  out.head = std::move(h.str());
 
   UsdaText t;
   std::size_t estimate = 1 << 16;
   for (const LevelMesh& m : content.levels) estimate += m.n_vertices() * 120 + m.indices.size() * 16;
   t.str().reserve(estimate);
-  write_stage_metadata(t, content, "root",
-                       std::string("quadparam ") + export_version() +
-                           ": Catmull-Clark quad base domain with polygonal levels of detail in variant set lod");
-  // Composition (LIVRPS): a prim's local opinions are stronger than its variants', so opinions the
-  // lod variants must override cannot be authored on /root/mesh itself. The base domain lives in
-  // the class prim /base_domain, which /root references (an internal reference, weaker than the
-  // variant set authored on /root/mesh): with no variant selected /root/mesh composes to the base
-  // domain, with level{k} selected the variant's points, topology, st, creases, normals and
-  // binding win. The base's binding targets /base_domain/materials/base, inside the referenced
-  // prim, so the reference maps it to /root/materials/base.
-  t.line(0, "def Xform \"root\" (");
-  t.line(1, "kind = \"component\"");
-  t.line(1, external_base ? "prepend references = @./base_domain.usda@" : "prepend references = </base_domain>");
   t.line(0, ")");
   t.line(0, "{");
   t.line(1, "def Mesh \"mesh\" (");
@@ -403,7 +418,18 @@ std::string make_root_layer(const AssetContent& content, bool external_base) {
   }
   t.line(1, "}");
   t.line(0, "}");
-  if (external_base) return std::move(t.str());
+  out.rest = std::move(t.str());
+  return out;
+}
+
+// asset.usda: the root layer with the base domain as the class prim /base_domain.
+std::string usda_layer(const AssetContent& content, const RootLayer& root) {
+  UsdaText t;
+  t.str().reserve(root.head.size() + root.rest.size() + (1 << 12) + content.base.n_vertices() * 120 +
+                  content.base.face_vertices.size() * 16);
+  t.str().append(root.head);
+  t.line(1, "prepend references = </base_domain>");
+  t.str().append(root.rest);
   t.line(0, "");
   t.line(0, "class \"base_domain\" (");
   t.line(1, "doc = \"The quad base domain of /root/mesh, referenced by /root so that the lod variants override it\"");
@@ -411,9 +437,20 @@ std::string make_root_layer(const AssetContent& content, bool external_base) {
   t.line(0, "{");
   t.line(1, "over \"mesh\"");
   t.line(1, "{");
-  write_mesh_attributes(t, 2, base, has_base, false, "/base_domain/materials/base", nullptr);
+  write_mesh_attributes(t, 2, base_domain_data(content), content.base.n_faces() > 0, false,
+                        "/base_domain/materials/base", nullptr);
   t.line(1, "}");
   t.line(0, "}");
+  return std::move(t.str());
+}
+
+// The usdz's root layer: /root references base_domain.usda by asset path.
+std::string usdz_root_layer(const RootLayer& root) {
+  UsdaText t;
+  t.str().reserve(root.head.size() + root.rest.size() + 64);
+  t.str().append(root.head);
+  t.line(1, "prepend references = @./base_domain.usda@");
+  t.str().append(root.rest);
   return std::move(t.str());
 }
 
@@ -421,8 +458,6 @@ std::string make_root_layer(const AssetContent& content, bool external_base) {
 // (its defaultPrim). The binding's target lies inside the referenced prim, which the reference maps
 // to /root/materials/base.
 std::string make_base_layer(const AssetContent& content) {
-  const bool has_base = content.base.n_faces() > 0;
-  const UsdMeshData base = has_base ? base_mesh_data(content) : level_mesh_data(content.levels[0], content.up_axis);
   UsdaText t;
   t.str().reserve((1 << 12) + content.base.n_vertices() * 120 + content.base.face_vertices.size() * 16);
   write_stage_metadata(t, content, "base_domain",
@@ -433,7 +468,8 @@ std::string make_base_layer(const AssetContent& content) {
   t.line(2, "prepend apiSchemas = [\"MaterialBindingAPI\"]");
   t.line(1, ")");
   t.line(1, "{");
-  write_mesh_attributes(t, 2, base, has_base, false, "/base_domain/materials/base", nullptr);
+  write_mesh_attributes(t, 2, base_domain_data(content), content.base.n_faces() > 0, false,
+                        "/base_domain/materials/base", nullptr);
   t.line(1, "}");
   t.line(0, "}");
   return std::move(t.str());
@@ -441,9 +477,9 @@ std::string make_base_layer(const AssetContent& content) {
 
 } // namespace
 
-std::string make_usda(const AssetContent& content) { return make_root_layer(content, false); }
+std::string make_usda(const AssetContent& content) { return usda_layer(content, make_root_layer(content)); }
 
-std::string make_usdz_root_layer(const AssetContent& content) { return make_root_layer(content, true); }
+std::string make_usdz_root_layer(const AssetContent& content) { return usdz_root_layer(make_root_layer(content)); }
 
 std::string make_usdz_base_layer(const AssetContent& content) {
   validate_asset_content(content);
@@ -481,8 +517,9 @@ AssetFiles write_usd_assets(const AssetContent& content, const std::filesystem::
     log_message(options.log, LogLevel::info, "USD: wrote " + name + " (" + std::to_string(bytes) + " bytes)");
   };
   if (!options.write_usdz && !options.write_usda) return result;
+  const RootLayer root = make_root_layer(content); // formatted once for both files
   if (options.write_usdz) {
-    const std::string layer = make_usdz_root_layer(content);
+    const std::string layer = usdz_root_layer(root);
     const std::string base_layer = make_base_layer(content);
     const std::filesystem::path path = directory / "asset.usdz";
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
@@ -494,7 +531,7 @@ AssetFiles write_usd_assets(const AssetContent& content, const std::filesystem::
     written("asset.usdz", std::filesystem::file_size(path));
   }
   if (options.write_usda) {
-    const std::string layer = make_usda(content);
+    const std::string layer = usda_layer(content, root);
     write_bytes(directory / "asset.usda", layer.data(), layer.size());
     written("asset.usda", layer.size());
     for (const std::string& name : write_texture_files(content, directory / "textures"))

@@ -9,7 +9,6 @@
 #include "quadparam/hierarchy/build_hierarchy.h"
 
 #include "quadparam/hierarchy/multires.h"
-#include "quadparam/mesh/topology.h"
 #include "quadparam/metrics/self_intersection.h"
 #include "quadparam/metrics/surface_distance.h"
 
@@ -161,7 +160,8 @@ private:
   std::vector<Vec3> cover_points_, cover_normals_;
   std::vector<std::uint32_t> cover_order_;
   std::size_t cover_base_samples_ = 0; // vertices and centroids; after them, points on edges
-  double cover_floor_ = 0; // options_.cover_distance as a length
+  double input_diagonal_ = 0; // the input's bounding-box diagonal
+  double cover_floor_ = 0;    // options_.cover_distance as a length
 };
 
 void Resampler::validate() const {
@@ -647,7 +647,7 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
   const std::vector<std::uint32_t>& sample_order = cover_order_;
   const int n_in = static_cast<int>(final_level ? sample_point.size() : cover_base_samples_);
   const int n_base = static_cast<int>(cover_base_samples_);
-  const double edge_limit = std::min(limit, options_.cover_edge_distance * bounding_box_diagonal(input_.positions));
+  const double edge_limit = std::min(limit, options_.cover_edge_distance * input_diagonal_);
   auto limit_of = [&](int i) { return i < n_base ? limit : edge_limit; };
   const int n_f = m.n_faces();
   std::vector<char> movable(m.n_vertices(), 0);
@@ -1032,7 +1032,8 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
   validate();
   input_face_normals_ = face_normals(input_);
   input_vertex_normals_ = vertex_normals(input_);
-  cover_floor_ = options_.cover_distance * bounding_box_diagonal(input_.positions);
+  input_diagonal_ = bounding_box_diagonal(input_.positions);
+  cover_floor_ = options_.cover_distance * input_diagonal_;
   setup_level0();
   const int L = options_.levels;
   std::vector<ResamplingLevelStats> st(L);
