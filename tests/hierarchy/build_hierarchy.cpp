@@ -6,6 +6,7 @@
 #include "quadparam/domain/build_domain.h"
 #include "quadparam/mesh/load.h"
 #include "quadparam/mesh/topology.h"
+#include "quadparam/metrics/self_intersection.h"
 #include "quadparam/metrics/surface_distance.h"
 #include "test_common.h"
 #include "test_domains.h"
@@ -38,6 +39,17 @@ void check_levels_keep_topology(const Hierarchy& h, const TopologySummary& input
     CHECK(s.boundary_loops == input.boundary_loops);
   }
 }
+
+//! A shared scan and the feature angle its domain is built with.
+struct ScanCase {
+  const char* file;
+  double feature_angle;
+  Domain domain(const TriangleMesh& input) const {
+    DomainOptions o;
+    o.feature_angle_deg = feature_angle;
+    return build_domain(input, o);
+  }
+};
 
 } // namespace
 
@@ -206,6 +218,9 @@ TEST_CASE("build_hierarchy rejects bad options and domains", "[hierarchy]") {
   o = {};
   o.cover_edge_reach = std::nan("");
   CHECK_THROWS_AS(build_hierarchy(sphere, query, domain, o), std::invalid_argument);
+  o = {};
+  o.untangle_patch_rings = -1;
+  CHECK_THROWS_AS(build_hierarchy(sphere, query, domain, o), std::invalid_argument);
   Domain bad = domain;
   bad.base.face_vertices[0] = 99;
   CHECK_THROWS_AS(build_hierarchy(sphere, query, bad), std::invalid_argument);
@@ -217,6 +232,83 @@ TEST_CASE("build_hierarchy rejects bad options and domains", "[hierarchy]") {
   CHECK_THROWS_AS(build_hierarchy(sphere, query, bad), std::invalid_argument);
   Domain empty;
   CHECK_THROWS_AS(build_hierarchy(sphere, query, empty), ProcessingError);
+}
+
+TEST_CASE("patch layout unfolds two swapped vertices of a plane", "[hierarchy]") {
+  // a 6 x 6 quad grid over a triangulated unit square with two neighbouring interior vertices
+  // swapped: the three faces between them fold, and neither vertex can unfold them alone
+  const TriangleMesh input = qptest::make_grid(12, 12, 1.0);
+  const SurfaceQuery query(input);
+  const int n = 6;
+  Domain domain;
+  auto id = [&](int i, int j) { return j * (n + 1) + i; };
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) domain.base.positions.emplace_back(double(i) / n, double(j) / n, 0.0);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) domain.base.add_face({id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+  std::swap(domain.base.positions[id(2, 3)], domain.base.positions[id(3, 3)]);
+  HierarchyOptions off;
+  off.levels = 1;
+  off.untangle_passes = 0;
+  off.untangle_kernel_passes = 0;
+  off.untangle_patch_rings = 0;
+  HierarchyOptions on = off;
+  on.untangle_patch_rings = HierarchyOptions{}.untangle_patch_rings;
+  std::vector<ResamplingLevelStats> st_off, st_on;
+  const Hierarchy h_off = build_hierarchy(input, query, domain, off, &st_off);
+  const Hierarchy h_on = build_hierarchy(input, query, domain, on, &st_on);
+  auto folded = [](const PolyMesh& m) {
+    int c = 0;
+    for (int f = 0; f < m.n_faces(); ++f) {
+      const auto fv = m.face(f);
+      double a = 0;
+      for (std::size_t i = 0; i < fv.size(); ++i) {
+        const Vec3& p = m.positions[fv[i]];
+        const Vec3& q = m.positions[fv[(i + 1) % fv.size()]];
+        a += p.x() * q.y() - p.y() * q.x();
+      }
+      c += a > 0 ? 0 : 1;
+    }
+    return c;
+  };
+  CHECK(folded(h_off.finest()) > 0);
+  CHECK(st_off[0].flipped_left > 0);
+  CHECK(folded(h_on.finest()) == 0);
+  CHECK(st_on[0].flipped_left == 0);
+  for (const Vec3& p : h_on.finest().positions) {
+    CHECK(std::abs(p.z()) < 1e-12);
+    CHECK(p.x() >= 0);
+    CHECK(p.x() <= 1);
+  }
+  // the boundary stays where it was
+  for (int i = 0; i <= n; ++i) CHECK(h_on.finest().positions[id(i, 0)] == domain.base.positions[id(i, 0)]);
+  // deterministic
+  CHECK(build_hierarchy(input, query, domain, on).finest().positions == h_on.finest().positions);
+}
+
+TEST_CASE("patch layout removes the folds the vertex moves leave (holes, springer, anchor)", "[hierarchy][shared]") {
+  for (const ScanCase c : {ScanCase{"bunny_original_holes.obj", 0.0}, ScanCase{"springer_chess.obj", 40.0},
+                           ScanCase{"anchor_cad.obj", 40.0}}) {
+    INFO(c.file);
+    const TriangleMesh input = load_mesh(qptest::shared_data(c.file).string()).mesh;
+    const SurfaceQuery query(input);
+    const Domain domain = c.domain(input);
+    HierarchyOptions off;
+    off.untangle_patch_rings = 0;
+    const Hierarchy h_off = build_hierarchy(input, query, domain, off);
+    const Hierarchy h_on = build_hierarchy(input, query, domain);
+    const SurfaceDistance d_off = measure_surface_distance(input, query, h_off.finest());
+    const SurfaceDistance d_on = measure_surface_distance(input, query, h_on.finest());
+    // measured: flipped faces 4 -> 0, 2 -> 0, 1 -> 0; self-intersecting 29 -> 10, 10 -> 10, 24 -> 5
+    CHECK(d_off.flipped_faces > 0);
+    CHECK(d_on.flipped_faces == 0);
+    CHECK(count_self_intersections(h_on.finest()).faces <= count_self_intersections(h_off.finest()).faces);
+    CHECK(d_on.hausdorff < 1.05 * d_off.hausdorff);
+    check_levels_keep_topology(h_on, summarize_topology(input, build_topology(input)));
+    long off_input = 0;
+    for (const Vec3& p : h_on.finest().positions) off_input += query.closest_point_near(p).distance > 1e-8 * d_on.bbox_diagonal;
+    CHECK(off_input == 0);
+  }
 }
 
 namespace {
@@ -338,22 +430,20 @@ TEST_CASE("samples on creased input edges keep eight.obj's volume", "[hierarchy]
 }
 
 TEST_CASE("kernel untangling removes the folds along curved feature curves (anchor, camelhead, holes)", "[hierarchy][shared]") {
-  struct Case {
-    const char* file;
-    double feature_angle;
-  };
-  for (const Case c : {Case{"anchor_cad.obj", 40.0}, Case{"camelhead.obj", 0.0}, Case{"bunny_original_holes.obj", 0.0}}) {
+  for (const ScanCase c : {ScanCase{"anchor_cad.obj", 40.0}, ScanCase{"camelhead.obj", 0.0},
+                           ScanCase{"bunny_original_holes.obj", 0.0}}) {
     INFO(c.file);
     const TriangleMesh input = load_mesh(qptest::shared_data(c.file).string()).mesh;
     const SurfaceQuery query(input);
-    DomainOptions dopt;
-    dopt.feature_angle_deg = c.feature_angle;
-    const Domain domain = build_domain(input, dopt);
-    HierarchyOptions off;
+    const Domain domain = c.domain(input);
+    // the kernel moves alone: the patch layout after them is off in both
+    HierarchyOptions on;
+    on.untangle_patch_rings = 0;
+    HierarchyOptions off = on;
     off.untangle_kernel_passes = 0;
     std::vector<ResamplingLevelStats> st_off, st_on;
     const Hierarchy h_off = build_hierarchy(input, query, domain, off, &st_off);
-    const Hierarchy h_on = build_hierarchy(input, query, domain, {}, &st_on);
+    const Hierarchy h_on = build_hierarchy(input, query, domain, on, &st_on);
     const SurfaceDistance d_off = measure_surface_distance(input, query, h_off.finest());
     const SurfaceDistance d_on = measure_surface_distance(input, query, h_on.finest());
     // measured: anchor 76 -> 20 flipped faces (HD 0.00065 -> 0.00082); camelhead 9 -> 0 (HD 0.00519 -> 0.00379)

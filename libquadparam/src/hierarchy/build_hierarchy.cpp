@@ -28,6 +28,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -119,6 +120,8 @@ double chebyshev_centre(std::vector<CornerLine> lines, double box, double& s_out
   return best;
 }
 
+double cross2d(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
 enum class Placement : std::uint8_t { ray, closest, kept, curve, fixed_projected };
 
 class Resampler {
@@ -133,7 +136,16 @@ private:
   void setup_level0();
   void setup_constraints(const PolyMesh& m);
   void apply_curves(PolyMesh& m, ResamplingLevelStats& st);
-  void project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st);
+  //! patches: lay out the patches of faces still folded (off for a projection that another follows)
+  void project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st, bool patches = true);
+  void untangle_patches(const PolyMesh& m, const PolyAdjacency& adj, std::vector<Vec3>& out, std::vector<Vec3>& n_in,
+                        std::vector<Placement>& how, const std::function<bool(int)>& is_flipped,
+                        std::vector<int>& flipped, ResamplingLevelStats& st) const;
+  //! The input's interpolated vertex normal at barycentrics (u, v) of triangle t (not unit).
+  Vec3 input_normal_at(int t, double u, double v) const {
+    const auto& tri = input_.triangles[t];
+    return (1 - u - v) * input_vertex_normals_[tri[0]] + u * input_vertex_normals_[tri[1]] + v * input_vertex_normals_[tri[2]];
+  }
   void regularize(PolyMesh& m, const PolyAdjacency& adj);
   void cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st, double limit, bool final_level = false);
   void add_edge_samples(double spacing, long long max_samples);
@@ -178,6 +190,10 @@ void Resampler::validate() const {
       !(options_.cover_edge_reach >= 0))
     throw std::invalid_argument("build_hierarchy: cover_edge_angle_deg, cover_edge_distance and cover_edge_reach must be "
                                 ">= 0, cover_edge_min_length >= 1");
+  if (options_.untangle_passes < 0 || options_.untangle_kernel_passes < 0 || options_.untangle_patch_rings < 0 ||
+      options_.untangle_patch_sweeps < 0)
+    throw std::invalid_argument("build_hierarchy: untangle_passes, untangle_kernel_passes, untangle_patch_rings and "
+                                "untangle_patch_sweeps must be >= 0");
   if (b.n_faces() <= 0) throw ProcessingError("build_hierarchy: the base domain has no faces");
   if (input_.triangles.empty()) throw std::invalid_argument("build_hierarchy: the input has no triangles");
   if (b.face_offsets.empty() || b.face_offsets.front() != 0 ||
@@ -333,7 +349,7 @@ void Resampler::refine_curve_edges(const internal::CatmullClarkStep& step) {
   curve_edges_ = std::move(next);
 }
 
-void Resampler::project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st) {
+void Resampler::project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st, bool patches) {
   const int nv = m.n_vertices();
   const std::vector<Vec3> p = m.positions;
   std::vector<Vec3> out = p;
@@ -581,6 +597,9 @@ void Resampler::project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelSt
       if (accepted == 0 && rings == 2) break;
     }
   }
+  // Folds left after both: the patches around them are laid out anew.
+  if (patches && !flipped.empty() && options_.untangle_patch_rings > 0)
+    untangle_patches(m, adj, out, n_in, how, is_flipped, flipped, st);
   st.flipped_left = static_cast<int>(flipped.size());
   for (int v = 0; v < nv; ++v) {
     switch (how[v]) {
@@ -591,6 +610,232 @@ void Resampler::project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelSt
     }
   }
   m.positions = std::move(out);
+}
+
+// Folds the vertex moves of project() leave (vertices gathered at a convex input corner or along a
+// hole's rim, a fold in a plane beside a fixed curve vertex, where no single vertex's kernel is
+// open): for each such face, the patch of faces around its free vertices and those within
+// rings - 1 rings of them (1 ring first, up to HierarchyOptions::untangle_patch_rings) is laid out
+// anew in the plane of the mean input normal of its vertices. Its free vertices move one after
+// another, sweep after sweep, to the Chebyshev centre of their kernel in that plane (the point
+// farthest inside every corner of their faces; the patch's outer vertices and curve vertices stay)
+// until no face of the patch folds there, and are then cast along the plane's normal onto the
+// nearest input sheet facing that way (the closest input point where the line passes off the
+// input's edge). The layout is kept when fewer of the patch's faces point against the input by
+// either rule (the vertices' input normals, and the metrics' at the centroid's closest point), more
+// by neither, and the patch with the faces around it cuts itself no more than before; otherwise the
+// next wider patch is tried. Sequential, hence deterministic.
+void Resampler::untangle_patches(const PolyMesh& m, const PolyAdjacency& adj, std::vector<Vec3>& out,
+                                 std::vector<Vec3>& n_in, std::vector<Placement>& how,
+                                 const std::function<bool(int)>& is_flipped, std::vector<int>& flipped,
+                                 ResamplingLevelStats& st) const {
+  const int nv = m.n_vertices();
+  auto against_at_centroid = [&](int f) {
+    const auto fv = m.face(f);
+    Vec3 c = Vec3::Zero();
+    for (int u : fv) c += out[u];
+    const ClosestPoint q = surface_.closest_point_near(c / static_cast<double>(fv.size()));
+    return q.found() && internal::faces_against_input(face_vector_area(m, out, f), input_, input_vertex_normals_,
+                                                      input_face_normals_, q);
+  };
+  std::vector<int> mark(nv, -1), face_mark(m.n_faces(), -1);
+  int stamp = 0;
+  std::vector<int> inner, patch_faces, layer;
+  std::vector<int> slot(nv, -1); // patch vertex -> its index in uv
+  std::vector<int> slotted;
+  auto slot_of = [&](int u) { return slot[u]; };
+  for (std::size_t i = 0; i < flipped.size(); ++i) {
+    const int f0 = flipped[i];
+    if (!is_flipped(f0)) continue; // unfolded by an earlier patch
+    for (int rings = 1; rings <= options_.untangle_patch_rings; ++rings) {
+      ++stamp;
+      // free vertices within rings - 1 rings of f0's vertices
+      inner.clear();
+      layer.assign(m.face(f0).begin(), m.face(f0).end());
+      for (int v : layer) mark[v] = stamp;
+      std::vector<int> all = layer;
+      for (int r = 1; r < rings; ++r) {
+        std::vector<int> next;
+        for (int v : layer)
+          for (int k = adj.neighbour_offsets[v]; k < adj.neighbour_offsets[v + 1]; ++k) {
+            const int u = adj.neighbours[k];
+            if (mark[u] != stamp) mark[u] = stamp, next.push_back(u), all.push_back(u);
+          }
+        layer = std::move(next);
+      }
+      std::sort(all.begin(), all.end());
+      for (int v : all)
+        if (!fixed_[v] && !on_curve_[v] && !adj.boundary[v]) inner.push_back(v);
+      if (inner.empty()) continue;
+      patch_faces.clear();
+      for (int v : inner)
+        for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k)
+          if (face_mark[adj.faces[k]] != stamp) face_mark[adj.faces[k]] = stamp, patch_faces.push_back(adj.faces[k]);
+      std::sort(patch_faces.begin(), patch_faces.end());
+      // the plane: mean input normal of the patch's vertices
+      Vec3 nrm = Vec3::Zero(), centre = Vec3::Zero();
+      int count = 0;
+      for (int u : slotted) slot[u] = -1;
+      slotted.clear();
+      for (int f : patch_faces)
+        for (int u : m.face(f))
+          if (slot[u] < 0) {
+            slot[u] = count++;
+            slotted.push_back(u);
+            nrm += how[u] == Placement::kept ? Vec3::Zero() : Vec3(n_in[u].normalized());
+            centre += out[u];
+          }
+      if (!(nrm.norm() > 0.5 * count)) continue; // the patch's normals spread too wide for one plane
+      nrm.normalize();
+      centre /= count;
+      Vec3 t1, t2;
+      internal::tangent_frame(nrm, t1, t2);
+      std::vector<Vec2> uv(count);
+      double diameter = 0;
+      for (int u : slotted) uv[slot[u]] = Vec2((out[u] - centre).dot(t1), (out[u] - centre).dot(t2));
+      for (int f : patch_faces)
+        for (int u : m.face(f)) diameter = std::max(diameter, (out[u] - centre).norm());
+      if (!(diameter > 0)) continue;
+      // Gauss-Seidel sweeps in the plane: each free vertex to the Chebyshev centre of its kernel
+      // (the point farthest inside every corner of its faces), until no face of the patch folds
+      std::vector<CornerLine> plane_lines;
+      auto face_folds = [&](int f) {
+        const auto fv = m.face(f);
+        double a2 = 0;
+        for (std::size_t i2 = 0; i2 < fv.size(); ++i2) a2 += cross2d(uv[slot_of(fv[i2])], uv[slot_of(fv[(i2 + 1) % fv.size()])]);
+        return !(a2 > 0);
+      };
+      for (int sweep = 0; sweep < options_.untangle_patch_sweeps; ++sweep) {
+        int folds = 0;
+        for (int f : patch_faces) folds += face_folds(f) ? 1 : 0;
+        if (folds == 0) break;
+        for (int v : inner) {
+          const Vec2 x0 = uv[slot_of(v)];
+          plane_lines.clear();
+          double len = 0;
+          const int b = adj.neighbour_offsets[v], e = adj.neighbour_offsets[v + 1];
+          for (int k = b; k < e; ++k) len += (uv[slot_of(adj.neighbours[k])] - x0).norm();
+          len = e > b ? len / (e - b) : 0.0;
+          if (!(len > 0)) continue;
+          double worst = std::numeric_limits<double>::infinity();
+          for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) {
+            const auto fv = m.face(adj.faces[k]);
+            const int sz = static_cast<int>(fv.size());
+            if (std::count(fv.begin(), fv.end(), v) != 1) continue;
+            for (int i2 = 0; i2 < sz; ++i2) {
+              const int cur = fv[i2], next = fv[(i2 + 1) % sz], prev = fv[(i2 + sz - 1) % sz];
+              Vec2 a;
+              double c;
+              if (cur == v) {
+                const Vec2 &pn = uv[slot_of(next)], &pp = uv[slot_of(prev)];
+                a = Vec2(pn.y() - pp.y(), pp.x() - pn.x()), c = cross2d(pn, pp);
+              } else if (next == v) {
+                const Vec2 &pc = uv[slot_of(cur)], ed = uv[slot_of(prev)] - pc;
+                a = Vec2(ed.y(), -ed.x()), c = -cross2d(pc, ed);
+              } else if (prev == v) {
+                const Vec2 &pc = uv[slot_of(cur)], ed = uv[slot_of(next)] - pc;
+                a = Vec2(-ed.y(), ed.x()), c = -cross2d(ed, pc);
+              } else {
+                continue;
+              }
+              const double g = a.norm();
+              if (!(g > 0)) continue;
+              const double at = (a.dot(x0) + c) / g;
+              worst = std::min(worst, at);
+              plane_lines.push_back({a.x() / g, a.y() / g, at});
+            }
+          }
+          if (plane_lines.empty()) continue;
+          double su = 0, uu = 0;
+          const double t = chebyshev_centre(plane_lines, len, su, uu);
+          if (t > worst) uv[slot_of(v)] = x0 + Vec2(su, uu);
+        }
+      }
+      // the patch's faces and those around them, as a small mesh at the current positions: its
+      // self-intersections before and after
+      std::vector<int> ring_faces;
+      for (int f : patch_faces)
+        for (int u : m.face(f))
+          for (int k = adj.face_offsets[u]; k < adj.face_offsets[u + 1]; ++k) ring_faces.push_back(adj.faces[k]);
+      std::sort(ring_faces.begin(), ring_faces.end());
+      ring_faces.erase(std::unique(ring_faces.begin(), ring_faces.end()), ring_faces.end());
+      auto ring_cuts = [&] {
+        PolyMesh local;
+        std::unordered_map<int, int> index;
+        std::vector<int> face;
+        for (int f : ring_faces) {
+          face.clear();
+          for (int u : m.face(f)) {
+            const auto [it, added] = index.emplace(u, static_cast<int>(local.positions.size()));
+            if (added) local.positions.push_back(out[u]);
+            face.push_back(it->second);
+          }
+          local.add_face(face);
+        }
+        return count_self_intersections(local).faces;
+      };
+      const long long cuts_before = ring_cuts();
+      int before_a = 0, before_b = 0;
+      for (int f : patch_faces) before_a += is_flipped(f) ? 1 : 0, before_b += against_at_centroid(f) ? 1 : 0;
+      std::vector<Vec3> keep_out(inner.size()), keep_n(inner.size());
+      std::vector<Placement> keep_how(inner.size());
+      for (std::size_t j = 0; j < inner.size(); ++j)
+        keep_out[j] = out[inner[j]], keep_n[j] = n_in[inner[j]], keep_how[j] = how[inner[j]];
+      bool lifted = true;
+      for (std::size_t j = 0; j < inner.size() && lifted; ++j) {
+        const int v = inner[j];
+        const Vec2 q = uv[slot_of(v)];
+        const Vec3 base = centre + q.x() * t1 + q.y() * t2;
+        if (!base.allFinite()) {
+          lifted = false;
+          break;
+        }
+        // the nearest input sheet facing nrm along the line through base, within the patch's size
+        RayHit best;
+        Vec3 best_point = Vec3::Zero();
+        for (const Vec3& d : {Vec3(nrm), Vec3(-nrm)}) {
+          double tnear = 0;
+          for (int attempt = 0; attempt < 4 && tnear < 2 * diameter; ++attempt) {
+            const RayHit h = surface_.intersect(base, d, tnear, 2 * diameter);
+            if (!h.hit() || !(h.t >= 0 && h.t <= 2 * diameter) || (best.hit() && h.t >= best.t)) break;
+            if (input_face_normals_[h.triangle].dot(nrm) > 0 && hit_allowed(m, adj, v, h.triangle)) {
+              best = h;
+              best_point = base + h.t * d;
+              break;
+            }
+            tnear = h.t + 1e-9 * diameter;
+          }
+        }
+        if (!best.hit()) {
+          // off the input's edge along the line (a rim or a hole beside the patch): its closest point
+          const ClosestPoint c = surface_.closest_point_near(base);
+          if (!c.found() || !hit_allowed(m, adj, v, c.triangle)) {
+            lifted = false;
+            break;
+          }
+          best.triangle = c.triangle, best.u = c.u, best.v = c.v;
+          best_point = c.point;
+        }
+        out[v] = best_point;
+        n_in[v] = input_normal_at(best.triangle, best.u, best.v);
+        how[v] = Placement::closest;
+      }
+      int after_a = 0, after_b = 0;
+      if (lifted)
+        for (int f : patch_faces) after_a += is_flipped(f) ? 1 : 0, after_b += against_at_centroid(f) ? 1 : 0;
+      if (lifted && after_a <= before_a && after_b <= before_b && after_a + after_b < before_a + before_b &&
+          ring_cuts() <= cuts_before) {
+        st.untangled += static_cast<int>(inner.size());
+        break;
+      }
+      for (std::size_t j = 0; j < inner.size(); ++j)
+        out[inner[j]] = keep_out[j], n_in[inner[j]] = keep_n[j], how[inner[j]] = keep_how[j];
+    }
+  }
+  std::vector<int> still;
+  for (int f : flipped)
+    if (is_flipped(f)) still.push_back(f);
+  flipped = std::move(still);
 }
 
 void Resampler::regularize(PolyMesh& m, const PolyAdjacency& adj) {
@@ -1070,7 +1315,8 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
     apply_curves(m, st[l + 1]);
     for (int v = 0; v < m.n_vertices(); ++v)
       if (adj.boundary[v]) fixed_[v] = 1;
-    project(m, adj, st[l + 1]);
+    // the finest level's first projection: the final one below lays out folded patches
+    project(m, adj, st[l + 1], l + 2 < L);
     if (l + 1 >= options_.regularize_from_level) regularize(m, adj);
     if (l + 2 < L && options_.cover_coarse_edges > 0) {
       // coverage of a coarser level, against its own edge length: a protrusion the levels above

@@ -36,6 +36,20 @@ struct HierarchyOptions {
   //! springer 0.00439 -> 0.00459, anchor 0.00065 -> 0.00082; armadillo keeps every figure and the
   //! other 10 scans give byte-identical levels.
   int untangle_kernel_passes = 10;
+  //! Then, for each face still pointing against the input (vertices gathered at a convex input
+  //! corner or a hole's rim, a fold beside a fixed curve vertex): the patch of faces around its free
+  //! vertices and those within rings - 1 rings of them is laid out anew in the plane of its input
+  //! normals (each free vertex to the centre of its kernel there, sweep after sweep, at most
+  //! untangle_patch_sweeps) and cast onto the input along that plane's normal; kept when fewer of
+  //! the patch's faces point against the input, none more, and the patch cuts itself no more than
+  //! before. 1 ring first, up to this many; 0: off. Measured on the 17 scans of ../shared/data
+  //! against 0: flipped faces bunny_original_holes 4 -> 0, springer_chess (--feature-angle 40)
+  //! 2 -> 0, anchor_cad (fa 40) 1 -> 0; self-intersecting faces 29 -> 10, 10 -> 10, 24 -> 5;
+  //! Hausdorff distance 0.00201, 0.00256 kept, anchor 0.00056 -> 0.00053; the 14 other scans give
+  //! byte-identical levels (they had no fold left). Patches of 1 ring fixed two of the holes'
+  //! faces, 2 to 5 rings the others (5: two of the holes', one of anchor's).
+  int untangle_patch_rings = 6;
+  int untangle_patch_sweeps = 40; //!< kernel sweeps per patch layout
   //! Ray hits farther than this many local edge lengths (mean length of the vertex's edges at the
   //! current level) are ignored; the vertex then falls back to its closest point on the input.
   //! Where a coarser level's faces cut under a rim (the bunny's ear rims, the camel's lips,
