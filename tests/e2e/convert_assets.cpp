@@ -194,10 +194,24 @@ json convert(const fs::path& input, const fs::path& out, const std::string& extr
   return read_json(out / "report.json");
 }
 
-void convert_and_check(const std::string& scan, const std::string& extra = {}) {
+// The hierarchy's targets (kinds 1, 2, 3 and 5 of ../shared/data/README.md with default options,
+// the CAD-like kind 4 with --feature-angle): Hausdorff distance <= 0.0025 and RMS <= 0.0005 of the
+// diagonal, |1 - volume ratio| <= 0.0005 for closed inputs. No flipped faces on any scan.
+void check_hierarchy_targets(const json& report, bool distance_targets) {
+  const json& h = report["hierarchy"];
+  CHECK(h["flipped_faces"].get<int>() == 0);
+  if (!distance_targets) return;
+  CHECK(h["hausdorff"].get<double>() <= 0.0025);
+  CHECK(h["rms"].get<double>() <= 0.0005);
+  if (!h["volume_ratio"].is_null()) CHECK(std::abs(1 - h["volume_ratio"].get<double>()) <= 0.0005);
+}
+
+void convert_and_check(const std::string& scan, const std::string& extra, bool distance_targets) {
   const fs::path input = qptest::shared_data(scan);
   const fs::path out = qptest::temp_dir("e2e-scan");
   const json report = convert(input, out, extra);
+  INFO(scan);
+  check_hierarchy_targets(report, distance_targets);
   check_report_keys(report);
   check_output_files(out, report["hierarchy"]["levels"].get<int>(), false, false);
   check_gltf_valid(out / "asset.glb");
@@ -234,28 +248,28 @@ TEST_CASE("convert the sample with compression and JPEG colour", "[e2e]") {
   fs::remove_all(out);
 }
 
-#define QP_SCAN_TEST(name, file, extra)                                                                  \
+#define QP_SCAN_TEST(name, file, extra, targets)                                                         \
   TEST_CASE("convert " file ": valid assets and a report that agrees with the independent measures", "[e2e][shared]") { \
-    convert_and_check(file, extra);                                                                      \
+    convert_and_check(file, extra, targets);                                                             \
   }
 
-QP_SCAN_TEST(bunny, "bunny_closed.obj", "")
-QP_SCAN_TEST(armadillo, "armadillo.obj", "")
-QP_SCAN_TEST(spot, "spot_textured/spot.obj", "")
-QP_SCAN_TEST(fertility, "fertility.obj", "")
-QP_SCAN_TEST(rocker, "rocker_arm.obj", "")
-QP_SCAN_TEST(eight, "eight.obj", "")
-QP_SCAN_TEST(pipe, "pipe.obj", "")
-QP_SCAN_TEST(bunny_holes, "bunny_original_holes.obj", "")
-QP_SCAN_TEST(camelhead, "camelhead.obj", "")
-QP_SCAN_TEST(mountain, "mountain_terrain.obj", "")
-QP_SCAN_TEST(fandisk, "fandisk.obj", "--feature-angle 40")
-QP_SCAN_TEST(springer, "springer_chess.obj", "--feature-angle 40")
-QP_SCAN_TEST(anchor, "anchor_cad.obj", "--feature-angle 40")
-QP_SCAN_TEST(igea, "igea_large.ply", "")
-QP_SCAN_TEST(gargoyle, "gargoyle_vcolor.ply", "")
-QP_SCAN_TEST(avocado_gltf, "avocado_gltf/Avocado.gltf", "")
-QP_SCAN_TEST(avocado_glb, "avocado.glb", "")
-QP_SCAN_TEST(banana, "ycb_banana/textured_simple_reoriented.obj", "")
-QP_SCAN_TEST(cube, "cube_quads.obj", "")
-QP_SCAN_TEST(tube, "tube_open.obj", "")
+QP_SCAN_TEST(bunny, "bunny_closed.obj", "", true)
+QP_SCAN_TEST(armadillo, "armadillo.obj", "", true)
+QP_SCAN_TEST(spot, "spot_textured/spot.obj", "", true)
+QP_SCAN_TEST(fertility, "fertility.obj", "", true)
+QP_SCAN_TEST(rocker, "rocker_arm.obj", "", true)
+QP_SCAN_TEST(eight, "eight.obj", "", true)
+QP_SCAN_TEST(pipe, "pipe.obj", "", true)
+QP_SCAN_TEST(bunny_holes, "bunny_original_holes.obj", "", true)
+QP_SCAN_TEST(camelhead, "camelhead.obj", "", true)
+QP_SCAN_TEST(mountain, "mountain_terrain.obj", "", true)
+QP_SCAN_TEST(fandisk, "fandisk.obj", "--feature-angle 40", true)
+QP_SCAN_TEST(springer, "springer_chess.obj", "--feature-angle 40", true)
+QP_SCAN_TEST(anchor, "anchor_cad.obj", "--feature-angle 40", true)
+QP_SCAN_TEST(igea, "igea_large.ply", "", true)
+QP_SCAN_TEST(gargoyle, "gargoyle_vcolor.ply", "", false)
+QP_SCAN_TEST(avocado_gltf, "avocado_gltf/Avocado.gltf", "", false)
+QP_SCAN_TEST(avocado_glb, "avocado.glb", "", false)
+QP_SCAN_TEST(banana, "ycb_banana/textured_simple_reoriented.obj", "", false)
+QP_SCAN_TEST(cube, "cube_quads.obj", "", false)
+QP_SCAN_TEST(tube, "tube_open.obj", "", false)

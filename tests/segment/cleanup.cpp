@@ -106,4 +106,41 @@ TEST_CASE("neighbours whose union passes the shape test merge back", "[segment]"
   Partition none = halves;
   CHECK(merge_passing_regions(cube, topo, none, normals, {}, {}, 0, 16, 3) == 0);
   CHECK(none.n_regions == 12);
+  // nor does one larger than max_area (a side of the unit cube has area 1)
+  Partition capped = halves;
+  CHECK(merge_passing_regions(cube, topo, capped, normals, {}, {}, 0, 16, 0, 0.9) == 0);
+  CHECK(capped.n_regions == 12);
+  Partition roomy = halves;
+  CHECK(merge_passing_regions(cube, topo, roomy, normals, {}, {}, 0, 16, 0, 1.1) == 6);
+}
+
+TEST_CASE("regions that pass but cover too much area are split, and merges keep under the limit", "[segment]") {
+  // the unit cube's six sides as regions pass R1-R3 whatever their size; with a target of 6
+  // regions and max_area_factor 0.5, no region may cover more than half a side
+  const TriangleMesh cube = qptest::make_cube_grid(8);
+  const MeshTopology topo = build_topology(cube);
+  const auto normals = face_normals(cube);
+  std::vector<int> labels(cube.triangles.size());
+  for (std::size_t t = 0; t < labels.size(); ++t) {
+    int axis = 0;
+    normals[t].cwiseAbs().maxCoeff(&axis);
+    labels[t] = 2 * axis + (normals[t][axis] > 0 ? 1 : 0);
+  }
+  const Partition sides = connected_pieces(topo, labels);
+  REQUIRE(sides.n_regions == 6);
+  CleanupOptions off;
+  off.target_regions = 6;
+  off.max_area_factor = 0;
+  CHECK(cleanup_regions(cube, topo, sides, normals, {}, off).partition.n_regions == 6);
+  CleanupOptions on = off;
+  on.max_area_factor = 0.5;
+  const CleanupResult cr = cleanup_regions(cube, topo, sides, normals, {}, on);
+  CHECK(cr.area_splits >= 6);
+  CHECK(cr.partition.n_regions >= 12);
+  const std::vector<double> area = face_areas(cube);
+  std::vector<double> region_area(cr.partition.n_regions, 0.0);
+  for (std::size_t t = 0; t < area.size(); ++t) region_area[cr.partition.triangle_region[t]] += area[t];
+  for (double a : region_area) CHECK(a <= 0.5 + 1e-12);
+  const ShapeTest st = test_shapes(cube, topo, cr.partition, normals);
+  for (const RegionShape& r : st.regions) CHECK(r.disk);
 }

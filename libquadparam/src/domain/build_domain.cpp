@@ -61,7 +61,7 @@ Segmentation segment(const TriangleMesh& mesh, const MeshTopology& topo, const C
   st.cleanup_rounds = cr.rounds;
   st.cleanup_normal_splits = cr.normal_splits;
   st.cleanup_spatial_splits = cr.spatial_splits;
-  st.cleanup_splits = cr.normal_splits + cr.spatial_splits + cr.forced_splits;
+  st.cleanup_splits = cr.normal_splits + cr.spatial_splits + cr.forced_splits + cr.area_splits;
   st.cleanup_merges = cr.merges;
   st.cleanup_sliver_merges = cr.sliver_merges;
   st.cleanup_forced_splits = cr.forced_splits;

@@ -185,7 +185,8 @@ int merge_tiny_regions(const MeshTopology& topology, Partition& partition, int m
 
 int merge_passing_regions(const TriangleMesh& mesh, const MeshTopology& topology, Partition& partition,
                           std::span<const Vec3> normals, std::span<const std::uint8_t> blocked,
-                          const ShapeTestOptions& shape, int target_regions, int max_rounds, int max_corners) {
+                          const ShapeTestOptions& shape, int target_regions, int max_rounds, int max_corners,
+                          double max_area) {
   const int n_tri = static_cast<int>(partition.triangle_region.size());
   int merges = 0;
   // pairs found not to merge, by (first triangle, size) of both regions: unchanged regions give
@@ -193,9 +194,12 @@ int merge_passing_regions(const TriangleMesh& mesh, const MeshTopology& topology
   std::set<std::array<int, 4>> rejected;
   if (max_rounds <= 0 || (target_regions > 0 && partition.n_regions <= target_regions)) return 0;
   ShapeTest before = test_shapes(mesh, topology, partition, normals, blocked, shape); // current partition
+  const std::vector<double> tri_area = max_area > 0 ? face_areas(mesh) : std::vector<double>{};
   for (int round = 0; round < max_rounds; ++round) {
     if (target_regions > 0 && partition.n_regions <= target_regions) break;
     const std::vector<int> sizes = region_sizes(partition);
+    std::vector<double> area(max_area > 0 ? partition.n_regions : 0, 0.0);
+    for (std::size_t t = 0; t < tri_area.size(); ++t) area[partition.triangle_region[t]] += tri_area[t];
     // edge neighbours (not across blocked edges: constraint curves stay region borders)
     std::vector<std::vector<int>> nbr(partition.n_regions);
     for (int c = 0; c < 3 * n_tri; ++c) {
@@ -216,7 +220,8 @@ int merge_passing_regions(const TriangleMesh& mesh, const MeshTopology& topology
     std::vector<std::array<int, 3>> cand;
     for (int a = 0; a < partition.n_regions; ++a)
       for (int b : nbr[a])
-        if (a < b && !rejected.count(pair_key(a, b))) cand.push_back({sizes[a] + sizes[b], a, b});
+        if (a < b && !rejected.count(pair_key(a, b)) && !(max_area > 0 && area[a] + area[b] > max_area))
+          cand.push_back({sizes[a] + sizes[b], a, b});
     std::sort(cand.begin(), cand.end());
     // pairs of regions that are neither in nor next to another chosen pair (neighbours may be
     // shared: a neighbour that the merges together make fail rejects them all)
@@ -299,16 +304,32 @@ CleanupResult cleanup_regions(const TriangleMesh& mesh, const MeshTopology& topo
   Cleaner cleaner(mesh, topology, normals, blocked, options);
   const std::span<const Vec3> raw_normals = normals; // R3 on the smoothed normals (see ShapeTestOptions)
   out.merges += merge_tiny_regions(topology, partition, min_faces, normals, options.shape.cone_angle_deg, blocked);
+  // the largest region area the splits leave and the merges make (options.max_area_factor)
+  const std::vector<double> tri_area = face_areas(mesh);
+  const double max_area = options.max_area_factor > 0 && options.target_regions > 0
+                              ? options.max_area_factor * std::accumulate(tri_area.begin(), tri_area.end(), 0.0) /
+                                    options.target_regions
+                              : 0.0;
   for (int round = 0; round < options.max_rounds; ++round) {
     const ShapeTest test = test_shapes(mesh, topology, partition, raw_normals, blocked, options.shape);
+    std::vector<double> area(partition.n_regions, 0.0);
+    for (int t = 0; t < n_tri; ++t) area[partition.triangle_region[t]] += tri_area[t];
     cleaner.build_lists(partition);
     std::vector<int> labels = partition.triangle_region;
     int next = partition.n_regions;
     int splits = 0;
     for (int r = 0; r < partition.n_regions; ++r) {
       const RegionShape& s = test.regions[r];
-      if (s.passes()) continue;
       const int size = static_cast<int>(cleaner.faces_of(r).size());
+      // a region that passes but covers more than max_area (few large input triangles: its face
+      // count gave it no spatial split) is split like one failing R2
+      if (s.passes() && max_area > 0 && area[r] > max_area && size >= 2 * min_faces) {
+        cleaner.split_spatial(partition, r, labels, next);
+        ++out.area_splits;
+        ++splits;
+        continue;
+      }
+      if (s.passes()) continue;
       // Too small to split: accepted -- unless it folds (normals beyond 90 degrees of its mean: a
       // region wrapped round a tip, whose corner polygon can face against the surface and invert
       // every quad of it); those are split down to a quarter of the size.
@@ -397,13 +418,13 @@ CleanupResult cleanup_regions(const TriangleMesh& mesh, const MeshTopology& topo
   if (options.merge_passing) {
     out.passing_merges = merge_passing_regions(mesh, topology, partition, raw_normals, blocked, options.shape,
                                                options.target_regions, options.merge_rounds,
-                                               options.merge_max_corners);
+                                               options.merge_max_corners, max_area);
     // still above the requested count: unions of a few more corners may merge, down to it
     if (options.target_regions > 0 && partition.n_regions > options.target_regions && options.merge_max_corners > 0 &&
         options.merge_extra_corners > 0)
       out.passing_merges += merge_passing_regions(mesh, topology, partition, raw_normals, blocked, options.shape,
                                                   options.target_regions, options.merge_rounds,
-                                                  options.merge_max_corners + options.merge_extra_corners);
+                                                  options.merge_max_corners + options.merge_extra_corners, max_area);
   }
   const ShapeTest final_test = test_shapes(mesh, topology, partition, raw_normals, blocked, options.shape);
   out.accepted_failing = static_cast<int>(final_test.regions.size()) - final_test.passed;

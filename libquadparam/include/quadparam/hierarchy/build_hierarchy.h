@@ -44,10 +44,10 @@ struct HierarchyOptions {
   //! the patch's faces point against the input, none more, and the patch cuts itself no more than
   //! before. 1 ring first, up to this many; 0: off. Measured on the 17 scans of ../shared/data
   //! against 0: flipped faces bunny_original_holes 4 -> 0, springer_chess (--feature-angle 40)
-  //! 2 -> 0, anchor_cad (fa 40) 1 -> 0; self-intersecting faces 29 -> 10, 10 -> 10, 24 -> 5;
-  //! Hausdorff distance 0.00201, 0.00256 kept, anchor 0.00056 -> 0.00053; the 14 other scans give
-  //! byte-identical levels (they had no fold left). Patches of 1 ring fixed two of the holes'
-  //! faces, 2 to 5 rings the others (5: two of the holes', one of anchor's).
+  //! 1 -> 0, anchor_cad (fa 40) 1 -> 0 (0 on every scan now); self-intersecting faces 29 -> 10,
+  //! 8 -> 11, 24 -> 5; Hausdorff distance 0.00201 and 0.00162 kept, anchor 0.00056 -> 0.00053; the
+  //! other scans had no fold left and give byte-identical levels. Patches of 1 ring fixed two of
+  //! the holes' faces, 2 to 5 rings the others (5: two of the holes', one of anchor's).
   int untangle_patch_rings = 6;
   int untangle_patch_sweeps = 40; //!< kernel sweeps per patch layout
   //! Ray hits farther than this many local edge lengths (mean length of the vertex's edges at the

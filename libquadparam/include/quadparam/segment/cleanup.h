@@ -59,6 +59,19 @@ struct CleanupOptions {
   //! 0.00347). A sliver whose merge would make a region fold (fold_angle_deg) when none of its
   //! parts did stays a region of its own. 0 = off.
   double sliver_fraction = 0.5;
+  //! With target_regions set: a region covering more than this many times the mean area of
+  //! target_regions regions (input area / target_regions) is split by spatial clustering though it
+  //! passes R1-R3, and the merges make none larger; 0 = off. The region sizes of Alg. 2 and of the
+  //! merges count faces, so a part of the input made of few large triangles (springer_chess's base:
+  //! rings of fan triangles 0.45 long, 20 times the area of the triangles elsewhere) stayed one
+  //! region with M_H0 quads of up to 23 times the mean area, and the finest level cut the rings'
+  //! creases (Hausdorff distance 0.00256). Measured on the 17 scans of ../shared/data against 0
+  //! (convert, --feature-angle 40 on the CAD models): springer_chess Hausdorff distance 0.00256 ->
+  //! 0.00162, RMS 0.000105 -> 0.000081, 260 -> 285 coarse faces, mean shape number 1.189 -> 1.194;
+  //! avocado 0.00369 -> 0.00318; the other 15 are byte-identical. 5 to 12 gave springer the same or
+  //! better; 4 gave it 6 flipped faces and 5 to 8 raised eight.obj's Hausdorff distance 0.00172 ->
+  //! 0.00267 (one split more of its 56 regions); 15 left springer at 0.00194.
+  double max_area_factor = 10;
 };
 
 //! Result of cleanup_regions().
@@ -72,6 +85,7 @@ struct CleanupResult {
   int accepted_failing = 0; //!< regions accepted although they fail R2 or R3
   int passing_merges = 0;   //!< pairs merged by merge_passing_regions()
   int sliver_merges = 0;    //!< slivers merged after the forced splits (sliver_fraction)
+  int area_splits = 0;      //!< passing regions split for their area (max_area_factor)
 };
 
 //! Cleanup of §3.3: a region failing R3 is split by normal clustering (Alg. 1 on its normals with
@@ -90,12 +104,13 @@ CleanupResult cleanup_regions(const TriangleMesh& mesh, const MeshTopology& topo
 //! max_corners corners (0: any) and every neighbour that passed still does; per round a set of
 //! pairs none of whose regions is in or next to another pair, smallest unions first, tested
 //! together on one partition; a pair that fails is not tried again while both regions are
-//! unchanged. Stops at target_regions (0: none), when no pair merges, or after max_rounds.
+//! unchanged; a pair whose union covers more than max_area (0: no limit) is not tried. Stops at
+//! target_regions (0: none), when no pair merges, or after max_rounds.
 //! Returns the number of merges.
 int merge_passing_regions(const TriangleMesh& mesh, const MeshTopology& topology, Partition& partition,
                           std::span<const Vec3> normals, std::span<const std::uint8_t> blocked,
                           const ShapeTestOptions& shape, int target_regions = 0, int max_rounds = 16,
-                          int max_corners = 0);
+                          int max_corners = 0, double max_area = 0);
 
 //! Merges regions with fewer than min_faces triangles into the edge neighbour sharing the longest
 //! border among those whose mean normal is within max_normal_angle_deg of the tiny region's (so a
