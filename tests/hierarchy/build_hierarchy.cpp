@@ -40,6 +40,25 @@ void check_levels_keep_topology(const Hierarchy& h, const TopologySummary& input
   }
 }
 
+//! Faces whose area is below fill times that of the square with their perimeter (slivers).
+int slivers(const PolyMesh& m, double fill) {
+  int n = 0;
+  for (int f = 0; f < m.n_faces(); ++f) {
+    const auto fv = m.face(f);
+    Vec3 a = Vec3::Zero();
+    double quarter = 0;
+    for (std::size_t i = 0; i < fv.size(); ++i) {
+      const Vec3& p = m.positions[fv[i]];
+      const Vec3& q = m.positions[fv[(i + 1) % fv.size()]];
+      a += p.cross(q);
+      quarter += (q - p).norm();
+    }
+    quarter /= 4;
+    n += 0.5 * a.norm() < fill * quarter * quarter ? 1 : 0;
+  }
+  return n;
+}
+
 //! A shared scan and the feature angle its domain is built with.
 struct ScanCase {
   const char* file;
@@ -217,6 +236,9 @@ TEST_CASE("build_hierarchy rejects bad options and domains", "[hierarchy]") {
   CHECK_THROWS_AS(build_hierarchy(sphere, query, domain, o), std::invalid_argument);
   o = {};
   o.cover_edge_reach = std::nan("");
+  CHECK_THROWS_AS(build_hierarchy(sphere, query, domain, o), std::invalid_argument);
+  o = {};
+  o.cover_min_face_fill = 1;
   CHECK_THROWS_AS(build_hierarchy(sphere, query, domain, o), std::invalid_argument);
   o = {};
   o.untangle_patch_rings = -1;
@@ -434,6 +456,26 @@ TEST_CASE("samples on creased input edges keep eight.obj's volume", "[hierarchy]
   CHECK(std::abs(1 - d_off.volume_ratio) > 0.0005);
   CHECK(d_on.rms < d_off.rms);
   CHECK(d_on.flipped_faces == 0);
+}
+
+TEST_CASE("coverage pulls leave no face collapsed onto a creased input edge (spot, springer)", "[hierarchy][shared]") {
+  for (const ScanCase c : {ScanCase{"spot_textured/spot.obj", 0.0}, ScanCase{"springer_chess.obj", 40.0}}) {
+    INFO(c.file);
+    const TriangleMesh input = load_mesh(qptest::shared_data(c.file).string()).mesh;
+    const SurfaceQuery query(input);
+    const Domain domain = c.domain(input);
+    HierarchyOptions off;
+    off.cover_min_face_fill = 0;
+    const Hierarchy h_off = build_hierarchy(input, query, domain, off);
+    const Hierarchy h_on = build_hierarchy(input, query, domain);
+    // measured: spot 3 -> 0, springer 2 -> 0 faces below 1e-3 of their square (four corners on a line)
+    CHECK(slivers(h_off.finest(), 1e-3) > 0);
+    CHECK(slivers(h_on.finest(), 1e-3) == 0);
+    const SurfaceDistance d_off = measure_surface_distance(input, query, h_off.finest());
+    const SurfaceDistance d_on = measure_surface_distance(input, query, h_on.finest());
+    CHECK(d_on.flipped_faces == 0);
+    CHECK(d_on.hausdorff <= 1.01 * d_off.hausdorff);
+  }
 }
 
 TEST_CASE("kernel untangling removes the folds along curved feature curves (anchor, camelhead, holes)", "[hierarchy][shared]") {

@@ -190,6 +190,8 @@ void Resampler::validate() const {
       !(options_.cover_edge_reach >= 0))
     throw std::invalid_argument("build_hierarchy: cover_edge_angle_deg, cover_edge_distance and cover_edge_reach must be "
                                 ">= 0, cover_edge_min_length >= 1");
+  if (!(options_.cover_min_face_fill >= 0 && options_.cover_min_face_fill < 1))
+    throw std::invalid_argument("build_hierarchy: cover_min_face_fill must be in [0, 1)");
   if (options_.untangle_passes < 0 || options_.untangle_kernel_passes < 0 || options_.untangle_patch_rings < 0 ||
       options_.untangle_patch_sweeps < 0)
     throw std::invalid_argument("build_hierarchy: untangle_passes, untangle_kernel_passes, untangle_patch_rings and "
@@ -1113,7 +1115,19 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
         m.positions[v] = target;
         bool ok = true;
         for (int k = adj.face_offsets[v], j = 0; k < adj.face_offsets[v + 1] && ok; ++k, ++j)
-          if (!(face_vector_area(m, m.positions, adj.faces[k]).dot(before[j]) > 0)) ok = false;
+          {
+            // folded, or shrunk to a sliver (options_.cover_min_face_fill)
+            const Vec3 a_now = face_vector_area(m, m.positions, adj.faces[k]);
+            if (!(a_now.dot(before[j]) > 0)) {
+              ok = false;
+            } else if (options_.cover_min_face_fill > 0 && a_now.squaredNorm() < before[j].squaredNorm()) {
+              const auto fv = m.face(adj.faces[k]);
+              double quarter = 0; // a quarter of the perimeter: the side of the square with that perimeter
+              for (std::size_t i = 0; i < fv.size(); ++i) quarter += (m.positions[fv[i]] - m.positions[fv[(i + 1) % fv.size()]]).norm();
+              quarter /= 4;
+              if (a_now.norm() < options_.cover_min_face_fill * quarter * quarter) ok = false;
+            }
+          }
         if (ok && check_crossing && level_query && crosses_level(v, before_faces)) ok = false;
         if (ok) {
           const Bridging after = bridging(v);

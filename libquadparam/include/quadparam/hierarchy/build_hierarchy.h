@@ -126,6 +126,16 @@ struct HierarchyOptions {
   double cover_edge_distance = 0.0001;
   int cover_edge_min_length = 6; //!< in finest-level median edges: shorter input edges are not sampled
   double cover_edge_reach = 0.5;  //!< an edge sample pulls a vertex at most this many of its mean edges
+  //! A coverage pull is refused when it shrinks a face around the moved vertex below this fraction
+  //! of the area of the square with the face's perimeter (a sliver: vertices pulled onto one
+  //! creased input edge lay a face's four corners on a line there, with an area of 1e-11 of its
+  //! square). 0 = off. Measured on the 17 scans of ../shared/data against 0 (faces below 1e-3 of
+  //! their square on the finest level): springer_chess (--feature-angle 40) 2 -> 0, spot 3 -> 0,
+  //! with every distance figure, flip and self-intersection count kept; armadillo changes below
+  //! the printed digits; the other 14 are byte-identical. (A bound relative to the face's own area
+  //! before the pull, 1 %, also removed them but moved mountain_terrain's Hausdorff distance
+  //! 0.00102 -> 0.00195.)
+  double cover_min_face_fill = 1e-3;
   LogCallback log;                //!< progress and per-level counts (may be empty)
 };
 
@@ -163,8 +173,10 @@ struct ResamplingLevelStats {
 //! \param stats   optional per-level resampling counts (resized to options.levels)
 //! \pre options.levels in [1, 10], regularize_steps >= 0, regularize_weight in (0, 1],
 //!      projection_bound > 0, cover_passes >= 0, cover_distance >= 0, cover_coarse_edges >= 0,
-//!      cover_edge_angle_deg, cover_edge_distance, cover_edge_reach >= 0, cover_edge_min_length >= 1; every index of domain.base and base_curves in range; each curve's
-//!      ends are a sharp edge of base
+//!      cover_edge_angle_deg, cover_edge_distance, cover_edge_reach >= 0, cover_edge_min_length >= 1,
+//!      cover_min_face_fill in [0, 1), untangle_passes, untangle_kernel_passes, untangle_patch_rings,
+//!      untangle_patch_sweeps >= 0; every index of domain.base and base_curves in range; each
+//!      curve's ends are a sharp edge of base
 //! \throw std::invalid_argument on a violated precondition
 //! \throw ProcessingError if the base mesh is empty or OpenSubdiv rejects its topology
 Hierarchy build_hierarchy(const TriangleMesh& input, const SurfaceQuery& surface, const Domain& domain,
