@@ -243,6 +243,9 @@ TEST_CASE("build_hierarchy rejects bad options and domains", "[hierarchy]") {
   o = {};
   o.untangle_patch_rings = -1;
   CHECK_THROWS_AS(build_hierarchy(sphere, query, domain, o), std::invalid_argument);
+  o = {};
+  o.untangle_patch_budget = std::nan("");
+  CHECK_THROWS_AS(build_hierarchy(sphere, query, domain, o), std::invalid_argument);
   Domain bad = domain;
   bad.base.face_vertices[0] = 99;
   CHECK_THROWS_AS(build_hierarchy(sphere, query, bad), std::invalid_argument);

@@ -193,9 +193,9 @@ void Resampler::validate() const {
   if (!(options_.cover_min_face_fill >= 0 && options_.cover_min_face_fill < 1))
     throw std::invalid_argument("build_hierarchy: cover_min_face_fill must be in [0, 1)");
   if (options_.untangle_passes < 0 || options_.untangle_kernel_passes < 0 || options_.untangle_patch_rings < 0 ||
-      options_.untangle_patch_sweeps < 0)
+      options_.untangle_patch_sweeps < 0 || !(options_.untangle_patch_budget >= 0))
     throw std::invalid_argument("build_hierarchy: untangle_passes, untangle_kernel_passes, untangle_patch_rings and "
-                                "untangle_patch_sweeps must be >= 0");
+                                "untangle_patch_sweeps, untangle_patch_budget must be >= 0");
   if (b.n_faces() <= 0) throw ProcessingError("build_hierarchy: the base domain has no faces");
   if (input_.triangles.empty()) throw std::invalid_argument("build_hierarchy: the input has no triangles");
   if (b.face_offsets.empty() || b.face_offsets.front() != 0 ||
@@ -646,10 +646,14 @@ void Resampler::untangle_patches(const PolyMesh& m, const PolyAdjacency& adj, st
   std::vector<int> slot(nv, -1); // patch vertex -> its index in uv
   std::vector<int> slotted;
   auto slot_of = [&](int u) { return slot[u]; };
+  // kernel evaluations in all: a level with many folds (a poor domain) gets no more than its
+  // share, so the layout stays a small part of the projection
+  long long evaluations = 0;
+  const long long budget = std::max<long long>(4096, static_cast<long long>(options_.untangle_patch_budget * nv));
   for (std::size_t i = 0; i < flipped.size(); ++i) {
     const int f0 = flipped[i];
     if (!is_flipped(f0)) continue; // unfolded by an earlier patch
-    for (int rings = 1; rings <= options_.untangle_patch_rings; ++rings) {
+    for (int rings = 1; rings <= options_.untangle_patch_rings && evaluations < budget; ++rings) {
       ++stamp;
       // free vertices within rings - 1 rings of f0's vertices
       inner.clear();
@@ -669,6 +673,7 @@ void Resampler::untangle_patches(const PolyMesh& m, const PolyAdjacency& adj, st
       for (int v : all)
         if (!fixed_[v] && !on_curve_[v] && !adj.boundary[v]) inner.push_back(v);
       if (inner.empty()) continue;
+      evaluations += static_cast<long long>(inner.size()); // the lift and the checks, at least
       patch_faces.clear();
       for (int v : inner)
         for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k)
@@ -750,6 +755,7 @@ void Resampler::untangle_patches(const PolyMesh& m, const PolyAdjacency& adj, st
           if (plane_lines.empty()) continue;
           double su = 0, uu = 0;
           const double t = chebyshev_centre(plane_lines, len, su, uu);
+          ++evaluations;
           if (t > worst) uv[slot_of(v)] = x0 + Vec2(su, uu);
         }
       }

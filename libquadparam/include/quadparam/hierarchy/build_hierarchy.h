@@ -50,6 +50,12 @@ struct HierarchyOptions {
   //! the holes' faces, 2 to 5 rings the others (5: two of the holes', one of anchor's).
   int untangle_patch_rings = 6;
   int untangle_patch_sweeps = 40; //!< kernel sweeps per patch layout
+  //! Kernel-centre evaluations per level vertex (at least 4096) that the patch layouts of one
+  //! projection may spend in all; the rest of the folds stay. The scans of ../shared/data need up to
+  //! 6404 on 128,693 vertices (bunny_original_holes); springer_chess at --feature-angle 25 (a poor
+  //! domain, 72 folds) spent 437,181 on 168,194 and made its hierarchy take 6 s, at 15 (2576 folds)
+  //! 269 s.
+  double untangle_patch_budget = 0.125;
   //! Ray hits farther than this many local edge lengths (mean length of the vertex's edges at the
   //! current level) are ignored; the vertex then falls back to its closest point on the input.
   //! Where a coarser level's faces cut under a rim (the bunny's ear rims, the camel's lips,
