@@ -52,10 +52,11 @@ struct HierarchyOptions {
   int untangle_patch_sweeps = 40; //!< kernel sweeps per patch layout
   //! Kernel-centre evaluations per level vertex (at least 4096) that the patch layouts of one
   //! projection may spend in all; the rest of the folds stay. The scans of ../shared/data need up to
-  //! 6404 on 128,693 vertices (bunny_original_holes); springer_chess at --feature-angle 25 (a poor
-  //! domain, 72 folds) spent 437,181 on 168,194 and made its hierarchy take 6 s, at 15 (2576 folds)
-  //! 269 s.
-  double untangle_patch_budget = 0.125;
+  //! 6404 on 128,693 vertices (bunny_original_holes). A poor domain has many folds: springer_chess
+  //! at the non-default --feature-angle 15 (2576 flipped faces) spent 269 s in the hierarchy
+  //! without a bound; with 0.5, 8.1 s (2681 flipped); at 20, 27 s -> 3.2 s (207 -> 298 flipped); at
+  //! 25, 6.0 s -> 2.0 s (56 -> 76); at 30 it keeps its 4 (1.3 s). 0.125 left 9 at 30.
+  double untangle_patch_budget = 0.5;
   //! Ray hits farther than this many local edge lengths (mean length of the vertex's edges at the
   //! current level) are ignored; the vertex then falls back to its closest point on the input.
   //! Where a coarser level's faces cut under a rim (the bunny's ear rims, the camel's lips,
