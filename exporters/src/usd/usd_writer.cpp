@@ -422,6 +422,11 @@ RootLayer make_root_layer(const AssetContent& content) {
   return out;
 }
 
+// The doc string of the prim holding the base domain (the class prim of asset.usda, the defaultPrim
+// of the usdz's base_domain.usda).
+constexpr const char* kBaseDomainDoc =
+    "The quad base domain of /root/mesh, referenced by /root so that the lod variants override it";
+
 // asset.usda: the root layer with the base domain as the class prim /base_domain.
 std::string usda_layer(const AssetContent& content, const RootLayer& root) {
   UsdaText t;
@@ -432,7 +437,7 @@ std::string usda_layer(const AssetContent& content, const RootLayer& root) {
   t.str().append(root.rest);
   t.line(0, "");
   t.line(0, "class \"base_domain\" (");
-  t.line(1, "doc = \"The quad base domain of /root/mesh, referenced by /root so that the lod variants override it\"");
+  t.line(1, std::string("doc = \"") + kBaseDomainDoc + "\"");
   t.line(0, ")");
   t.line(0, "{");
   t.line(1, "over \"mesh\"");
@@ -461,7 +466,7 @@ std::string make_base_layer(const AssetContent& content) {
   UsdaText t;
   t.str().reserve((1 << 12) + content.base.n_vertices() * 120 + content.base.face_vertices.size() * 16);
   write_stage_metadata(t, content, "base_domain",
-                       "The quad base domain of /root/mesh, referenced by /root so that the lod variants override it");
+                       kBaseDomainDoc);
   t.line(0, "def Xform \"base_domain\"");
   t.line(0, "{");
   t.line(1, "def Mesh \"mesh\" (");

@@ -358,11 +358,6 @@ void Resampler::project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelSt
   std::vector<Vec3> n_in(nv, Vec3::Zero()); // input normal at each vertex's new place
   std::vector<Placement> how(nv, Placement::kept);
   const std::vector<Vec3> areas = face_vector_areas(m, p);
-  auto input_normal = [&](int t, double u, double w) {
-    const auto& tri = input_.triangles[t];
-    return Vec3((1 - u - w) * input_vertex_normals_[tri[0]] + u * input_vertex_normals_[tri[1]] +
-                w * input_vertex_normals_[tri[2]]);
-  };
   tbb::parallel_for(tbb::blocked_range<int>(0, nv, 256), [&](const tbb::blocked_range<int>& r) {
     for (int v = r.begin(); v != r.end(); ++v) {
       if (on_curve_[v]) {
@@ -390,7 +385,7 @@ void Resampler::project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelSt
             if (input_face_normals_[h.triangle].dot(n) > 0 && hit_allowed(m, adj, v, h.triangle)) {
               best_t = h.t;
               out[v] = p[v] + h.t * d;
-              n_in[v] = input_normal(h.triangle, h.u, h.v);
+              n_in[v] = input_normal_at(h.triangle, h.u, h.v);
               how[v] = Placement::ray;
               break;
             }
@@ -402,7 +397,7 @@ void Resampler::project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelSt
         const ClosestPoint c = surface_.closest_point_near(p[v]);
         if (c.found()) {
           out[v] = c.point;
-          n_in[v] = input_normal(c.triangle, c.u, c.v);
+          n_in[v] = input_normal_at(c.triangle, c.u, c.v);
           how[v] = Placement::closest;
         }
       }
@@ -473,7 +468,7 @@ void Resampler::project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelSt
       if (moved[i].found()) {
         const int v = movers[i];
         out[v] = moved[i].point;
-        n_in[v] = input_normal(moved[i].triangle, moved[i].u, moved[i].v);
+        n_in[v] = input_normal_at(moved[i].triangle, moved[i].u, moved[i].v);
         how[v] = Placement::closest;
         ++st.untangled;
       }
@@ -582,7 +577,7 @@ void Resampler::project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelSt
         const Vec3 old_n = n_in[v];
         const Placement old_how = how[v];
         out[v] = c.point;
-        n_in[v] = input_normal(c.triangle, c.u, c.v);
+        n_in[v] = input_normal_at(c.triangle, c.u, c.v);
         how[v] = Placement::closest;
         const int flips_after = flipped_around(v);
         const double worst_after = worst_corner(v, nrm);
@@ -645,7 +640,6 @@ void Resampler::untangle_patches(const PolyMesh& m, const PolyAdjacency& adj, st
   std::vector<int> inner, patch_faces, layer;
   std::vector<int> slot(nv, -1); // patch vertex -> its index in uv
   std::vector<int> slotted;
-  auto slot_of = [&](int u) { return slot[u]; };
   // kernel evaluations in all: a level with many folds (a poor domain) gets no more than its
   // share, so the layout stays a small part of the projection
   long long evaluations = 0;
@@ -709,7 +703,7 @@ void Resampler::untangle_patches(const PolyMesh& m, const PolyAdjacency& adj, st
       auto face_folds = [&](int f) {
         const auto fv = m.face(f);
         double a2 = 0;
-        for (std::size_t i2 = 0; i2 < fv.size(); ++i2) a2 += cross2d(uv[slot_of(fv[i2])], uv[slot_of(fv[(i2 + 1) % fv.size()])]);
+        for (std::size_t i2 = 0; i2 < fv.size(); ++i2) a2 += cross2d(uv[slot[fv[i2]]], uv[slot[fv[(i2 + 1) % fv.size()]]]);
         return !(a2 > 0);
       };
       for (int sweep = 0; sweep < options_.untangle_patch_sweeps; ++sweep) {
@@ -717,11 +711,11 @@ void Resampler::untangle_patches(const PolyMesh& m, const PolyAdjacency& adj, st
         for (int f : patch_faces) folds += face_folds(f) ? 1 : 0;
         if (folds == 0) break;
         for (int v : inner) {
-          const Vec2 x0 = uv[slot_of(v)];
+          const Vec2 x0 = uv[slot[v]];
           plane_lines.clear();
           double len = 0;
           const int b = adj.neighbour_offsets[v], e = adj.neighbour_offsets[v + 1];
-          for (int k = b; k < e; ++k) len += (uv[slot_of(adj.neighbours[k])] - x0).norm();
+          for (int k = b; k < e; ++k) len += (uv[slot[adj.neighbours[k]]] - x0).norm();
           len = e > b ? len / (e - b) : 0.0;
           if (!(len > 0)) continue;
           double worst = std::numeric_limits<double>::infinity();
@@ -734,13 +728,13 @@ void Resampler::untangle_patches(const PolyMesh& m, const PolyAdjacency& adj, st
               Vec2 a;
               double c;
               if (cur == v) {
-                const Vec2 &pn = uv[slot_of(next)], &pp = uv[slot_of(prev)];
+                const Vec2 &pn = uv[slot[next]], &pp = uv[slot[prev]];
                 a = Vec2(pn.y() - pp.y(), pp.x() - pn.x()), c = cross2d(pn, pp);
               } else if (next == v) {
-                const Vec2 &pc = uv[slot_of(cur)], ed = uv[slot_of(prev)] - pc;
+                const Vec2 &pc = uv[slot[cur]], ed = uv[slot[prev]] - pc;
                 a = Vec2(ed.y(), -ed.x()), c = -cross2d(pc, ed);
               } else if (prev == v) {
-                const Vec2 &pc = uv[slot_of(cur)], ed = uv[slot_of(next)] - pc;
+                const Vec2 &pc = uv[slot[cur]], ed = uv[slot[next]] - pc;
                 a = Vec2(-ed.y(), ed.x()), c = -cross2d(ed, pc);
               } else {
                 continue;
@@ -756,7 +750,7 @@ void Resampler::untangle_patches(const PolyMesh& m, const PolyAdjacency& adj, st
           double su = 0, uu = 0;
           const double t = chebyshev_centre(plane_lines, len, su, uu);
           ++evaluations;
-          if (t > worst) uv[slot_of(v)] = x0 + Vec2(su, uu);
+          if (t > worst) uv[slot[v]] = x0 + Vec2(su, uu);
         }
       }
       // the patch's faces and those around them, as a small mesh at the current positions: its
@@ -792,7 +786,7 @@ void Resampler::untangle_patches(const PolyMesh& m, const PolyAdjacency& adj, st
       bool lifted = true;
       for (std::size_t j = 0; j < inner.size() && lifted; ++j) {
         const int v = inner[j];
-        const Vec2 q = uv[slot_of(v)];
+        const Vec2 q = uv[slot[v]];
         const Vec3 base = centre + q.x() * t1 + q.y() * t2;
         if (!base.allFinite()) {
           lifted = false;
