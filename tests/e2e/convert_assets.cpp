@@ -7,6 +7,7 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -236,6 +237,105 @@ TEST_CASE("convert the bundled sample: every file with valid glTF and readable U
   CHECK(report["hierarchy"]["flipped_faces"].get<int>() == 0);
   CHECK(report["atlas"]["utilization"].get<double>() > 0);
   fs::remove_all(out);
+}
+
+namespace {
+
+// The JSON chunk of a GLB file.
+json glb_json(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  const std::string b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  REQUIRE(b.size() >= 20);
+  const auto u32 = [&](std::size_t at) {
+    return static_cast<std::uint32_t>(static_cast<unsigned char>(b[at])) | (static_cast<std::uint32_t>(static_cast<unsigned char>(b[at + 1])) << 8) |
+           (static_cast<std::uint32_t>(static_cast<unsigned char>(b[at + 2])) << 16) | (static_cast<std::uint32_t>(static_cast<unsigned char>(b[at + 3])) << 24);
+  };
+  const std::uint32_t n = u32(12);
+  REQUIRE(20 + static_cast<std::size_t>(n) <= b.size());
+  return json::parse(b.substr(20, n));
+}
+
+// Vertex positions of an OBJ file (v lines).
+std::vector<quadparam::Vec3> obj_vertices(const fs::path& file) {
+  std::ifstream in(file);
+  std::vector<quadparam::Vec3> v;
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("v ", 0) == 0) {
+      std::istringstream ss(line.substr(2));
+      double x = 0, y = 0, z = 0;
+      ss >> x >> y >> z;
+      v.emplace_back(x, y, z);
+    }
+  return v;
+}
+
+} // namespace
+
+TEST_CASE("an input far from the origin is processed relative to its centre, outputs in its frame", "[e2e]") {
+  // A unit sphere at the origin and the same sphere 5e6 units away (a georeferenced scan: single
+  // precision steps are 0.5 there). Its centre is a multiple of the rounding step (2), so the far
+  // sphere is processed at the same place as the near one, to the input's double rounding.
+  const fs::path dir = qptest::temp_dir("e2e-far");
+  quadparam::TriangleMesh sphere = qptest::make_icosphere(4);
+  qptest::write_obj(dir / "near.obj", sphere);
+  const quadparam::Vec3 offset(300000, 5000000, 40);
+  for (auto& p : sphere.positions) p += offset;
+  qptest::write_obj(dir / "far.obj", sphere);
+  const json near = convert(dir / "near.obj", dir / "near", "--levels 3 --formats glb,usda");
+  const json far = convert(dir / "far.obj", dir / "far", "--levels 3 --formats glb,usda");
+  CHECK(near["input"]["origin"] == json::array({0.0, 0.0, 0.0}));
+  CHECK(far["input"]["origin"] == json::array({offset.x(), offset.y(), offset.z()}));
+  const double hd_near = near["hierarchy"]["hausdorff"].get<double>(), hd_far = far["hierarchy"]["hausdorff"].get<double>();
+  INFO("Hausdorff near " << hd_near << " far " << hd_far);
+  CHECK(hd_far <= 0.0025);
+  CHECK(hd_far <= 2 * hd_near); // the same surface; the pipeline's choices differ with the input's last bits
+  CHECK(far["domain"]["coarse_faces"] == near["domain"]["coarse_faces"]);
+  // level files and the domain in the input frame: on the far sphere (radius 1 about offset)
+  for (const char* name : {"level2.obj", "domain.obj", "coarse.obj"}) {
+    const auto v = obj_vertices(dir / "far" / name);
+    REQUIRE_FALSE(v.empty());
+    double worst = 0;
+    for (const auto& p : v) worst = std::max(worst, std::abs((p - offset).norm() - 1));
+    INFO(name);
+    CHECK(worst < 0.01);
+  }
+  {
+    std::ifstream in(dir / "far" / "regions.ply", std::ios::binary);
+    std::string header, line;
+    while (std::getline(in, line) && line != "end_header") header += line + "\n";
+    CHECK(header.find("property double x") != std::string::npos);
+  }
+  // glTF: single-precision vertices about the origin, the node translation puts them back
+  check_gltf_valid(dir / "far" / "asset.glb");
+  const json g = glb_json(dir / "far" / "asset.glb");
+  REQUIRE(g["nodes"].size() == 3);
+  for (const json& node : g["nodes"]) {
+    REQUIRE(node.contains("translation"));
+    CHECK(node["translation"][0].get<double>() == Approx(offset.x()).margin(1e-6));
+    CHECK(node["translation"][1].get<double>() == Approx(offset.y()).margin(1e-6));
+    CHECK(node["translation"][2].get<double>() == Approx(offset.z()).margin(1e-6));
+  }
+  for (const json& node : glb_json(dir / "near" / "asset.glb")["nodes"]) CHECK_FALSE(node.contains("translation"));
+  const json& acc = g["accessors"][g["meshes"][0]["primitives"][0]["attributes"]["POSITION"].get<int>()];
+  CHECK(acc["max"][1].get<double>() < 1.1); // the coarsest control mesh, about the sphere of radius 1
+  CHECK(acc["min"][1].get<double>() > -1.1);
+  // USD: /root's translate
+  std::ifstream usda(dir / "far" / "asset.usda");
+  const std::string text((std::istreambuf_iterator<char>(usda)), std::istreambuf_iterator<char>());
+  const std::string key = "double3 xformOp:translate = (";
+  const auto at = text.find(key);
+  REQUIRE(at != std::string::npos);
+  std::string numbers = text.substr(at + key.size(), text.find(')', at) - at - key.size());
+  std::replace(numbers.begin(), numbers.end(), ',', ' ');
+  std::istringstream ts(numbers);
+  double tx = 0, ty = 0, tz = 0;
+  ts >> tx >> ty >> tz;
+  CHECK(tx == offset.x());
+  CHECK(ty == offset.y());
+  CHECK(tz == offset.z());
+  CHECK(text.find("uniform token[] xformOpOrder = [\"xformOp:translate\"]") != std::string::npos);
+  fs::remove_all(dir);
 }
 
 TEST_CASE("convert the sample with compression and JPEG colour", "[e2e]") {

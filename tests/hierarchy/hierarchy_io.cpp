@@ -66,6 +66,30 @@ TEST_CASE("a hierarchy and its domain survive the qph round trip", "[hierarchy]"
   CHECK(g.hierarchy.finest().positions == fx.h.finest().positions);
 }
 
+TEST_CASE("a qph written with an offset reads back in the offset frame", "[hierarchy]") {
+  const Fixture fx;
+  const Vec3 offset(300000, -5000000, 40.5);
+  const HierarchyFile f = decode_hierarchy(encode_hierarchy(fx.h, &fx.domain, offset), "mem");
+  REQUIRE(f.hierarchy.n_levels() == fx.h.n_levels());
+  for (int k = 0; k < fx.h.n_levels(); ++k) {
+    REQUIRE(f.hierarchy.levels[k].positions.size() == fx.h.levels[k].positions.size());
+    double worst = 0;
+    for (std::size_t v = 0; v < fx.h.levels[k].positions.size(); ++v)
+      worst = std::max(worst, (f.hierarchy.levels[k].positions[v] - offset - fx.h.levels[k].positions[v]).norm());
+    INFO("level " << k);
+    CHECK(worst < 1e-8); // subdivision commutes with translation, to rounding at 5e6
+    CHECK(f.hierarchy.details[k] == fx.h.details[k]);
+  }
+  REQUIRE(f.has_domain);
+  for (std::size_t v = 0; v < fx.domain.base.positions.size(); ++v)
+    CHECK(f.domain.base.positions[v] == fx.domain.base.positions[v] + offset);
+  for (std::size_t v = 0; v < fx.domain.coarse.positions.size(); ++v)
+    CHECK(f.domain.coarse.positions[v] == fx.domain.coarse.positions[v] + offset);
+  for (std::size_t i = 0; i < fx.domain.base_curves.size(); ++i)
+    for (std::size_t j = 0; j < fx.domain.base_curves[i].points.size(); ++j)
+      CHECK(f.domain.base_curves[i].points[j] == fx.domain.base_curves[i].points[j] + offset);
+}
+
 TEST_CASE("truncated, corrupted and lying qph files are rejected", "[hierarchy]") {
   const Fixture fx;
   const std::vector<std::uint8_t> good = encode_hierarchy(fx.h, &fx.domain);

@@ -2,6 +2,7 @@
 #include "quadparam/mesh/image_io.h"
 #include "quadparam/mesh/load.h"
 #include "quadparam/mesh/topology.h"
+#include "quadparam/mesh/write_mesh.h"
 
 #include "mesh_files.h"
 #include "test_common.h"
@@ -9,6 +10,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <fstream>
 
 using namespace quadparam;
 namespace fs = std::filesystem;
@@ -377,4 +379,40 @@ TEST_CASE("PLY: per-face texcoord lists and per-vertex s/t with a TextureFile", 
   CHECK(v.mesh.has_texture());
   CHECK(v.mesh.corner_uvs[0][0].isApprox(Vec2f(0, 1)));
   CHECK(v.mesh.corner_uvs[0][2].isApprox(Vec2f(0, 0)));
+}
+
+TEST_CASE("OBJ and PLY outputs written with an offset read back in the offset frame", "[mesh]") {
+  const auto dir = qptest::temp_dir("write-offset");
+  const TriangleMesh sphere = qptest::make_icosphere(2);
+  PolyMesh poly;
+  poly.positions = sphere.positions;
+  poly.face_offsets.push_back(0);
+  for (const auto& t : sphere.triangles) {
+    for (int v : t) poly.face_vertices.push_back(v);
+    poly.face_offsets.push_back(static_cast<int>(poly.face_vertices.size()));
+  }
+  const Vec3 offset(300000, 5000000, -40);
+  write_obj((dir / "plain.obj").string(), poly);
+  write_obj((dir / "shifted.obj").string(), poly, "shifted", offset);
+  std::vector<std::array<std::uint8_t, 3>> colors(sphere.triangles.size(), {10, 20, 30});
+  write_ply_face_colors((dir / "shifted.ply").string(), sphere, colors, offset);
+  const LoadResult plain = load_mesh((dir / "plain.obj").string());
+  const LoadResult obj = load_mesh((dir / "shifted.obj").string());
+  const LoadResult ply = load_mesh((dir / "shifted.ply").string());
+  REQUIRE(obj.mesh.positions.size() == sphere.positions.size());
+  REQUIRE(ply.mesh.positions.size() == sphere.positions.size());
+  double obj_err = 0, ply_err = 0, plain_err = 0;
+  for (std::size_t v = 0; v < sphere.positions.size(); ++v) {
+    obj_err = std::max(obj_err, (obj.mesh.positions[v] - offset - sphere.positions[v]).norm());
+    ply_err = std::max(ply_err, (ply.mesh.positions[v] - offset - sphere.positions[v]).norm());
+    plain_err = std::max(plain_err, (plain.mesh.positions[v] - sphere.positions[v]).norm());
+  }
+  CHECK(obj_err < 1e-9); // double precision at 5e6 (single precision would be 0.5)
+  CHECK(ply_err < 1e-9);
+  CHECK(plain_err < 1e-8); // 9 significant digits about the origin
+  std::ifstream in(dir / "shifted.ply", std::ios::binary);
+  std::string header((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  header = header.substr(0, header.find("end_header"));
+  CHECK(header.find("property double x") != std::string::npos);
+  fs::remove_all(dir);
 }

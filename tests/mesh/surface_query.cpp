@@ -123,7 +123,7 @@ TEST_CASE("intersect_all reports every crossing between tnear and tfar", "[mesh]
   TriangleMesh stack;
   for (int k = 0; k < 5; ++k) {
     const int b = static_cast<int>(stack.positions.size());
-    for (const Vec2 c : {Vec2(0, 0), Vec2(1, 0), Vec2(1, 1), Vec2(0, 1)}) stack.positions.emplace_back(c.x(), c.y(), k);
+    for (const Vec2& c : {Vec2(0, 0), Vec2(1, 0), Vec2(1, 1), Vec2(0, 1)}) stack.positions.emplace_back(c.x(), c.y(), k);
     stack.triangles.push_back({b, b + 1, b + 2});
     stack.triangles.push_back({b, b + 2, b + 3});
   }

@@ -31,6 +31,7 @@
 #include <tbb/task_group.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -95,11 +96,25 @@ void write_json(const fs::path& path, const json& j) {
   if (!out) throw std::runtime_error(path.string() + ": write failed");
 }
 
-//! regions.ply: the input with one colour per region of M_B.
-void write_regions(const fs::path& path, const TriangleMesh& mesh, const Domain& domain) {
+//! regions.ply: the input with one colour per region of M_B (positions + origin: the input frame).
+void write_regions(const fs::path& path, const TriangleMesh& mesh, const Domain& domain, const Vec3& origin) {
   std::vector<std::array<std::uint8_t, 3>> colors(mesh.triangles.size());
   for (std::size_t t = 0; t < colors.size(); ++t) colors[t] = label_color(domain.triangle_region[t]);
-  write_ply_face_colors(path.string(), mesh, colors);
+  write_ply_face_colors(path.string(), mesh, colors, origin);
+}
+
+//! The point the pipeline's coordinates are taken relative to: (0, 0, 0), unless the input's
+//! bounding-box centre lies more than 4 diagonals from it (georeferenced scans: a model 0.2 units
+//! wide at 4e6 has single-precision steps of 0.25 there, and the ray and closest-point queries, the
+//! level meshes and the glTF / USD vertex data are single precision); then that centre, rounded to a
+//! multiple of the largest power of two below the diagonal. Every output is back in the input frame.
+Vec3 processing_origin(const TriangleMesh& mesh) {
+  const auto box = bounding_box(mesh.positions);
+  const double diagonal = (box[1] - box[0]).norm();
+  const Vec3 centre = 0.5 * (box[0] + box[1]);
+  if (!(diagonal > 0) || !centre.allFinite() || !(centre.cwiseAbs().maxCoeff() > 4 * diagonal)) return Vec3::Zero();
+  const double step = std::exp2(std::floor(std::log2(diagonal)));
+  return Vec3((centre / step).array().round().matrix() * step);
 }
 
 LogCallback progress_log(Progress& progress) {
@@ -112,13 +127,14 @@ LogCallback progress_log(Progress& progress) {
 //! USD into the staging folder. layout's level meshes are moved into the assets; baked's images are
 //! released once encoded (the asset writers need only the encoded bytes).
 void export_assets(const RunSettings& s, const Hierarchy& hierarchy, AtlasLayout& layout, BakeResult& baked,
-                   OutputDir& out, Progress& progress, json& timings) {
+                   const Vec3& origin, OutputDir& out, Progress& progress, json& timings) {
   progress.stage("export");
   Timer t_export;
   AssetContent content;
   content.roughness = static_cast<float>(s.roughness);
   content.up_axis = (s.up_axis == "Z" || s.up_axis == "z") ? UpAxis::z : UpAxis::y;
   content.unit_scale = s.unit_scale;
+  content.origin = origin;
   content.base = hierarchy.levels[0];
   // Encode every atlas in parallel (both cores), fast PNG compression.
   const int n_normal = static_cast<int>(baked.normal_per_level.size());
@@ -192,7 +208,7 @@ int run_pipeline(const RunSettings& s) {
     std::fprintf(stderr, "Error: %s\n", e.what());
     return 2;
   }
-  const TriangleMesh& mesh = loaded.mesh;
+  TriangleMesh& mesh = loaded.mesh;
   if (s.convert && s.texture_format == "jpg") image_codecs = std::jthread([] { preload_image_io(); });
   if (features.dropped > 0)
     progress.warn(s.features_file + ": " + std::to_string(features.dropped) +
@@ -200,6 +216,13 @@ int run_pipeline(const RunSettings& s) {
   const MeshTopology input_topology = build_topology(mesh); // also the bake's (its crossings walk it)
   const TopologySummary topology = summarize_topology(mesh, input_topology);
   report["input"] = input_block(loaded, topology);
+  const Vec3 origin = processing_origin(mesh);
+  report["input"]["origin"] = {origin.x(), origin.y(), origin.z()};
+  if (origin != Vec3::Zero()) {
+    for (Vec3& p : mesh.positions) p -= origin;
+    progress.warn(s.mesh + ": far from the origin; processed relative to (" + std::to_string(origin.x()) + ", " +
+                  std::to_string(origin.y()) + ", " + std::to_string(origin.z()) + "), outputs in the input frame");
+  }
   timings["load"] = t_load.seconds();
 
   OutputDir out(s.outdir, s.force, protected_inputs(s, loaded.report), output_names(s));
@@ -218,9 +241,9 @@ int run_pipeline(const RunSettings& s) {
     const SurfaceQuery surface(mesh); // one scene per input: domain, hierarchy, metrics, bake
     const Domain domain = build_domain(mesh, surface, domain_options);
     timings["domain"] = t_domain.seconds();
-    write_obj(out.stage("coarse.obj").string(), domain.coarse, "quadparam coarse mesh M_B");
-    write_obj(out.stage("domain.obj").string(), domain.base, "quadparam quad domain M_H0");
-    write_regions(out.stage("regions.ply"), mesh, domain);
+    write_obj(out.stage("coarse.obj").string(), domain.coarse, "quadparam coarse mesh M_B", origin);
+    write_obj(out.stage("domain.obj").string(), domain.base, "quadparam quad domain M_H0", origin);
+    write_regions(out.stage("regions.ply"), mesh, domain, origin);
     report["domain"] = domain_block(domain);
 
     if (s.convert) {
@@ -247,8 +270,8 @@ int run_pipeline(const RunSettings& s) {
       side.run([&] {
         Timer t_side;
         tbb::parallel_for(0, hierarchy.n_levels() + 1, [&](int k) {
-          if (k == hierarchy.n_levels()) write_hierarchy(qph_path, hierarchy, &domain);
-          else write_obj(level_paths[k], hierarchy.levels[k], "quadparam control mesh M_H" + std::to_string(k));
+          if (k == hierarchy.n_levels()) write_hierarchy(qph_path, hierarchy, &domain, origin);
+          else write_obj(level_paths[k], hierarchy.levels[k], "quadparam control mesh M_H" + std::to_string(k), origin);
         });
         SurfaceDistanceOptions distance_options;
         distance_options.seed = s.seed;
@@ -277,7 +300,7 @@ int run_pipeline(const RunSettings& s) {
         baked = bake_textures(mesh, surface, layout, bake_options, &input_topology);
         report["atlas"] = atlas_block(layout, baked);
         timings["bake"] = t_bake.seconds();
-        export_assets(s, hierarchy, layout, baked, out, progress, timings);
+        export_assets(s, hierarchy, layout, baked, origin, out, progress, timings);
       } catch (...) {
         try { // the side task uses this frame's objects; the bake's or export's error is the one reported
           side.wait();

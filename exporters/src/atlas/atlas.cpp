@@ -37,8 +37,6 @@ namespace {
 
 using Mat23 = Eigen::Matrix<double, 2, 3>;
 
-double cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
-
 // A level triangulated: control-vertex triangles, their faces, face -> triangle range, normals.
 struct LevelTriangles {
   std::vector<std::array<int, 3>> tris;

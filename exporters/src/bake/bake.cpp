@@ -20,8 +20,6 @@ namespace quadparam {
 
 namespace {
 
-double cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
-
 // A component in [-1, 1] stored as (v * 0.5 + 0.5) in T = std::uint8_t or std::uint16_t.
 template <class T> T unit_to(float v) {
   constexpr float full = std::numeric_limits<T>::max();

@@ -38,6 +38,7 @@ std::string normal_texture_name(int level) { return "atlas_normal_level" + std::
 void validate_asset_content(const AssetContent& content) {
   require(!content.levels.empty(), "no levels");
   require(std::isfinite(content.unit_scale) && content.unit_scale > 0.0, "unit_scale must be > 0");
+  require(content.origin.allFinite(), "origin must be finite");
   require(std::isfinite(content.roughness) && content.roughness >= 0.0f && content.roughness <= 1.0f,
           "roughness must be in [0, 1]");
   require(!content.color.bytes.empty(), "empty colour texture");

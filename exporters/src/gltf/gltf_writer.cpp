@@ -410,9 +410,13 @@ void GltfBuilder::build(const std::vector<int>& levels, bool lod_chain, const st
     Json node;
     node["name"] = "level" + std::to_string(k);
     node["mesh"] = mesh_index;
+    // AssetContent::origin in the output frame (Y-up metres), plus the quantization grid's origin
+    const Vec3 origin = to_y_up(content_.origin, content_.up_axis) * content_.unit_scale;
     if (compress_) {
-      node["translation"] = number_array({grid.origin[0], grid.origin[1], grid.origin[2]});
+      node["translation"] = number_array({origin.x() + grid.origin[0], origin.y() + grid.origin[1], origin.z() + grid.origin[2]});
       node["scale"] = number_array({grid.step, grid.step, grid.step});
+    } else if (origin != Vec3::Zero()) {
+      node["translation"] = number_array({origin.x(), origin.y(), origin.z()});
     }
     if (j == 0 && lod_chain && order.size() > 1) {
       Json ids = Json::array();

@@ -390,6 +390,19 @@ RootLayer make_root_layer(const AssetContent& content) {
   t.str().reserve(estimate);
   t.line(0, ")");
   t.line(0, "{");
+  if (content.origin != Vec3::Zero()) {
+    // the points are relative to AssetContent::origin: /root puts them back (Y-up, input units)
+    const Vec3 o = to_y_up(content.origin, content.up_axis);
+    t.str().append("    double3 xformOp:translate = (");
+    t.number(o.x());
+    t.str().append(", ");
+    t.number(o.y());
+    t.str().append(", ");
+    t.number(o.z());
+    t.str().append(")\n");
+    t.line(1, "uniform token[] xformOpOrder = [\"xformOp:translate\"]");
+    t.line(0, "");
+  }
   t.line(1, "def Mesh \"mesh\" (");
   t.line(2, "prepend apiSchemas = [\"MaterialBindingAPI\"]");
   t.line(2, "variants = {");

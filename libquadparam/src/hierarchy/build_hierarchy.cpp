@@ -120,8 +120,6 @@ double chebyshev_centre(std::vector<CornerLine> lines, double box, double& s_out
   return best;
 }
 
-double cross2d(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
-
 enum class Placement : std::uint8_t { ray, closest, kept, curve, fixed_projected };
 
 class Resampler {
@@ -703,7 +701,7 @@ void Resampler::untangle_patches(const PolyMesh& m, const PolyAdjacency& adj, st
       auto face_folds = [&](int f) {
         const auto fv = m.face(f);
         double a2 = 0;
-        for (std::size_t i2 = 0; i2 < fv.size(); ++i2) a2 += cross2d(uv[slot[fv[i2]]], uv[slot[fv[(i2 + 1) % fv.size()]]]);
+        for (std::size_t i2 = 0; i2 < fv.size(); ++i2) a2 += cross2(uv[slot[fv[i2]]], uv[slot[fv[(i2 + 1) % fv.size()]]]);
         return !(a2 > 0);
       };
       for (int sweep = 0; sweep < options_.untangle_patch_sweeps; ++sweep) {
@@ -729,13 +727,13 @@ void Resampler::untangle_patches(const PolyMesh& m, const PolyAdjacency& adj, st
               double c;
               if (cur == v) {
                 const Vec2 &pn = uv[slot[next]], &pp = uv[slot[prev]];
-                a = Vec2(pn.y() - pp.y(), pp.x() - pn.x()), c = cross2d(pn, pp);
+                a = Vec2(pn.y() - pp.y(), pp.x() - pn.x()), c = cross2(pn, pp);
               } else if (next == v) {
                 const Vec2 &pc = uv[slot[cur]], ed = uv[slot[prev]] - pc;
-                a = Vec2(ed.y(), -ed.x()), c = -cross2d(pc, ed);
+                a = Vec2(ed.y(), -ed.x()), c = -cross2(pc, ed);
               } else if (prev == v) {
                 const Vec2 &pc = uv[slot[cur]], ed = uv[slot[next]] - pc;
-                a = Vec2(-ed.y(), ed.x()), c = -cross2d(ed, pc);
+                a = Vec2(-ed.y(), ed.x()), c = -cross2(ed, pc);
               } else {
                 continue;
               }

@@ -49,13 +49,17 @@ public:
   void vec3s(const std::vector<Vec3>& v) {
     for (const Vec3& p : v) f64(p.x()), f64(p.y()), f64(p.z());
   }
-  void polymesh(const PolyMesh& m) {
+  // positions: with the offset added (details, which live in local frames, never are)
+  void points(const std::vector<Vec3>& v, const Vec3& offset) {
+    for (const Vec3& p : v) f64(p.x() + offset.x()), f64(p.y() + offset.y()), f64(p.z() + offset.z());
+  }
+  void polymesh(const PolyMesh& m, const Vec3& offset) {
     u32(m.positions.size());
     u32(m.n_faces());
     u32(m.face_vertices.size());
     u32(m.sharp_edges.size());
     u32(m.sharp_vertices.size());
-    vec3s(m.positions);
+    points(m.positions, offset);
     for (int f = 0; f < m.n_faces(); ++f) u32(m.face_size(f));
     for (int v : m.face_vertices) u32(v);
     for (const auto& e : m.sharp_edges) u32(e[0]), u32(e[1]);
@@ -181,14 +185,14 @@ std::vector<std::uint64_t> level_vertex_counts(const PolyMesh& m, int n_levels) 
 
 } // namespace
 
-std::vector<std::uint8_t> encode_hierarchy(const Hierarchy& h, const Domain* domain) {
+std::vector<std::uint8_t> encode_hierarchy(const Hierarchy& h, const Domain* domain, const Vec3& offset) {
   if (h.levels.empty() || h.n_levels() > max_levels) throw std::invalid_argument("qph: the hierarchy must have 1 to 10 levels");
   Writer w;
   w.raw(magic, 4);
   w.u32(format_version);
   w.u32(domain ? 1u : 0u);
   w.u32(static_cast<std::size_t>(h.n_levels()));
-  w.polymesh(h.levels[0]);
+  w.polymesh(h.levels[0], offset);
   for (int k = 1; k < h.n_levels(); ++k) {
     const std::size_t n = h.levels[k].positions.size();
     w.u32(n);
@@ -201,8 +205,8 @@ std::vector<std::uint8_t> encode_hierarchy(const Hierarchy& h, const Domain* dom
     }
   }
   if (domain) {
-    w.polymesh(domain->coarse);
-    w.polymesh(domain->base);
+    w.polymesh(domain->coarse, offset);
+    w.polymesh(domain->base, offset);
     w.intvec(domain->triangle_region);
     w.intvec(domain->triangle_base_face);
     w.intvec(domain->base_face_region);
@@ -211,7 +215,7 @@ std::vector<std::uint8_t> encode_hierarchy(const Hierarchy& h, const Domain* dom
       w.i32(c.ends[0]);
       w.i32(c.ends[1]);
       w.u32(c.points.size());
-      w.vec3s(c.points);
+      w.points(c.points, offset);
     }
     const DomainStats& s = domain->stats;
     w.i32(s.normal_regions);
@@ -293,8 +297,8 @@ HierarchyFile decode_hierarchy(std::span<const std::uint8_t> bytes, const std::s
   return out;
 }
 
-void write_hierarchy(const std::filesystem::path& path, const Hierarchy& h, const Domain* domain) {
-  const std::vector<std::uint8_t> bytes = encode_hierarchy(h, domain);
+void write_hierarchy(const std::filesystem::path& path, const Hierarchy& h, const Domain* domain, const Vec3& offset) {
+  const std::vector<std::uint8_t> bytes = encode_hierarchy(h, domain, offset);
   std::filesystem::path tmp = path;
   tmp += ".tmp";
   {

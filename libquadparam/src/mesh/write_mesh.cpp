@@ -33,7 +33,7 @@ void close_checked(File& f, const std::string& path) {
 
 } // namespace
 
-void write_obj(const std::string& path, const PolyMesh& mesh, const std::string& header_comment) {
+void write_obj(const std::string& path, const PolyMesh& mesh, const std::string& header_comment, const Vec3& offset) {
   File f = open_for_write(path);
   // Formatted with std::to_chars (general, 9 significant digits: the same bytes as printf's %.9g,
   // several times faster), one buffer flushed per MiB.
@@ -46,8 +46,11 @@ void write_obj(const std::string& path, const PolyMesh& mesh, const std::string&
     }
   };
   char num[64];
+  const bool shifted = offset != Vec3::Zero();
   auto put_double = [&](double x) {
-    const auto r = std::to_chars(num, num + sizeof num, x, std::chars_format::general, 9);
+    // shifted: the shortest representation that reads back as the same double (up to 17 digits)
+    const auto r = shifted ? std::to_chars(num, num + sizeof num, x)
+                           : std::to_chars(num, num + sizeof num, x, std::chars_format::general, 9);
     out.append(num, r.ptr);
   };
   auto put_int = [&](int x) {
@@ -55,7 +58,8 @@ void write_obj(const std::string& path, const PolyMesh& mesh, const std::string&
     out.append(num, r.ptr);
   };
   if (!header_comment.empty()) out += "# " + header_comment + "\n";
-  for (const Vec3& p : mesh.positions) {
+  for (const Vec3& q : mesh.positions) {
+    const Vec3 p = shifted ? Vec3(q + offset) : q;
     out += "v ";
     put_double(p.x());
     out += ' ';
@@ -79,16 +83,18 @@ void write_obj(const std::string& path, const PolyMesh& mesh, const std::string&
 }
 
 void write_ply_face_colors(const std::string& path, const TriangleMesh& mesh,
-                           const std::vector<std::array<std::uint8_t, 3>>& face_colors) {
+                           const std::vector<std::array<std::uint8_t, 3>>& face_colors, const Vec3& offset) {
   if (face_colors.size() != mesh.triangles.size())
     throw std::invalid_argument("write_ply_face_colors: one colour per triangle required");
   File f = open_for_write(path);
+  const bool shifted = offset != Vec3::Zero();
+  const char* type = shifted ? "double" : "float";
   std::fprintf(f.get(),
                "ply\nformat binary_little_endian 1.0\ncomment quadparam regions\nelement vertex %zu\n"
-               "property float x\nproperty float y\nproperty float z\nelement face %zu\n"
+               "property %s x\nproperty %s y\nproperty %s z\nelement face %zu\n"
                "property list uchar int vertex_indices\nproperty uchar red\nproperty uchar green\n"
                "property uchar blue\nend_header\n",
-               mesh.positions.size(), mesh.triangles.size());
+               mesh.positions.size(), type, type, type, mesh.triangles.size());
   std::vector<unsigned char> out;
   out.reserve(mesh.positions.size() * 12 + mesh.triangles.size() * 16);
   auto put = [&](const void* data, std::size_t n) {
@@ -96,8 +102,13 @@ void write_ply_face_colors(const std::string& path, const TriangleMesh& mesh,
     out.insert(out.end(), b, b + n); // little-endian host (x86_64 / aarch64)
   };
   for (const Vec3& p : mesh.positions) {
-    const float xyz[3] = {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())};
-    put(xyz, sizeof xyz);
+    if (shifted) {
+      const double xyz[3] = {p.x() + offset.x(), p.y() + offset.y(), p.z() + offset.z()};
+      put(xyz, sizeof xyz);
+    } else {
+      const float xyz[3] = {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())};
+      put(xyz, sizeof xyz);
+    }
   }
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
     const unsigned char n = 3;

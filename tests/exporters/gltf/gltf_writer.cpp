@@ -16,6 +16,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -422,6 +423,36 @@ TEST_CASE("compressed asset: meshopt buffers decode to the uncompressed geometry
   }
 }
 #endif
+
+TEST_CASE("a content origin becomes every node's translation, in Y-up metres", "[gltf]") {
+  qptest::TestAssetOptions o;
+  o.levels = 3;
+  o.up_axis = UpAxis::z;
+  o.unit_scale = 0.01;
+  AssetContent content = qptest::make_test_asset(o);
+  const tinygltf::Model at_zero = load_glb(make_glb(content));
+  for (const tinygltf::Node& n : at_zero.nodes) CHECK(n.translation.empty());
+  content.origin = Vec3(300000, 5000000.5, -40); // input frame, Z-up, centimetres
+  const Vec3 expected = Vec3(300000, -40, -5000000.5) * 0.01;
+  const tinygltf::Model shifted = load_glb(make_glb(content));
+  REQUIRE(shifted.nodes.size() == at_zero.nodes.size());
+  for (const tinygltf::Node& n : shifted.nodes) {
+    REQUIRE(n.translation.size() == 3);
+    for (int c = 0; c < 3; ++c) CHECK(n.translation[c] == Approx(expected[c]).epsilon(1e-15));
+  }
+  // the vertex data stay as they were: the node puts them in place
+  CHECK(shifted.buffers[0].data == at_zero.buffers[0].data);
+  // compressed: the translation is the origin plus the quantization grid's own origin
+  const qptest::GlbChunks plain = qptest::split_glb(make_glb(AssetContent(qptest::make_test_asset(o)), {-1, true}));
+  const qptest::GlbChunks packed = qptest::split_glb(make_glb(content, {-1, true}));
+  const Json a = Json::parse(plain.json), b = Json::parse(packed.json);
+  for (std::size_t i = 0; i < a["nodes"].size(); ++i)
+    for (int c = 0; c < 3; ++c)
+      CHECK(b["nodes"][i]["translation"][c].get<double>() ==
+            Approx(a["nodes"][i]["translation"][c].get<double>() + expected[c]).margin(1e-9));
+  content.origin = Vec3(0, std::numeric_limits<double>::infinity(), 0);
+  CHECK_THROWS_AS(make_glb(content), std::invalid_argument);
+}
 
 TEST_CASE("glTF output bytes are deterministic", "[gltf]") {
   const AssetContent content = qptest::make_test_asset({});

@@ -387,6 +387,25 @@ TEST_CASE("three.js USDLoader reads the base domain from asset.usdz, nothing com
   CHECK(files == 2);
 }
 
+TEST_CASE("USD: a content origin becomes /root's translate, in Y-up input units", "[usd]") {
+  qptest::TestAssetOptions o;
+  o.levels = 2;
+  o.up_axis = UpAxis::z;
+  AssetContent content = qptest::make_test_asset(o);
+  const std::string at_zero = make_usda(content);
+  CHECK(at_zero.find("xformOp") == std::string::npos);
+  content.origin = Vec3(250000, 4000000.25, 120);
+  for (const std::string& layer : {make_usda(content), make_usdz_root_layer(content)}) {
+    const auto root = layer.find("def Xform \"root\"");
+    const auto at = layer.find("double3 xformOp:translate = (250000, 120, -4000000.25)");
+    CHECK(at != std::string::npos);
+    CHECK(at > root);
+    CHECK(at < layer.find("def Mesh \"mesh\"", root));
+    CHECK(layer.find("uniform token[] xformOpOrder = [\"xformOp:translate\"]") != std::string::npos);
+  }
+  CHECK(make_usdz_base_layer(content).find("xformOp") == std::string::npos); // referenced under /root
+}
+
 TEST_CASE("USD output bytes are deterministic, bad content is rejected", "[usd]") {
   AssetContent content = qptest::make_test_asset({});
   CHECK(make_usdz(content) == make_usdz(content));

@@ -4,9 +4,12 @@
 //! domain, the encoded atlas textures, the material parameters and the unit / up-axis conversion.
 //! Shared by the glTF writer (gltf_writer.h) and the USD writer (usd_writer.h).
 //!
-//! Frames: every position, normal and tangent in an AssetContent is in the INPUT frame and units.
-//! The writers convert: glTF gets Y-up metres (rotated when the input is Z-up, scaled by
-//! unit_scale); USD gets Y-up points in input units with `metersPerUnit = unit_scale`.
+//! Frames: every position, normal and tangent in an AssetContent is in the INPUT frame and units,
+//! relative to AssetContent::origin (zero unless the input lies far from (0, 0, 0)). The writers
+//! convert: glTF gets Y-up metres (rotated when the input is Z-up, scaled by unit_scale); USD gets
+//! Y-up points in input units with `metersPerUnit = unit_scale`. A non-zero origin becomes the
+//! glTF nodes' translation and /root's `xformOp:translate` in USD (doubles), so that the single-
+//! precision vertex data stay exact to a fraction of the model's size.
 //!
 //! File names inside an output folder follow DESIGN.md ("Command-line contract").
 
@@ -50,6 +53,8 @@ struct AssetContent {
   UpAxis up_axis = UpAxis::y;
   //! Metres per input unit (> 0).
   double unit_scale = 1.0;
+  //! Where the positions are relative to, input frame and units (finite).
+  Vec3 origin = Vec3::Zero();
 };
 
 //! Rotates a vector of the input frame into the Y-up output frame: identity for UpAxis::y,

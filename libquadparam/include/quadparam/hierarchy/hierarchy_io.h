@@ -47,17 +47,22 @@ struct HierarchyFile {
 
 //! Encodes a hierarchy (and optionally its domain) in the .qph format.
 //! \param domain may be null (no domain section)
+//! \param offset added to every stored position (levels[0], the domain's meshes and curve points;
+//!        not the details, which live in local frames): a hierarchy computed relative to an origin
+//!        is stored in the input frame, and the levels synthesized on reading are there too (to
+//!        rounding: subdivision commutes with translation).
 //! \throw std::invalid_argument if h has no levels or more than 10, or a count exceeds 2^32-1
-std::vector<std::uint8_t> encode_hierarchy(const Hierarchy& h, const Domain* domain);
+std::vector<std::uint8_t> encode_hierarchy(const Hierarchy& h, const Domain* domain, const Vec3& offset = Vec3::Zero());
 
 //! Decodes a .qph byte buffer. \param name used in error messages (file name)
 //! \throw InputError ("name: problem") on a bad magic, version, hash, truncated data, a count that
 //!        does not fit the remaining bytes or the subdivision, or an out-of-range index
 HierarchyFile decode_hierarchy(std::span<const std::uint8_t> bytes, const std::string& name);
 
-//! Writes encode_hierarchy(h, domain) to path (through a temporary file renamed at the end).
+//! Writes encode_hierarchy(h, domain, offset) to path (through a temporary file renamed at the end).
 //! \throw ProcessingError if the file cannot be written
-void write_hierarchy(const std::filesystem::path& path, const Hierarchy& h, const Domain* domain);
+void write_hierarchy(const std::filesystem::path& path, const Hierarchy& h, const Domain* domain,
+                     const Vec3& offset = Vec3::Zero());
 
 //! Reads a .qph file. \throw InputError if it cannot be read or is invalid (see decode_hierarchy)
 HierarchyFile read_hierarchy(const std::filesystem::path& path);

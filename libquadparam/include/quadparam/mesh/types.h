@@ -24,6 +24,10 @@ using Vec2f = Eigen::Vector2f;
 using Vec3f = Eigen::Vector3f;
 using Vec4f = Eigen::Vector4f;
 
+//! z component of the cross product of two plane vectors (twice the signed area of the triangle
+//! they span; positive when b is counter-clockwise from a).
+inline double cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
 //! Severity of a library log message.
 enum class LogLevel { debug, info, warning };
 
