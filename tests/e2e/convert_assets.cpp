@@ -345,6 +345,12 @@ TEST_CASE("convert the sample with compression and JPEG colour", "[e2e]") {
   CHECK(fs::is_regular_file(out / "atlas_color.jpg"));
   CHECK_FALSE(fs::exists(out / "asset.usdz"));
   check_gltf_valid(out / "asset.glb");
+  // the compressed asset reads back as input: the scene's node is the finest level
+  const auto info = qptest::run_command(q(qptest::quadparam_exe()) + " info --json " + q(out / "asset.glb"), 120);
+  INFO(info.err);
+  REQUIRE(info.exit_code == 0);
+  const json report = read_json(out / "report.json");
+  CHECK(json::parse(info.out)["triangles"].get<long long>() == report["hierarchy"]["faces_per_level"].back().get<long long>() * 2);
   fs::remove_all(out);
 }
 

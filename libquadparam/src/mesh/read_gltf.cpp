@@ -10,13 +10,19 @@
 // texture and baseColorFactor its constant colour. URIs must stay inside the input's folder (no
 // absolute paths, no "..", no schemes); data URIs must be base64. An accessor must fit inside its
 // buffer view and the view inside its buffer; strides are 4..252 and multiples of 4; sparse
-// accessors, Draco and meshopt compression are rejected as unsupported. The node graph must be a
-// forest (no cycles, one parent).
+// accessors and Draco compression are rejected as unsupported; EXT_meshopt_compression buffer views
+// are decoded with libmeshoptimizer (modes ATTRIBUTES, TRIANGLES, INDICES; filters OCTAHEDRAL,
+// QUATERNION, EXPONENTIAL), each to at most 256 times its compressed size plus 64 KiB (the codecs
+// compress a zero buffer about 64-fold, so no valid file is refused and no small file allocates
+// without bound). The node graph must be a forest (no cycles, one parent).
 #include "raw_mesh.h"
 
 #include "quadparam/mesh/image_io.h"
 
 #include <nlohmann/json.hpp>
+#ifdef QUADPARAM_HAS_MESHOPT
+#include <meshoptimizer.h>
+#endif
 
 #include <algorithm>
 #include <array>
@@ -308,8 +314,11 @@ private:
         if (!e.is_string()) fail("'extensionsRequired' holds a non-string");
         const std::string name = e.get<std::string>();
         if (name == "KHR_mesh_quantization") quantized_ = true;
-        else if (name == "KHR_draco_mesh_compression" || name == "EXT_meshopt_compression" || name == "KHR_texture_basisu" ||
-                 name == "EXT_mesh_gpu_instancing")
+        else if (name == "KHR_draco_mesh_compression" || name == "KHR_texture_basisu" || name == "EXT_mesh_gpu_instancing"
+#ifndef QUADPARAM_HAS_MESHOPT
+                 || name == "EXT_meshopt_compression"
+#endif
+        )
           fail("requires the unsupported extension " + excerpt(name));
       }
     }
@@ -474,12 +483,77 @@ private:
     const long long stride = integer(bv, "byteStride", 0, 0, 1 << 20, what);
     if (stride != 0 && (stride < 4 || stride > 252 || stride % 4 != 0))
       fail(what + ": byteStride " + std::to_string(stride) + " is invalid (4..252, a multiple of 4)");
+#ifdef QUADPARAM_HAS_MESHOPT
+    if (auto ext = bv.find("extensions"); ext != bv.end() && ext->is_object())
+      if (auto mo = ext->find("EXT_meshopt_compression"); mo != ext->end())
+        return {meshopt_view(v, *mo, length, what), stride};
+#endif
     const std::string_view data = buffer(b);
     if (offset + length > static_cast<long long>(data.size()))
       fail(what + " (offset " + std::to_string(offset) + ", length " + std::to_string(length) + ") overruns buffer " +
            std::to_string(b) + " (" + std::to_string(data.size()) + " bytes)");
     return {data.substr(static_cast<std::size_t>(offset), static_cast<std::size_t>(length)), stride};
   }
+
+#ifdef QUADPARAM_HAS_MESHOPT
+  //! The decoded bytes of an EXT_meshopt_compression buffer view (decoded once; its own buffer,
+  //! often a fallback without data, is not read).
+  std::string_view meshopt_view(long long v, const json& ext, long long length, const std::string& view_what) {
+    if (auto it = decoded_.find(v); it != decoded_.end()) return it->second;
+    const std::string what = view_what + " (EXT_meshopt_compression)";
+    if (!ext.is_object()) fail(what + " is not an object");
+    const long long b = integer(ext, "buffer", missing, 0, std::numeric_limits<int>::max(), what);
+    const long long offset = integer(ext, "byteOffset", 0, 0, std::numeric_limits<std::int64_t>::max() / 4, what);
+    const long long size = integer(ext, "byteLength", missing, 1, std::numeric_limits<std::int64_t>::max() / 4, what);
+    const long long stride = integer(ext, "byteStride", missing, 1, 256, what);
+    const long long count = integer(ext, "count", missing, 1, max_elements, what);
+    auto mode_it = ext.find("mode");
+    if (mode_it == ext.end() || !mode_it->is_string()) fail(what + " has no 'mode'");
+    const std::string mode = mode_it->get<std::string>();
+    std::string filter = "NONE";
+    if (auto f = ext.find("filter"); f != ext.end()) {
+      if (!f->is_string()) fail(what + ": 'filter' is not a string");
+      filter = f->get<std::string>();
+    }
+    if (mode == "ATTRIBUTES") {
+      if (stride % 4 != 0) fail(what + ": byteStride " + std::to_string(stride) + " is not a multiple of 4");
+    } else if (mode == "TRIANGLES" || mode == "INDICES") {
+      if (stride != 2 && stride != 4) fail(what + ": index byteStride must be 2 or 4");
+      if (mode == "TRIANGLES" && count % 3 != 0) fail(what + ": TRIANGLES count is not a multiple of 3");
+      if (filter != "NONE") fail(what + ": index data cannot have a filter");
+    } else {
+      fail(what + ": unknown mode '" + excerpt(mode) + "'");
+    }
+    if (count * stride != length)
+      fail(what + ": count x byteStride (" + std::to_string(count * stride) + ") differs from the bufferView's byteLength (" +
+           std::to_string(length) + ")");
+    const std::string_view data = buffer(b);
+    if (offset + size > static_cast<long long>(data.size()))
+      fail(what + " (offset " + std::to_string(offset) + ", length " + std::to_string(size) + ") overruns buffer " +
+           std::to_string(b) + " (" + std::to_string(data.size()) + " bytes)");
+    if (length > 256 * size + 65536)
+      fail(what + ": " + std::to_string(length) + " bytes from " + std::to_string(size) + " compressed ones is more than the codecs give");
+    std::string out(static_cast<std::size_t>(length), '\0');
+    const auto* src = reinterpret_cast<const unsigned char*>(data.data() + offset);
+    int rc = -1;
+    if (mode == "ATTRIBUTES") rc = meshopt_decodeVertexBuffer(out.data(), count, stride, src, size);
+    else if (mode == "TRIANGLES") rc = meshopt_decodeIndexBuffer(out.data(), count, stride, src, size);
+    else rc = meshopt_decodeIndexSequence(out.data(), count, stride, src, size);
+    if (rc != 0) fail(what + ": the compressed data do not decode (meshopt error " + std::to_string(rc) + ")");
+    if (filter == "OCTAHEDRAL") {
+      if (stride != 4 && stride != 8) fail(what + ": OCTAHEDRAL needs byteStride 4 or 8");
+      meshopt_decodeFilterOct(out.data(), count, stride);
+    } else if (filter == "QUATERNION") {
+      if (stride != 8) fail(what + ": QUATERNION needs byteStride 8");
+      meshopt_decodeFilterQuat(out.data(), count, stride);
+    } else if (filter == "EXPONENTIAL") {
+      meshopt_decodeFilterExp(out.data(), count, stride);
+    } else if (filter != "NONE") {
+      fail(what + ": unknown filter '" + excerpt(filter) + "'");
+    }
+    return decoded_.emplace(v, std::move(out)).first->second;
+  }
+#endif
 
   //! A checked view of accessor a. allowed: accepted component types; components: required count.
   AccessorView accessor(long long a, std::initializer_list<int> allowed_types, std::initializer_list<int> allowed_components,
@@ -774,6 +848,7 @@ private:
   bool has_bin_ = false;
   bool quantized_ = false;
   std::vector<std::optional<std::string>> buffers_;
+  std::map<long long, std::string> decoded_; // EXT_meshopt_compression views, decoded
   std::vector<std::pair<long long, Mat4>> instances_;
   RawMesh raw_;
   std::vector<Vec2f> prim_uvs_;

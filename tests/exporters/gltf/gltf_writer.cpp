@@ -2,6 +2,7 @@
 // tinygltf, external textures of asset.gltf, meshopt-compressed buffers decoded and compared with
 // the uncompressed asset, determinism, bad input.
 #include "quadparam/export/gltf_writer.h"
+#include "quadparam/mesh/load.h"
 
 #include "asset_fixture.h"
 #include "test_common.h"
@@ -16,6 +17,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <limits>
 #include <set>
 #include <sstream>
@@ -422,6 +424,94 @@ TEST_CASE("compressed asset: meshopt buffers decode to the uncompressed geometry
     }
   }
 }
+
+// A GLB from its JSON and binary chunks (both padded to 4 bytes).
+std::vector<std::uint8_t> glb_from(std::string json, std::vector<std::uint8_t> bin) {
+  while (json.size() % 4) json.push_back(' ');
+  while (bin.size() % 4) bin.push_back(0);
+  std::vector<std::uint8_t> out;
+  auto u32 = [&](std::uint32_t v) { for (int i = 0; i < 4; ++i) out.push_back(static_cast<std::uint8_t>(v >> (8 * i))); };
+  u32(0x46546C67);
+  u32(2);
+  u32(static_cast<std::uint32_t>(12 + 8 + json.size() + 8 + bin.size()));
+  u32(static_cast<std::uint32_t>(json.size()));
+  u32(0x4E4F534A);
+  out.insert(out.end(), json.begin(), json.end());
+  u32(static_cast<std::uint32_t>(bin.size()));
+  u32(0x004E4942);
+  out.insert(out.end(), bin.begin(), bin.end());
+  return out;
+}
+
+void write_bytes(const fs::path& p, const std::vector<std::uint8_t>& b) {
+  std::ofstream(p, std::ios::binary).write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+}
+
+TEST_CASE("the reader decodes meshopt-compressed GLBs to the uncompressed geometry and refuses broken ones", "[gltf]") {
+  qptest::TestAssetOptions o;
+  o.levels = 2;
+  const AssetContent content = qptest::make_test_asset(o);
+  const fs::path dir = qptest::temp_dir("meshopt-read");
+  write_bytes(dir / "plain.glb", make_glb(content));
+  const auto packed = make_glb(content, {-1, true});
+  write_bytes(dir / "packed.glb", packed);
+  const LoadResult a = load_mesh((dir / "plain.glb").string());
+  const LoadResult b = load_mesh((dir / "packed.glb").string());
+  REQUIRE(a.mesh.positions.size() == b.mesh.positions.size());
+  REQUIRE(a.mesh.triangles.size() == b.mesh.triangles.size());
+  const auto box = bounding_box(a.mesh.positions);
+  const double diagonal = (box[1] - box[0]).norm();
+  // every triangle of the compressed file has one of the plain file's at the same place (the
+  // encoder reorders vertices)
+  auto centroid = [](const TriangleMesh& m, std::size_t t) {
+    return Vec3((m.positions[m.triangles[t][0]] + m.positions[m.triangles[t][1]] + m.positions[m.triangles[t][2]]) / 3);
+  };
+  double worst = 0;
+  for (std::size_t t = 0; t < b.mesh.triangles.size(); ++t) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (std::size_t u = 0; u < a.mesh.triangles.size(); ++u)
+      nearest = std::min(nearest, (centroid(b.mesh, t) - centroid(a.mesh, u)).norm());
+    worst = std::max(worst, nearest);
+  }
+  CHECK(worst <= 2e-5 * diagonal); // 16-bit quantization: steps of 1/65535 of the extent
+  CHECK(b.mesh.has_uvs());
+
+  // Broken files: a clear InputError, no crash and no large allocation.
+  const qptest::GlbChunks chunks = qptest::split_glb(packed);
+  const Json doc = Json::parse(chunks.json);
+  // the view of the finest level's positions (the scene's node)
+  const int node = doc["scenes"][0]["nodes"][0].get<int>();
+  const int mesh = doc["nodes"][node]["mesh"].get<int>();
+  const int position = doc["meshes"][mesh]["primitives"][0]["attributes"]["POSITION"].get<int>();
+  const int view = doc["accessors"][position]["bufferView"].get<int>();
+  REQUIRE(doc["bufferViews"][view].contains("extensions"));
+  auto refused = [&](const Json& d, const std::vector<std::uint8_t>& bin, const std::string& expect) {
+    write_bytes(dir / "bad.glb", glb_from(d.dump(), bin));
+    try {
+      load_mesh((dir / "bad.glb").string());
+      FAIL("accepted: " << expect);
+    } catch (const InputError& e) {
+      INFO(e.what());
+      CHECK(std::string(e.what()).find(expect) != std::string::npos);
+    }
+  };
+  Json huge = doc;
+  Json& ext = huge["bufferViews"][view]["extensions"]["EXT_meshopt_compression"];
+  const long long count = ext["count"].get<long long>() * 1000;
+  ext["count"] = count;
+  huge["bufferViews"][view]["byteLength"] = count * ext["byteStride"].get<long long>();
+  refused(huge, chunks.bin, "more than the codecs give");
+  Json mode = doc;
+  mode["bufferViews"][view]["extensions"]["EXT_meshopt_compression"]["mode"] = "SPLINES";
+  refused(mode, chunks.bin, "unknown mode");
+  std::vector<std::uint8_t> garbled = chunks.bin;
+  const Json& e0 = doc["bufferViews"][view]["extensions"]["EXT_meshopt_compression"];
+  const std::size_t at = e0.value("byteOffset", 0);
+  for (std::size_t i = at; i < at + e0["byteLength"].get<std::size_t>(); ++i) garbled[i] = 0xFF;
+  refused(doc, garbled, "do not decode");
+  fs::remove_all(dir);
+}
+
 #endif
 
 TEST_CASE("a content origin becomes every node's translation, in Y-up metres", "[gltf]") {
