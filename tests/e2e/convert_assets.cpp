@@ -316,7 +316,8 @@ TEST_CASE("an input far from the origin is processed relative to its centre, out
     CHECK(node["translation"][1].get<double>() == Approx(offset.y()).margin(1e-6));
     CHECK(node["translation"][2].get<double>() == Approx(offset.z()).margin(1e-6));
   }
-  for (const json& node : glb_json(dir / "near" / "asset.glb")["nodes"]) CHECK_FALSE(node.contains("translation"));
+  const json g_near = glb_json(dir / "near" / "asset.glb");
+  for (const json& node : g_near["nodes"]) CHECK_FALSE(node.contains("translation"));
   const json& acc = g["accessors"][g["meshes"][0]["primitives"][0]["attributes"]["POSITION"].get<int>()];
   CHECK(acc["max"][1].get<double>() < 1.1); // the coarsest control mesh, about the sphere of radius 1
   CHECK(acc["min"][1].get<double>() > -1.1);

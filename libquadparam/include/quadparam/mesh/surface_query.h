@@ -2,6 +2,9 @@
 //! \file surface_query.h
 //! \brief Ray casts and closest-point queries against a triangle mesh (the input scan). Built once
 //! per input and shared by projection (§4.2), the metrics (§6) and baking. Thread-safe for queries.
+//! Precision: the scene is single precision (Embree), so a mesh far from (0, 0, 0) relative to its
+//! size (a georeferenced scan at 4e6 has steps of 0.25 units) should be translated near the origin
+//! first; `quadparam` does so for inputs whose centre lies more than 4 diagonals away (README).
 
 #include "quadparam/mesh/triangle_mesh.h"
 
