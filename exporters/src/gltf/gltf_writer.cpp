@@ -404,14 +404,15 @@ void GltfBuilder::build(const std::vector<int>& levels, bool lod_chain, const st
     mesh["primitives"] = Json::array({add_mesh_primitive(streams_[k], static_cast<int>(i), grid)});
     doc_["meshes"].push_back(std::move(mesh));
   }
+  // AssetContent::origin in the output frame (Y-up metres); with compression plus the quantization
+  // grid's origin
+  const Vec3 origin = to_y_up(content_.origin, content_.up_axis) * content_.unit_scale;
   for (std::size_t j = 0; j < order.size(); ++j) {
     const int k = order[j];
     const auto mesh_index = static_cast<int>(std::find(levels.begin(), levels.end(), k) - levels.begin());
     Json node;
     node["name"] = "level" + std::to_string(k);
     node["mesh"] = mesh_index;
-    // AssetContent::origin in the output frame (Y-up metres), plus the quantization grid's origin
-    const Vec3 origin = to_y_up(content_.origin, content_.up_axis) * content_.unit_scale;
     if (compress_) {
       node["translation"] = number_array({origin.x() + grid.origin[0], origin.y() + grid.origin[1], origin.z() + grid.origin[2]});
       node["scale"] = number_array({grid.step, grid.step, grid.step});

@@ -125,6 +125,14 @@ public:
   }
   void number(double v) { append_number(out_, v); }
   void number(float v) { append_number(out_, v); }
+  // `<type> <name> = (x, y, ...)`, the first n components of v.
+  template <class V> void tuple_value(int indent, std::string_view decl, const V& v, int n) {
+    out_.append(static_cast<std::size_t>(indent) * 4, ' ');
+    out_.append(decl);
+    out_.append(" = ");
+    append_tuple(out_, v, n);
+    out_.push_back('\n');
+  }
   // `<type>[] <name> = [...]`, optionally followed by metadata lines.
   void int_array(int indent, std::string_view decl, const std::vector<int>& values) {
     begin(indent, decl);
@@ -392,14 +400,7 @@ RootLayer make_root_layer(const AssetContent& content) {
   t.line(0, "{");
   if (content.origin != Vec3::Zero()) {
     // the points are relative to AssetContent::origin: /root puts them back (Y-up, input units)
-    const Vec3 o = to_y_up(content.origin, content.up_axis);
-    t.str().append("    double3 xformOp:translate = (");
-    t.number(o.x());
-    t.str().append(", ");
-    t.number(o.y());
-    t.str().append(", ");
-    t.number(o.z());
-    t.str().append(")\n");
+    t.tuple_value(1, "double3 xformOp:translate", to_y_up(content.origin, content.up_axis), 3);
     t.line(1, "uniform token[] xformOpOrder = [\"xformOp:translate\"]");
     t.line(0, "");
   }

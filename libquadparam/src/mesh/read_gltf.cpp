@@ -488,11 +488,16 @@ private:
       if (auto mo = ext->find("EXT_meshopt_compression"); mo != ext->end())
         return {meshopt_view(v, *mo, length, what), stride};
 #endif
+    return {buffer_range(b, offset, length, what), stride};
+  }
+
+  //! Bytes [offset, offset + length) of buffer b, which must hold them.
+  std::string_view buffer_range(long long b, long long offset, long long length, const std::string& what) {
     const std::string_view data = buffer(b);
     if (offset + length > static_cast<long long>(data.size()))
       fail(what + " (offset " + std::to_string(offset) + ", length " + std::to_string(length) + ") overruns buffer " +
            std::to_string(b) + " (" + std::to_string(data.size()) + " bytes)");
-    return {data.substr(static_cast<std::size_t>(offset), static_cast<std::size_t>(length)), stride};
+    return data.substr(static_cast<std::size_t>(offset), static_cast<std::size_t>(length));
   }
 
 #ifdef QUADPARAM_HAS_MESHOPT
@@ -527,14 +532,11 @@ private:
     if (count * stride != length)
       fail(what + ": count x byteStride (" + std::to_string(count * stride) + ") differs from the bufferView's byteLength (" +
            std::to_string(length) + ")");
-    const std::string_view data = buffer(b);
-    if (offset + size > static_cast<long long>(data.size()))
-      fail(what + " (offset " + std::to_string(offset) + ", length " + std::to_string(size) + ") overruns buffer " +
-           std::to_string(b) + " (" + std::to_string(data.size()) + " bytes)");
+    const std::string_view compressed = buffer_range(b, offset, size, what);
     if (length > 256 * size + 65536)
       fail(what + ": " + std::to_string(length) + " bytes from " + std::to_string(size) + " compressed ones is more than the codecs give");
     std::string out(static_cast<std::size_t>(length), '\0');
-    const auto* src = reinterpret_cast<const unsigned char*>(data.data() + offset);
+    const auto* src = reinterpret_cast<const unsigned char*>(compressed.data());
     int rc = -1;
     if (mode == "ATTRIBUTES") rc = meshopt_decodeVertexBuffer(out.data(), count, stride, src, size);
     else if (mode == "TRIANGLES") rc = meshopt_decodeIndexBuffer(out.data(), count, stride, src, size);
