@@ -396,6 +396,27 @@ TEST_CASE("valid but unkind meshes convert or are refused cleanly, within time a
   fs::remove_all(dir);
 }
 
+TEST_CASE("a box with collapsed corners (a fuzzing find) converts with every seed", "[e2e][robustness]") {
+  // Coincident corners, a needle vertex and zero-area faces: the hierarchy's patch layout once
+  // placed a vertex ~1e39 away, beyond single precision, and Embree aborted on the ray through it.
+  const fs::path dir = qptest::temp_dir("robust-collapsed-box");
+  spit(dir / "box.obj",
+       "v 0 0 0\nv 10 0 79\nv 0 0 0\nv 0 0 0\nv 0 0 10\nv 10 0 0\nv 0 0 10\nv 10 0 0\nv 10 10 10\n"
+       "v 10 0 10\nv 10 10 0\nf 4 3 1\nf 3 2 5\nf 6 3 5\nf 7 8 1\nf 2 6 1\nf 6 5 2\nf 3 7 2\nf 7 6 3\n"
+       "f 4 8 3\nf 8 7 4\nf 1 5 4\nf 5 8 3\n");
+  for (const char* seed : {"0", "1", "2", "3"}) {
+    const fs::path out = dir / (std::string("out") + seed);
+    std::vector<std::string> args{"convert", (dir / "box.obj").string(), "-o", out.string(), "--seed", seed};
+    args.insert(args.end(), kConvertArgs.begin(), kConvertArgs.end());
+    const Proc r = run_quadparam(args);
+    INFO("seed " << seed << ": exit " << r.exit_code << ", signal " << r.term_signal << ", stderr: " << r.err);
+    CHECK(r.term_signal == 0);
+    CHECK((r.exit_code == 0 || r.exit_code == 3));
+    if (r.exit_code == 0) CHECK(fs::exists(out / "report.json"));
+  }
+  fs::remove_all(dir);
+}
+
 TEST_CASE("the domain does not depend on the scale or position of the input", "[e2e][robustness]") {
   // Same shape at 1e-7 scale, unit scale, 1e6 scale and a 1e6 offset: every tolerance of the
   // pipeline is relative to the model, so the coarse mesh must come out about the same.

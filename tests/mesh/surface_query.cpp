@@ -4,6 +4,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <limits>
 #include <mutex>
 #include <random>
 #include <set>
@@ -149,4 +150,40 @@ TEST_CASE("intersect_all reports every crossing between tnear and tfar", "[mesh]
   const RayHit h = q.intersect(rays[1].origin, rays[1].dir, rays[1].tnear, rays[1].tfar);
   REQUIRE(h.hit());
   CHECK(h.t == Approx(2.0));
+}
+
+TEST_CASE("rays and points Embree cannot take hit nothing instead of reaching it", "[mesh]") {
+  // Debian's Embree asserts on a ray whose origin or direction is not finite or beyond about 1.8e18
+  // in single precision; every query path turns such a ray or point into a miss.
+  const SurfaceQuery q(qptest::make_icosphere(3));
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  const std::vector<std::pair<Vec3, Vec3>> bad = {{Vec3(nan, 0, 3), Vec3(0, 0, -1)},
+                                                  {Vec3(0, 0, 3), Vec3(0, nan, -1)},
+                                                  {Vec3(0, 0, inf), Vec3(0, 0, -1)},
+                                                  {Vec3(0, 0, 1e39), Vec3(0, 0, -1)}, // finite, not in float
+                                                  {Vec3(0, 0, 3), Vec3(0, 0, -1e30)}};
+  for (const auto& [o, d] : bad) CHECK_FALSE(q.intersect(o, d).hit());
+  CHECK_FALSE(q.closest_point(Vec3(nan, 0, 0)).found());
+  CHECK_FALSE(q.closest_point(Vec3(0, 1e39, 0)).found());
+  CHECK_FALSE(q.closest_point_near(Vec3(0, 0, -inf)).found());
+  // Batched and collecting casts: the bad rays miss, the good ones among them still hit.
+  std::vector<Ray> rays(600);
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    rays[i].origin = Vec3(0.3 * std::cos(0.01 * i), 0.3 * std::sin(0.01 * i), 3);
+    rays[i].dir = Vec3(0, 0, -1);
+    if (i % 7 == 3) rays[i].origin = bad[i % bad.size()].first, rays[i].dir = bad[i % bad.size()].second;
+  }
+  std::vector<RayHit> hits(rays.size());
+  q.intersect(rays, hits);
+  std::vector<int> crossings(rays.size(), 0);
+  std::mutex lock;
+  q.intersect_all(rays, [&](std::size_t i, int) {
+    std::lock_guard<std::mutex> g(lock);
+    ++crossings[i];
+  });
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    const bool is_bad = i % 7 == 3;
+    CHECK(hits[i].hit() == !is_bad);
+    CHECK((crossings[i] > 0) == !is_bad);
+  }
 }

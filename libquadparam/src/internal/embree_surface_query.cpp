@@ -24,6 +24,13 @@ namespace {
 using internal::closest_on_triangle;
 
 
+// Embree's ray and point-query checks: every coordinate finite and within 1.8e18 in single
+// precision (FLT_LARGE in its sources; it asserts on anything else).
+bool castable(const Vec3& v) {
+  constexpr double limit = 1e18;
+  return std::abs(v.x()) <= limit && std::abs(v.y()) <= limit && std::abs(v.z()) <= limit;
+}
+
 struct QueryState {
   const std::vector<Vec3>* positions;
   const std::vector<std::array<int, 3>>* triangles;
@@ -104,10 +111,17 @@ struct SurfaceQuery::Impl {
     return h;
   }
 
-  void fill(RTCRayHit& rh, const Ray& ray) const { fill(rh, ray.origin, ray.dir, ray.tnear, ray.tfar); }
+  bool fill(RTCRayHit& rh, const Ray& ray) const { return fill(rh, ray.origin, ray.dir, ray.tnear, ray.tfar); }
 
-  void fill(RTCRayHit& rh, const Vec3& origin, const Vec3& dir, double tnear, double tfar) const {
+  //! Fills rh for Embree; a ray Embree cannot take (an origin or direction that is not finite or
+  //! beyond its single-precision range once translated, which Embree asserts on) becomes an
+  //! inactive ray (tnear > tfar) that hits nothing. Returns whether the ray is cast.
+  bool fill(RTCRayHit& rh, const Vec3& origin, const Vec3& dir, double tnear, double tfar) const {
     const Vec3 o = origin - centre;
+    if (!castable(o) || !castable(dir)) {
+      fill_inactive(rh);
+      return false;
+    }
     rh.ray.org_x = static_cast<float>(o.x());
     rh.ray.org_y = static_cast<float>(o.y());
     rh.ray.org_z = static_cast<float>(o.z());
@@ -122,13 +136,23 @@ struct SurfaceQuery::Impl {
     rh.ray.flags = 0;
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    return true;
+  }
+
+  static void fill_inactive(RTCRayHit& rh) {
+    rh.ray.org_x = rh.ray.org_y = rh.ray.org_z = 0;
+    rh.ray.dir_x = 1, rh.ray.dir_y = rh.ray.dir_z = 0;
+    rh.ray.tnear = 1, rh.ray.tfar = 0, rh.ray.time = 0;
+    rh.ray.mask = 0xFFFFFFFFu, rh.ray.id = 0, rh.ray.flags = 0;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   }
 
   RayHit cast(const Vec3& origin, const Vec3& dir, double tnear, double tfar) const {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     RTCRayHit rh;
-    fill(rh, origin, dir, tnear, tfar);
+    if (!fill(rh, origin, dir, tnear, tfar)) return {};
     rtcIntersect1(scene, &ctx, &rh);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return {};
     return refine(static_cast<int>(rh.hit.primID), origin, dir);
@@ -247,7 +271,7 @@ void SurfaceQuery::intersect_all(std::span<const Ray> rays, const std::function<
     cc.on_hit = &on_hit;
     for (std::size_t i = begin; i < end; ++i) {
       RTCRayHit rh;
-      impl_->fill(rh, rays[i]);
+      if (!impl_->fill(rh, rays[i])) continue;
       rh.ray.id = static_cast<unsigned>(i);
       rtcIntersect1(impl_->scene, &cc.ctx, &rh);
     }
@@ -259,6 +283,7 @@ ClosestPoint SurfaceQuery::closest_point(const Vec3& p, double max_distance) con
   QueryState st{&impl_->positions, &impl_->triangles, p, impl_->centre, {}};
   RTCPointQuery q;
   const Vec3 o = p - impl_->centre;
+  if (!castable(o)) return {}; // not finite, or beyond single precision's range: nothing is near
   q.x = static_cast<float>(o.x());
   q.y = static_cast<float>(o.y());
   q.z = static_cast<float>(o.z());

@@ -61,7 +61,9 @@ public:
   //! \pre built with Build::refittable, positions.size() equal to the mesh's vertex count
   //! \throw std::invalid_argument otherwise
   void update_positions(std::span<const Vec3> positions);
-  //! Nearest hit of the ray origin + t dir, t in [tnear, tfar].
+  //! Nearest hit of the ray origin + t dir, t in [tnear, tfar]. Every ray query misses for an origin
+  //! or direction with a coordinate that is not finite or beyond 1e18 (from the mesh's centre), and
+  //! closest_point() finds nothing for such a point: the scene is single precision.
   RayHit intersect(const Vec3& origin, const Vec3& dir, double tnear = 0,
                    double tfar = std::numeric_limits<double>::infinity()) const;
   //! Casts many rays (in parallel when the batch is large). hits.size() must equal rays.size().
