@@ -22,6 +22,9 @@ if(QUADPARAM_USE_MESHOPT) # the glTF reader decodes EXT_meshopt_compression
   target_link_libraries(quadparam PRIVATE quadparam_meshopt)
   target_compile_definitions(quadparam PRIVATE QUADPARAM_HAS_MESHOPT=1)
 endif()
+if(QUADPARAM_FUZZ) # the same ray results on every machine: reproducible campaigns (tools/run_fuzz.sh)
+  target_compile_definitions(quadparam PRIVATE QUADPARAM_EMBREE_CONFIG="verbose=0,isa=sse4.2")
+endif()
 quadparam_target_defaults(quadparam)
 
 # Image codecs: OpenImageIO behind a module opened on first use (src/internal/image_backend.h), built

@@ -6,7 +6,9 @@
 #              QUADPARAM_FUZZ_REPRODUCIBLE=1  CI mode: a fixed seed (QUADPARAM_FUZZ_SEED, default 1),
 #                 an empty work corpus and a fixed number of executions per target, the time budget
 #                 only a cap. The same commit then fuzzes the same inputs on every machine (a slower
-#                 one runs a prefix of the same sequence), so a CI result is reproducible locally;
+#                 one runs a prefix of the same sequence: the pipeline target runs on one thread
+#                 and fuzz builds fix Embree's instruction set, so coverage depends on the input
+#                 alone), so a CI result is reproducible locally;
 #                 open-ended campaigns (the default mode, a random seed) are for finding new bugs.
 # Builds with clang-14 -fsanitize=fuzzer,address,undefined (QUADPARAM_FUZZ=ON), then per target:
 #  1. replays the committed corpus tests/fuzz/corpus/<target>/ (seeds + every crash found so far,

@@ -11,7 +11,7 @@ set(QP_FUZZ_TARGETS
   fuzz_read_features fuzz_pipeline)
 foreach(t ${QP_FUZZ_TARGETS})
   add_executable(${t} ${t}.cpp)
-  target_link_libraries(${t} PRIVATE quadparam)
+  target_link_libraries(${t} PRIVATE quadparam TBB::tbb)
   quadparam_target_defaults(${t})
   target_link_options(${t} PRIVATE -fsanitize=fuzzer)
   set_target_properties(${t} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzz)

@@ -17,6 +17,8 @@
 #include "quadparam/mesh/surface_query.h"
 #include "quadparam/mesh/topology.h"
 
+#include <tbb/global_control.h>
+
 #include <cmath>
 #include <sstream>
 
@@ -100,6 +102,13 @@ void run_pipeline(const std::string& path, std::uint64_t seed) {
 }
 
 } // namespace
+
+// One thread: coverage (which libFuzzer steers by) then depends on the input alone, not on how TBB
+// schedules the parallel loops, so a campaign with a fixed seed replays exactly (tools/run_fuzz.sh).
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  static tbb::global_control one_thread(tbb::global_control::max_allowed_parallelism, 1);
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string obj = decode_obj(data, size);

@@ -17,6 +17,12 @@
 #include <stdexcept>
 #include <string>
 
+// Embree's device configuration. Fuzz builds fix the instruction set (every x86-64 CI machine has
+// SSE4.2), so that the same inputs take the same paths on any machine (tools/run_fuzz.sh).
+#ifndef QUADPARAM_EMBREE_CONFIG
+#define QUADPARAM_EMBREE_CONFIG "verbose=0"
+#endif
+
 namespace quadparam {
 
 namespace {
@@ -166,7 +172,7 @@ SurfaceQuery::SurfaceQuery(const TriangleMesh& mesh, Build build) : impl_(std::m
   const auto box = bounding_box(mesh.positions);
   im.centre = 0.5 * (box[0] + box[1]);
   im.diagonal = mesh.positions.empty() ? 0.0 : (box[1] - box[0]).norm();
-  im.device = rtcNewDevice("verbose=0");
+  im.device = rtcNewDevice(QUADPARAM_EMBREE_CONFIG);
   if (!im.device) throw ProcessingError("Embree: cannot create a device");
   im.stream_supported = rtcGetDeviceProperty(im.device, RTC_DEVICE_PROPERTY_RAY_STREAM_SUPPORTED) != 0;
   im.scene = rtcNewScene(im.device);
