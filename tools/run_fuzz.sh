@@ -6,9 +6,12 @@
 #              QUADPARAM_FUZZ_REPRODUCIBLE=1  CI mode: a fixed seed (QUADPARAM_FUZZ_SEED, default 1),
 #                 an empty work corpus and a fixed number of executions per target, the time budget
 #                 only a cap. The same commit then fuzzes the same inputs on every machine (a slower
-#                 one runs a prefix of the same sequence: the pipeline target runs on one thread
-#                 and fuzz builds fix Embree's instruction set, so coverage depends on the input
-#                 alone), so a CI result is reproducible locally;
+#                 one runs a prefix of the same sequence), so a CI result is mostly reproducible
+#                 locally: the pipeline target runs on one thread, fuzz builds fix Embree's
+#                 instruction set and the corpus is not reloaded on a timer, but a few coverage
+#                 edges still differ between runs (two runs here agree on their first ~150 inputs,
+#                 and libFuzzer's compare tracing can pick up heap addresses), so a finding on CI
+#                 may need a local campaign with other seeds to reproduce;
 #                 open-ended campaigns (the default mode, a random seed) are for finding new bugs.
 # Builds with clang-14 -fsanitize=fuzzer,address,undefined (QUADPARAM_FUZZ=ON), then per target:
 #  1. replays the committed corpus tests/fuzz/corpus/<target>/ (seeds + every crash found so far,
@@ -84,7 +87,7 @@ for t in "${targets[@]}"; do
           -artifact_prefix="$artifacts/" -print_final_stats=1 -close_fd_mask=1)
   budget=(-max_total_time="$seconds")
   if [ "${QUADPARAM_FUZZ_REPRODUCIBLE:-0}" = 1 ]; then
-    budget=(-seed="${QUADPARAM_FUZZ_SEED:-1}" -runs="$(runs_of "$t")" -max_total_time=$((seconds * 3)))
+    budget=(-seed="${QUADPARAM_FUZZ_SEED:-1}" -runs="$(runs_of "$t")" -max_total_time=$((seconds * 3)) -reload=0)
     echo "== fuzz $t: replay corpus, then ${budget[*]}"
   else
     echo "== fuzz $t: replay corpus, then ${seconds} s"

@@ -103,8 +103,9 @@ void run_pipeline(const std::string& path, std::uint64_t seed) {
 
 } // namespace
 
-// One thread: coverage (which libFuzzer steers by) then depends on the input alone, not on how TBB
-// schedules the parallel loops, so a campaign with a fixed seed replays exactly (tools/run_fuzz.sh).
+// One thread: coverage (which libFuzzer steers by) then depends on the input, not on how TBB
+// schedules the parallel loops, so a campaign with a fixed seed follows much the same inputs on
+// every run (tools/run_fuzz.sh says what still differs).
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   static tbb::global_control one_thread(tbb::global_control::max_allowed_parallelism, 1);
   return 0;
