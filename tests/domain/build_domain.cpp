@@ -9,6 +9,9 @@
 #include <catch2/catch.hpp>
 #include <tbb/global_control.h>
 
+#include <random>
+#include <string>
+
 using namespace quadparam;
 
 namespace {
@@ -288,4 +291,25 @@ TEST_CASE("region borders on input creases become constraint edges", "[domain]")
   // a crease flatter than the threshold stays smooth: the icosphere's borders bend by a few degrees
   const Domain sphere = build_domain(qptest::make_icosphere(3));
   CHECK(sphere.stats.crease_borders == 0);
+}
+
+TEST_CASE("a polygon soup is refused before the stages spend quadratic time on it", "[domain]") {
+  TriangleMesh soup = qptest::make_icosphere(4);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> g(0, 0.4);
+  for (Vec3& p : soup.positions) p += Vec3(g(rng), g(rng), g(rng));
+  try {
+    build_domain(soup);
+    FAIL("no ProcessingError");
+  } catch (const ProcessingError& e) {
+    CHECK(std::string(e.what()).find("polygon soup") != std::string::npos);
+  }
+  // with the check off the stages run (slowly) and still give a valid result or a ProcessingError
+  DomainOptions off;
+  off.max_query_visits = 0;
+  try {
+    const Domain d = build_domain(soup, off);
+    CHECK(d.base.is_all_quads());
+  } catch (const ProcessingError&) {
+  }
 }

@@ -21,6 +21,7 @@
 #include <fcntl.h>
 #include <fstream>
 #include <map>
+#include <random>
 #include <sstream>
 #include <sys/inotify.h>
 #include <sys/resource.h>
@@ -414,6 +415,27 @@ TEST_CASE("a box with collapsed corners (a fuzzing find) converts with every see
     CHECK((r.exit_code == 0 || r.exit_code == 3));
     if (r.exit_code == 0) CHECK(fs::exists(out / "report.json"));
   }
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a polygon soup is refused with one line and exit 3, leaving nothing", "[e2e][robustness]") {
+  // A sphere whose vertices moved by about six edge lengths: its triangles overlap like a soup, and
+  // every closest-point query would visit hundreds of them.
+  const fs::path dir = qptest::temp_dir("robust-soup");
+  TriangleMesh soup = qptest::make_icosphere(4);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> g(0, 0.4);
+  for (Vec3& p : soup.positions) p += Vec3(g(rng), g(rng), g(rng));
+  write_poly_obj(dir / "soup.obj", from_triangles(soup));
+  const fs::path out = dir / "out";
+  std::vector<std::string> args{"convert", (dir / "soup.obj").string(), "-o", out.string()};
+  args.insert(args.end(), kConvertArgs.begin(), kConvertArgs.end());
+  const Proc r = run_quadparam(args);
+  INFO("exit " << r.exit_code << ", " << r.seconds << " s, stderr: " << r.err);
+  CHECK(r.exit_code == 3);
+  CHECK(count_lines(r.err) == 1);
+  CHECK(r.err.find("polygon soup") != std::string::npos);
+  CHECK_FALSE(fs::exists(out));
   fs::remove_all(dir);
 }
 

@@ -79,6 +79,23 @@ void check_input(const TriangleMesh& input) {
       if (v < 0 || v >= static_cast<int>(input.positions.size()))
         throw std::invalid_argument("domain: triangle vertex index out of range");
 }
+//! Every stage queries closest points: refuse a triangle soup, on which each query visits a large
+//! share of the triangles, before spending time quadratic in its size.
+void check_overlap(const TriangleMesh& mesh, const SurfaceQuery& surface, double max_visits) {
+  if (!(max_visits > 0) || mesh.triangles.size() <= static_cast<std::size_t>(max_visits)) return;
+  constexpr std::size_t samples = 512;
+  const std::size_t step = std::max<std::size_t>(1, mesh.triangles.size() / samples);
+  std::vector<Vec3> centres;
+  for (std::size_t t = 0; t < mesh.triangles.size() && centres.size() < samples; t += step) {
+    const auto& tri = mesh.triangles[t];
+    centres.push_back((mesh.positions[tri[0]] + mesh.positions[tri[1]] + mesh.positions[tri[2]]) / 3.0);
+  }
+  const double visits = surface.mean_closest_point_visits(centres);
+  if (visits > max_visits)
+    throw ProcessingError("domain: the triangles overlap like a polygon soup (a closest-point query visits " +
+                          std::to_string(std::lround(visits)) + " of " + std::to_string(mesh.triangles.size()) +
+                          " on average, a surface about 10): noise far above the triangle size?");
+}
 } // namespace
 
 Domain build_domain(const TriangleMesh& input, const DomainOptions& opt) {
@@ -91,6 +108,7 @@ Domain build_domain(const TriangleMesh& input, const SurfaceQuery& surface, cons
   const auto t_start = std::chrono::steady_clock::now();
   check_input(input);
   const auto log = [&](const std::string& s) { log_message(opt.log, LogLevel::info, s); };
+  check_overlap(input, surface, opt.max_query_visits);
 
   // §6: a medium-resolution copy for extraction when the input is large.
   long long extract = opt.extract_faces;

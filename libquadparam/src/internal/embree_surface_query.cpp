@@ -43,10 +43,12 @@ struct QueryState {
   Vec3 p;       // query point in mesh coordinates
   Vec3 centre;  // scene translation
   ClosestPoint best;
+  long long visits = 0; // triangles the traversal handed to the callback
 };
 
 bool point_query_callback(RTCPointQueryFunctionArguments* args) {
   auto* st = static_cast<QueryState*>(args->userPtr);
+  ++st->visits;
   const int t = static_cast<int>(args->primID);
   const auto& tri = (*st->triangles)[t];
   double u, v;
@@ -285,6 +287,21 @@ void SurfaceQuery::intersect_all(std::span<const Ray> rays, const std::function<
 }
 
 ClosestPoint SurfaceQuery::closest_point(const Vec3& p, double max_distance) const {
+  return closest_point_counted(p, max_distance, nullptr);
+}
+
+double SurfaceQuery::mean_closest_point_visits(std::span<const Vec3> points) const {
+  if (points.empty()) return 0;
+  std::vector<long long> visits(points.size(), 0);
+  tbb::parallel_for(std::size_t(0), points.size(), [&](std::size_t i) {
+    closest_point_counted(points[i], std::numeric_limits<double>::infinity(), &visits[i]);
+  });
+  long long total = 0;
+  for (long long v : visits) total += v;
+  return static_cast<double>(total) / static_cast<double>(points.size());
+}
+
+ClosestPoint SurfaceQuery::closest_point_counted(const Vec3& p, double max_distance, long long* visits) const {
   if (impl_->triangles.empty()) return {};
   QueryState st{&impl_->positions, &impl_->triangles, p, impl_->centre, {}};
   RTCPointQuery q;
@@ -299,6 +316,7 @@ ClosestPoint SurfaceQuery::closest_point(const Vec3& p, double max_distance) con
   RTCPointQueryContext ctx;
   rtcInitPointQueryContext(&ctx);
   rtcPointQuery(impl_->scene, &q, &ctx, point_query_callback, &st);
+  if (visits) *visits = st.visits;
   if (st.best.found() && st.best.distance > max_distance) return {};
   return st.best;
 }

@@ -48,12 +48,19 @@ struct DomainOptions {
   long long auto_extract_above = 3000000; //!< automatic extraction threshold (input triangles)
   long long auto_extract_faces = 500000;  //!< automatic extraction size
   std::uint64_t seed = 0;           //!< random stream of Alg. 2's uniform samples
+  //! Refuse (ProcessingError) an input on which a closest-point query visits more than this many
+  //! triangles on average (SurfaceQuery::mean_closest_point_visits over 512 triangle centres): the
+  //! test scans give 4-12; triangles that overlap like a polygon soup (noise of several edge
+  //! lengths: 620 on a 22,000-face head) make every query of the domain, hierarchy and bake cost
+  //! time linear in the mesh, minutes for that head, hours for a million faces. 0 = no check.
+  double max_query_visits = 256;
   LogCallback log;                  //!< progress and warnings
 };
 
 //! Builds the domain of a validated mesh (manifold, consistently oriented; components, boundaries
 //! and any genus allowed). Deterministic for a given seed at any thread count.
-//! \throw ProcessingError if no valid domain can be built (e.g. the mesh has no triangles)
+//! \throw ProcessingError if no valid domain can be built (e.g. the mesh has no triangles) or the
+//! triangles overlap beyond DomainOptions::max_query_visits
 //! \throw InputError if a feature edge is not an edge of the mesh
 Domain build_domain(const TriangleMesh& mesh, const DomainOptions& options = {});
 

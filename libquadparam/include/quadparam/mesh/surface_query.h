@@ -81,10 +81,15 @@ public:
   //! the same way), then unbounded. searched: a distance within which the caller already found
   //! nothing (a bounded closest_point() that missed); bounds not above it are skipped.
   ClosestPoint closest_point_near(const Vec3& p, double searched = 0) const;
+  //! Mean number of triangles an unbounded closest_point() query visits, over the given points: a
+  //! few dozen on a surface, a large share of all triangles where they overlap like a polygon soup
+  //! (triangles far larger than their spacing), where every query costs time linear in the mesh.
+  double mean_closest_point_visits(std::span<const Vec3> points) const;
 
 private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+  ClosestPoint closest_point_counted(const Vec3& p, double max_distance, long long* visits) const;
 };
 
 } // namespace quadparam
