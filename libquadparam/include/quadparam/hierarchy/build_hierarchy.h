@@ -155,6 +155,9 @@ struct ResamplingLevelStats {
   int flipped_left = 0;    //!< faces still pointing against the input normal after the projection
   int on_curves = 0;       //!< vertices resampled from constraint curves by arc length
   int covered = 0;         //!< vertices pulled onto uncovered input (finest level; levels between with cover_coarse_edges)
+  //! kernel centrings skipped: the vertex had more corner lines than the exact search takes (64,
+  //! valence above ~32: a fan-triangulated cap's centre)
+  int kernel_skipped = 0;
 };
 
 //! Builds the hierarchy over domain.base and fits it to the input surface.
