@@ -95,6 +95,14 @@ TriangleMesh make_tetrahedron() {
   return m;
 }
 
+TriangleMesh make_noisy_sphere() {
+  TriangleMesh soup = make_icosphere(4);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> g(0, 0.4);
+  for (Vec3& p : soup.positions) p += Vec3(g(rng), g(rng), g(rng));
+  return soup;
+}
+
 TriangleMesh make_icosphere(int subdivisions, double radius) {
   TriangleMesh m;
   const double t = (1.0 + std::sqrt(5.0)) / 2.0;

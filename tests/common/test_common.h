@@ -30,6 +30,9 @@ quadparam::TriangleMesh make_open_cylinder(int nu, int nv, double r = 0.5, doubl
 //! Flat grid in the xy plane, nx x ny quads triangulated, with per-vertex colours.
 quadparam::TriangleMesh make_grid(int nx, int ny, double size = 1.0);
 quadparam::PolyMesh make_quad_cube(double size = 1.0); //!< 6 quads
+//! A polygon soup: make_icosphere(4) (5120 triangles, edges about 0.06) with every vertex moved by
+//! Gaussian noise of sigma 0.4 (about six edge lengths), from a fixed seed.
+quadparam::TriangleMesh make_noisy_sphere();
 
 //! Writes an OBJ (v, optional vertex colour, f) for CLI tests.
 void write_obj(const std::filesystem::path& path, const quadparam::TriangleMesh& mesh);

@@ -294,10 +294,7 @@ TEST_CASE("region borders on input creases become constraint edges", "[domain]")
 }
 
 TEST_CASE("a polygon soup is refused before the stages spend quadratic time on it", "[domain]") {
-  TriangleMesh soup = qptest::make_icosphere(4);
-  std::mt19937 rng(3);
-  std::normal_distribution<double> g(0, 0.4);
-  for (Vec3& p : soup.positions) p += Vec3(g(rng), g(rng), g(rng));
+  const TriangleMesh soup = qptest::make_noisy_sphere();
   try {
     build_domain(soup);
     FAIL("no ProcessingError");

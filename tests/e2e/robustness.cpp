@@ -422,10 +422,7 @@ TEST_CASE("a polygon soup is refused with one line and exit 3, leaving nothing",
   // A sphere whose vertices moved by about six edge lengths: its triangles overlap like a soup, and
   // every closest-point query would visit hundreds of them.
   const fs::path dir = qptest::temp_dir("robust-soup");
-  TriangleMesh soup = qptest::make_icosphere(4);
-  std::mt19937 rng(3);
-  std::normal_distribution<double> g(0, 0.4);
-  for (Vec3& p : soup.positions) p += Vec3(g(rng), g(rng), g(rng));
+  const TriangleMesh soup = qptest::make_noisy_sphere();
   write_poly_obj(dir / "soup.obj", from_triangles(soup));
   const fs::path out = dir / "out";
   std::vector<std::string> args{"convert", (dir / "soup.obj").string(), "-o", out.string()};

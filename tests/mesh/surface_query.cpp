@@ -189,22 +189,19 @@ TEST_CASE("rays and points Embree cannot take hit nothing instead of reaching it
 }
 
 TEST_CASE("closest-point queries visit few triangles on a surface, many on a polygon soup", "[mesh]") {
-  TriangleMesh sphere = qptest::make_icosphere(4); // 5120 triangles, edges about 0.06
-  std::vector<Vec3> centres;
-  for (const auto& t : sphere.triangles)
-    centres.push_back((sphere.positions[t[0]] + sphere.positions[t[1]] + sphere.positions[t[2]]) / 3.0);
-  const double clean = SurfaceQuery(sphere).mean_closest_point_visits(centres);
+  auto centres = [](const TriangleMesh& m) {
+    std::vector<Vec3> c;
+    for (const auto& t : m.triangles) c.push_back((m.positions[t[0]] + m.positions[t[1]] + m.positions[t[2]]) / 3.0);
+    return c;
+  };
+  const TriangleMesh sphere = qptest::make_icosphere(4); // 5120 triangles, edges about 0.06
+  const double clean = SurfaceQuery(sphere).mean_closest_point_visits(centres(sphere));
   // the same triangles with every vertex moved by noise of about six edge lengths
-  std::mt19937 rng(3);
-  std::normal_distribution<double> g(0, 0.4);
-  for (Vec3& p : sphere.positions) p += Vec3(g(rng), g(rng), g(rng));
-  centres.clear();
-  for (const auto& t : sphere.triangles)
-    centres.push_back((sphere.positions[t[0]] + sphere.positions[t[1]] + sphere.positions[t[2]]) / 3.0);
-  const double soup = SurfaceQuery(sphere).mean_closest_point_visits(centres);
+  const TriangleMesh noisy = qptest::make_noisy_sphere();
+  const double soup = SurfaceQuery(noisy).mean_closest_point_visits(centres(noisy));
   INFO("clean " << clean << ", soup " << soup);
   CHECK(clean >= 1);
   CHECK(clean < 20);
   CHECK(soup > 256);
-  CHECK(SurfaceQuery(sphere).mean_closest_point_visits({}) == 0);
+  CHECK(SurfaceQuery(noisy).mean_closest_point_visits({}) == 0);
 }

@@ -82,24 +82,23 @@ struct CornerLine {
   double a = 0, b = 0, c = 0;
 };
 
-constexpr std::size_t kMaxKernelLines = 64; // chebyshev_centre()'s limit
+// chebyshev_centre() tries every triple of lines: O(n^4). Its callers leave a vertex with more
+// corner lines than this where it is (valence above ~32: the centre of a fan-triangulated cap can
+// reach several hundred) and count it; the test scans' domains have at most 8 faces (16 lines).
+constexpr std::size_t kMaxKernelLines = 64;
 
 // The Chebyshev centre of the region where every line is positive, inside the box |s|, |u| <= box:
 // (s, u) maximizing t = min_i value_i(s, u) (a linear programme in (s, u, t), solved exactly by
 // enumerating the vertices of its feasible set: every optimum has three active constraints).
 // Deterministic. Returns t, writes the centre.
 double chebyshev_centre(std::vector<CornerLine> lines, double box, double& s_out, double& u_out) {
-  s_out = u_out = 0;
-  // The search below tries every triple of lines: O(n^4). A vertex with that many corner lines
-  // (valence above ~30: the centre of a fan-triangulated cap can reach several hundred) stays
-  // where it is; the vertices of the test scans' domains have at most 8 faces (16 lines).
-  if (lines.size() > kMaxKernelLines) return -std::numeric_limits<double>::infinity();
   lines.push_back({1, 0, box});
   lines.push_back({-1, 0, box});
   lines.push_back({0, 1, box});
   lines.push_back({0, -1, box});
   const std::size_t n = lines.size();
   double best = -std::numeric_limits<double>::infinity();
+  s_out = u_out = 0;
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t j = i + 1; j < n; ++j)
       for (std::size_t k = j + 1; k < n; ++k) {

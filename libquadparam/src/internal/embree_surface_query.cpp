@@ -165,6 +165,27 @@ struct SurfaceQuery::Impl {
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return {};
     return refine(static_cast<int>(rh.hit.primID), origin, dir);
   }
+
+  //! closest_point(); visits (when given) receives the number of triangles the traversal visited.
+  ClosestPoint closest(const Vec3& p, double max_distance, long long* visits) const {
+    if (triangles.empty()) return {};
+    QueryState st{&positions, &triangles, p, centre, {}};
+    RTCPointQuery q;
+    const Vec3 o = p - centre;
+    if (!castable(o)) return {}; // not finite, or beyond single precision's range: nothing is near
+    q.x = static_cast<float>(o.x());
+    q.y = static_cast<float>(o.y());
+    q.z = static_cast<float>(o.z());
+    q.time = 0;
+    q.radius = std::isfinite(max_distance) ? static_cast<float>(max_distance) * (1.0f + 1e-6f)
+                                           : std::numeric_limits<float>::infinity();
+    RTCPointQueryContext ctx;
+    rtcInitPointQueryContext(&ctx);
+    rtcPointQuery(scene, &q, &ctx, point_query_callback, &st);
+    if (visits) *visits = st.visits;
+    if (st.best.found() && st.best.distance > max_distance) return {};
+    return st.best;
+  }
 };
 
 SurfaceQuery::SurfaceQuery(const TriangleMesh& mesh, Build build) : impl_(std::make_unique<Impl>()) {
@@ -287,38 +308,18 @@ void SurfaceQuery::intersect_all(std::span<const Ray> rays, const std::function<
 }
 
 ClosestPoint SurfaceQuery::closest_point(const Vec3& p, double max_distance) const {
-  return closest_point_counted(p, max_distance, nullptr);
+  return impl_->closest(p, max_distance, nullptr);
 }
 
 double SurfaceQuery::mean_closest_point_visits(std::span<const Vec3> points) const {
   if (points.empty()) return 0;
   std::vector<long long> visits(points.size(), 0);
   tbb::parallel_for(std::size_t(0), points.size(), [&](std::size_t i) {
-    closest_point_counted(points[i], std::numeric_limits<double>::infinity(), &visits[i]);
+    impl_->closest(points[i], std::numeric_limits<double>::infinity(), &visits[i]);
   });
   long long total = 0;
   for (long long v : visits) total += v;
   return static_cast<double>(total) / static_cast<double>(points.size());
-}
-
-ClosestPoint SurfaceQuery::closest_point_counted(const Vec3& p, double max_distance, long long* visits) const {
-  if (impl_->triangles.empty()) return {};
-  QueryState st{&impl_->positions, &impl_->triangles, p, impl_->centre, {}};
-  RTCPointQuery q;
-  const Vec3 o = p - impl_->centre;
-  if (!castable(o)) return {}; // not finite, or beyond single precision's range: nothing is near
-  q.x = static_cast<float>(o.x());
-  q.y = static_cast<float>(o.y());
-  q.z = static_cast<float>(o.z());
-  q.time = 0;
-  q.radius = std::isfinite(max_distance) ? static_cast<float>(max_distance) * (1.0f + 1e-6f)
-                                         : std::numeric_limits<float>::infinity();
-  RTCPointQueryContext ctx;
-  rtcInitPointQueryContext(&ctx);
-  rtcPointQuery(impl_->scene, &q, &ctx, point_query_callback, &st);
-  if (visits) *visits = st.visits;
-  if (st.best.found() && st.best.distance > max_distance) return {};
-  return st.best;
 }
 
 ClosestPoint SurfaceQuery::closest_point_near(const Vec3& p, double searched) const {

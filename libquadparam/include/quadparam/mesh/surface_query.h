@@ -89,7 +89,6 @@ public:
 private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
-  ClosestPoint closest_point_counted(const Vec3& p, double max_distance, long long* visits) const;
 };
 
 } // namespace quadparam
