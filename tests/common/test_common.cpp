@@ -103,6 +103,23 @@ TriangleMesh make_noisy_sphere() {
   return soup;
 }
 
+TriangleMesh make_fan_cylinder(int n) {
+  TriangleMesh cyl;
+  for (int k = 0; k < 2; ++k)
+    for (int i = 0; i < n; ++i)
+      cyl.positions.emplace_back(0.5 * std::cos(2 * M_PI * i / n), 0.5 * std::sin(2 * M_PI * i / n), k);
+  cyl.positions.emplace_back(0, 0, 0);
+  cyl.positions.emplace_back(0, 0, 1);
+  for (int i = 0; i < n; ++i) {
+    const int j = (i + 1) % n;
+    cyl.triangles.push_back({i, j, n + j});
+    cyl.triangles.push_back({i, n + j, n + i});
+    cyl.triangles.push_back({2 * n, j, i});
+    cyl.triangles.push_back({2 * n + 1, n + i, n + j});
+  }
+  return cyl;
+}
+
 TriangleMesh make_icosphere(int subdivisions, double radius) {
   TriangleMesh m;
   const double t = (1.0 + std::sqrt(5.0)) / 2.0;

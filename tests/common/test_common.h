@@ -33,6 +33,9 @@ quadparam::PolyMesh make_quad_cube(double size = 1.0); //!< 6 quads
 //! A polygon soup: make_icosphere(4) (5120 triangles, edges about 0.06) with every vertex moved by
 //! Gaussian noise of sigma 0.4 (about six edge lengths), from a fixed seed.
 quadparam::TriangleMesh make_noisy_sphere();
+//! Closed cylinder (radius 0.5, height 1, axis z) whose caps are fans: n wall quads as two
+//! triangles each, every cap triangle joins the cap's centre to one rim edge.
+quadparam::TriangleMesh make_fan_cylinder(int n);
 
 //! Writes an OBJ (v, optional vertex colour, f) for CLI tests.
 void write_obj(const std::filesystem::path& path, const quadparam::TriangleMesh& mesh);

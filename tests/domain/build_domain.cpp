@@ -87,6 +87,28 @@ TEST_CASE("open cylinder: eight wedges, all regular, boundary curves", "[domain]
   for (const Vec3& p : d.base.positions) CHECK(std::hypot(p.x(), p.y()) == Approx(0.5).margin(0.01));
 }
 
+TEST_CASE("caps triangulated as fans keep the same small domain however fine their rims", "[domain]") {
+  // R2 (§6) measures a boundary curve's distance from its coarse edge in edge lengths and, since
+  // 2048-edge rims, never less than a tenth of the chord: a cap's 45-degree rim arc (sagitta 0.10
+  // of the chord) passes at any rim resolution. In edge lengths alone it failed from about 512
+  // rim edges on, and every split of a fan is a set of wedges meeting at its centre: 1024 rim
+  // edges gave 300 coarse faces and a vertex of valence 153, 2048 gave 2007 and 971.
+  for (const int n : {64, 1024, 2048}) {
+    const TriangleMesh cyl = qptest::make_fan_cylinder(n);
+    const Domain d = build_domain(cyl);
+    INFO(n << " rim edges: " << d.coarse.n_faces() << " coarse faces");
+    CHECK(d.coarse.n_faces() == 10); // eight wall strips of the cube directions, two octagonal caps
+    const QuadQuality q = measure_quad_quality(d.base);
+    REQUIRE_FALSE(q.valence_histogram.empty());
+    CHECK(q.valence_histogram.rbegin()->first <= 4);
+    check_valid(cyl, d);
+  }
+  // without the floor the 1024-edge caps fall apart again (what the floor is for)
+  DomainOptions edge_lengths_only;
+  edge_lengths_only.shape.boundary_chord_fraction = 0;
+  CHECK(build_domain(qptest::make_fan_cylinder(1024), edge_lengths_only).coarse.n_faces() > 100);
+}
+
 TEST_CASE("torus and sphere give valid domains", "[domain]") {
   for (const TriangleMesh& m : {qptest::make_torus(64, 32), qptest::make_icosphere(4)}) {
     const Domain d = build_domain(m);

@@ -620,25 +620,16 @@ TEST_CASE("coverage on the coarser levels reaches a long protrusion's tip", "[hi
 }
 
 TEST_CASE("a domain vertex of very high valence (fan-triangulated caps) does not stall the placement", "[hierarchy]") {
-  // A closed cylinder whose caps are fans of 1024 triangles: the domain splits each cap into
-  // wedges that meet at its centre, an M_H0 vertex of valence > 100. The exact kernel centring
-  // tries every triple of corner lines (O(n^4)); such a vertex is left where it is, so the levels
-  // come in seconds (30 s before the limit, 2048-triangle fans: more than 10 minutes).
-  constexpr int n = 1024;
-  TriangleMesh cyl;
-  for (int k = 0; k < 2; ++k)
-    for (int i = 0; i < n; ++i)
-      cyl.positions.emplace_back(0.5 * std::cos(2 * M_PI * i / n), 0.5 * std::sin(2 * M_PI * i / n), k);
-  cyl.positions.emplace_back(0, 0, 0);
-  cyl.positions.emplace_back(0, 0, 1);
-  for (int i = 0; i < n; ++i) {
-    const int j = (i + 1) % n;
-    cyl.triangles.push_back({i, j, n + j});
-    cyl.triangles.push_back({i, n + j, n + i});
-    cyl.triangles.push_back({2 * n, j, i});
-    cyl.triangles.push_back({2 * n + 1, n + i, n + j});
-  }
-  const Domain d = build_domain(cyl);
+  // A closed cylinder whose caps are fans of 1024 triangles. With R2's tolerance in edge lengths
+  // only (ShapeTestOptions::boundary_chord_fraction = 0, as before that floor existed) the domain
+  // splits each cap into wedges that meet at its centre, an M_H0 vertex of valence > 100: the
+  // case for the limit. The exact kernel centring tries every triple of corner lines (O(n^4));
+  // such a vertex is left where it is, so the levels come in seconds (30 s before the limit,
+  // 2048-triangle fans: more than 10 minutes).
+  const TriangleMesh cyl = qptest::make_fan_cylinder(1024);
+  DomainOptions edge_tolerance_only;
+  edge_tolerance_only.shape.boundary_chord_fraction = 0;
+  const Domain d = build_domain(cyl, edge_tolerance_only);
   std::vector<int> valence(d.base.n_vertices(), 0);
   for (int v : d.base.face_vertices) ++valence[v];
   const int max_valence = *std::max_element(valence.begin(), valence.end());

@@ -108,7 +108,12 @@ ShapeTest test_shapes(const TriangleMesh& mesh, const MeshTopology& topology, co
         curve_len += (mesh.positions[internal::edge_from(mesh, loop[(k + 1) % len])] -
                       mesh.positions[internal::edge_from(mesh, loop[k])]).norm();
       const double curve_edge = curve_edges > 0 ? curve_len / curve_edges : avg_edge;
-      const double tol = options.boundary_tolerance * std::min(avg_edge, curve_edge);
+      // Never tighter than boundary_chord_fraction of the chord: a smooth arc of a finely
+      // tessellated curve (a cap's rim of a thousand edges) bends by more than a few of its own
+      // edge lengths however it is cut, and every spatial split of a fan (all triangles round one
+      // vertex) is a set of wedges meeting at that vertex.
+      const double tol = std::max(options.boundary_tolerance * std::min(avg_edge, curve_edge),
+                                  options.boundary_chord_fraction * std::sqrt(dd));
       for (int k = (k0 + 1) % len; k != k1; k = (k + 1) % len) {
         const Vec2 q = proj(internal::edge_from(mesh, loop[k]));
         const double t = dd > 0 ? std::clamp((q - p0).dot(d) / dd, 0.0, 1.0) : 0.0;

@@ -27,6 +27,9 @@ struct ShapeTestOptions {
   //! measured in the plane perpendicular to the average normal (so jaggedness of face boundaries,
   //! one or two edge lengths on scans, is ignored, §6).
   double boundary_tolerance = 4.0;
+  //! R2: ... but never less than this fraction of the coarse edge's length (a circular arc of
+  //! 45 degrees bends by 0.10 of its chord, of 60 degrees by 0.13). 0 = edge lengths only.
+  double boundary_chord_fraction = 0.1;
   //! R2: interior angles of the coarse polygon may exceed 180 degrees by this much (degrees).
   double convexity_slack_deg = 10;
   //! R3: area fraction of the region whose normals may lie outside the cone (scan noise).
