@@ -120,6 +120,19 @@ TriangleMesh make_fan_cylinder(int n) {
   return cyl;
 }
 
+TriangleMesh make_cone(int n) {
+  TriangleMesh cone;
+  for (int i = 0; i < n; ++i) cone.positions.emplace_back(std::cos(2 * M_PI * i / n), 0, std::sin(2 * M_PI * i / n));
+  cone.positions.emplace_back(0, 2, 0);
+  cone.positions.emplace_back(0, 0, 0);
+  for (int i = 0; i < n; ++i) {
+    const int j = (i + 1) % n;
+    cone.triangles.push_back({i, n, j});
+    cone.triangles.push_back({n + 1, i, j});
+  }
+  return cone;
+}
+
 TriangleMesh make_icosphere(int subdivisions, double radius) {
   TriangleMesh m;
   const double t = (1.0 + std::sqrt(5.0)) / 2.0;

@@ -36,6 +36,9 @@ quadparam::TriangleMesh make_noisy_sphere();
 //! Closed cylinder (radius 0.5, height 1, axis z) whose caps are fans: n wall quads as two
 //! triangles each, every cap triangle joins the cap's centre to one rim edge.
 quadparam::TriangleMesh make_fan_cylinder(int n);
+//! Closed cone: base circle of radius 1 at y = 0 as a fan round its centre, apex at (0, 2, 0),
+//! n sides (each one triangle to the apex).
+quadparam::TriangleMesh make_cone(int n);
 
 //! Writes an OBJ (v, optional vertex colour, f) for CLI tests.
 void write_obj(const std::filesystem::path& path, const quadparam::TriangleMesh& mesh);

@@ -109,6 +109,23 @@ TEST_CASE("caps triangulated as fans keep the same small domain however fine the
   CHECK(build_domain(qptest::make_fan_cylinder(1024), edge_lengths_only).coarse.n_faces() > 100);
 }
 
+TEST_CASE("a cone keeps its eight wedges however many sides it has", "[domain]") {
+  // The wedges of the cone's side along the diagonal cube directions have their bounding-box
+  // centre off the surface; measured from it, R3's flatness failed them (and not the wedges along
+  // the axes) and the cleanup split the fan round the apex: 1024 sides gave 448 coarse faces, an
+  // apex of valence 435 and 642 flipped faces at the finest level.
+  for (const int n : {64, 1024}) {
+    const TriangleMesh cone = qptest::make_cone(n);
+    const Domain d = build_domain(cone);
+    INFO(n << " sides");
+    CHECK(d.stats.passed_shape_test);
+    CHECK(d.coarse.n_faces() == 9); // eight wedges meeting at the apex, the octagonal base
+    const QuadQuality q = measure_quad_quality(d.base);
+    CHECK(q.valence_histogram.rbegin()->first == 8);
+    check_valid(cone, d);
+  }
+}
+
 TEST_CASE("torus and sphere give valid domains", "[domain]") {
   for (const TriangleMesh& m : {qptest::make_torus(64, 32), qptest::make_icosphere(4)}) {
     const Domain d = build_domain(m);

@@ -24,6 +24,27 @@ TEST_CASE("the cube passes the shape test after normal clustering", "[segment]")
   }
 }
 
+TEST_CASE("R3's flatness: the plane through a region's box centre moves onto the region", "[segment]") {
+  // A cone of 256 sides, normal clustering: eight wedges round the apex and the base. A wedge
+  // along a diagonal cube direction has its bounding-box centre off the surface (about 0.14 in
+  // front of it, 5 % of the diagonal is 0.17, the farthest vertex was 0.2 away).
+  const TriangleMesh cone = qptest::make_cone(256);
+  const MeshTopology topo = build_topology(cone);
+  const NormalClustering nc = cluster_normals(cone, topo);
+  REQUIRE(nc.partition.n_regions == 9);
+  const ShapeTest st = test_shapes(cone, topo, nc.partition, nc.normals);
+  for (const RegionShape& r : st.regions) CHECK(r.height_field);
+  CHECK(st.all_passed());
+  // still strict: at 1 % of the diagonal the curved wedges (sagitta of a 45-degree arc about
+  // 0.076) fail, the flat base passes
+  ShapeTestOptions strict;
+  strict.flatness = 0.01;
+  const ShapeTest st1 = test_shapes(cone, topo, nc.partition, nc.normals, {}, strict);
+  int flat = 0;
+  for (const RegionShape& r : st1.regions) flat += r.height_field ? 1 : 0;
+  CHECK(flat == 1);
+}
+
 TEST_CASE("R1 fails on a torus as one region, R3 on a sphere as one region", "[segment]") {
   const TriangleMesh torus = qptest::make_torus(24, 12);
   const MeshTopology tt = build_topology(torus);

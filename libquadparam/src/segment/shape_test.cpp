@@ -43,7 +43,10 @@ ShapeTest test_shapes(const TriangleMesh& mesh, const MeshTopology& topology, co
     // Relative to the region's area, so the test does not depend on the model's scale.
     h[r] = len > 1e-9 * area_sum[r] && len > 0 ? Vec3(normal_sum[r] / len) : Vec3::UnitZ();
   }
-  std::vector<double> min_dot(n_reg, 1.0), max_height(n_reg, 0.0), outside(n_reg, 0.0);
+  std::vector<double> min_dot(n_reg, 1.0), outside(n_reg, 0.0);
+  // heights of the region's vertices along its average normal: the region lies in the slab
+  // [lo_height, hi_height]
+  std::vector<double> lo_height(n_reg, 1e300), hi_height(n_reg, -1e300);
   const double cos_cone = std::cos(options.cone_angle_deg * M_PI / 180.0);
   for (int t = 0; t < n_tri; ++t) {
     const int r = partition.triangle_region[t];
@@ -52,10 +55,18 @@ ShapeTest test_shapes(const TriangleMesh& mesh, const MeshTopology& topology, co
       min_dot[r] = std::min(min_dot[r], d);
       if (d < cos_cone) outside[r] += face_area[t];
     }
-    const Vec3 centre = 0.5 * (lo[r] + hi[r]);
-    for (int i = 0; i < 3; ++i)
-      max_height[r] = std::max(max_height[r], std::abs((mesh.positions[mesh.triangles[t][i]] - centre).dot(h[r])));
+    for (int i = 0; i < 3; ++i) {
+      const double y = mesh.positions[mesh.triangles[t][i]].dot(h[r]);
+      lo_height[r] = std::min(lo_height[r], y);
+      hi_height[r] = std::max(hi_height[r], y);
+    }
   }
+  // farthest vertex from the plane through the region's bounding-box centre, moved into the slab
+  // the region fills where the centre lies outside it
+  auto flat_height = [&](int r) {
+    const double c = std::clamp(0.5 * (lo[r] + hi[r]).dot(h[r]), lo_height[r], hi_height[r]);
+    return std::max(hi_height[r] - c, c - lo_height[r]);
+  };
   ShapeTest out;
   out.regions.resize(n_reg);
   const double slack = std::sin(options.convexity_slack_deg * M_PI / 180.0);
@@ -64,7 +75,7 @@ ShapeTest test_shapes(const TriangleMesh& mesh, const MeshTopology& topology, co
     s.disk = a.is_disk(r);
     s.max_normal_angle_deg = std::acos(std::clamp(min_dot[r], -1.0, 1.0)) * 180.0 / M_PI;
     s.height_field = outside[r] <= options.cone_outlier_fraction * area_sum[r] &&
-                     max_height[r] <= options.flatness * model_diag;
+                     flat_height(r) <= options.flatness * model_diag;
     if (!s.disk) return;
     const std::vector<int>& loop = a.loops[a.region_loops[r][0]];
     std::vector<int> corner_pos;

@@ -21,7 +21,13 @@ struct ShapeTestOptions {
   //! and tolerant of the small-scale normal noise of scans that 10 smoothing passes leave.
   double cone_angle_deg = 60;
   //! R3: region vertices within this fraction of the model's bounding-box diagonal of the plane
-  //! perpendicular to the average normal through the region's bounding-box centre (§6: 5 %).
+  //! perpendicular to the average normal through the region's bounding-box centre (§6: 5 %), the
+  //! plane moved into the slab of the region's vertices along that normal where the centre lies
+  //! outside it. (Unmoved, the wedges of a cone along the diagonal cube directions, whose box
+  //! centre lies off the surface, failed while those along the axes passed: a 1024-triangle cone
+  //! came apart into 448 coarse faces. Through the region's area-weighted centroid or the middle
+  //! of its slab, the test passes thicker regions: eight.obj's mean shape number 1.282 -> 1.280
+  //! or 1.198, but two flipped faces on pipe or on springer_chess.)
   double flatness = 0.05;
   //! R2: boundary curves within this many average edge lengths (of the region) of the coarse edges,
   //! measured in the plane perpendicular to the average normal (so jaggedness of face boundaries,
