@@ -355,6 +355,35 @@ TEST_CASE("convert the sample with compression and JPEG colour", "[e2e]") {
   fs::remove_all(out);
 }
 
+TEST_CASE("a low-polygon torus converts on a copy split at its edge midpoints", "[e2e]") {
+  // 192 triangles: at its own resolution the cleanup merges regions of a few triangles into 16
+  // that all fail R1-R3, and the finest level was 9 % of the diagonal off the torus with half its
+  // faces flipped. On the copy split three times (12,288 triangles, the same surface) the domain's
+  // worst quad is better, so that copy is kept.
+  const fs::path dir = qptest::temp_dir("e2e-lowpoly");
+  qptest::write_obj(dir / "torus.obj", qptest::make_torus(12, 8));
+  const json report = convert(dir / "torus.obj", dir / "out", "--formats glb");
+  CHECK(report["input"]["triangles"].get<long long>() == 192);
+  REQUIRE(report["input"].contains("refined"));
+  CHECK(report["input"]["refined"]["steps"].get<int>() == 3);
+  CHECK(report["input"]["refined"]["triangles"].get<long long>() == 12288);
+  CHECK(report["input"]["refined"]["used"].get<bool>());
+  const json& h = report["hierarchy"];
+  CHECK(h["flipped_faces"].get<int>() == 0);
+  CHECK(h["hausdorff"].get<double>() <= 0.0025);
+  CHECK(std::abs(1 - h["volume_ratio"].get<double>()) <= 0.001);
+  CHECK(report["domain"]["shape_number"]["mean"].get<double>() <= 1.25);
+  check_gltf_valid(dir / "out" / "asset.glb");
+  // a cube of 12 triangles: the split copy's domain is no better (six squares either way), the
+  // input is kept
+  qptest::write_obj(dir / "cube.obj", qptest::make_cube_grid(1));
+  const json cube = convert(dir / "cube.obj", dir / "cube", "--formats glb");
+  REQUIRE(cube["input"].contains("refined"));
+  CHECK_FALSE(cube["input"]["refined"]["used"].get<bool>());
+  CHECK(cube["domain"]["coarse_faces"].get<int>() == 6);
+  fs::remove_all(dir);
+}
+
 #define QP_SCAN_TEST(name, file, extra, targets)                                                         \
   TEST_CASE("convert " file ": valid assets and a report that agrees with the independent measures", "[e2e][shared]") { \
     convert_and_check(file, extra, targets);                                                             \

@@ -1,4 +1,4 @@
-quadparam_add_test(test_mesh_core triangle_mesh.cpp topology.cpp)
+quadparam_add_test(test_mesh_core triangle_mesh.cpp topology.cpp refine.cpp)
 quadparam_add_test(test_surface_query surface_query.cpp)
 quadparam_add_test(test_image_io image_io.cpp)
 quadparam_add_test(test_mesh_load load.cpp validate.cpp normals.cpp mesh_files.cpp LIBS nlohmann_json::nlohmann_json)

@@ -8,6 +8,8 @@
 #include "settings.h"
 
 #include "quadparam/domain/build_domain.h"
+#include "quadparam/mesh/refine.h"
+#include "quadparam/metrics/quad_quality.h"
 #include "quadparam/export/atlas.h"
 #include "quadparam/export/bake.h"
 #include "quadparam/export/gltf_writer.h"
@@ -208,18 +210,24 @@ int run_pipeline(const RunSettings& s) {
     std::fprintf(stderr, "Error: %s\n", e.what());
     return 2;
   }
-  TriangleMesh& mesh = loaded.mesh;
   if (s.convert && s.texture_format == "jpg") image_codecs = std::jthread([] { preload_image_io(); });
   if (features.dropped > 0)
     progress.warn(s.features_file + ": " + std::to_string(features.dropped) +
                   " feature edges dropped (their vertices were merged or removed by repairs)");
-  const MeshTopology input_topology = build_topology(mesh); // also the bake's (its crossings walk it)
-  const TopologySummary topology = summarize_topology(mesh, input_topology);
-  report["input"] = input_block(loaded, topology);
+  MeshTopology input_topology = build_topology(loaded.mesh); // also the bake's (its crossings walk it)
+  report["input"] = input_block(loaded, summarize_topology(loaded.mesh, input_topology));
+  // A coarse input also gets a copy split at its edge midpoints (the same surface, colours and
+  // texture coordinates; mesh/refine.h), on which the regions of §3 have room; the domain stage
+  // keeps the one of the two whose domain has the better worst quad.
+  RefinedMesh refined;
+  if (static_cast<long long>(loaded.mesh.n_triangles()) < RefineOptions{}.min_triangles)
+    refined = refine_mesh(loaded.mesh, {}, features.edges);
+  TriangleMesh& mesh = loaded.mesh;
   const Vec3 origin = processing_origin(mesh);
   report["input"]["origin"] = {origin.x(), origin.y(), origin.z()};
   if (origin != Vec3::Zero()) {
     for (Vec3& p : mesh.positions) p -= origin;
+    for (Vec3& p : refined.mesh.positions) p -= origin;
     progress.warn(s.mesh + ": far from the origin; processed relative to (" + std::to_string(origin.x()) + ", " +
                   std::to_string(origin.y()) + ", " + std::to_string(origin.z()) + "), outputs in the input frame");
   }
@@ -238,8 +246,27 @@ int run_pipeline(const RunSettings& s) {
     domain_options.extract_faces = s.extract_faces;
     domain_options.seed = s.seed;
     domain_options.log = progress_log(progress);
-    const SurfaceQuery surface(mesh); // one scene per input: domain, hierarchy, metrics, bake
-    const Domain domain = build_domain(mesh, surface, domain_options);
+    SurfaceQuery surface(mesh); // one scene per input: domain, hierarchy, metrics, bake
+    Domain domain = build_domain(mesh, surface, domain_options);
+    if (refined.steps > 0) {
+      // every later stage works on the mesh whose domain is kept (regions.ply included)
+      DomainOptions refined_options = domain_options;
+      refined_options.feature_edges = refined.edges;
+      SurfaceQuery refined_surface(refined.mesh);
+      Domain refined_domain = build_domain(refined.mesh, refined_surface, refined_options);
+      const double worst = measure_quad_quality(domain.base).shape_max;
+      const double refined_worst = measure_quad_quality(refined_domain.base).shape_max;
+      report["input"]["refined"] = {{"steps", refined.steps},
+                                    {"triangles", refined.mesh.n_triangles()},
+                                    {"used", refined_worst < worst}};
+      if (refined_worst < worst) {
+        mesh = std::move(refined.mesh);
+        surface = std::move(refined_surface);
+        domain = std::move(refined_domain);
+        input_topology = build_topology(mesh);
+      }
+      refined = RefinedMesh{};
+    }
     timings["domain"] = t_domain.seconds();
     write_obj(out.stage("coarse.obj").string(), domain.coarse, "quadparam coarse mesh M_B", origin);
     write_obj(out.stage("domain.obj").string(), domain.base, "quadparam quad domain M_H0", origin);

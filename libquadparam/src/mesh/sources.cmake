@@ -6,6 +6,7 @@ set(QP_MESH_SOURCES
   src/mesh/read_features.cpp
   src/mesh/load.cpp
   src/mesh/validate.cpp
+  src/mesh/refine.cpp
   src/mesh/read_obj.cpp
   src/mesh/read_ply.cpp
   src/mesh/read_off.cpp
@@ -23,4 +24,5 @@ set(QP_MESH_HEADERS
   include/quadparam/mesh/load.h
   include/quadparam/mesh/image_io.h
   include/quadparam/mesh/validate.h
+  include/quadparam/mesh/refine.h
 )
