@@ -374,14 +374,24 @@ TEST_CASE("a low-polygon torus converts on a copy split at its edge midpoints", 
   CHECK(std::abs(1 - h["volume_ratio"].get<double>()) <= 0.001);
   CHECK(report["domain"]["shape_number"]["mean"].get<double>() <= 1.25);
   check_gltf_valid(dir / "out" / "asset.glb");
-  // a cube of 12 triangles: the split copy's domain is no better (six squares either way), the
-  // input is kept
+  // a cube of 12 triangles: six squares either way
   qptest::write_obj(dir / "cube.obj", qptest::make_cube_grid(1));
   const json cube = convert(dir / "cube.obj", dir / "cube", "--formats glb");
   REQUIRE(cube["input"].contains("refined"));
-  CHECK_FALSE(cube["input"]["refined"]["used"].get<bool>());
   CHECK(cube["domain"]["coarse_faces"].get<int>() == 6);
+  CHECK(cube["domain"]["shape_number"]["max"].get<double>() == Approx(1.0));
   fs::remove_all(dir);
+}
+
+TEST_CASE("pipe.obj keeps its own triangles: its split copy's domain has a degenerate quad", "[e2e][shared]") {
+  // 320 triangles, walls of needles (1 x 0.027): the copy split twice gives sliver regions whose
+  // domain has a quad of shape number 34; the input's own domain's worst is 4.5.
+  const fs::path out = qptest::temp_dir("e2e-pipe-refine");
+  const json report = convert(qptest::shared_data("pipe.obj"), out, "--formats glb");
+  REQUIRE(report["input"].contains("refined"));
+  CHECK_FALSE(report["input"]["refined"]["used"].get<bool>());
+  CHECK(report["domain"]["shape_number"]["max"].get<double>() < 8);
+  fs::remove_all(out);
 }
 
 #define QP_SCAN_TEST(name, file, extra, targets)                                                         \

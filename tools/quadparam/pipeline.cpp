@@ -218,7 +218,7 @@ int run_pipeline(const RunSettings& s) {
   report["input"] = input_block(loaded, summarize_topology(loaded.mesh, input_topology));
   // A coarse input also gets a copy split at its edge midpoints (the same surface, colours and
   // texture coordinates; mesh/refine.h), on which the regions of §3 have room; the domain stage
-  // keeps the one of the two whose domain has the better worst quad.
+  // keeps the split one unless its domain has a degenerate quad the input's own has not.
   RefinedMesh refined;
   if (static_cast<long long>(loaded.mesh.n_triangles()) < RefineOptions{}.min_triangles)
     refined = refine_mesh(loaded.mesh, {}, features.edges);
@@ -254,12 +254,18 @@ int run_pipeline(const RunSettings& s) {
       refined_options.feature_edges = refined.edges;
       SurfaceQuery refined_surface(refined.mesh);
       Domain refined_domain = build_domain(refined.mesh, refined_surface, refined_options);
+      // Measured on low-polygon models (a 192-triangle torus, box unions, prisms, eight.obj) the
+      // split copy fits far better (Hausdorff distance 9 % -> 0.13 %, 0.75 % -> 0 with no flipped
+      // faces), also where its worst quad is somewhat worse; but pipe.obj's needle triangles (1 x
+      // 0.027) give the copy slivers, a quad of shape number 34 (its own worst: 4.5).
       const double worst = measure_quad_quality(domain.base).shape_max;
       const double refined_worst = measure_quad_quality(refined_domain.base).shape_max;
+      constexpr double kDegenerateShape = 8;
+      const bool use_refined = refined_worst <= std::max(worst, kDegenerateShape);
       report["input"]["refined"] = {{"steps", refined.steps},
                                     {"triangles", refined.mesh.n_triangles()},
-                                    {"used", refined_worst < worst}};
-      if (refined_worst < worst) {
+                                    {"used", use_refined}};
+      if (use_refined) {
         mesh = std::move(refined.mesh);
         surface = std::move(refined_surface);
         domain = std::move(refined_domain);
