@@ -1,7 +1,10 @@
 // libFuzzer target: the whole pipeline on tiny meshes, through the library functions `quadparam
 // convert` calls, in its order: load + validate (as an OBJ written from the bytes) -> topology ->
-// surface queries -> domain (build_domain) -> hierarchy (build_hierarchy), checking the invariants
-// of every result (indices in range, finite positions, all-quad base, 4x faces per level).
+// surface queries -> domain (build_domain) on the input and on its split copy (refine_mesh: every
+// input here is a low-polygon one; split to 128 triangles, not the CLI's 4096, which keeps an
+// execution far inside libFuzzer's timeout), the one prefer_refined_domain() picks -> hierarchy
+// (build_hierarchy) on its mesh, checking the invariants of every result (indices in range,
+// finite positions, all-quad base, 4x faces per level).
 //
 // Byte layout (any bytes decode to some mesh, so the fuzzer spends its time on geometry and
 // topology, not syntax): [0] vertex count 3..34, [1] scale exponent (1e-7 .. 1e7), [2] offset
@@ -14,12 +17,14 @@
 
 #include "quadparam/domain/build_domain.h"
 #include "quadparam/hierarchy/build_hierarchy.h"
+#include "quadparam/mesh/refine.h"
 #include "quadparam/mesh/surface_query.h"
 #include "quadparam/mesh/topology.h"
 
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 namespace {
@@ -64,22 +69,7 @@ void check_poly(const quadparam::PolyMesh& m, const char* what) {
     if (e[0] < 0 || e[1] < 0 || e[0] >= m.n_vertices() || e[1] >= m.n_vertices()) qpfuzz::finding(what, "sharp edge");
 }
 
-void run_pipeline(const std::string& path, std::uint64_t seed) {
-  quadparam::LoadOptions lo;
-  lo.load_textures = false;
-  const quadparam::LoadResult loaded = quadparam::load_mesh(path, lo);
-  const quadparam::TriangleMesh& mesh = loaded.mesh;
-  qpfuzz::check_mesh(mesh);
-  const quadparam::MeshTopology topo = quadparam::build_topology(mesh);
-  const quadparam::TopologySummary summary = quadparam::summarize_topology(mesh, topo);
-  if (summary.faces != static_cast<int>(mesh.triangles.size())) qpfuzz::finding("topology", "face count");
-  if (mesh.triangles.empty()) return;
-  const quadparam::SurfaceQuery surface(mesh);
-
-  // Domain (§3-§4.1), as `quadparam convert` runs it with default options.
-  quadparam::DomainOptions dopt;
-  dopt.seed = seed;
-  const quadparam::Domain domain = quadparam::build_domain(mesh, dopt);
+void check_domain(const quadparam::TriangleMesh& mesh, const quadparam::Domain& domain) {
   check_poly(domain.coarse, "domain.coarse");
   check_poly(domain.base, "domain.base");
   if (!domain.base.is_all_quads()) qpfuzz::finding("domain", "base domain is not all quads");
@@ -89,6 +79,38 @@ void run_pipeline(const std::string& path, std::uint64_t seed) {
     if (r < 0 || r >= domain.coarse.n_faces()) qpfuzz::finding("domain", "triangle_region out of range");
   for (int f : domain.triangle_base_face)
     if (f < 0 || f >= domain.base.n_faces()) qpfuzz::finding("domain", "triangle_base_face out of range");
+}
+
+void run_pipeline(const std::string& path, std::uint64_t seed) {
+  quadparam::LoadOptions lo;
+  lo.load_textures = false;
+  const quadparam::LoadResult loaded = quadparam::load_mesh(path, lo);
+  qpfuzz::check_mesh(loaded.mesh);
+  const quadparam::MeshTopology topo = quadparam::build_topology(loaded.mesh);
+  const quadparam::TopologySummary summary = quadparam::summarize_topology(loaded.mesh, topo);
+  if (summary.faces != static_cast<int>(loaded.mesh.triangles.size())) qpfuzz::finding("topology", "face count");
+  if (loaded.mesh.triangles.empty()) return;
+  quadparam::RefineOptions ropt;
+  ropt.min_triangles = 128;
+  quadparam::RefinedMesh refined = quadparam::refine_mesh(loaded.mesh, ropt);
+  qpfuzz::check_mesh(refined.mesh);
+  if (refined.mesh.triangles.size() != loaded.mesh.triangles.size() << (2 * refined.steps))
+    qpfuzz::finding("refine", "triangle count");
+
+  // Domain (§3-§4.1), as `quadparam convert` runs it with default options: on both meshes.
+  quadparam::DomainOptions dopt;
+  dopt.seed = seed;
+  const quadparam::Domain own = quadparam::build_domain(loaded.mesh, dopt);
+  check_domain(loaded.mesh, own);
+  std::optional<quadparam::Domain> split;
+  if (refined.steps > 0) {
+    split = quadparam::build_domain(refined.mesh, dopt);
+    check_domain(refined.mesh, *split);
+  }
+  const bool use_refined = split && quadparam::prefer_refined_domain(own, *split);
+  const quadparam::TriangleMesh& mesh = use_refined ? refined.mesh : loaded.mesh;
+  const quadparam::SurfaceQuery surface(mesh);
+  const quadparam::Domain& domain = use_refined ? *split : own;
 
   // Hierarchy (§4.2-§4.3), three levels.
   quadparam::HierarchyOptions hopt;

@@ -9,7 +9,6 @@
 
 #include "quadparam/domain/build_domain.h"
 #include "quadparam/mesh/refine.h"
-#include "quadparam/metrics/quad_quality.h"
 #include "quadparam/export/atlas.h"
 #include "quadparam/export/bake.h"
 #include "quadparam/export/gltf_writer.h"
@@ -254,14 +253,7 @@ int run_pipeline(const RunSettings& s) {
       refined_options.feature_edges = refined.edges;
       SurfaceQuery refined_surface(refined.mesh);
       Domain refined_domain = build_domain(refined.mesh, refined_surface, refined_options);
-      // Measured on low-polygon models (a 192-triangle torus, box unions, prisms, eight.obj) the
-      // split copy fits far better (Hausdorff distance 9 % -> 0.13 %, 0.75 % -> 0 with no flipped
-      // faces), also where its worst quad is somewhat worse; but pipe.obj's needle triangles (1 x
-      // 0.027) give the copy slivers, a quad of shape number 34 (its own worst: 4.5).
-      const double worst = measure_quad_quality(domain.base).shape_max;
-      const double refined_worst = measure_quad_quality(refined_domain.base).shape_max;
-      constexpr double kDegenerateShape = 8;
-      const bool use_refined = refined_worst <= std::max(worst, kDegenerateShape);
+      const bool use_refined = prefer_refined_domain(domain, refined_domain);
       report["input"]["refined"] = {{"steps", refined.steps},
                                     {"triangles", refined.mesh.n_triangles()},
                                     {"used", use_refined}};

@@ -6,6 +6,7 @@
 
 #include "quadparam/domain/decimation.h"
 #include "quadparam/mesh/surface_query.h"
+#include "quadparam/metrics/quad_quality.h"
 
 #include <chrono>
 #include <cmath>
@@ -201,6 +202,12 @@ Domain build_domain(const TriangleMesh& input, const SurfaceQuery& surface, cons
   d.base_curves = std::move(base.curves);
   d.stats = st;
   return d;
+}
+
+bool prefer_refined_domain(const Domain& own, const Domain& refined) {
+  const double worst = measure_quad_quality(own.base).shape_max;
+  const double refined_worst = measure_quad_quality(refined.base).shape_max;
+  return refined_worst <= std::max(worst, kDegenerateShapeNumber);
 }
 
 } // namespace quadparam

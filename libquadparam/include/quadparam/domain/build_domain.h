@@ -69,4 +69,17 @@ Domain build_domain(const TriangleMesh& mesh, const DomainOptions& options = {})
 //! \pre surface was built over mesh.
 Domain build_domain(const TriangleMesh& mesh, const SurfaceQuery& surface, const DomainOptions& options = {});
 
+//! Shape number (DESIGN.md) above which a quad of M_H0 counts as degenerate for
+//! prefer_refined_domain().
+inline constexpr double kDegenerateShapeNumber = 8;
+
+//! For a low-polygon input that refine_mesh() (mesh/refine.h) split into a copy: whether to keep the
+//! domain built on the copy (refined) rather than the one built on the input (own). The copy is kept
+//! unless its M_H0 has a quad of shape number above both kDegenerateShapeNumber and own's worst.
+//! Measured on low-polygon models (a 192-triangle torus, box unions, prisms, eight.obj) the copy
+//! fits far better (Hausdorff distance 9 % -> 0.13 %, 0.75 % -> 0 with no flipped faces), also
+//! where its worst quad is somewhat worse; pipe.obj's needle triangles (1 x 0.027) give the copy
+//! slivers, a quad of shape number 34 (its own worst: 4.5).
+bool prefer_refined_domain(const Domain& own, const Domain& refined);
+
 } // namespace quadparam
