@@ -34,8 +34,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <thread>
 
 namespace fs = std::filesystem;
@@ -246,25 +248,40 @@ int run_pipeline(const RunSettings& s) {
     domain_options.seed = s.seed;
     domain_options.log = progress_log(progress);
     SurfaceQuery surface(mesh); // one scene per input: domain, hierarchy, metrics, bake
-    Domain domain = build_domain(mesh, surface, domain_options);
+    // A low-polygon input: the domain on both meshes; where one of them cannot be built
+    // (ProcessingError), the other is kept.
+    std::optional<Domain> own;
+    std::exception_ptr own_error;
+    try {
+      own = build_domain(mesh, surface, domain_options);
+    } catch (const ProcessingError&) {
+      if (refined.steps == 0) throw;
+      own_error = std::current_exception();
+    }
     if (refined.steps > 0) {
       // every later stage works on the mesh whose domain is kept (regions.ply included)
       DomainOptions refined_options = domain_options;
       refined_options.feature_edges = refined.edges;
       SurfaceQuery refined_surface(refined.mesh);
-      Domain refined_domain = build_domain(refined.mesh, refined_surface, refined_options);
-      const bool use_refined = prefer_refined_domain(domain, refined_domain);
+      std::optional<Domain> refined_domain;
+      try {
+        refined_domain = build_domain(refined.mesh, refined_surface, refined_options);
+      } catch (const ProcessingError&) {
+        if (!own) std::rethrow_exception(own_error);
+      }
+      const bool use_refined = refined_domain && (!own || prefer_refined_domain(*own, *refined_domain));
       report["input"]["refined"] = {{"steps", refined.steps},
                                     {"triangles", refined.mesh.n_triangles()},
                                     {"used", use_refined}};
       if (use_refined) {
         mesh = std::move(refined.mesh);
         surface = std::move(refined_surface);
-        domain = std::move(refined_domain);
+        own = std::move(refined_domain);
         input_topology = build_topology(mesh);
       }
       refined = RefinedMesh{};
     }
+    const Domain domain = std::move(*own);
     timings["domain"] = t_domain.seconds();
     write_obj(out.stage("coarse.obj").string(), domain.coarse, "quadparam coarse mesh M_B", origin);
     write_obj(out.stage("domain.obj").string(), domain.base, "quadparam quad domain M_H0", origin);
