@@ -217,21 +217,20 @@ int run_pipeline(const RunSettings& s) {
                   " feature edges dropped (their vertices were merged or removed by repairs)");
   MeshTopology input_topology = build_topology(loaded.mesh); // also the bake's (its crossings walk it)
   report["input"] = input_block(loaded, summarize_topology(loaded.mesh, input_topology));
-  // A coarse input also gets a copy split at its edge midpoints (the same surface, colours and
-  // texture coordinates; mesh/refine.h), on which the regions of §3 have room; the domain stage
-  // keeps the split one unless its domain has a degenerate quad the input's own has not.
-  RefinedMesh refined;
-  if (static_cast<long long>(loaded.mesh.n_triangles()) < RefineOptions{}.min_triangles)
-    refined = refine_mesh(loaded.mesh, {}, features.edges);
   TriangleMesh& mesh = loaded.mesh;
   const Vec3 origin = processing_origin(mesh);
   report["input"]["origin"] = {origin.x(), origin.y(), origin.z()};
   if (origin != Vec3::Zero()) {
     for (Vec3& p : mesh.positions) p -= origin;
-    for (Vec3& p : refined.mesh.positions) p -= origin;
     progress.warn(s.mesh + ": far from the origin; processed relative to (" + std::to_string(origin.x()) + ", " +
                   std::to_string(origin.y()) + ", " + std::to_string(origin.z()) + "), outputs in the input frame");
   }
+  // A coarse input also gets a copy split at its edge midpoints (the same surface, colours and
+  // texture coordinates; mesh/refine.h), on which the regions of §3 have room; the domain stage
+  // keeps the split one unless its domain has a degenerate quad the input's own has not.
+  RefinedMesh refined;
+  if (static_cast<long long>(mesh.n_triangles()) < RefineOptions{}.min_triangles)
+    refined = refine_mesh(mesh, {}, features.edges);
   timings["load"] = t_load.seconds();
 
   OutputDir out(s.outdir, s.force, protected_inputs(s, loaded.report), output_names(s));

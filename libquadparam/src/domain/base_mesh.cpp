@@ -6,6 +6,7 @@
 // repair_and_even_out().
 #include "quadparam/domain/base_mesh.h"
 
+#include "internal/edge_key.h"
 #include "internal/subdivision.h"
 #include "internal/triangle_geometry.h"
 
@@ -22,9 +23,7 @@ namespace quadparam {
 
 namespace {
 
-std::uint64_t key(int a, int b) {
-  return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
-}
+using internal::edge_key;
 
 using internal::closest_on_triangle;
 using internal::point_triangle_d2;
@@ -164,7 +163,7 @@ void repair_and_even_out(PolyMesh& m, const std::vector<std::array<int, 2>>& ori
   std::map<std::uint64_t, int> edge_faces;
   for (int f = 0; f < nf; ++f) {
     const auto fv = m.face(f);
-    for (int i = 0; i < 4; ++i) ++edge_faces[key(fv[i], fv[(i + 1) % 4])];
+    for (int i = 0; i < 4; ++i) ++edge_faces[edge_key(fv[i], fv[(i + 1) % 4])];
   }
   for (const auto& [k, n] : edge_faces)
     if (n != 2) fixed[static_cast<int>(k >> 32)] = fixed[static_cast<int>(k & 0xffffffffu)] = 1;
@@ -336,7 +335,7 @@ BaseMesh build_base_mesh(const TriangleMesh& mesh, const SurfaceQuery& surface, 
   out.mesh = step.refined();
   PolyMesh& m = out.mesh;
   std::map<std::uint64_t, int> arc_of;
-  for (int e = 0; e < static_cast<int>(coarse.edges.size()); ++e) arc_of[key(coarse.edges[e][0], coarse.edges[e][1])] = e;
+  for (int e = 0; e < static_cast<int>(coarse.edges.size()); ++e) arc_of[edge_key(coarse.edges[e][0], coarse.edges[e][1])] = e;
   const auto& origin = step.vertex_origin();
   const auto& cedges = step.coarse_edges();
   // which refined vertex is the child of each coarse vertex / coarse edge
@@ -357,7 +356,7 @@ BaseMesh build_base_mesh(const TriangleMesh& mesh, const SurfaceQuery& surface, 
       if (options.exact_corners || coarse.vertex_tagged[idx]) m.positions[v] = exact[v];
       else project[v] = 1;
     } else if (kind == 1) {
-      const auto it = arc_of.find(key(cedges[idx][0], cedges[idx][1]));
+      const auto it = arc_of.find(edge_key(cedges[idx][0], cedges[idx][1]));
       if (it == arc_of.end()) {
         exact[v] = 0.5 * (quads.mesh.positions[cedges[idx][0]] + quads.mesh.positions[cedges[idx][1]]);
         project[v] = 1;
@@ -410,7 +409,7 @@ BaseMesh build_base_mesh(const TriangleMesh& mesh, const SurfaceQuery& surface, 
       const auto fv = m.face(f);
       for (std::size_t i = 0; i < fv.size(); ++i) {
         const int a = fv[i], b = fv[(i + 1) % fv.size()];
-        ++edge_faces[key(a, b)];
+        ++edge_faces[edge_key(a, b)];
         nbr[a].push_back(b);
       }
     }
@@ -446,18 +445,18 @@ BaseMesh build_base_mesh(const TriangleMesh& mesh, const SurfaceQuery& surface, 
     std::vector<const std::vector<int>*> border_path(m.n_vertices(), nullptr);
     for (int v = 0; v < m.n_vertices(); ++v)
       if (origin[v][0] == 1) {
-        const auto it = arc_of.find(key(cedges[origin[v][1]][0], cedges[origin[v][1]][1]));
+        const auto it = arc_of.find(edge_key(cedges[origin[v][1]][0], cedges[origin[v][1]][1]));
         if (it != arc_of.end()) border_path[v] = &coarse.edge_paths[it->second];
       }
     repair_and_even_out(m, origin, coarse, out.face_coarse_face, projector, subdivided, exact, border_path, mesh, options);
   }
   std::map<std::uint64_t, int> cedge_index;
-  for (int k = 0; k < static_cast<int>(cedges.size()); ++k) cedge_index[key(cedges[k][0], cedges[k][1])] = k;
+  for (int k = 0; k < static_cast<int>(cedges.size()); ++k) cedge_index[edge_key(cedges[k][0], cedges[k][1])] = k;
   // constraint curves: every sharp coarse edge splits into two sharp M_H0 edges at its middle
   for (int e = 0; e < static_cast<int>(coarse.edges.size()); ++e) {
     if (!coarse.edge_sharp[e]) continue;
     const auto& path = coarse.edge_paths[e];
-    const auto cit = cedge_index.find(key(coarse.edges[e][0], coarse.edges[e][1]));
+    const auto cit = cedge_index.find(edge_key(coarse.edges[e][0], coarse.edges[e][1]));
     if (cit == cedge_index.end()) continue;
     const int ce = cit->second;
     const int vm = edge_child[ce];

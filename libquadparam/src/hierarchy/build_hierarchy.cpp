@@ -17,6 +17,7 @@
 #include "internal/flip_rule.h"
 #include "internal/spatial_order.h"
 #include "internal/subdivision.h"
+#include "internal/edge_key.h"
 #include "internal/triangle_geometry.h"
 
 #include <Eigen/Dense>
@@ -46,10 +47,7 @@ using hierarchy_detail::face_vector_areas;
 using hierarchy_detail::LevelOperators;
 using hierarchy_detail::vertex_area_normal;
 
-std::uint64_t edge_key(int a, int b) {
-  if (a > b) std::swap(a, b);
-  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
-}
+using internal::edge_key;
 
 // A constraint curve parameterized by normalized arc length.
 struct Curve {
@@ -1250,7 +1248,7 @@ void Resampler::add_edge_samples(double spacing, long long max_samples) {
     for (int i = 0; i < 3; ++i) {
       const std::uint32_t a = tri[i], b = tri[(i + 1) % 3];
       if (!((input_.positions[b] - input_.positions[a]).norm() >= min_len)) continue;
-      const std::uint64_t key = (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
+      const std::uint64_t key = edge_key(static_cast<int>(a), static_cast<int>(b));
       auto [it, added] = long_edges.try_emplace(key, std::array<int, 2>{3 * t + i, -1});
       if (!added) it->second[1] = it->second[1] == -1 ? 3 * t + i : -2; // a third face: not manifold
     }

@@ -2,16 +2,15 @@
 // the other way round.
 #include "quadparam/mesh/refine.h"
 
+#include "internal/edge_key.h"
+
 #include <unordered_map>
 
 namespace quadparam {
 
 namespace {
 
-std::uint64_t edge_key(int a, int b) {
-  const auto lo = static_cast<std::uint32_t>(std::min(a, b)), hi = static_cast<std::uint32_t>(std::max(a, b));
-  return (static_cast<std::uint64_t>(lo) << 32) | hi;
-}
+using internal::edge_key;
 
 // One step: every triangle into four. Midpoint vertices are numbered in triangle order.
 void split_once(TriangleMesh& m, std::vector<std::array<int, 2>>& edges) {

@@ -9,6 +9,7 @@
 // (repaired) orientation.
 #include "quadparam/mesh/validate.h"
 
+#include "internal/edge_key.h"
 #include "internal/union_find.h"
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
@@ -37,9 +38,7 @@ std::string short_number(double x) {
   return buf;
 }
 
-std::uint64_t edge_key(int a, int b) {
-  return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint64_t>(std::max(a, b));
-}
+using internal::edge_key;
 
 //! Working state of one validation run.
 class Validator {
