@@ -7,6 +7,10 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
 using namespace quadparam;
 
 TEST_CASE("coarse mesh of the cube's normal regions is the cube", "[domain]") {
@@ -252,6 +256,86 @@ TEST_CASE("a constraint curve ending between two regions loses its last stretch,
   CHECK(faces_at(after, end) == -1);
   CHECK(interior_sharp(after) == 0);
   for (int f = 0; f < after.mesh.n_faces(); ++f) CHECK(after.mesh.face_size(f) == 4);
+  const auto t = qptest::poly_topology(after.mesh);
+  CHECK(t.manifold);
+  CHECK(t.euler() == 1);
+}
+
+TEST_CASE("two T-junctions on opposite sides of a feature curve merge into one corner of four faces", "[domain]") {
+  // flat grid 12x4 on the unit square with a feature curve along y = 0.5. Below it A = the cells
+  // i < 6 and B = the rest; above it H = i < 2, C = 2 <= i < 7, D = 7 <= i < 10, G = the rest. The
+  // border of A and B meets the curve at P = (6/12, 0.5), that of C and D at Q = (7/12, 0.5): each
+  // a straight angle in the face across the curve (C at P, B at Q), 1/12 apart.
+  const TriangleMesh grid = qptest::make_grid(12, 4);
+  const MeshTopology topo = build_topology(grid);
+  std::vector<int> labels(grid.triangles.size());
+  for (std::size_t t = 0; t < labels.size(); ++t) {
+    const int i = static_cast<int>((t / 2) % 12), j = static_cast<int>((t / 2) / 12);
+    if (j < 2) labels[t] = i < 6 ? 0 : 1;
+    else labels[t] = i < 2 ? 2 : i < 7 ? 3 : i < 10 ? 4 : 5;
+  }
+  const Partition p = connected_pieces(topo, labels);
+  REQUIRE(p.n_regions == 6);
+  ConstraintOptions co;
+  for (int i = 0; i < 12; ++i) co.feature_edges.push_back({2 * 13 + i, 2 * 13 + i + 1});
+  const Constraints cons = find_constraints(grid, topo, co);
+  REQUIRE(cons.explicit_edges == 12);
+  // face corners at vertex v (all if v < 0) with an angle above 160 degrees
+  auto straight_corners = [](const CoarseMesh& cm, int v) {
+    int n = 0;
+    for (int f = 0; f < cm.mesh.n_faces(); ++f) {
+      const auto fv = cm.mesh.face(f);
+      const int m = static_cast<int>(fv.size());
+      for (int k = 0; k < m; ++k) {
+        if (v >= 0 && fv[k] != v) continue;
+        const Vec3 u = (cm.mesh.positions[fv[(k + m - 1) % m]] - cm.mesh.positions[fv[k]]).normalized();
+        const Vec3 w = (cm.mesh.positions[fv[(k + 1) % m]] - cm.mesh.positions[fv[k]]).normalized();
+        n += std::acos(std::clamp(u.dot(w), -1.0, 1.0)) * 180 / std::numbers::pi > 160 ? 1 : 0;
+      }
+    }
+    return n;
+  };
+  auto faces_at = [](const CoarseMesh& cm, int v) {
+    int n = 0;
+    for (int f = 0; f < cm.mesh.n_faces(); ++f)
+      for (int k = 0; k < cm.mesh.face_size(f); ++k) n += cm.mesh.face(f)[k] == v ? 1 : 0;
+    return n;
+  };
+  auto on_curve = [](const Vec3& q) { return std::abs(q.y() - 0.5) < 1e-12; };
+  CoarseMeshOptions off;
+  off.collapse_along_curves = false;
+  const CoarseMesh before = extract_coarse_mesh(grid, topo, p, cons.corner_constrained, off);
+  // P, Q, and the ends of the borders of A and H (in A), of D and G (in B)
+  CHECK(straight_corners(before, -1) == 4);
+  const CoarseMesh after = extract_coarse_mesh(grid, topo, p, cons.corner_constrained);
+  CHECK(after.collapsed_edges == before.collapsed_edges + 1);
+  CHECK(after.mesh.n_vertices() == before.mesh.n_vertices() - 1);
+  CHECK(straight_corners(after, -1) == 2);
+  int merged = -1;
+  for (int v = 0; v < after.mesh.n_vertices(); ++v) {
+    const Vec3& q = after.mesh.positions[v];
+    if (on_curve(q) && (std::abs(q.x() - 6.0 / 12) < 1e-12 || std::abs(q.x() - 7.0 / 12) < 1e-12)) {
+      CHECK(merged < 0);
+      merged = v;
+    }
+  }
+  REQUIRE(merged >= 0);
+  CHECK(faces_at(after, merged) == 4);
+  CHECK(straight_corners(after, merged) == 0);
+  CHECK(after.vertex_tagged[merged] == 1);
+  // the curve stays where it was: its coarse edges' paths still cover y = 0.5 from end to end
+  double along = 0;
+  for (std::size_t e = 0; e < after.edges.size(); ++e) {
+    if (!after.edge_sharp[e] || !on_curve(after.mesh.positions[after.edges[e][0]]) ||
+        !on_curve(after.mesh.positions[after.edges[e][1]]))
+      continue;
+    const auto& path = after.edge_paths[e];
+    for (std::size_t k = 0; k + 1 < path.size(); ++k) {
+      CHECK(on_curve(grid.positions[path[k]]));
+      along += (grid.positions[path[k + 1]] - grid.positions[path[k]]).norm();
+    }
+  }
+  CHECK(along == Approx(1.0));
   const auto t = qptest::poly_topology(after.mesh);
   CHECK(t.manifold);
   CHECK(t.euler() == 1);

@@ -63,9 +63,11 @@ int slivers(const PolyMesh& m, double fill) {
 struct ScanCase {
   const char* file;
   double feature_angle;
+  bool curve_collapses = true; //!< CoarseMeshOptions::collapse_along_curves
   Domain domain(const TriangleMesh& input) const {
     DomainOptions o;
     o.feature_angle_deg = feature_angle;
+    o.coarse.collapse_along_curves = curve_collapses;
     return build_domain(input, o);
   }
 };
@@ -314,7 +316,7 @@ TEST_CASE("patch layout unfolds two swapped vertices of a plane", "[hierarchy]")
 TEST_CASE("patch layout removes the folds the vertex moves leave (holes, springer, anchor)", "[hierarchy][shared]") {
   long long cuts_off = 0, cuts_on = 0; // self-intersecting faces of the three, without and with it
   for (const ScanCase c : {ScanCase{"bunny_original_holes.obj", 0.0}, ScanCase{"springer_chess.obj", 40.0},
-                           ScanCase{"anchor_cad.obj", 40.0}}) {
+                           ScanCase{"anchor_cad.obj", 40.0, false}}) {
     INFO(c.file);
     const TriangleMesh input = load_mesh(qptest::shared_data(c.file).string()).mesh;
     const SurfaceQuery query(input);
@@ -325,7 +327,9 @@ TEST_CASE("patch layout removes the folds the vertex moves leave (holes, springe
     const Hierarchy h_on = build_hierarchy(input, query, domain);
     const SurfaceDistance d_off = measure_surface_distance(input, query, h_off.finest());
     const SurfaceDistance d_on = measure_surface_distance(input, query, h_on.finest());
-    // measured: flipped faces 4 -> 0, 1 -> 0, 1 -> 0; self-intersecting 29 -> 10, 8 -> 11, 24 -> 5
+    // measured: flipped faces 4 -> 0, 1 -> 0, 1 -> 0; self-intersecting 29 -> 10, 2 -> 2, 24 -> 5
+    // (anchor_cad on its domain without the collapses along feature curves: with them its finest
+    // level has no fold to remove)
     INFO("flipped " << d_off.flipped_faces << " -> " << d_on.flipped_faces << ", self-intersecting "
                     << count_self_intersections(h_off.finest()).faces << " -> " << count_self_intersections(h_on.finest()).faces
                     << ", Hausdorff " << d_off.hausdorff << " -> " << d_on.hausdorff);

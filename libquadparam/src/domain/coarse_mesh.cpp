@@ -372,13 +372,16 @@ private:
     };
     // candidate order: shortest relative length first (deterministic)
     std::vector<std::pair<double, int>> cand;
+    // an edge along a feature curve (triangles on both sides) collapses only along the curve
+    auto feature_arc = [&](int e) { return arcs_[e].sharp && !arcs_[e].boundary; };
     for (int e = 0; e < static_cast<int>(arcs_.size()); ++e) {
-      if (arcs_[e].sharp) continue;
+      if (arcs_[e].sharp && !(opt_.collapse_along_curves && feature_arc(e))) continue;
       const double len = (positions_[edges_[e][0]] - positions_[edges_[e][1]]).norm();
       double ref = 0;
       for (int f : edge_faces[e]) ref += face_mean(f);
       ref /= std::max<std::size_t>(edge_faces[e].size(), 1);
-      if (len < std::max(opt_.collapse_ratio, opt_.straight_ratio) * ref) cand.push_back({len / std::max(ref, 1e-300), e});
+      const double ratio = arcs_[e].sharp ? opt_.curve_collapse_ratio : std::max(opt_.collapse_ratio, opt_.straight_ratio);
+      if (len < ratio * ref) cand.push_back({len / std::max(ref, 1e-300), e});
     }
     std::sort(cand.begin(), cand.end());
     std::vector<std::vector<int>> vfaces(positions_.size());
@@ -392,9 +395,27 @@ private:
       int gone = -1;
       double best_s = -2;
       for (int x : {a, b}) {
-        if (tagged_[x]) continue;
-        const double st = straightness(e, x);
-        const bool ok_x = (st >= cos_lim && rel < opt_.collapse_ratio) || (st >= cos_straight && rel < opt_.straight_ratio);
+        double st = -2;
+        if (arcs_[e].sharp) {
+          // x must be an interior point of its curve: its only other constraint edge is a
+          // feature edge, and e continues into that one (not into a region border)
+          int other = -1, n_sharp = 0;
+          for (int e2 : vedges[x])
+            if (e2 != e && edge_alive_[e2] && arcs_[e2].sharp) {
+              ++n_sharp;
+              other = e2;
+            }
+          if (n_sharp != 1 || !feature_arc(other)) continue;
+          const int y = edges_[e][0] == x ? edges_[e][1] : edges_[e][0];
+          const int w = edges_[other][0] == x ? edges_[other][1] : edges_[other][0];
+          st = -(positions_[y] - positions_[x]).normalized().dot((positions_[w] - positions_[x]).normalized());
+        } else {
+          if (tagged_[x]) continue;
+          st = straightness(e, x);
+        }
+        const bool ok_x = arcs_[e].sharp ? st >= cos_lim && rel < opt_.curve_collapse_ratio
+                                         : (st >= cos_lim && rel < opt_.collapse_ratio) ||
+                                               (st >= cos_straight && rel < opt_.straight_ratio);
         if (ok_x && st > best_s) {
           best_s = st;
           gone = x;
@@ -402,11 +423,14 @@ private:
       }
       if (gone < 0) continue;
       const int keep = gone == a ? b : a;
-      // faces on the edge keep >= 3 corners; link condition: common neighbours of a and b are only
-      // the opposite corners of the faces on e
+      // faces on the edge keep >= 3 corners (>= 4 along a curve: a face there that would become
+      // a triangle had a straight angle at one end of e and a sharp one at the other, and its
+      // triangle's three quads folded: on anchor_cad, --feature-angle 40, one flipped face at the
+      // finest level); link condition: common neighbours of a and b are only the opposite corners
+      // of the faces on e
       bool ok = true;
       for (int f : edge_faces[e])
-        if (faces_[f].size() <= 3) ok = false;
+        if (faces_[f].size() <= (arcs_[e].sharp ? 4u : 3u)) ok = false;
       if (!ok) continue;
       std::set<int> na, nb;
       for (int e2 : vedges[a])

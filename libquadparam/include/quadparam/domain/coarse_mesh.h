@@ -27,6 +27,19 @@ struct CoarseMeshOptions {
   //! corner in a face and a degenerate quad in M_H0) collapse up to this longer ratio.
   double straight_ratio = 0.75;
   double straight_angle_deg = 15;
+  //! Collapses along a feature curve (a constraint edge with triangles on both sides, §5): an M_B
+  //! corner inside a curve whose two curve edges continue each other within collinear_angle_deg
+  //! moves into its neighbour on the curve when their edge is shorter than curve_collapse_ratio x
+  //! the mean edge length of its two faces, which keep >= 4 corners; the curve stays where it is.
+  //! Where a region border meets a curve from one side only, its corner there is a straight angle
+  //! in the face across; two such T-junctions a short way apart on opposite sides merge into one
+  //! corner of four faces. Measured at --feature-angle 40 (mean shape number of M_H0 / M_B corners
+  //! with a face angle above 160 degrees / finest level's Hausdorff distance): fandisk 1.281 ->
+  //! 1.199 / 85 -> 37 / 0.00081 -> 0.00068, anchor_cad 1.346 -> 1.227 / 118 -> 59 / 0.00053 ->
+  //! 0.00059, springer_chess 1.194 -> 1.176 / 65 -> 52 / 0.00162 -> 0.00226; no flipped face.
+  //! A ratio of 0.75 (as straight_ratio) or 0.35 (as collapse_ratio) gave anchor_cad 1.237 / 1.243.
+  bool collapse_along_curves = true;
+  double curve_collapse_ratio = 0.5; //!< see collapse_along_curves
   //! A corner joining two constraint edges becomes a sharp vertex when the curve turns by more
   //! than this (degrees); corners on 1 or >= 3 constraint edges always are.
   double sharp_turn_deg = 60;
