@@ -2,6 +2,7 @@
 // determinism at 1 and 2 threads, constraints (a box with feature curves: no degenerate quads).
 #include "poly_checks.h"
 #include "quadparam/domain/build_domain.h"
+#include "quadparam/mesh/refine.h"
 #include "quadparam/mesh/surface_query.h"
 #include "quadparam/metrics/quad_quality.h"
 #include "test_common.h"
@@ -348,4 +349,30 @@ TEST_CASE("a polygon soup is refused before the stages spend quadratic time on i
     CHECK(d.base.is_all_quads());
   } catch (const ProcessingError&) {
   }
+}
+
+TEST_CASE("a low-polygon input keeps the domain of its split copy, a fine one its own", "[domain]") {
+  // a 192-triangle torus: its own regions are a handful of triangles each (cut across the shape);
+  // the copy split three times (12288 triangles) gives the domain that is kept
+  const TriangleMesh torus = qptest::make_torus(12, 8);
+  const SurfaceQuery surface(torus);
+  RefinedMesh split = refine_mesh(torus);
+  REQUIRE(split.steps == 3);
+  const ChosenDomain chosen = build_domain_or_refined(torus, surface, split);
+  CHECK(chosen.refined_used);
+  REQUIRE(chosen.refined_surface.has_value());
+  CHECK(chosen.refined.steps == 3);
+  REQUIRE(chosen.refined.mesh.n_triangles() == 192 * 64);
+  check_valid(chosen.refined.mesh, chosen.domain);
+  const Domain direct = build_domain(split.mesh);
+  CHECK(chosen.domain.base.positions == direct.base.positions);
+  CHECK(chosen.domain.triangle_region == direct.triangle_region);
+  CHECK(prefer_refined_domain(build_domain(torus), direct));
+  // no copy (steps 0): the input's own domain
+  const TriangleMesh cube = qptest::make_cube_grid(4);
+  const ChosenDomain own = build_domain_or_refined(cube, SurfaceQuery(cube), RefinedMesh{});
+  CHECK_FALSE(own.refined_used);
+  CHECK_FALSE(own.refined_surface.has_value());
+  CHECK(own.domain.base.positions == build_domain(cube).base.positions);
+  CHECK(own.domain.coarse.n_faces() == 6);
 }

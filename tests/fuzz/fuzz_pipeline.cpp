@@ -1,8 +1,8 @@
 // libFuzzer target: the whole pipeline on tiny meshes, through the library functions `quadparam
 // convert` calls, in its order: load + validate (as an OBJ written from the bytes) -> topology ->
-// surface queries -> domain (build_domain) on the input and on its split copy (refine_mesh: every
-// input here is a low-polygon one; split to 128 triangles, not the CLI's 4096, which keeps an
-// execution far inside libFuzzer's timeout), the one prefer_refined_domain() picks -> hierarchy
+// surface queries -> domain on the input and on its split copy (refine_mesh: every input here is
+// a low-polygon one; split to 128 triangles, not the CLI's 4096, which keeps an execution far
+// inside libFuzzer's timeout), the one build_domain_or_refined() keeps -> hierarchy
 // (build_hierarchy) on its mesh, checking the invariants of every result (indices in range,
 // finite positions, all-quad base, 4x faces per level).
 //
@@ -24,8 +24,8 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
-#include <optional>
 #include <sstream>
+#include <utility>
 
 namespace {
 
@@ -97,20 +97,17 @@ void run_pipeline(const std::string& path, std::uint64_t seed) {
   if (refined.mesh.triangles.size() != loaded.mesh.triangles.size() << (2 * refined.steps))
     qpfuzz::finding("refine", "triangle count");
 
-  // Domain (§3-§4.1), as `quadparam convert` runs it with default options: on both meshes.
+  // Domain (§3-§4.1), as `quadparam convert` runs it with default options: on both meshes, the
+  // one build_domain_or_refined() keeps.
   quadparam::DomainOptions dopt;
   dopt.seed = seed;
-  const quadparam::Domain own = quadparam::build_domain(loaded.mesh, dopt);
-  check_domain(loaded.mesh, own);
-  std::optional<quadparam::Domain> split;
-  if (refined.steps > 0) {
-    split = quadparam::build_domain(refined.mesh, dopt);
-    check_domain(refined.mesh, *split);
-  }
-  const bool use_refined = split && quadparam::prefer_refined_domain(own, *split);
-  const quadparam::TriangleMesh& mesh = use_refined ? refined.mesh : loaded.mesh;
-  const quadparam::SurfaceQuery surface(mesh);
-  const quadparam::Domain& domain = use_refined ? *split : own;
+  const quadparam::SurfaceQuery own_surface(loaded.mesh);
+  const quadparam::ChosenDomain chosen = quadparam::build_domain_or_refined(loaded.mesh, own_surface, std::move(refined), dopt);
+  if (chosen.refined_used != chosen.refined_surface.has_value()) qpfuzz::finding("domain", "refined surface");
+  const quadparam::TriangleMesh& mesh = chosen.refined_used ? chosen.refined.mesh : loaded.mesh;
+  const quadparam::SurfaceQuery& surface = chosen.refined_used ? *chosen.refined_surface : own_surface;
+  const quadparam::Domain& domain = chosen.domain;
+  check_domain(mesh, domain);
 
   // Hierarchy (§4.2-§4.3), three levels.
   quadparam::HierarchyOptions hopt;

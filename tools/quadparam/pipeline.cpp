@@ -34,10 +34,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <exception>
 #include <filesystem>
 #include <fstream>
-#include <optional>
 #include <thread>
 
 namespace fs = std::filesystem;
@@ -247,40 +245,22 @@ int run_pipeline(const RunSettings& s) {
     domain_options.seed = s.seed;
     domain_options.log = progress_log(progress);
     SurfaceQuery surface(mesh); // one scene per input: domain, hierarchy, metrics, bake
-    // A low-polygon input: the domain on both meshes; where one of them cannot be built
-    // (ProcessingError), the other is kept.
-    std::optional<Domain> own;
-    std::exception_ptr own_error;
-    try {
-      own = build_domain(mesh, surface, domain_options);
-    } catch (const ProcessingError&) {
-      if (refined.steps == 0) throw;
-      own_error = std::current_exception();
-    }
-    if (refined.steps > 0) {
-      // every later stage works on the mesh whose domain is kept (regions.ply included)
-      DomainOptions refined_options = domain_options;
-      refined_options.feature_edges = refined.edges;
-      SurfaceQuery refined_surface(refined.mesh);
-      std::optional<Domain> refined_domain;
-      try {
-        refined_domain = build_domain(refined.mesh, refined_surface, refined_options);
-      } catch (const ProcessingError&) {
-        if (!own) std::rethrow_exception(own_error);
-      }
-      const bool use_refined = refined_domain && (!own || prefer_refined_domain(*own, *refined_domain));
-      report["input"]["refined"] = {{"steps", refined.steps},
-                                    {"triangles", refined.mesh.n_triangles()},
-                                    {"used", use_refined}};
-      if (use_refined) {
-        mesh = std::move(refined.mesh);
-        surface = std::move(refined_surface);
-        own = std::move(refined_domain);
+    // A low-polygon input: the domain on both meshes, the split copy's unless it is degenerate;
+    // every later stage works on the mesh whose domain is kept (regions.ply included).
+    ChosenDomain chosen = build_domain_or_refined(mesh, surface, std::move(refined), domain_options);
+    if (chosen.refined.steps > 0) {
+      report["input"]["refined"] = {{"steps", chosen.refined.steps},
+                                    {"triangles", chosen.refined.mesh.n_triangles()},
+                                    {"used", chosen.refined_used}};
+      if (chosen.refined_used) {
+        mesh = std::move(chosen.refined.mesh);
+        surface = std::move(*chosen.refined_surface);
         input_topology = build_topology(mesh);
       }
-      refined = RefinedMesh{};
+      chosen.refined = RefinedMesh{};
+      chosen.refined_surface.reset();
     }
-    const Domain domain = std::move(*own);
+    const Domain domain = std::move(chosen.domain);
     timings["domain"] = t_domain.seconds();
     write_obj(out.stage("coarse.obj").string(), domain.coarse, "quadparam coarse mesh M_B", origin);
     write_obj(out.stage("domain.obj").string(), domain.base, "quadparam quad domain M_H0", origin);

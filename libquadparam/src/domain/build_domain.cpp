@@ -9,8 +9,11 @@
 #include "quadparam/metrics/quad_quality.h"
 
 #include <chrono>
+#include <exception>
 #include <cmath>
+#include <optional>
 #include <string>
+#include <utility>
 
 namespace quadparam {
 
@@ -208,6 +211,38 @@ bool prefer_refined_domain(const Domain& own, const Domain& refined) {
   const double worst = measure_quad_quality(own.base).shape_max;
   const double refined_worst = measure_quad_quality(refined.base).shape_max;
   return refined_worst <= std::max(worst, kDegenerateShapeNumber);
+}
+
+ChosenDomain build_domain_or_refined(const TriangleMesh& mesh, const SurfaceQuery& surface, RefinedMesh refined,
+                                     const DomainOptions& options) {
+  std::optional<Domain> own;
+  std::exception_ptr own_error;
+  try {
+    own = build_domain(mesh, surface, options);
+  } catch (const ProcessingError&) {
+    if (refined.steps == 0) throw;
+    own_error = std::current_exception();
+  }
+  ChosenDomain out;
+  if (refined.steps > 0) {
+    DomainOptions refined_options = options;
+    refined_options.feature_edges = refined.edges;
+    std::optional<SurfaceQuery> refined_surface(std::in_place, refined.mesh);
+    std::optional<Domain> split;
+    try {
+      split = build_domain(refined.mesh, *refined_surface, refined_options);
+    } catch (const ProcessingError&) {
+      if (!own) std::rethrow_exception(own_error);
+    }
+    out.refined_used = split && (!own || prefer_refined_domain(*own, *split));
+    if (out.refined_used) {
+      own = std::move(split);
+      out.refined_surface = std::move(refined_surface);
+    }
+  }
+  out.domain = std::move(*own);
+  out.refined = std::move(refined);
+  return out;
 }
 
 } // namespace quadparam

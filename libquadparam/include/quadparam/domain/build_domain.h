@@ -8,6 +8,7 @@
 #include "quadparam/domain/coarse_mesh.h"
 #include "quadparam/domain/domain.h"
 #include "quadparam/domain/quadrangulation.h"
+#include "quadparam/mesh/refine.h"
 #include "quadparam/mesh/surface_query.h"
 #include "quadparam/segment/cleanup.h"
 #include "quadparam/segment/constraints.h"
@@ -18,6 +19,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 namespace quadparam {
@@ -81,5 +83,23 @@ inline constexpr double kDegenerateShapeNumber = 8;
 //! where its worst quad is somewhat worse; pipe.obj's needle triangles (1 x 0.027) give the copy
 //! slivers, a quad of shape number 34 (its own worst: 4.5).
 bool prefer_refined_domain(const Domain& own, const Domain& refined);
+
+//! The domain of a low-polygon input and of its split copy, the one prefer_refined_domain() keeps.
+struct ChosenDomain {
+  Domain domain;        //!< the kept domain
+  bool refined_used = false; //!< domain was built on the split copy (the mesh every later stage uses)
+  //! the split copy (steps 0: none was made); its mesh and edges are the kept mesh's when refined_used
+  RefinedMesh refined;
+  std::optional<SurfaceQuery> refined_surface; //!< the copy's queries, when refined_used
+};
+
+//! Builds the domain of mesh and, where refined.steps > 0, of its split copy refined (made by
+//! refine_mesh() from mesh and options.feature_edges, whose split edges are the copy's
+//! constraints), and keeps the copy's unless prefer_refined_domain() says otherwise. Where one of
+//! the two cannot be built (ProcessingError), the other is kept.
+//! \pre surface was built over mesh
+//! 	hrow ProcessingError if neither can be built (the error of mesh's own)
+ChosenDomain build_domain_or_refined(const TriangleMesh& mesh, const SurfaceQuery& surface, RefinedMesh refined,
+                                     const DomainOptions& options = {});
 
 } // namespace quadparam
