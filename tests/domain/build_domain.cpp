@@ -70,10 +70,20 @@ TEST_CASE("open cylinder: eight wedges, all regular, boundary curves", "[domain]
   CHECK(d.coarse.n_faces() == 8);
   CHECK(d.coarse.n_vertices() == 16);
   CHECK(d.coarse.sharp_edges.size() == 16);
-  CHECK(d.base.n_faces() == 32);
-  CHECK(d.base.n_vertices() == 48);
+  // each wedge (0.39 wide, 1 high) is split in three along its one chord round the cylinder:
+  // 8 x 3 quads, then the Catmull-Clark step
+  CHECK(d.stats.subdivided_chords == 1);
+  CHECK(d.base.n_faces() == 96);
+  CHECK(d.base.n_vertices() == 112);
   CHECK(d.base.sharp_edges.size() == 32);
   CHECK(d.base_curves.size() == 32);
+  DomainOptions whole;
+  whole.chords.min_ratio = 0;
+  const Domain w = build_domain(cyl, whole);
+  CHECK(w.stats.subdivided_chords == 0);
+  CHECK(w.base.n_faces() == 32);
+  CHECK(w.base.n_vertices() == 48);
+  CHECK(measure_quad_quality(d.base).shape_mean < measure_quad_quality(w.base).shape_mean);
   const QuadQuality q = measure_quad_quality(d.base);
   CHECK(q.irregular_vertices == 0);
   CHECK(q.regular_fraction == 1.0);

@@ -580,11 +580,12 @@ TEST_CASE("crease borders: pipe's rims stay sharp", "[hierarchy][shared]") {
   const Domain domain = build_domain(input);
   DomainOptions off;
   off.coarse.crease_border_deg = 0;
+  off.chords.min_ratio = 0; // the split wall quads alone take the finest level closer to the rims
   const Hierarchy h = build_hierarchy(input, query, domain);
   const Hierarchy h_round = build_hierarchy(input, query, build_domain(input, off));
   const SurfaceDistance d = measure_surface_distance(input, query, h.finest());
   const SurfaceDistance d_round = measure_surface_distance(input, query, h_round.finest());
-  // measured: Hausdorff distance 0.01606 -> 0.00073, RMS 0.00074 -> 0.00010, volume ratio 0.99739 -> 0.99979
+  // measured: Hausdorff distance 0.01606 -> 0.00066, RMS 0.00074 -> 0.000075, volume ratio 0.99739 -> 0.99986
   CHECK(domain.stats.crease_borders > 0);
   CHECK(d.hausdorff <= 0.0025);
   CHECK(d.rms <= 0.0005);

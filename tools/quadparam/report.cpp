@@ -30,7 +30,8 @@ json domain_block(const quadparam::Domain& domain) {
                  {"collapsed_edges", st.collapsed_edges},
                  {"crease_borders", st.crease_borders},
                  {"retracted_curve_edges", st.retracted_curve_edges},
-                 {"triangles_after_quadrangulation", st.triangles_after_quadrangulation}};
+                 {"triangles_after_quadrangulation", st.triangles_after_quadrangulation},
+                 {"subdivided_chords", st.subdivided_chords}};
   return j;
 }
 

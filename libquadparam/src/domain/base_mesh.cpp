@@ -7,6 +7,7 @@
 #include "quadparam/domain/base_mesh.h"
 
 #include "internal/edge_key.h"
+#include "internal/input_path.h"
 #include "internal/subdivision.h"
 #include "internal/triangle_geometry.h"
 
@@ -126,7 +127,7 @@ double oriented_quad_shape(const Vec3* p, const Vec3& n) {
 // (options.shape_passes): face points and edge points move where the shape numbers of their faces
 // drop, edge points on region borders along the border.
 void repair_and_even_out(PolyMesh& m, const std::vector<std::array<int, 2>>& origin, const CoarseMesh& coarse,
-              const std::vector<int>& face_coarse_face, const RegionProjector& projector,
+              const std::vector<std::uint8_t>& quad_tagged, const std::vector<int>& face_coarse_face, const RegionProjector& projector,
               const std::vector<Vec3>& subdivided, const std::vector<Vec3>& exact,
               const std::vector<const std::vector<int>*>& border_path, const TriangleMesh& mesh,
               const BaseMeshOptions& options) {
@@ -170,7 +171,7 @@ void repair_and_even_out(PolyMesh& m, const std::vector<std::array<int, 2>>& ori
   for (const auto& e : m.sharp_edges) fixed[e[0]] = fixed[e[1]] = 1;
   for (int v : m.sharp_vertices) fixed[v] = 1;
   for (int v = 0; v < nv; ++v)
-    if (origin[v][0] == 2 && (options.exact_corners || coarse.vertex_tagged[origin[v][1]])) fixed[v] = 1;
+    if (origin[v][0] == 2 && (options.exact_corners || quad_tagged[origin[v][1]])) fixed[v] = 1;
   auto shape = [&](int f, int v, const Vec3& p) {
     const auto fv = m.face(f);
     Vec3 q[4];
@@ -334,8 +335,40 @@ BaseMesh build_base_mesh(const TriangleMesh& mesh, const SurfaceQuery& surface, 
   const internal::CatmullClarkStep step(quads.mesh);
   out.mesh = step.refined();
   PolyMesh& m = out.mesh;
-  std::map<std::uint64_t, int> arc_of;
-  for (int e = 0; e < static_cast<int>(coarse.edges.size()); ++e) arc_of[edge_key(coarse.edges[e][0], coarse.edges[e][1])] = e;
+  // the quadrangulation's vertices: those of M_B, then any that subdivide_chords() put on an edge of
+  // M_B (tagged where that edge is a constraint) or inside a face; its edges along M_B's edges,
+  // each a span of arc-length fractions of the M_B edge's input path (the whole path unless split)
+  const int n_coarse = coarse.mesh.n_vertices();
+  std::vector<std::uint8_t> quad_tagged(quads.mesh.n_vertices(), 0);
+  std::vector<std::vector<std::pair<double, int>>> chain(coarse.edges.size()); // (fraction, vertex)
+  for (int v = 0; v < quads.mesh.n_vertices(); ++v) {
+    if (v < n_coarse) {
+      quad_tagged[v] = coarse.vertex_tagged[v];
+      continue;
+    }
+    const int e = quads.vertex_coarse_edge.empty() ? -1 : quads.vertex_coarse_edge[v];
+    if (e < 0) continue;
+    quad_tagged[v] = coarse.edge_sharp[e];
+    chain[e].push_back({quads.vertex_edge_t[v], v});
+  }
+  struct Span {
+    int edge;
+    double t0, t1; // fractions of the span's ends (t0 < t1)
+    int q0, q1;    // their vertices of the quadrangulation
+  };
+  std::map<std::uint64_t, Span> arc_of;
+  std::vector<std::vector<Span>> spans(coarse.edges.size());
+  for (int e = 0; e < static_cast<int>(coarse.edges.size()); ++e) {
+    auto& c = chain[e];
+    std::sort(c.begin(), c.end());
+    c.insert(c.begin(), {0.0, coarse.edges[e][0]});
+    c.push_back({1.0, coarse.edges[e][1]});
+    for (std::size_t k = 0; k + 1 < c.size(); ++k) {
+      const Span sp{e, c[k].first, c[k + 1].first, c[k].second, c[k + 1].second};
+      arc_of[edge_key(sp.q0, sp.q1)] = sp;
+      spans[e].push_back(sp);
+    }
+  }
   const auto& origin = step.vertex_origin();
   const auto& cedges = step.coarse_edges();
   // which refined vertex is the child of each coarse vertex / coarse edge
@@ -353,7 +386,7 @@ BaseMesh build_base_mesh(const TriangleMesh& mesh, const SurfaceQuery& surface, 
     const int kind = origin[v][0], idx = origin[v][1];
     if (kind == 2) {
       exact[v] = quads.mesh.positions[idx];
-      if (options.exact_corners || coarse.vertex_tagged[idx]) m.positions[v] = exact[v];
+      if (options.exact_corners || quad_tagged[idx]) m.positions[v] = exact[v];
       else project[v] = 1;
     } else if (kind == 1) {
       const auto it = arc_of.find(edge_key(cedges[idx][0], cedges[idx][1]));
@@ -362,24 +395,10 @@ BaseMesh build_base_mesh(const TriangleMesh& mesh, const SurfaceQuery& surface, 
         project[v] = 1;
         continue;
       }
-      const auto& path = coarse.edge_paths[it->second];
-      double total = 0;
-      for (std::size_t k = 0; k + 1 < path.size(); ++k)
-        total += (mesh.positions[path[k + 1]] - mesh.positions[path[k]]).norm();
-      double acc = 0;
-      Vec3 mid = mesh.positions[path.front()];
-      for (std::size_t k = 0; k + 1 < path.size(); ++k) {
-        const double len = (mesh.positions[path[k + 1]] - mesh.positions[path[k]]).norm();
-        if (acc + len >= 0.5 * total) {
-          const double t = len > 0 ? (0.5 * total - acc) / len : 0.0;
-          mid = (1 - t) * mesh.positions[path[k]] + t * mesh.positions[path[k + 1]];
-          break;
-        }
-        acc += len;
-      }
-      exact[v] = mid;
-      if (!options.exact_corners && !coarse.edge_sharp[it->second]) project[v] = 1;
-      else m.positions[v] = mid;
+      const Span& sp = it->second;
+      exact[v] = internal::path_point(mesh, coarse.edge_paths[sp.edge], 0.5 * (sp.t0 + sp.t1));
+      if (!options.exact_corners && !coarse.edge_sharp[sp.edge]) project[v] = 1;
+      else m.positions[v] = exact[v];
     } else {
       const auto qv = quads.mesh.face(idx);
       exact[v] = Vec3::Zero();
@@ -420,7 +439,7 @@ BaseMesh build_base_mesh(const TriangleMesh& mesh, const SurfaceQuery& surface, 
     for (int v : m.sharp_vertices) fixed[v] = 1;
     for (int v = 0; v < nv; ++v) {
       const int kind = origin[v][0], idx = origin[v][1];
-      if (kind == 2 && coarse.vertex_tagged[idx]) fixed[v] = 1;
+      if (kind == 2 && quad_tagged[idx]) fixed[v] = 1;
       std::sort(nbr[v].begin(), nbr[v].end());
       nbr[v].erase(std::unique(nbr[v].begin(), nbr[v].end()), nbr[v].end());
     }
@@ -446,54 +465,57 @@ BaseMesh build_base_mesh(const TriangleMesh& mesh, const SurfaceQuery& surface, 
     for (int v = 0; v < m.n_vertices(); ++v)
       if (origin[v][0] == 1) {
         const auto it = arc_of.find(edge_key(cedges[origin[v][1]][0], cedges[origin[v][1]][1]));
-        if (it != arc_of.end()) border_path[v] = &coarse.edge_paths[it->second];
+        if (it != arc_of.end()) border_path[v] = &coarse.edge_paths[it->second.edge];
       }
-    repair_and_even_out(m, origin, coarse, out.face_coarse_face, projector, subdivided, exact, border_path, mesh, options);
+    repair_and_even_out(m, origin, coarse, quad_tagged, out.face_coarse_face, projector, subdivided, exact, border_path, mesh, options);
   }
   std::map<std::uint64_t, int> cedge_index;
   for (int k = 0; k < static_cast<int>(cedges.size()); ++k) cedge_index[edge_key(cedges[k][0], cedges[k][1])] = k;
-  // constraint curves: every sharp coarse edge splits into two sharp M_H0 edges at its middle
+  // constraint curves: every sharp edge of the quadrangulation (a span of a sharp M_B edge, the
+  // whole edge unless subdivide_chords() split it) splits into two sharp M_H0 edges at its middle
   for (int e = 0; e < static_cast<int>(coarse.edges.size()); ++e) {
     if (!coarse.edge_sharp[e]) continue;
     const auto& path = coarse.edge_paths[e];
-    const auto cit = cedge_index.find(edge_key(coarse.edges[e][0], coarse.edges[e][1]));
-    if (cit == cedge_index.end()) continue;
-    const int ce = cit->second;
-    const int vm = edge_child[ce];
-    const int v0 = vertex_child[coarse.edges[e][0]], v1 = vertex_child[coarse.edges[e][1]];
-    double total = 0;
-    for (std::size_t k = 0; k + 1 < path.size(); ++k)
-      total += (mesh.positions[path[k + 1]] - mesh.positions[path[k]]).norm();
-    ConstraintCurve first, second;
-    first.ends = {v0, vm};
-    second.ends = {vm, v1};
-    double acc = 0;
-    bool in_second = false;
-    first.points.push_back(mesh.positions[path.front()]);
-    for (std::size_t k = 0; k + 1 < path.size(); ++k) {
-      const double len = (mesh.positions[path[k + 1]] - mesh.positions[path[k]]).norm();
-      if (!in_second && acc + len >= 0.5 * total) {
+    const double total = internal::path_length(mesh, path);
+    for (const Span& sp : spans[e]) {
+      const auto cit = cedge_index.find(edge_key(sp.q0, sp.q1));
+      if (cit == cedge_index.end()) continue;
+      const int vm = edge_child[cit->second];
+      const int v0 = vertex_child[sp.q0], v1 = vertex_child[sp.q1];
+      const double lo = sp.t0 * total, hi = sp.t1 * total, mid = 0.5 * (sp.t0 + sp.t1) * total;
+      ConstraintCurve first, second;
+      first.ends = {v0, vm};
+      second.ends = {vm, v1};
+      double acc = 0;
+      bool in_second = false;
+      first.points.push_back(sp.t0 == 0 ? mesh.positions[path.front()] : internal::path_point(mesh, path, sp.t0));
+      for (std::size_t k = 0; k + 1 < path.size(); ++k) {
+        const double s = acc + (mesh.positions[path[k + 1]] - mesh.positions[path[k]]).norm();
+        if (!in_second && s >= mid) {
+          first.points.push_back(m.positions[vm]);
+          second.points.push_back(m.positions[vm]);
+          in_second = true;
+        }
+        acc = s;
+        if (s <= lo) continue;
+        if (s >= hi) break;
+        (in_second ? second : first).points.push_back(mesh.positions[path[k + 1]]);
+      }
+      if (!in_second) {
         first.points.push_back(m.positions[vm]);
         second.points.push_back(m.positions[vm]);
-        in_second = true;
       }
-      acc += len;
-      (in_second ? second : first).points.push_back(mesh.positions[path[k + 1]]);
+      second.points.push_back(sp.t1 == 1 ? mesh.positions[path.back()] : internal::path_point(mesh, path, sp.t1));
+      // drop a duplicated point where the middle fell on a path vertex
+      for (ConstraintCurve* c : {&first, &second}) {
+        auto& p = c->points;
+        p.erase(std::unique(p.begin(), p.end(), [](const Vec3& x, const Vec3& y) { return (x - y).squaredNorm() == 0; }),
+                p.end());
+        if (p.size() < 2) p = {m.positions[c->ends[0]], m.positions[c->ends[1]]};
+      }
+      out.curves.push_back(std::move(first));
+      out.curves.push_back(std::move(second));
     }
-    if (!in_second) {
-      first.points.push_back(m.positions[vm]);
-      second.points.push_back(m.positions[vm]);
-      second.points.push_back(mesh.positions[path.back()]);
-    }
-    // drop a duplicated point where the middle fell on a path vertex
-    for (ConstraintCurve* c : {&first, &second}) {
-      auto& p = c->points;
-      p.erase(std::unique(p.begin(), p.end(), [](const Vec3& a, const Vec3& b) { return (a - b).squaredNorm() == 0; }),
-              p.end());
-      if (p.size() < 2) p = {m.positions[c->ends[0]], m.positions[c->ends[1]]};
-    }
-    out.curves.push_back(std::move(first));
-    out.curves.push_back(std::move(second));
   }
   // input triangles -> nearest M_H0 face of their region
   std::vector<std::vector<int>> region_faces(coarse.mesh.n_faces());

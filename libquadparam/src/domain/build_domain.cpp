@@ -189,7 +189,9 @@ Domain build_domain(const TriangleMesh& input, const SurfaceQuery& surface, cons
   st.triangles_after_quadrangulation = quads.triangles;
   st.irregular_after_quadrangulation = quads.irregular_vertices;
   const TriangleMesh& full = input;
-  BaseMesh base = build_base_mesh(full, surface, coarse, quads, triangle_region, opt.base);
+  const Quadrangulation split = subdivide_chords(full, coarse, quads, opt.chords);
+  st.subdivided_chords = split.subdivided_chords;
+  BaseMesh base = build_base_mesh(full, surface, coarse, split, triangle_region, opt.base);
   st.base_quads = base.mesh.n_faces();
   st.seconds_base = seconds_since(t0);
   st.seconds_total = seconds_since(t_start);

@@ -3,6 +3,7 @@
 set(QP_DOMAIN_SOURCES
   src/domain/coarse_mesh.cpp
   src/domain/quadrangulation.cpp
+  src/domain/chord_subdivision.cpp
   src/domain/base_mesh.cpp
   src/domain/decimation.cpp
   src/domain/build_domain.cpp
@@ -11,6 +12,7 @@ set(QP_DOMAIN_HEADERS
   include/quadparam/domain/domain.h
   include/quadparam/domain/coarse_mesh.h
   include/quadparam/domain/quadrangulation.h
+  include/quadparam/domain/chord_subdivision.h
   include/quadparam/domain/base_mesh.h
   include/quadparam/domain/decimation.h
   include/quadparam/domain/build_domain.h

@@ -5,6 +5,7 @@
 //! and the all-quad base domain M_H0.
 
 #include "quadparam/domain/base_mesh.h"
+#include "quadparam/domain/chord_subdivision.h"
 #include "quadparam/domain/coarse_mesh.h"
 #include "quadparam/domain/domain.h"
 #include "quadparam/domain/quadrangulation.h"
@@ -33,6 +34,7 @@ struct DomainOptions {
   CleanupOptions cleanup;           //!< §3.3 (its shape/sampling/spatial members are replaced by the above)
   CoarseMeshOptions coarse;         //!< §3.4
   QuadrangulationOptions quadrangulation; //!< §4.1
+  ChordSubdivisionOptions chords;   //!< elongated quads of the quadrangulation split along their chords
   BaseMeshOptions base;             //!< §4.1 subdivision step and placement
   //! --target-patches: aim for about this many coarse faces; 0 = automatic (Alg. 2's N0, §3.2).
   int target_patches = 0;

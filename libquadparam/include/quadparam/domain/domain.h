@@ -19,6 +19,7 @@ struct DomainStats {
   int crease_borders = 0;      //!< region borders on input creases made constraint edges (§5)
   int retracted_curve_edges = 0; //!< constraint edges dropped from curves ending between two regions (§5)
   int triangles_after_quadrangulation = 0; //!< triangles left by odd-sided faces (§4.1)
+  int subdivided_chords = 0;    //!< chords of elongated quads split before the subdivision step
   // Added by the domain stage (additive):
   int input_faces = 0;          //!< triangles of the input
   int extraction_faces = 0;     //!< triangles stages 1-6 ran on (< input_faces when decimated, §6)

@@ -38,6 +38,13 @@ struct Quadrangulation {
   int other = 0;                //!< faces left unsplit (every diagonal already an edge; rare)
   int diagonals = 0;            //!< diagonals inserted
   int irregular_vertices = 0;   //!< vertices of the result with irregular valence
+  //! Empty, or (after subdivide_chords(), domain/chord_subdivision.h) one entry per vertex of mesh:
+  //! the edge of the coarse mesh (CoarseMesh::edges) the vertex lies on inside, -1 for the coarse
+  //! mesh's own vertices and for vertices inside its faces
+  std::vector<int> vertex_coarse_edge;
+  //! with vertex_coarse_edge: the vertex's arc-length fraction along that edge's input path
+  std::vector<double> vertex_edge_t;
+  int subdivided_chords = 0;    //!< chords split by subdivide_chords()
 };
 
 //! Splits every face greedily: repeatedly cut off the admissible quad (4 consecutive corners) of
