@@ -2,6 +2,7 @@
 // determinism at 1 and 2 threads, constraints (a box with feature curves: no degenerate quads).
 #include "poly_checks.h"
 #include "quadparam/domain/build_domain.h"
+#include "quadparam/mesh/load.h"
 #include "quadparam/mesh/refine.h"
 #include "quadparam/mesh/surface_query.h"
 #include "quadparam/metrics/quad_quality.h"
@@ -10,6 +11,9 @@
 #include <catch2/catch.hpp>
 #include <tbb/global_control.h>
 
+#include <algorithm>
+#include <array>
+#include <map>
 #include <random>
 #include <string>
 
@@ -385,4 +389,40 @@ TEST_CASE("a low-polygon input keeps the domain of its split copy, a fine one it
   CHECK_FALSE(own.refined_surface.has_value());
   CHECK(own.domain.base.positions == build_domain(cube).base.positions);
   CHECK(own.domain.coarse.n_faces() == 6);
+}
+
+TEST_CASE("slivers of a million-face scan merge away: no degenerate face in M_B or M_H0", "[domain][shared]") {
+  // igea_large split once at its edge midpoints (1.07M faces, children in the order the domain
+  // benchmark makes them): four slivers of the forced splits (4 to 234 triangles) went into one
+  // neighbour whose normals then spread beyond 90 degrees, so all four stayed, and the 4-triangle
+  // one became a degenerate triangle of M_B: mean shape number 137.6, a quad of 250,021. Now the
+  // largest sliver stays and the others merge: 1.123, at most 1.72.
+  LoadOptions lo;
+  lo.load_textures = false;
+  TriangleMesh mesh = load_mesh(qptest::shared_data("igea_large.ply").string(), lo).mesh;
+  std::map<std::pair<int, int>, int> mid;
+  auto midpoint = [&](int a, int b) {
+    const auto k = std::minmax(a, b);
+    const auto it = mid.find(k);
+    if (it != mid.end()) return it->second;
+    mesh.positions.push_back(0.5 * (mesh.positions[a] + mesh.positions[b]));
+    return mid[k] = static_cast<int>(mesh.positions.size()) - 1;
+  };
+  std::vector<std::array<int, 3>> tris;
+  for (const auto& t : mesh.triangles) {
+    const int ab = midpoint(t[0], t[1]), bc = midpoint(t[1], t[2]), ca = midpoint(t[2], t[0]);
+    tris.push_back({t[0], ab, ca});
+    tris.push_back({ab, t[1], bc});
+    tris.push_back({ca, bc, t[2]});
+    tris.push_back({ab, bc, ca});
+  }
+  mesh.triangles.swap(tris);
+  mesh.colors.clear();
+  mesh.normals.clear();
+  const Domain d = build_domain(mesh);
+  const QuadQuality q = measure_quad_quality(d.base);
+  CHECK(q.shape_max < 4);
+  CHECK(q.shape_mean <= 1.25);
+  const std::vector<int> sizes = region_sizes(Partition{d.triangle_region, d.coarse.n_faces()});
+  CHECK(*std::min_element(sizes.begin(), sizes.end()) >= 100);
 }

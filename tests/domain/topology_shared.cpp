@@ -54,9 +54,12 @@ TEST_CASE("domain topology matches the input on every shared model", "[shared][d
   }
 }
 
-// The issue's size and quality targets. Not yet met on every scan (armadillo and gargoyle give more
-// than 300 coarse faces, pipe and eight a mean shape number above 1.25): the test runs and prints
-// every miss, but is tagged !mayfail so that the targets do not hide the invariants above.
+// The issue's size and quality targets with build_domain's defaults, on each input's own triangles.
+// Two misses (mean shape number): eight.obj's 634 triangles (1.282; `quadparam convert` builds its
+// domain on the split copy: 1.122) and fandisk without --feature-angle (1.926, one corner of M_B
+// in two faces at a crease; 1.199 with --feature-angle 40, as the README asks of CAD models): the
+// test runs and prints every miss, but is tagged !mayfail so that the targets do not hide the
+// invariants above.
 TEST_CASE("quality targets: domain size and quality on the shared scans", "[shared][domain][quality][!mayfail]") {
   for (const auto& file : shared_meshes()) {
     const std::string name = file.filename().string();

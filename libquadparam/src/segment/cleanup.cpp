@@ -374,15 +374,18 @@ CleanupResult cleanup_regions(const TriangleMesh& mesh, const MeshTopology& topo
   }
   // The forced splits can leave slivers of a few triangles (at a hole's rim, say), whose coarse
   // faces crowd every level's vertices into a point: they merge into their neighbour across the
-  // longest border whatever its normal, when every region then stays a disk.
-  // A merge that makes a region fold (normals beyond fold_angle_deg of its mean, see above) when
-  // none of its parts did would undo a fold split: those slivers stay, and the rest merge again.
+  // longest border whatever its normal; those that went into a region that is then no disk stay,
+  // and the rest merge again. A merge that makes a region fold (normals beyond fold_angle_deg of
+  // its mean, see above) when none of its parts did would undo a fold split: the largest sliver
+  // that went into it stays, and the rest merge again (keeping them all, as before, left a region
+  // of 4 triangles on igea_large split once, 1.07M faces, and its M_B face a degenerate triangle:
+  // M_H0's mean shape number 137.6, a quad of 250,021; now 1.123 and 1.72).
   if (options.sliver_fraction > 0) {
     const int sliver = std::max(2, static_cast<int>(options.sliver_fraction * min_faces));
     const std::vector<int> sizes = region_sizes(partition);
     const std::vector<double> widest = widest_normal_angles(partition, normals);
     std::vector<std::uint8_t> keep(partition.n_regions, 0);
-    for (int pass = 0; pass < 8; ++pass) {
+    for (int pass = 0; pass < 24; ++pass) {
       Partition merged = partition;
       const int n = merge_tiny_regions(topology, merged, sliver, normals, 180.0, blocked, keep);
       if (n == 0) break;
@@ -395,24 +398,39 @@ CleanupResult cleanup_regions(const TriangleMesh& mesh, const MeshTopology& topo
           const int m = merged.triangle_region[t];
           part_widest[m] = std::max(part_widest[m], widest[partition.triangle_region[t]]);
         }
+        // per folding region, its largest sliver stays (the others may merge without it)
+        std::vector<int> culprit(merged.n_regions, -1);
         for (std::size_t t = 0; t < partition.triangle_region.size(); ++t) {
           const int r = partition.triangle_region[t], m = merged.triangle_region[t];
           if (sizes[r] < sliver && !keep[r] && merged_widest[m] > options.fold_angle_deg &&
-              part_widest[m] <= options.fold_angle_deg) {
+              part_widest[m] <= options.fold_angle_deg &&
+              (culprit[m] < 0 || sizes[r] > sizes[culprit[m]] || (sizes[r] == sizes[culprit[m]] && r < culprit[m])))
+            culprit[m] = r;
+        }
+        for (int r : culprit)
+          if (r >= 0) {
             keep[r] = 1;
             undo = true;
           }
-        }
       }
       if (undo) continue;
       const internal::RegionAnalysis a = internal::analyze_regions(mesh, topology, merged, blocked);
+      std::vector<std::uint8_t> not_disk(merged.n_regions, 0);
       bool disks = true;
-      for (int r = 0; r < merged.n_regions && disks; ++r) disks = a.is_disk(r);
+      for (int r = 0; r < merged.n_regions; ++r)
+        if (!a.is_disk(r)) not_disk[r] = 1, disks = false;
       if (disks) {
         partition = std::move(merged);
         out.sliver_merges = n;
+        break;
       }
-      break;
+      // the slivers that went into a region that is no disk stay; the rest merge again
+      bool kept = false;
+      for (std::size_t t = 0; t < partition.triangle_region.size(); ++t) {
+        const int r = partition.triangle_region[t];
+        if (sizes[r] < sliver && !keep[r] && not_disk[merged.triangle_region[t]]) keep[r] = 1, kept = true;
+      }
+      if (!kept) break;
     }
   }
   if (options.merge_passing) {

@@ -47,8 +47,8 @@ struct CleanupOptions {
   //! than 300 regions after the first round.
   int merge_extra_corners = 2;
   //! After the forced splits, regions with fewer than this fraction of min_region_faces merge into
-  //! the neighbour they share the longest border with, whatever its normal, when every region then
-  //! stays a disk (else none does). The forced splits can leave slivers of a few triangles: on
+  //! the neighbour they share the longest border with, whatever its normal, where the region they
+  //! go into stays a disk. The forced splits can leave slivers of a few triangles: on
   //! bunny_original_holes a triangle face of M_B with sides a fifth of an input edge at a hole's
   //! rim crowded 137 finest-level vertices into 3e-4 and made 5 of its 9 flipped faces. Measured
   //! on the 17 scans of ../shared/data against 0: bunny_original_holes flipped faces 9 -> 4,
@@ -56,8 +56,8 @@ struct CleanupOptions {
   //! (self-intersecting faces 3 -> 9); gargoyle_vcolor Hausdorff distance 0.00408 -> 0.00297,
   //! flipped faces 1 -> 0, regular vertices 0.817 -> 0.828; the other 14 keep every figure (0.25
   //! changed the same three, gargoyle to 0.00428 with 4 flipped faces; 0.125 gave gargoyle
-  //! 0.00347). A sliver whose merge would make a region fold (fold_angle_deg) when none of its
-  //! parts did stays a region of its own. 0 = off.
+  //! 0.00347). Where merges would make a region fold (fold_angle_deg) when none of its parts did,
+  //! the largest sliver going into it stays a region of its own and the others try again. 0 = off.
   double sliver_fraction = 0.5;
   //! With target_regions set: a region covering more than this many times the mean area of
   //! target_regions regions (input area / target_regions) is split by spatial clustering though it
