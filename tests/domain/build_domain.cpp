@@ -12,8 +12,6 @@
 #include <tbb/global_control.h>
 
 #include <algorithm>
-#include <array>
-#include <map>
 #include <random>
 #include <string>
 
@@ -399,26 +397,12 @@ TEST_CASE("slivers of a million-face scan merge away: no degenerate face in M_B 
   // largest sliver stays and the others merge: 1.123, at most 1.72.
   LoadOptions lo;
   lo.load_textures = false;
-  TriangleMesh mesh = load_mesh(qptest::shared_data("igea_large.ply").string(), lo).mesh;
-  std::map<std::pair<int, int>, int> mid;
-  auto midpoint = [&](int a, int b) {
-    const auto k = std::minmax(a, b);
-    const auto it = mid.find(k);
-    if (it != mid.end()) return it->second;
-    mesh.positions.push_back(0.5 * (mesh.positions[a] + mesh.positions[b]));
-    return mid[k] = static_cast<int>(mesh.positions.size()) - 1;
-  };
-  std::vector<std::array<int, 3>> tris;
-  for (const auto& t : mesh.triangles) {
-    const int ab = midpoint(t[0], t[1]), bc = midpoint(t[1], t[2]), ca = midpoint(t[2], t[0]);
-    tris.push_back({t[0], ab, ca});
-    tris.push_back({ab, t[1], bc});
-    tris.push_back({ca, bc, t[2]});
-    tris.push_back({ab, bc, ca});
-  }
-  mesh.triangles.swap(tris);
-  mesh.colors.clear();
-  mesh.normals.clear();
+  const TriangleMesh input = load_mesh(qptest::shared_data("igea_large.ply").string(), lo).mesh;
+  RefineOptions ro; // one step: the same mesh as bench_domain --subdivide 1
+  ro.min_triangles = 4 * static_cast<long long>(input.triangles.size());
+  ro.max_steps = 1;
+  const TriangleMesh mesh = refine_mesh(input, ro).mesh;
+  REQUIRE(mesh.triangles.size() == 4 * input.triangles.size());
   const Domain d = build_domain(mesh);
   const QuadQuality q = measure_quad_quality(d.base);
   CHECK(q.shape_max < 4);
