@@ -380,11 +380,14 @@ TEST_CASE("a low-polygon input keeps the domain of its split copy, a fine one it
   CHECK(chosen.domain.base.positions == direct.base.positions);
   CHECK(chosen.domain.triangle_region == direct.triangle_region);
   CHECK(prefer_refined_domain(build_domain(torus), direct));
+  REQUIRE(chosen.rejected.has_value()); // the torus's own
+  CHECK(chosen.rejected->base.positions == build_domain(torus).base.positions);
   // no copy (steps 0): the input's own domain
   const TriangleMesh cube = qptest::make_cube_grid(4);
   const ChosenDomain own = build_domain_or_refined(cube, SurfaceQuery(cube), RefinedMesh{});
   CHECK_FALSE(own.refined_used);
   CHECK_FALSE(own.refined_surface.has_value());
+  CHECK_FALSE(own.rejected.has_value());
   CHECK(own.domain.base.positions == build_domain(cube).base.positions);
   CHECK(own.domain.coarse.n_faces() == 6);
 }

@@ -108,6 +108,7 @@ void run_pipeline(const std::string& path, std::uint64_t seed) {
   const quadparam::SurfaceQuery& surface = chosen.refined_used ? *chosen.refined_surface : own_surface;
   const quadparam::Domain& domain = chosen.domain;
   check_domain(mesh, domain);
+  if (chosen.rejected) check_domain(chosen.refined_used ? loaded.mesh : chosen.refined.mesh, *chosen.rejected);
 
   // Hierarchy (§4.2-§4.3), three levels.
   quadparam::HierarchyOptions hopt;

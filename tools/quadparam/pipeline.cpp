@@ -259,6 +259,7 @@ int run_pipeline(const RunSettings& s) {
       }
       chosen.refined = RefinedMesh{};
       chosen.refined_surface.reset();
+      chosen.rejected.reset();
     }
     const Domain domain = std::move(chosen.domain);
     timings["domain"] = t_domain.seconds();

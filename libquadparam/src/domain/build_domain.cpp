@@ -9,8 +9,8 @@
 #include "quadparam/metrics/quad_quality.h"
 
 #include <chrono>
-#include <exception>
 #include <cmath>
+#include <exception>
 #include <optional>
 #include <string>
 #include <utility>
@@ -238,9 +238,10 @@ ChosenDomain build_domain_or_refined(const TriangleMesh& mesh, const SurfaceQuer
     }
     out.refined_used = split && (!own || prefer_refined_domain(*own, *split));
     if (out.refined_used) {
-      own = std::move(split);
+      std::swap(own, split);
       out.refined_surface = std::move(refined_surface);
     }
+    out.rejected = std::move(split);
   }
   out.domain = std::move(*own);
   out.refined = std::move(refined);

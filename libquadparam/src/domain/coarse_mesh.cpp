@@ -8,6 +8,7 @@
 // with the topology of the input.
 #include "quadparam/domain/coarse_mesh.h"
 
+#include "internal/edge_key.h"
 #include "segment/region_analysis.h"
 
 #include <algorithm>
@@ -23,9 +24,7 @@ namespace {
 
 using internal::edge_from;
 
-std::uint64_t pair_key(int a, int b) {
-  return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
-}
+using internal::edge_key;
 
 struct Arc {
   std::vector<int> path;       // input vertices, from corner to corner
@@ -285,7 +284,7 @@ private:
         }
         continue;
       }
-      by_pair[pair_key(p.front(), p.back())].push_back(e);
+      by_pair[edge_key(p.front(), p.back())].push_back(e);
     }
     for (auto& [key, list] : by_pair) {
       if (list.size() < 2) continue;

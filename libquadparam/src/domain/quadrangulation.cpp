@@ -10,6 +10,7 @@
 // a diagonal from that corner instead, with extra triangles where no admissible quad exists.
 #include "quadparam/domain/quadrangulation.h"
 
+#include "internal/edge_key.h"
 #include "internal/triangle_geometry.h"
 
 #include <algorithm>
@@ -30,9 +31,7 @@ double corner_term(const Vec3& p, const Vec3& prev, const Vec3& next) {
   return std::min(1e6, (a.squaredNorm() + b.squaredNorm()) / (2 * cross));
 }
 
-std::uint64_t key(int a, int b) {
-  return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
-}
+using internal::edge_key;
 
 // Mean corner term of a triangle (1.155 for an equilateral one), the triangle's analogue of the
 // shape number.
@@ -170,7 +169,7 @@ std::vector<std::vector<int>> best_split(const std::vector<int>& poly, const Pol
   for (int i = 0; i < n; ++i)
     for (int j = i + 1; j < n; ++j) {
       if (j == i + 1 || (i == 0 && j == n - 1)) usable[i * n + j] = 1;
-      else usable[i * n + j] = !edges.count(key(poly[i], poly[j])) && frame.diagonal_inside(poly, i, j);
+      else usable[i * n + j] = !edges.count(edge_key(poly[i], poly[j])) && frame.diagonal_inside(poly, i, j);
     }
   const SplitCost none{std::numeric_limits<double>::infinity(), 0, 0};
   std::vector<SplitCost> best(n * n, none);
@@ -256,7 +255,7 @@ Quadrangulation quadrangulate(const PolyMesh& coarse, const QuadrangulationOptio
     const auto fv = coarse.face(f);
     for (std::size_t i = 0; i < fv.size(); ++i) {
       ++valence[fv[i]];
-      const auto k = key(fv[i], fv[(i + 1) % fv.size()]);
+      const auto k = edge_key(fv[i], fv[(i + 1) % fv.size()]);
       edges.insert(k);
       ++edge_faces[k];
     }
@@ -284,14 +283,14 @@ Quadrangulation quadrangulate(const PolyMesh& coarse, const QuadrangulationOptio
     std::vector<std::vector<int>> pieces;     // of this face, added to the mesh at the end
     std::vector<std::array<int, 2>> diagonals; // of this face
     auto add_diagonal = [&](int a, int d) {
-      edges.insert(key(a, d));
+      edges.insert(edge_key(a, d));
       ++valence[a];
       ++valence[d];
       diagonals.push_back({a, d});
     };
     auto undo = [&]() {
       for (const auto& [a, d] : diagonals) {
-        edges.erase(key(a, d));
+        edges.erase(edge_key(a, d));
         --valence[a];
         --valence[d];
       }
@@ -334,7 +333,7 @@ Quadrangulation quadrangulate(const PolyMesh& coarse, const QuadrangulationOptio
         double best_cost = std::numeric_limits<double>::infinity();
         for (int i = 0; i < n; ++i) {
           const int a = poly[i], b = poly[(i + 1) % n], c = poly[(i + 2) % n], d = poly[(i + 3) % n];
-          if (edges.count(key(a, d))) continue;
+          if (edges.count(edge_key(a, d))) continue;
           double cost = quad_shape_number(m.positions[a], m.positions[b], m.positions[c], m.positions[d]) +
                         options.valence_weight * (valence_delta(a) + valence_delta(d));
           if (n == 6) // the remaining polygon is a quad too: judge both
@@ -349,7 +348,7 @@ Quadrangulation quadrangulate(const PolyMesh& coarse, const QuadrangulationOptio
         if (best < 0 && n == 5) {
           // every quad diagonal exists: cut a triangle instead
           for (int i = 0; i < n && best < 0; ++i)
-            if (!edges.count(key(poly[i], poly[(i + 2) % n]))) {
+            if (!edges.count(edge_key(poly[i], poly[(i + 2) % n]))) {
               best = i;
               best_is_triangle = true;
             }
@@ -381,11 +380,11 @@ Quadrangulation quadrangulate(const PolyMesh& coarse, const QuadrangulationOptio
       } else {
         std::set<std::uint64_t> sides;
         for (std::size_t i = 0; i < face.size(); ++i)
-          sides.insert(key(face[i], face[(i + 1) % face.size()]));
+          sides.insert(edge_key(face[i], face[(i + 1) % face.size()]));
         for (const auto& piece : split)
           for (std::size_t t = 0; t < piece.size(); ++t) {
             const int a = piece[t], b = piece[(t + 1) % piece.size()];
-            if (!sides.count(key(a, b)) && !edges.count(key(a, b))) add_diagonal(a, b);
+            if (!sides.count(edge_key(a, b)) && !edges.count(edge_key(a, b))) add_diagonal(a, b);
           }
         pieces = split;
       }

@@ -14,10 +14,10 @@
 
 #include "hierarchy/multires_internal.h"
 #include "hierarchy/poly_adjacency.h"
+#include "internal/edge_key.h"
 #include "internal/flip_rule.h"
 #include "internal/spatial_order.h"
 #include "internal/subdivision.h"
-#include "internal/edge_key.h"
 #include "internal/triangle_geometry.h"
 
 #include <Eigen/Dense>

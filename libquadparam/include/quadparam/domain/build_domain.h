@@ -93,6 +93,8 @@ struct ChosenDomain {
   //! the split copy (steps 0: none was made); its mesh and edges are the kept mesh's when refined_used
   RefinedMesh refined;
   std::optional<SurfaceQuery> refined_surface; //!< the copy's queries, when refined_used
+  //! the domain of the other mesh (the input's own when refined_used), where it was built
+  std::optional<Domain> rejected;
 };
 
 //! Builds the domain of mesh and, where refined.steps > 0, of its split copy refined (made by
