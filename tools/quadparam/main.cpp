@@ -91,6 +91,12 @@ int main(int argc, char** argv) {
   convert_cmd->add_option("--unit-scale", convert.unit_scale,
                           "metres per input unit (default 1); glTF is metres, USD gets metersPerUnit")
       ->check(CLI::PositiveNumber);
+  convert_cmd->add_option("--refine-rounds", convert.refine_rounds,
+                          "rebuilds of the domain where the fit misses a quality target: the regions under "
+                          "folds, self-intersections and far parts are split (default 2; 0 = fit once)")
+      ->check(CLI::Range(0, 8));
+  convert_cmd->add_flag("--strict", convert.strict,
+                        "exit 3 (writing nothing) when a quality target is still missed (default: warn)");
   add_common_options(convert_cmd, convert);
   convert_cmd->footer("Example: quadparam convert scan.ply -o out/scan --levels 4 --atlas-size 4096 "
                       "--formats glb,usdz --up-axis Z --unit-scale 0.001");

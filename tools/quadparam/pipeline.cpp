@@ -14,6 +14,7 @@
 #include "quadparam/export/gltf_writer.h"
 #include "quadparam/export/usd_writer.h"
 #include "quadparam/hierarchy/build_hierarchy.h"
+#include "quadparam/hierarchy/fit_refinement.h"
 #include "quadparam/hierarchy/hierarchy_io.h"
 #include "quadparam/mesh/image_io.h"
 #include "quadparam/mesh/load.h"
@@ -248,6 +249,7 @@ int run_pipeline(const RunSettings& s) {
     // A low-polygon input: the domain on both meshes, the split copy's unless it is degenerate;
     // every later stage works on the mesh whose domain is kept (regions.ply included).
     ChosenDomain chosen = build_domain_or_refined(mesh, surface, std::move(refined), domain_options);
+    if (chosen.refined_used) domain_options.feature_edges = chosen.refined.edges; // the kept mesh's
     if (chosen.refined.steps > 0) {
       report["input"]["refined"] = {{"steps", chosen.refined.steps},
                                     {"triangles", chosen.refined.mesh.n_triangles()},
@@ -261,32 +263,54 @@ int run_pipeline(const RunSettings& s) {
       chosen.refined_surface.reset();
       chosen.rejected.reset();
     }
-    const Domain domain = std::move(chosen.domain);
     timings["domain"] = t_domain.seconds();
-    write_obj(out.stage("coarse.obj").string(), domain.coarse, "quadparam coarse mesh M_B", origin);
-    write_obj(out.stage("domain.obj").string(), domain.base, "quadparam quad domain M_H0", origin);
-    write_regions(out.stage("regions.ply"), mesh, domain, origin);
-    report["domain"] = domain_block(domain);
+    auto write_domain = [&](const Domain& domain) {
+      write_obj(out.stage("coarse.obj").string(), domain.coarse, "quadparam coarse mesh M_B", origin);
+      write_obj(out.stage("domain.obj").string(), domain.base, "quadparam quad domain M_H0", origin);
+      write_regions(out.stage("regions.ply"), mesh, domain, origin);
+      report["domain"] = domain_block(domain);
+    };
+    if (!s.convert) write_domain(chosen.domain);
 
     if (s.convert) {
-      // --- hierarchy: progressive resampling + multiresolution analysis (§4.2-§4.3) -----------
+      // --- hierarchy: progressive resampling + multiresolution analysis (§4.2-§4.3), and the loop
+      // back to the domain where the fit misses a target (hierarchy/fit_refinement.h) -----------
       progress.stage("hierarchy");
       Timer t_hier;
       HierarchyOptions hierarchy_options;
       hierarchy_options.levels = s.levels;
       hierarchy_options.log = progress_log(progress);
-      const Hierarchy hierarchy = build_hierarchy(mesh, surface, domain, hierarchy_options);
+      FitRefinementOptions fit_options;
+      fit_options.max_rounds = s.refine_rounds;
+      fit_options.distance.seed = s.seed;
+      fit_options.log = [&progress](LogLevel level, std::string_view msg) {
+        if (level == LogLevel::warning) progress.warn(std::string(msg));
+        else progress.note(std::string(msg));
+      };
+      FittedHierarchy fitted = fit_with_refinement(mesh, surface, std::move(chosen.domain), domain_options,
+                                                   hierarchy_options, fit_options);
+      const Domain& domain = fitted.domain;
+      const Hierarchy& hierarchy = fitted.hierarchy;
+      const SurfaceDistance& distance = fitted.distance;
+      const SelfIntersections& self_intersections = fitted.self_intersections;
       timings["hierarchy"] = t_hier.seconds();
-      // The hierarchy's files (level{k}.obj, hierarchy.qph) and its distance measures need nothing
-      // from the atlas, the bake and the export: they run beside them, filling the cores their
-      // serial parts leave idle. timings_s.metrics is that side task's own duration (concurrent
-      // with bake and export).
+      write_domain(domain);
+      report["domain"]["refinements"] = refinement_block(fitted);
+      const auto misses = missed_targets(fitted.rounds[fitted.kept].figures,
+                                         static_cast<long long>(mesh.n_triangles()), fit_options.targets);
+      report["quality"] = quality_block(misses, fit_options.targets);
+      for (const auto& m : misses) progress.warn(missed_target_line(s.mesh, m));
+      if (s.strict && !misses.empty()) {
+        std::fprintf(stderr, "Error: %s: %zu quality targets missed (--strict)\n", s.mesh.c_str(), misses.size());
+        return 3;
+      }
+      // The hierarchy's files (level{k}.obj, hierarchy.qph) need nothing from the atlas, the bake
+      // and the export: they are written beside them, filling the cores their serial parts leave
+      // idle. timings_s.metrics is that side task's own duration (concurrent with bake and export).
       std::vector<std::string> level_paths;
       for (int k = 0; k < hierarchy.n_levels(); ++k)
         level_paths.push_back(out.stage("level" + std::to_string(k) + ".obj").string());
       const auto qph_path = out.stage("hierarchy.qph");
-      SurfaceDistance distance;
-      SelfIntersections self_intersections;
       double side_seconds = 0;
       tbb::task_group side;
       side.run([&] {
@@ -295,10 +319,6 @@ int run_pipeline(const RunSettings& s) {
           if (k == hierarchy.n_levels()) write_hierarchy(qph_path, hierarchy, &domain, origin);
           else write_obj(level_paths[k], hierarchy.levels[k], "quadparam control mesh M_H" + std::to_string(k), origin);
         });
-        SurfaceDistanceOptions distance_options;
-        distance_options.seed = s.seed;
-        distance = measure_surface_distance(mesh, surface, hierarchy.finest(), distance_options);
-        self_intersections = count_self_intersections(hierarchy.finest());
         side_seconds = t_side.seconds();
       });
 

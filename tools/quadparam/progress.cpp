@@ -44,6 +44,13 @@ void Progress::warn(const std::string& message) {
   std::fflush(stderr);
 }
 
+void Progress::note(const std::string& message) {
+  if (quiet_) return;
+  if (tty_) std::fprintf(stderr, "\r%-80s\r", "");
+  std::fprintf(stderr, "quadparam: %s\n", message.c_str());
+  std::fflush(stderr);
+}
+
 double peak_rss_mb() {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);

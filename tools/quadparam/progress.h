@@ -16,6 +16,8 @@ public:
   void done();
   //! A warning line ("Warning: ..."); nothing with --quiet.
   void warn(const std::string& message);
+  //! An information line ("quadparam: ..."); nothing with --quiet.
+  void note(const std::string& message);
 
 private:
   bool quiet_;

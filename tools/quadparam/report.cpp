@@ -1,6 +1,8 @@
 // report.json blocks for the domain, the hierarchy and the atlas.
 #include "report.h"
 
+#include <cstdio>
+
 #include "quadparam/metrics/quad_quality.h"
 
 #include <cmath>
@@ -51,6 +53,52 @@ json hierarchy_block(const quadparam::Hierarchy& h, const quadparam::SurfaceDist
   j["input_to_finest"] = {{"max", d.input_to_mesh.max}, {"mean", d.input_to_mesh.mean}, {"rms", d.input_to_mesh.rms}};
   j["finest_to_input"] = {{"max", d.mesh_to_input.max}, {"mean", d.mesh_to_input.mean}, {"rms", d.mesh_to_input.rms}};
   return j;
+}
+
+json refinement_block(const quadparam::FittedHierarchy& fitted) {
+  json rounds = json::array();
+  for (const auto& r : fitted.rounds) {
+    const auto& f = r.figures;
+    rounds.push_back({{"regions_split", r.regions_split},
+                      {"coarse_faces", f.coarse_faces},
+                      {"quads", f.quads},
+                      {"hausdorff", f.hausdorff},
+                      {"rms", f.rms},
+                      {"flipped_faces", f.flipped_faces},
+                      {"self_intersections", f.self_intersections},
+                      {"shape_max", f.shape_max},
+                      {"targets_missed", r.missed}});
+  }
+  return {{"rounds", static_cast<int>(fitted.rounds.size()) - 1}, {"kept", fitted.kept}, {"per_round", rounds}};
+}
+
+json quality_block(const std::vector<quadparam::MissedTarget>& misses, const quadparam::FitTargets& t) {
+  json missed = json::array();
+  for (const auto& m : misses)
+    missed.push_back({{"figure", m.figure}, {"stage", m.stage}, {"value", m.value}, {"target", m.target}});
+  return {{"targets",
+           {{"hausdorff", t.hausdorff},
+            {"hausdorff_under_" + std::to_string(t.low_poly_triangles) + "_triangles", t.hausdorff_low_poly},
+            {"rms", t.rms},
+            {"volume_ratio_deviation", t.volume},
+            {"flipped_faces", 0},
+            {"self_intersection_fraction", t.self_intersection_fraction},
+            {"shape_max", t.shape_max},
+            {"shape_mean", t.shape_mean},
+            {"regular_fraction", t.regular_fraction}}},
+          {"met", misses.empty()},
+          {"missed", missed}};
+}
+
+std::string missed_target_line(const std::string& file, const quadparam::MissedTarget& m) {
+  char buf[256];
+  const bool at_least = m.figure == "regular_fraction";
+  std::snprintf(buf, sizeof buf, "%s: quality target missed: %s %.6g (target %s %.6g; %s stage)", file.c_str(),
+                m.figure.c_str(), m.value, at_least ? ">=" : "<=", m.target, m.stage.c_str());
+  if (m.figure == "volume_ratio")
+    std::snprintf(buf, sizeof buf, "%s: quality target missed: volume_ratio %.6g (target |1 - ratio| <= %.6g; %s stage)",
+                  file.c_str(), m.value, m.target, m.stage.c_str());
+  return buf;
 }
 
 json atlas_block(const quadparam::AtlasLayout& layout, const quadparam::BakeResult& baked) {

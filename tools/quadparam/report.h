@@ -3,11 +3,15 @@
 #include "quadparam/domain/domain.h"
 #include "quadparam/export/atlas.h"
 #include "quadparam/export/bake.h"
+#include "quadparam/hierarchy/fit_refinement.h"
 #include "quadparam/hierarchy/hierarchy.h"
 #include "quadparam/metrics/self_intersection.h"
 #include "quadparam/metrics/surface_distance.h"
 
 #include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
 
 namespace qp_tool {
 
@@ -18,6 +22,13 @@ nlohmann::json domain_block(const quadparam::Domain& domain);
 //! flipped_faces; distances as fractions of the input's bounding-box diagonal.
 nlohmann::json hierarchy_block(const quadparam::Hierarchy& hierarchy, const quadparam::SurfaceDistance& distance,
                                const quadparam::SelfIntersections& self_intersections);
+//! The fit's loop back to the domain: rounds run, the one kept, per round the regions split and the
+//! headline figures (report.json domain.refinements).
+nlohmann::json refinement_block(const quadparam::FittedHierarchy& fitted);
+//! The targets and the ones missed (report.json quality {targets, missed [{figure, stage, value, target}]}).
+nlohmann::json quality_block(const std::vector<quadparam::MissedTarget>& misses, const quadparam::FitTargets& targets);
+//! One warning line for a missed target: file, figure, value, target, stage.
+std::string missed_target_line(const std::string& file, const quadparam::MissedTarget& miss);
 //! width, height, charts, utilization, missed_texels.
 nlohmann::json atlas_block(const quadparam::AtlasLayout& layout, const quadparam::BakeResult& baked);
 

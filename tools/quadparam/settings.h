@@ -28,6 +28,8 @@ struct RunSettings {
   double roughness = 1.0;
   std::string up_axis = "Y";
   double unit_scale = 1.0;
+  int refine_rounds = 2; //!< the fit's loop back to the domain (hierarchy/fit_refinement.h)
+  bool strict = false;   //!< exit 3 when a quality target is missed
 
   // common options
   unsigned long long seed = 0;

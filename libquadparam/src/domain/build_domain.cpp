@@ -39,8 +39,23 @@ Segmentation segment(const TriangleMesh& mesh, const MeshTopology& topo, const C
   const bool want_more = opt.target_patches > 0 && nc.partition.n_regions < 0.7 * opt.target_patches;
   st.passed_shape_test = test.all_passed();
   if (test.all_passed() && !want_more) {
-    out.partition = nc.partition;
     st.spatial_regions = nc.partition.n_regions;
+    if (opt.cleanup.area_limit.empty()) {
+      out.partition = nc.partition;
+      return out;
+    }
+    // the fit's local limits (CleanupOptions::area_limit) split the normal regions they cover
+    CleanupOptions copt = opt.cleanup;
+    copt.shape = opt.shape;
+    copt.sampling = opt.sampling;
+    copt.sampling.seed = opt.seed;
+    copt.sampling.target_generators = 0;
+    copt.spatial = opt.spatial;
+    copt.merge_passing = false;
+    CleanupResult cr = cleanup_regions(mesh, topo, nc.partition, nc.normals, blocked, copt);
+    st.cleanup_rounds = cr.rounds;
+    st.cleanup_splits = cr.area_splits + cr.forced_splits;
+    out.partition = std::move(cr.partition);
     return out;
   }
   auto t0 = std::chrono::steady_clock::now();

@@ -3,10 +3,12 @@ set(QP_HIERARCHY_SOURCES
   src/hierarchy/build_hierarchy.cpp
   src/hierarchy/multires.cpp
   src/hierarchy/hierarchy_io.cpp
+  src/hierarchy/fit_refinement.cpp
 )
 set(QP_HIERARCHY_HEADERS
   include/quadparam/hierarchy/hierarchy.h
   include/quadparam/hierarchy/build_hierarchy.h
   include/quadparam/hierarchy/multires.h
   include/quadparam/hierarchy/hierarchy_io.h
+  include/quadparam/hierarchy/fit_refinement.h
 )

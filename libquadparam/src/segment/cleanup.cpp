@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <set>
@@ -127,6 +128,29 @@ std::vector<double> widest_normal_angles(const Partition& p, std::span<const Vec
   return out;
 }
 
+// Per region: the smallest of max_area (when > 0) and the area limits of its triangles
+// (CleanupOptions::area_limit); +inf where neither applies.
+std::vector<double> region_area_limits(const Partition& p, double max_area, std::span<const double> area_limit) {
+  const double none = std::numeric_limits<double>::infinity();
+  std::vector<double> limit(p.n_regions, max_area > 0 ? max_area : none);
+  if (area_limit.size() != p.triangle_region.size()) return limit;
+  for (std::size_t t = 0; t < area_limit.size(); ++t)
+    if (area_limit[t] > 0) limit[p.triangle_region[t]] = std::min(limit[p.triangle_region[t]], area_limit[t]);
+  return limit;
+}
+
+// Per region: 1 where a triangle has an area limit (CleanupOptions::area_limit) and the region keeps
+// at least min_faces triangles (such regions are not merged away as tiny); empty without limits.
+std::vector<std::uint8_t> refined_regions(const Partition& p, std::span<const double> area_limit, int min_faces) {
+  std::vector<std::uint8_t> keep;
+  if (area_limit.size() != p.triangle_region.size()) return keep;
+  keep.assign(p.n_regions, 0);
+  const std::vector<int> sizes = region_sizes(p);
+  for (std::size_t t = 0; t < area_limit.size(); ++t)
+    if (area_limit[t] > 0 && sizes[p.triangle_region[t]] >= min_faces) keep[p.triangle_region[t]] = 1;
+  return keep;
+}
+
 } // namespace
 
 int merge_tiny_regions(const MeshTopology& topology, Partition& partition, int min_faces,
@@ -186,7 +210,7 @@ int merge_tiny_regions(const MeshTopology& topology, Partition& partition, int m
 int merge_passing_regions(const TriangleMesh& mesh, const MeshTopology& topology, Partition& partition,
                           std::span<const Vec3> normals, std::span<const std::uint8_t> blocked,
                           const ShapeTestOptions& shape, int target_regions, int max_rounds, int max_corners,
-                          double max_area) {
+                          double max_area, std::span<const double> area_limit) {
   const int n_tri = static_cast<int>(partition.triangle_region.size());
   int merges = 0;
   // pairs found not to merge, by (first triangle, size) of both regions: unchanged regions give
@@ -194,12 +218,14 @@ int merge_passing_regions(const TriangleMesh& mesh, const MeshTopology& topology
   std::set<std::array<int, 4>> rejected;
   if (max_rounds <= 0 || (target_regions > 0 && partition.n_regions <= target_regions)) return 0;
   ShapeTest before = test_shapes(mesh, topology, partition, normals, blocked, shape); // current partition
-  const std::vector<double> tri_area = max_area > 0 ? face_areas(mesh) : std::vector<double>{};
+  const bool limited = max_area > 0 || area_limit.size() == partition.triangle_region.size();
+  const std::vector<double> tri_area = limited ? face_areas(mesh) : std::vector<double>{};
   for (int round = 0; round < max_rounds; ++round) {
     if (target_regions > 0 && partition.n_regions <= target_regions) break;
     const std::vector<int> sizes = region_sizes(partition);
-    std::vector<double> area(max_area > 0 ? partition.n_regions : 0, 0.0);
+    std::vector<double> area(limited ? partition.n_regions : 0, 0.0);
     for (std::size_t t = 0; t < tri_area.size(); ++t) area[partition.triangle_region[t]] += tri_area[t];
+    const std::vector<double> limit = region_area_limits(partition, max_area, area_limit);
     // edge neighbours (not across blocked edges: constraint curves stay region borders)
     std::vector<std::vector<int>> nbr(partition.n_regions);
     for (int c = 0; c < 3 * n_tri; ++c) {
@@ -220,7 +246,8 @@ int merge_passing_regions(const TriangleMesh& mesh, const MeshTopology& topology
     std::vector<std::array<int, 3>> cand;
     for (int a = 0; a < partition.n_regions; ++a)
       for (int b : nbr[a])
-        if (a < b && !rejected.count(pair_key(a, b)) && !(max_area > 0 && area[a] + area[b] > max_area))
+        if (a < b && !rejected.count(pair_key(a, b)) &&
+            !(limited && area[a] + area[b] > std::min(limit[a], limit[b])))
           cand.push_back({sizes[a] + sizes[b], a, b});
     std::sort(cand.begin(), cand.end());
     // pairs of regions that are neither in nor next to another chosen pair (neighbours may be
@@ -303,7 +330,9 @@ CleanupResult cleanup_regions(const TriangleMesh& mesh, const MeshTopology& topo
   const int min_faces = options.min_region_faces > 0 ? options.min_region_faces : std::max(8, n_tri / 1000);
   Cleaner cleaner(mesh, topology, normals, blocked, options);
   const std::span<const Vec3> raw_normals = normals; // R3 on the smoothed normals (see ShapeTestOptions)
-  out.merges += merge_tiny_regions(topology, partition, min_faces, normals, options.shape.cone_angle_deg, blocked);
+  const std::span<const double> area_limit = options.area_limit;
+  out.merges += merge_tiny_regions(topology, partition, min_faces, normals, options.shape.cone_angle_deg, blocked,
+                                   refined_regions(partition, area_limit, options.refine_min_faces));
   // the largest region area the splits leave and the merges make (options.max_area_factor)
   const std::vector<double> tri_area = face_areas(mesh);
   const double max_area = options.max_area_factor > 0 && options.target_regions > 0
@@ -314,6 +343,7 @@ CleanupResult cleanup_regions(const TriangleMesh& mesh, const MeshTopology& topo
     const ShapeTest test = test_shapes(mesh, topology, partition, raw_normals, blocked, options.shape);
     std::vector<double> area(partition.n_regions, 0.0);
     for (int t = 0; t < n_tri; ++t) area[partition.triangle_region[t]] += tri_area[t];
+    const std::vector<double> limit = region_area_limits(partition, 0, area_limit); // local limits only
     cleaner.build_lists(partition);
     std::vector<int> labels = partition.triangle_region;
     int next = partition.n_regions;
@@ -321,6 +351,14 @@ CleanupResult cleanup_regions(const TriangleMesh& mesh, const MeshTopology& topo
     for (int r = 0; r < partition.n_regions; ++r) {
       const RegionShape& s = test.regions[r];
       const int size = static_cast<int>(cleaner.faces_of(r).size());
+      // a region over triangles the fit refines (area_limit) is split until it is below its
+      // limit, pass or fail, down to refine_min_faces triangles
+      if (area[r] > limit[r] && size >= 2 * options.refine_min_faces) {
+        cleaner.split_spatial(partition, r, labels, next);
+        ++out.area_splits;
+        ++splits;
+        continue;
+      }
       // a region that passes but covers more than max_area (few large input triangles: its face
       // count gave it no spatial split) is split like one failing R2
       if (s.passes() && max_area > 0 && area[r] > max_area && size >= 2 * min_faces) {
@@ -351,7 +389,8 @@ CleanupResult cleanup_regions(const TriangleMesh& mesh, const MeshTopology& topo
     out.rounds = round + 1;
     if (splits == 0) break;
     partition = connected_pieces(topology, labels, blocked);
-    out.merges += merge_tiny_regions(topology, partition, min_faces, normals, options.shape.cone_angle_deg, blocked);
+    out.merges += merge_tiny_regions(topology, partition, min_faces, normals, options.shape.cone_angle_deg, blocked,
+                                     refined_regions(partition, area_limit, options.refine_min_faces));
   }
   // Forced phase: R1 is required for the coarse mesh.
   for (int round = 0;; ++round) {
@@ -384,7 +423,8 @@ CleanupResult cleanup_regions(const TriangleMesh& mesh, const MeshTopology& topo
     const int sliver = std::max(2, static_cast<int>(options.sliver_fraction * min_faces));
     const std::vector<int> sizes = region_sizes(partition);
     const std::vector<double> widest = widest_normal_angles(partition, normals);
-    std::vector<std::uint8_t> keep(partition.n_regions, 0);
+    std::vector<std::uint8_t> keep = refined_regions(partition, area_limit, options.refine_min_faces);
+    keep.resize(partition.n_regions, 0);
     for (int pass = 0; pass < 24; ++pass) {
       Partition merged = partition;
       const int n = merge_tiny_regions(topology, merged, sliver, normals, 180.0, blocked, keep);
@@ -436,13 +476,14 @@ CleanupResult cleanup_regions(const TriangleMesh& mesh, const MeshTopology& topo
   if (options.merge_passing) {
     out.passing_merges = merge_passing_regions(mesh, topology, partition, raw_normals, blocked, options.shape,
                                                options.target_regions, options.merge_rounds,
-                                               options.merge_max_corners, max_area);
+                                               options.merge_max_corners, max_area, area_limit);
     // still above the requested count: unions of a few more corners may merge, down to it
     if (options.target_regions > 0 && partition.n_regions > options.target_regions && options.merge_max_corners > 0 &&
         options.merge_extra_corners > 0)
       out.passing_merges += merge_passing_regions(mesh, topology, partition, raw_normals, blocked, options.shape,
                                                   options.target_regions, options.merge_rounds,
-                                                  options.merge_max_corners + options.merge_extra_corners, max_area);
+                                                  options.merge_max_corners + options.merge_extra_corners, max_area,
+                                                  area_limit);
   }
   const ShapeTest final_test = test_shapes(mesh, topology, partition, raw_normals, blocked, options.shape);
   out.accepted_failing = static_cast<int>(final_test.regions.size()) - final_test.passed;

@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <span>
+#include <vector>
 
 namespace quadparam {
 
@@ -72,6 +73,14 @@ struct CleanupOptions {
   //! better; 4 gave it 6 flipped faces and 5 to 8 raised eight.obj's Hausdorff distance 0.00172 ->
   //! 0.00267 (one split more of its 56 regions); 15 left springer at 0.00194.
   double max_area_factor = 10;
+  //! Local refinement (the fit's loop back to the domain, hierarchy/fit_refinement.h): empty, or
+  //! one area limit per triangle (model units squared; 0 or less: none). A region over triangles
+  //! with limits is split by spatial clustering until it covers no more than its smallest one (down
+  //! to refine_min_faces triangles), pass or fail; no merge makes a union larger than the smallest
+  //! limit of its triangles; such regions are not merged away as tiny while they keep
+  //! refine_min_faces triangles.
+  std::vector<double> area_limit;
+  int refine_min_faces = 8; //!< see area_scale
 };
 
 //! Result of cleanup_regions().
@@ -107,10 +116,12 @@ CleanupResult cleanup_regions(const TriangleMesh& mesh, const MeshTopology& topo
 //! unchanged; a pair whose union covers more than max_area (0: no limit) is not tried. Stops at
 //! target_regions (0: none), when no pair merges, or after max_rounds.
 //! Returns the number of merges.
+//! area_limit: empty, or one limit per triangle (CleanupOptions::area_limit): a union covering more
+//! than the smallest limit of its triangles is not tried either.
 int merge_passing_regions(const TriangleMesh& mesh, const MeshTopology& topology, Partition& partition,
                           std::span<const Vec3> normals, std::span<const std::uint8_t> blocked,
                           const ShapeTestOptions& shape, int target_regions = 0, int max_rounds = 16,
-                          int max_corners = 0, double max_area = 0);
+                          int max_corners = 0, double max_area = 0, std::span<const double> area_limit = {});
 
 //! Merges regions with fewer than min_faces triangles into the edge neighbour sharing the longest
 //! border among those whose mean normal is within max_normal_angle_deg of the tiny region's (so a
