@@ -69,8 +69,29 @@ int main(int argc, char** argv) {
   CLI::App* convert_cmd = app.add_subcommand(
       "convert", "Scan to assets: domain, Catmull-Clark hierarchy, baked atlas, glTF/USD with LODs, report.json");
   add_domain_options(convert_cmd, convert);
-  convert_cmd->add_option("--levels", convert.levels, "hierarchy levels M_H0..M_H(L-1) (default 4)")
-      ->check(CLI::Range(1, 7));
+  convert_cmd
+      ->add_option_function<std::string>(
+          "--levels",
+          [&convert](const std::string& v) {
+            if (v == "auto") {
+              convert.levels_auto = true;
+              convert.levels = 4;
+              return;
+            }
+            std::size_t used = 0;
+            int n = 0;
+            try {
+              n = std::stoi(v, &used);
+            } catch (const std::exception&) {
+              used = 0;
+            }
+            if (used != v.size() || n < 1 || n > 7) throw CLI::ValidationError("--levels", "must be 1-7 or auto: " + v);
+            convert.levels = n;
+            convert.levels_auto = false;
+          },
+          "hierarchy levels M_H0..M_H(L-1), 1-7, or auto (default: 4, fewer where the finest level would pass "
+          "500,000 faces)")
+      ->type_name("L|auto");
   convert_cmd->add_option("--atlas-size", convert.atlas_size, "atlas width = height in texels (default 2048)")
       ->check(CLI::Range(64, 16384));
   convert_cmd->add_option("--gutter", convert.gutter, "padding texels on each side of a chart (default 2)")

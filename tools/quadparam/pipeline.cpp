@@ -282,6 +282,7 @@ int run_pipeline(const RunSettings& s) {
       hierarchy_options.log = progress_log(progress);
       FitRefinementOptions fit_options;
       fit_options.max_rounds = s.refine_rounds;
+      fit_options.automatic_levels = s.levels_auto;
       fit_options.distance.seed = s.seed;
       fit_options.log = [&progress](LogLevel level, std::string_view msg) {
         if (level == LogLevel::warning) progress.warn(std::string(msg));

@@ -18,7 +18,8 @@ struct RunSettings {
   long long extract_faces = 0; //!< 0 = automatic (above a few million faces), N = decimate to about N faces
 
   // convert options
-  int levels = 4;
+  int levels = 4;          //!< --levels L, or the most levels (auto) when levels_auto
+  bool levels_auto = true; //!< --levels auto (the default): fewer levels for large domains
   int atlas_size = 2048;
   int gutter = 2;
   double texel_density = 0; //!< texels per model unit; 0 = from atlas_size

@@ -152,6 +152,13 @@ auto round_key(const FitRound& r) {
 
 } // namespace
 
+int automatic_levels(const Domain& domain, int max_levels, long long max_finest_faces) {
+  const long long quads = std::max(1, domain.base.n_faces());
+  int levels = std::max(1, max_levels);
+  while (levels > 2 && max_finest_faces > 0 && quads * (1LL << (2 * (levels - 1))) > max_finest_faces) --levels;
+  return levels;
+}
+
 FitFigures fit_figures(const Domain& domain, const Hierarchy& hierarchy, const SurfaceDistance& distance,
                        const SelfIntersections& self_intersections) {
   FitFigures f;
@@ -199,7 +206,9 @@ FittedHierarchy fit_with_refinement(const TriangleMesh& mesh, const SurfaceQuery
   auto fit = [&](Domain d, int regions_split) {
     const auto t0 = std::chrono::steady_clock::now();
     FittedHierarchy r;
-    r.hierarchy = build_hierarchy(mesh, surface, d, hierarchy_options);
+    HierarchyOptions hopt = hierarchy_options;
+    if (options.automatic_levels) hopt.levels = automatic_levels(d, hierarchy_options.levels, options.max_finest_faces);
+    r.hierarchy = build_hierarchy(mesh, surface, d, hopt);
     r.distance = measure_surface_distance(mesh, surface, r.hierarchy.finest(), options.distance);
     r.self_intersections = count_self_intersections(r.hierarchy.finest());
     r.domain = std::move(d);

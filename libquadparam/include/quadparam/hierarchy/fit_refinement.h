@@ -78,9 +78,20 @@ struct FitRefinementOptions {
   //! A round is not started when the rounds so far took more than this many seconds (0: no cap,
   //! byte-identical results on any machine; a cap makes the number of rounds depend on its speed).
   double max_seconds = 0;
+  //! --levels auto: each round's hierarchy gets HierarchyOptions::levels at most, fewer where its
+  //! finest level would have more than max_finest_faces faces (automatic_levels()); false: the
+  //! levels asked for.
+  bool automatic_levels = false;
+  long long max_finest_faces = 500000; //!< see automatic_levels
   SurfaceDistanceOptions distance; //!< the measures of each round
   LogCallback log;                 //!< one line per round (may be empty)
 };
+
+//! Levels for a domain with --levels auto: the most levels, up to max_levels, whose finest level
+//! (M_H0's quads times 4^(L-1)) has at most max_finest_faces faces; at least 2 (at least 1 when
+//! max_levels is 1). An assembly of many parts has many coarse faces: cycloidal_vcolor (100
+//! components, 27,574 quads in M_H0) would get 1.76 million finest faces at 4 levels.
+int automatic_levels(const Domain& domain, int max_levels, long long max_finest_faces);
 
 //! One round of the loop.
 struct FitRound {
