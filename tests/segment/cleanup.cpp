@@ -144,3 +144,50 @@ TEST_CASE("regions that pass but cover too much area are split, and merges keep 
   const ShapeTest st = test_shapes(cube, topo, cr.partition, normals);
   for (const RegionShape& r : st.regions) CHECK(r.disk);
 }
+
+TEST_CASE("area limits split the regions they cover, and merges keep under them", "[segment]") {
+  // the unit cube's sides as regions; triangles of one side get an area limit of 0.3 (a side is 1)
+  const TriangleMesh cube = qptest::make_cube_grid(8);
+  const MeshTopology topo = build_topology(cube);
+  const auto normals = face_normals(cube);
+  std::vector<int> labels(cube.triangles.size());
+  for (std::size_t t = 0; t < labels.size(); ++t) {
+    int axis = 0;
+    normals[t].cwiseAbs().maxCoeff(&axis);
+    labels[t] = 2 * axis + (normals[t][axis] > 0 ? 1 : 0);
+  }
+  const Partition sides = connected_pieces(topo, labels);
+  REQUIRE(sides.n_regions == 6);
+  const int limited_side = sides.triangle_region[0];
+  CleanupOptions opt;
+  opt.max_area_factor = 0;
+  opt.area_limit.assign(cube.triangles.size(), 0.0);
+  for (std::size_t t = 0; t < labels.size(); ++t)
+    if (sides.triangle_region[t] == limited_side) opt.area_limit[t] = 0.3;
+  const std::vector<double> area = face_areas(cube);
+  for (bool merge : {false, true}) {
+    opt.merge_passing = merge;
+    const CleanupResult cr = cleanup_regions(cube, topo, sides, normals, {}, opt);
+    std::vector<double> region_area(cr.partition.n_regions, 0.0);
+    std::vector<std::uint8_t> on_limited(cr.partition.n_regions, 0);
+    for (std::size_t t = 0; t < area.size(); ++t) {
+      region_area[cr.partition.triangle_region[t]] += area[t];
+      if (sides.triangle_region[t] == limited_side) on_limited[cr.partition.triangle_region[t]] = 1;
+    }
+    int limited_pieces = 0, whole_sides = 0;
+    for (int r = 0; r < cr.partition.n_regions; ++r) {
+      if (on_limited[r]) {
+        ++limited_pieces;
+        CHECK(region_area[r] <= 0.3 + 1e-12);
+      } else if (std::abs(region_area[r] - 1.0) < 1e-9) {
+        ++whole_sides;
+      }
+    }
+    CHECK(limited_pieces >= 4);
+    CHECK(whole_sides == 5); // the other sides are left as they were
+    CHECK(cr.area_splits >= 2);
+  }
+  // without limits nothing is split
+  opt.area_limit.clear();
+  CHECK(cleanup_regions(cube, topo, sides, normals, {}, opt).partition.n_regions == 6);
+}
