@@ -419,3 +419,30 @@ QP_SCAN_TEST(avocado_glb, "avocado.glb", "", false)
 QP_SCAN_TEST(banana, "ycb_banana/textured_simple_reoriented.obj", "", false)
 QP_SCAN_TEST(cube, "cube_quads.obj", "", false)
 QP_SCAN_TEST(tube, "tube_open.obj", "", false)
+
+TEST_CASE("a missed quality target is a warning and a report entry; --strict makes it exit 3", "[e2e]") {
+  // one level (M_H0 alone) and no refinement rounds: the coarse domain misses the distance target
+  const fs::path input = qptest::samples_dir() / "spot_textured" / "spot.obj";
+  const fs::path out = qptest::temp_dir("e2e-strict");
+  const std::string args = " --levels 1 --refine-rounds 0 --formats glb --atlas-size 256";
+  auto r = qptest::run_command(q(qptest::quadparam_exe()) + " convert " + q(input) + " -o " + q(out) + args, 600);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.err.find("quality target missed: hausdorff") != std::string::npos);
+  const json report = read_json(out / "report.json");
+  CHECK_FALSE(report["quality"]["met"].get<bool>());
+  REQUIRE(report["quality"]["missed"].size() >= 1);
+  CHECK(report["quality"]["missed"][0]["figure"] == "hausdorff");
+  CHECK(report["quality"]["missed"][0]["stage"] == "hierarchy");
+  CHECK(report["domain"]["refinements"]["rounds"].get<int>() == 0);
+  fs::remove_all(out);
+  r = qptest::run_command(q(qptest::quadparam_exe()) + " convert " + q(input) + " -o " + q(out) + args + " --strict", 600);
+  CHECK(r.exit_code == 3);
+  CHECK(r.err.find("--strict") != std::string::npos);
+  CHECK_FALSE(fs::exists(out)); // nothing written
+  // the default run meets every target on the sample
+  const json ok = convert(input, out, "--formats glb --atlas-size 256 --strict");
+  CHECK(ok["quality"]["met"].get<bool>());
+  CHECK(ok["quality"]["missed"].empty());
+  fs::remove_all(out);
+}
