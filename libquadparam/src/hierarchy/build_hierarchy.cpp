@@ -14,6 +14,8 @@
 
 #include "hierarchy/multires_internal.h"
 #include "hierarchy/poly_adjacency.h"
+#include "hierarchy/resampling.h"
+#include "hierarchy/untangling.h"
 #include "internal/edge_key.h"
 #include "internal/flip_rule.h"
 #include "internal/spatial_order.h"
@@ -41,7 +43,13 @@ namespace quadparam {
 
 namespace {
 
+using hierarchy_detail::DomainRegions;
+using hierarchy_detail::InputSurface;
+using hierarchy_detail::LevelConstraints;
+using hierarchy_detail::Placement;
+using hierarchy_detail::Placements;
 using hierarchy_detail::PolyAdjacency;
+using hierarchy_detail::UntangleOptions;
 using hierarchy_detail::face_vector_area;
 using hierarchy_detail::face_vector_areas;
 using hierarchy_detail::LevelOperators;
@@ -73,62 +81,20 @@ struct CurveEdge {
   double sa = 0, sb = 1; // curve parameter at a and b
 };
 
-// A corner of a face around a vertex v, as an affine function of v's position in v's tangent plane:
-// value(s, u) = a s + b u + c, scaled so that (a, b) is a unit vector (c is then the signed distance of
-// the plane's origin from the line where the corner degenerates).
-struct CornerLine {
-  double a = 0, b = 0, c = 0;
-};
-
-// chebyshev_centre() tries every triple of lines: O(n^4). Its callers leave a vertex with more
-// corner lines than this where it is (valence above ~32: the centre of a fan-triangulated cap can
-// reach several hundred) and count it; the test scans' domains have at most 8 faces (16 lines).
-constexpr std::size_t kMaxKernelLines = 64;
-
-// The Chebyshev centre of the region where every line is positive, inside the box |s|, |u| <= box:
-// (s, u) maximizing t = min_i value_i(s, u) (a linear programme in (s, u, t), solved exactly by
-// enumerating the vertices of its feasible set: every optimum has three active constraints).
-// Deterministic. Returns t, writes the centre.
-double chebyshev_centre(std::vector<CornerLine> lines, double box, double& s_out, double& u_out) {
-  lines.push_back({1, 0, box});
-  lines.push_back({-1, 0, box});
-  lines.push_back({0, 1, box});
-  lines.push_back({0, -1, box});
-  const std::size_t n = lines.size();
-  double best = -std::numeric_limits<double>::infinity();
-  s_out = u_out = 0;
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t j = i + 1; j < n; ++j)
-      for (std::size_t k = j + 1; k < n; ++k) {
-        // a s + b u + c = t on the three lines: the differences of lines i-j and i-k give (s, u)
-        const CornerLine &li = lines[i], &lj = lines[j], &lk = lines[k];
-        const double a1 = li.a - lj.a, b1 = li.b - lj.b, r1 = lj.c - li.c;
-        const double a2 = li.a - lk.a, b2 = li.b - lk.b, r2 = lk.c - li.c;
-        const double det = a1 * b2 - a2 * b1;
-        if (!(std::abs(det) > 1e-12)) continue;
-        const double xs = (r1 * b2 - r2 * b1) / det, xu = (a1 * r2 - a2 * r1) / det;
-        const Eigen::Vector3d x(xs, xu, li.a * xs + li.b * xu + li.c);
-        if (!(x(2) > best)) continue;
-        bool feasible = true;
-        for (const CornerLine& c : lines)
-          if (c.a * x(0) + c.b * x(1) + c.c < x(2) - 1e-12 * box) {
-            feasible = false;
-            break;
-          }
-        if (!feasible) continue;
-        best = x(2);
-        s_out = x(0);
-        u_out = x(1);
-      }
-  return best;
+UntangleOptions untangle_options(const HierarchyOptions& o) {
+  UntangleOptions u;
+  u.passes = o.untangle_passes;
+  u.kernel_passes = o.untangle_kernel_passes;
+  u.patch_rings = o.untangle_patch_rings;
+  u.patch_sweeps = o.untangle_patch_sweeps;
+  u.patch_budget = o.untangle_patch_budget;
+  return u;
 }
-
-enum class Placement : std::uint8_t { ray, closest, kept, curve, fixed_projected };
 
 class Resampler {
 public:
   Resampler(const TriangleMesh& input, const SurfaceQuery& surface, const Domain& domain, const HierarchyOptions& o)
-      : input_(input), surface_(surface), domain_(domain), options_(o) {}
+      : input_{input, surface, {}, {}}, domain_(domain), options_(o) {}
 
   Hierarchy run(std::vector<ResamplingLevelStats>* stats);
 
@@ -139,35 +105,18 @@ private:
   void apply_curves(PolyMesh& m, ResamplingLevelStats& st);
   //! patches: lay out the patches of faces still folded (off for a projection that another follows)
   void project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st, bool patches = true);
-  void untangle_patches(const PolyMesh& m, const PolyAdjacency& adj, std::vector<Vec3>& out, std::vector<Vec3>& n_in,
-                        std::vector<Placement>& how, const std::function<bool(int)>& is_flipped,
-                        std::vector<int>& flipped, ResamplingLevelStats& st) const;
-  //! The input's interpolated vertex normal at barycentrics (u, v) of triangle t (not unit).
-  Vec3 input_normal_at(int t, double u, double v) const {
-    const auto& tri = input_.triangles[t];
-    return (1 - u - v) * input_vertex_normals_[tri[0]] + u * input_vertex_normals_[tri[1]] + v * input_vertex_normals_[tri[2]];
-  }
   void regularize(PolyMesh& m, const PolyAdjacency& adj);
   void cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st, double limit, bool final_level = false);
   void add_edge_samples(double spacing, long long max_samples);
   void refine_curve_edges(const internal::CatmullClarkStep& step);
 
-  const TriangleMesh& input_;
-  const SurfaceQuery& surface_;
+  InputSurface input_;
   const Domain& domain_;
   const HierarchyOptions& options_;
-  std::vector<Vec3> input_face_normals_;
-  std::vector<Vec3> input_vertex_normals_;
   std::vector<Curve> curves_;
   std::vector<CurveEdge> curve_edges_; // constraint edges of the current level
-  std::vector<char> fixed_;            // current level: constraint vertex (not smoothed)
-  std::vector<char> on_curve_;         // current level: position comes from a curve
-  std::vector<int> face_base_;         // current level: face -> base face
-  // base face -> base faces sharing a vertex with it (itself included), CSR; empty when the domain
-  // has no triangle_base_face map (then ray hits are not restricted)
-  std::vector<int> base_nbr_offsets_, base_nbr_;
-  bool restrict_hits_ = false;
-  bool hit_allowed(const PolyMesh& m, const PolyAdjacency& adj, int v, int triangle) const;
+  LevelConstraints constraints_;       // current level
+  std::optional<DomainRegions> regions_;
   // cover()'s input samples (vertices, then triangle centroids), their normals and spatial order,
   // the same at every level: built by the first cover() call
   std::vector<Vec3> cover_points_, cover_normals_;
@@ -198,7 +147,7 @@ void Resampler::validate() const {
     throw std::invalid_argument("build_hierarchy: untangle_passes, untangle_kernel_passes, untangle_patch_rings and "
                                 "untangle_patch_sweeps, untangle_patch_budget must be >= 0");
   if (b.n_faces() <= 0) throw ProcessingError("build_hierarchy: the base domain has no faces");
-  if (input_.triangles.empty()) throw std::invalid_argument("build_hierarchy: the input has no triangles");
+  if (input_.mesh.triangles.empty()) throw std::invalid_argument("build_hierarchy: the input has no triangles");
   if (b.face_offsets.empty() || b.face_offsets.front() != 0 ||
       b.face_offsets.back() != static_cast<int>(b.face_vertices.size()))
     throw std::invalid_argument("build_hierarchy: malformed base face offsets");
@@ -218,37 +167,9 @@ void Resampler::validate() const {
   }
 }
 
-bool Resampler::hit_allowed(const PolyMesh&, const PolyAdjacency& adj, int v, int triangle) const {
-  if (!restrict_hits_) return true;
-  const int bf = domain_.triangle_base_face[triangle];
-  for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) {
-    const int f = face_base_[adj.faces[k]];
-    for (int j = base_nbr_offsets_[f]; j < base_nbr_offsets_[f + 1]; ++j)
-      if (base_nbr_[j] == bf) return true;
-  }
-  return false;
-}
-
 void Resampler::setup_level0() {
   const PolyMesh& b = domain_.base;
-  face_base_.resize(b.n_faces());
-  for (int f = 0; f < b.n_faces(); ++f) face_base_[f] = f;
-  restrict_hits_ = domain_.triangle_base_face.size() == input_.triangles.size();
-  for (int t : domain_.triangle_base_face)
-    if (t < 0 || t >= b.n_faces()) restrict_hits_ = false;
-  if (restrict_hits_) {
-    const PolyAdjacency adj(b);
-    base_nbr_offsets_.assign(1, 0);
-    for (int f = 0; f < b.n_faces(); ++f) {
-      std::vector<int> nb;
-      for (int v : b.face(f))
-        for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) nb.push_back(adj.faces[k]);
-      std::sort(nb.begin(), nb.end());
-      nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
-      base_nbr_.insert(base_nbr_.end(), nb.begin(), nb.end());
-      base_nbr_offsets_.push_back(static_cast<int>(base_nbr_.size()));
-    }
-  }
+  regions_.emplace(domain_, input_.mesh.triangles.size());
   std::unordered_map<std::uint64_t, int> sharp;
   for (std::size_t i = 0; i < b.sharp_edges.size(); ++i) sharp.emplace(edge_key(b.sharp_edges[i][0], b.sharp_edges[i][1]), static_cast<int>(i));
   curve_edges_.clear();
@@ -300,12 +221,12 @@ double median_edge_length(const PolyMesh& m) {
 }
 
 void Resampler::setup_constraints(const PolyMesh& m) {
-  fixed_.assign(m.n_vertices(), 0);
-  on_curve_.assign(m.n_vertices(), 0);
-  for (const auto& e : m.sharp_edges) fixed_[e[0]] = fixed_[e[1]] = 1;
-  for (int v : m.sharp_vertices) fixed_[v] = 1;
+  constraints_.fixed.assign(m.n_vertices(), 0);
+  constraints_.on_curve.assign(m.n_vertices(), 0);
+  for (const auto& e : m.sharp_edges) constraints_.fixed[e[0]] = constraints_.fixed[e[1]] = 1;
+  for (int v : m.sharp_vertices) constraints_.fixed[v] = 1;
   for (const CurveEdge& ce : curve_edges_)
-    if (ce.curve >= 0) on_curve_[ce.a] = on_curve_[ce.b] = 1;
+    if (ce.curve >= 0) constraints_.on_curve[ce.a] = constraints_.on_curve[ce.b] = 1;
 }
 
 void Resampler::apply_curves(PolyMesh& m, ResamplingLevelStats& st) {
@@ -355,13 +276,14 @@ void Resampler::refine_curve_edges(const internal::CatmullClarkStep& step) {
 void Resampler::project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st, bool patches) {
   const int nv = m.n_vertices();
   const std::vector<Vec3> p = m.positions;
-  std::vector<Vec3> out = p;
-  std::vector<Vec3> n_in(nv, Vec3::Zero()); // input normal at each vertex's new place
-  std::vector<Placement> how(nv, Placement::kept);
+  Placements placed{p, std::vector<Vec3>(nv, Vec3::Zero()), std::vector<Placement>(nv, Placement::kept)};
+  std::vector<Vec3>& out = placed.positions;
+  std::vector<Vec3>& n_in = placed.input_normals; // input normal at each vertex's new place
+  std::vector<Placement>& how = placed.how;
   const std::vector<Vec3> areas = face_vector_areas(m, p);
   tbb::parallel_for(tbb::blocked_range<int>(0, nv, 256), [&](const tbb::blocked_range<int>& r) {
     for (int v = r.begin(); v != r.end(); ++v) {
-      if (on_curve_[v]) {
+      if (constraints_.on_curve[v]) {
         how[v] = Placement::curve;
         continue;
       }
@@ -371,7 +293,7 @@ void Resampler::project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelSt
       for (int k = adj.neighbour_offsets[v]; k < adj.neighbour_offsets[v + 1]; ++k) len += (p[adj.neighbours[k]] - p[v]).norm();
       len = nb > 0 ? len / nb : 0.0;
       const double nn = n.norm();
-      if (nn > 0 && len > 0 && !fixed_[v]) {
+      if (nn > 0 && len > 0 && !constraints_.fixed[v]) {
         n /= nn;
         const double bound = options_.projection_bound * len;
         double best_t = std::numeric_limits<double>::infinity();
@@ -379,14 +301,14 @@ void Resampler::project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelSt
           const Vec3 d = dir == 0 ? n : Vec3(-n);
           double tnear = 0;
           for (int attempt = 0; attempt < 4; ++attempt) {
-            const RayHit h = surface_.intersect(p[v], d, tnear, std::min(bound, best_t));
+            const RayHit h = input_.query.intersect(p[v], d, tnear, std::min(bound, best_t));
             if (!h.hit() || h.t > bound || h.t >= best_t) break;
             // the sheet faces the same way and belongs to the vertex's part of the domain (§4.2:
             // input regions are height fields over their base faces)
-            if (input_face_normals_[h.triangle].dot(n) > 0 && hit_allowed(m, adj, v, h.triangle)) {
+            if (input_.face_normals[h.triangle].dot(n) > 0 && regions_->allows(adj, v, h.triangle)) {
               best_t = h.t;
               out[v] = p[v] + h.t * d;
-              n_in[v] = input_normal_at(h.triangle, h.u, h.v);
+              n_in[v] = input_.normal_at(h.triangle, h.u, h.v);
               how[v] = Placement::ray;
               break;
             }
@@ -395,214 +317,16 @@ void Resampler::project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelSt
         }
       }
       if (how[v] != Placement::ray) {
-        const ClosestPoint c = surface_.closest_point_near(p[v]);
+        const ClosestPoint c = input_.query.closest_point_near(p[v]);
         if (c.found()) {
           out[v] = c.point;
-          n_in[v] = input_normal_at(c.triangle, c.u, c.v);
+          n_in[v] = input_.normal_at(c.triangle, c.u, c.v);
           how[v] = Placement::closest;
         }
       }
     }
   });
-  // Faces whose normal points against the input's: move their free vertices to the closest input
-  // point of their neighbours' centroid (Jacobi passes) until none is left.
-  auto is_flipped = [&](int f) {
-    Vec3 ref = Vec3::Zero();
-    for (int v : m.face(f)) ref += how[v] == Placement::kept ? Vec3::Zero() : n_in[v];
-    if (ref.squaredNorm() == 0) ref = areas[f];
-    return !(face_vector_area(m, out, f).dot(ref) > 0);
-  };
-  std::vector<int> flipped;
-  {
-    std::vector<char> flag(m.n_faces(), 0);
-    tbb::parallel_for(tbb::blocked_range<int>(0, m.n_faces(), 2048), [&](const tbb::blocked_range<int>& r) {
-      for (int f = r.begin(); f != r.end(); ++f) flag[f] = is_flipped(f) ? 1 : 0;
-    });
-    for (int f = 0; f < m.n_faces(); ++f)
-      if (flag[f]) flipped.push_back(f);
-  }
-  // the free vertices of the faces, widened by rings of neighbours, sorted
-  auto free_movers = [&](const std::vector<int>& faces, int rings) {
-    std::vector<int> movers;
-    for (int f : faces)
-      for (int v : m.face(f)) movers.push_back(v);
-    for (int ring = 0; ring < rings; ++ring) {
-      const std::size_t n = movers.size();
-      for (std::size_t i = 0; i < n; ++i)
-        for (int k = adj.neighbour_offsets[movers[i]]; k < adj.neighbour_offsets[movers[i] + 1]; ++k)
-          movers.push_back(adj.neighbours[k]);
-    }
-    std::sort(movers.begin(), movers.end());
-    movers.erase(std::unique(movers.begin(), movers.end()), movers.end());
-    movers.erase(std::remove_if(movers.begin(), movers.end(), [&](int v) { return fixed_[v] || on_curve_[v]; }),
-                 movers.end());
-    return movers;
-  };
-  // the flipped faces among those around the movers and the extra ones, in face order
-  auto flipped_after = [&](const std::vector<int>& movers, const std::vector<int>& extra) {
-    std::vector<int> check = extra;
-    for (int v : movers)
-      for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) check.push_back(adj.faces[k]);
-    std::sort(check.begin(), check.end());
-    check.erase(std::unique(check.begin(), check.end()), check.end());
-    std::vector<int> out_faces;
-    for (int f : check)
-      if (is_flipped(f)) out_faces.push_back(f);
-    return out_faces;
-  };
-  for (int pass = 0; pass < options_.untangle_passes && !flipped.empty(); ++pass) {
-    // widen to the one-ring, then the two-ring, when the faces alone do not untangle
-    const std::vector<int> movers = free_movers(flipped, pass >= 20 ? 2 : pass >= 5 ? 1 : 0);
-    if (movers.empty()) break;
-    const std::vector<Vec3> cur = out;
-    std::vector<ClosestPoint> moved(movers.size());
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, movers.size(), 64), [&](const auto& r) {
-      for (std::size_t i = r.begin(); i != r.end(); ++i) {
-        const int v = movers[i];
-        Vec3 c = Vec3::Zero();
-        const int b = adj.neighbour_offsets[v], e = adj.neighbour_offsets[v + 1];
-        for (int k = b; k < e; ++k) c += cur[adj.neighbours[k]];
-        moved[i] = surface_.closest_point_near(e > b ? Vec3(c / (e - b)) : cur[v]);
-      }
-    });
-    for (std::size_t i = 0; i < movers.size(); ++i)
-      if (moved[i].found()) {
-        const int v = movers[i];
-        out[v] = moved[i].point;
-        n_in[v] = input_normal_at(moved[i].triangle, moved[i].u, moved[i].v);
-        how[v] = Placement::closest;
-        ++st.untangled;
-      }
-    // only faces around moved vertices can change
-    flipped = flipped_after(movers, {});
-  }
-  // Folds the centroid moves leave (typically thin faces along a curved constraint curve, whose
-  // vertices are fixed): each free vertex of a flipped face moves, one after another, to the
-  // Chebyshev centre of its kernel in its tangent plane (the point farthest inside every corner of
-  // its faces, measured against the faces' input normals), projected onto the input; a move is kept
-  // when it leaves fewer flipped faces around the vertex, or as many with a larger worst corner.
-  if (!flipped.empty() && options_.untangle_kernel_passes > 0) {
-    auto face_ref = [&](int f) {
-      Vec3 ref = Vec3::Zero();
-      for (int v : m.face(f)) ref += how[v] == Placement::kept ? Vec3::Zero() : n_in[v];
-      if (ref.squaredNorm() == 0) ref = areas[f];
-      const double len = ref.norm();
-      return len > 0 ? Vec3(ref / len) : ref;
-    };
-    // corners of v's faces that involve v, as affine functions g(x) = a . x + b of v's position x
-    std::vector<std::pair<Vec3, double>> corners;
-    auto corner_functions = [&](int v) {
-      corners.clear();
-      for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) {
-        const int f = adj.faces[k];
-        const auto fv = m.face(f);
-        const Vec3 ref = face_ref(f);
-        const int sz = static_cast<int>(fv.size());
-        if (std::count(fv.begin(), fv.end(), v) != 1) continue;
-        for (int i = 0; i < sz; ++i) {
-          const int cur = fv[i], next = fv[(i + 1) % sz], prev = fv[(i + sz - 1) % sz];
-          // corner value ref . ((next - cur) x (prev - cur)), positive for a convex corner
-          if (cur == v) {
-            const Vec3& pn = out[next];
-            const Vec3& pp = out[prev];
-            corners.push_back({(pn - pp).cross(ref), ref.dot(pn.cross(pp))});
-          } else if (next == v) {
-            const Vec3 e = out[prev] - out[cur];
-            const Vec3 a = e.cross(ref);
-            corners.push_back({a, -a.dot(out[cur])});
-          } else if (prev == v) {
-            const Vec3 e = out[next] - out[cur];
-            const Vec3 a = ref.cross(e);
-            corners.push_back({a, -a.dot(out[cur])});
-          }
-        }
-      }
-    };
-    auto flipped_around = [&](int v) {
-      int c = 0;
-      for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) c += is_flipped(adj.faces[k]) ? 1 : 0;
-      return c;
-    };
-    // worst corner at v's current place, in tangent-plane distance units along the normal nrm
-    auto worst_corner = [&](int v, const Vec3& nrm) {
-      corner_functions(v);
-      double w = std::numeric_limits<double>::infinity();
-      for (const auto& [a, b] : corners) {
-        const Vec3 at = a - a.dot(nrm) * nrm;
-        const double g = at.norm();
-        if (g > 0) w = std::min(w, (a.dot(out[v]) + b) / g);
-      }
-      return w;
-    };
-    std::vector<CornerLine> lines;
-    for (int pass = 0; pass < options_.untangle_kernel_passes && !flipped.empty(); ++pass) {
-      const int rings = pass >= 6 ? 2 : pass >= 3 ? 1 : 0;
-      const std::vector<int> movers = free_movers(flipped, rings);
-      int accepted = 0;
-      for (const int v : movers) {
-        const int nb0 = adj.neighbour_offsets[v], nb1 = adj.neighbour_offsets[v + 1];
-        if (nb1 == nb0) continue;
-        double len = 0;
-        for (int k = nb0; k < nb1; ++k) len += (out[adj.neighbours[k]] - out[v]).norm();
-        len /= (nb1 - nb0);
-        if (!(len > 0)) continue;
-        Vec3 nrm = how[v] == Placement::kept ? Vec3::Zero() : n_in[v];
-        if (nrm.squaredNorm() == 0) nrm = vertex_area_normal(adj, areas, v);
-        if (!(nrm.norm() > 0)) continue;
-        nrm.normalize();
-        Vec3 t1, t2;
-        internal::tangent_frame(nrm, t1, t2);
-        const int flips_before = flipped_around(v);
-        const double worst_before = worst_corner(v, nrm);
-        lines.clear();
-        const Vec3 x0 = out[v];
-        for (const auto& [a, b] : corners) {
-          const double ca = a.dot(t1), cb = a.dot(t2), g = std::hypot(ca, cb);
-          if (g > 0) lines.push_back({ca / g, cb / g, (a.dot(x0) + b) / g});
-        }
-        if (lines.empty()) continue;
-        if (lines.size() > kMaxKernelLines) {
-          ++st.kernel_skipped;
-          continue;
-        }
-        double su = 0, uu = 0;
-        const double t = chebyshev_centre(lines, len, su, uu);
-        if (!(t > worst_before) || (su == 0 && uu == 0)) continue;
-        const Vec3 target = x0 + su * t1 + uu * t2;
-        const ClosestPoint c = surface_.closest_point_near(target);
-        // onto the input near the centre, within the vertex's part of the domain
-        if (!c.found() || (c.point - target).norm() > 0.5 * len || !hit_allowed(m, adj, v, c.triangle)) continue;
-        // not onto (or next to) another vertex of its faces: closest points gather at the input's
-        // convex corners
-        bool crowded = false;
-        for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1] && !crowded; ++k)
-          for (int w : m.face(adj.faces[k]))
-            if (w != v && (out[w] - c.point).norm() < 0.01 * len) crowded = true;
-        if (crowded) continue;
-        const Vec3 old_n = n_in[v];
-        const Placement old_how = how[v];
-        out[v] = c.point;
-        n_in[v] = input_normal_at(c.triangle, c.u, c.v);
-        how[v] = Placement::closest;
-        const int flips_after = flipped_around(v);
-        const double worst_after = worst_corner(v, nrm);
-        if (flips_after < flips_before || (flips_after == flips_before && worst_after > worst_before)) {
-          ++accepted;
-          ++st.untangled;
-        } else {
-          out[v] = x0;
-          n_in[v] = old_n;
-          how[v] = old_how;
-        }
-      }
-      flipped = flipped_after(movers, flipped);
-      if (accepted == 0 && rings == 2) break;
-    }
-  }
-  // Folds left after both: the patches around them are laid out anew.
-  if (patches && !flipped.empty() && options_.untangle_patch_rings > 0)
-    untangle_patches(m, adj, out, n_in, how, is_flipped, flipped, st);
-  st.flipped_left = static_cast<int>(flipped.size());
+  untangle({input_, *regions_, constraints_}, untangle_options(options_), m, adj, areas, placed, st, patches);
   for (int v = 0; v < nv; ++v) {
     switch (how[v]) {
     case Placement::ray: ++st.ray_hits; break;
@@ -614,241 +338,6 @@ void Resampler::project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelSt
   m.positions = std::move(out);
 }
 
-// Folds the vertex moves of project() leave (vertices gathered at a convex input corner or along a
-// hole's rim, a fold in a plane beside a fixed curve vertex, where no single vertex's kernel is
-// open): for each such face, the patch of faces around its free vertices and those within
-// rings - 1 rings of them (1 ring first, up to HierarchyOptions::untangle_patch_rings) is laid out
-// anew in the plane of the mean input normal of its vertices. Its free vertices move one after
-// another, sweep after sweep, to the Chebyshev centre of their kernel in that plane (the point
-// farthest inside every corner of their faces; the patch's outer vertices and curve vertices stay)
-// until no face of the patch folds there, and are then cast along the plane's normal onto the
-// nearest input sheet facing that way (the closest input point where the line passes off the
-// input's edge). The layout is kept when fewer of the patch's faces point against the input by
-// either rule (the vertices' input normals, and the metrics' at the centroid's closest point), more
-// by neither, and the patch with the faces around it cuts itself no more than before; otherwise the
-// next wider patch is tried. Sequential, hence deterministic.
-void Resampler::untangle_patches(const PolyMesh& m, const PolyAdjacency& adj, std::vector<Vec3>& out,
-                                 std::vector<Vec3>& n_in, std::vector<Placement>& how,
-                                 const std::function<bool(int)>& is_flipped, std::vector<int>& flipped,
-                                 ResamplingLevelStats& st) const {
-  const int nv = m.n_vertices();
-  auto against_at_centroid = [&](int f) {
-    const auto fv = m.face(f);
-    Vec3 c = Vec3::Zero();
-    for (int u : fv) c += out[u];
-    const ClosestPoint q = surface_.closest_point_near(c / static_cast<double>(fv.size()));
-    return q.found() && internal::faces_against_input(face_vector_area(m, out, f), input_, input_vertex_normals_,
-                                                      input_face_normals_, q);
-  };
-  std::vector<int> mark(nv, -1), face_mark(m.n_faces(), -1);
-  int stamp = 0;
-  std::vector<int> inner, patch_faces, layer;
-  std::vector<int> slot(nv, -1); // patch vertex -> its index in uv
-  std::vector<int> slotted;
-  // kernel evaluations in all: a level with many folds (a poor domain) gets no more than its
-  // share, so the layout stays a small part of the projection
-  long long evaluations = 0;
-  const long long budget = std::max<long long>(4096, static_cast<long long>(options_.untangle_patch_budget * nv));
-  for (std::size_t i = 0; i < flipped.size(); ++i) {
-    const int f0 = flipped[i];
-    if (!is_flipped(f0)) continue; // unfolded by an earlier patch
-    for (int rings = 1; rings <= options_.untangle_patch_rings && evaluations < budget; ++rings) {
-      ++stamp;
-      // free vertices within rings - 1 rings of f0's vertices
-      inner.clear();
-      layer.assign(m.face(f0).begin(), m.face(f0).end());
-      for (int v : layer) mark[v] = stamp;
-      std::vector<int> all = layer;
-      for (int r = 1; r < rings; ++r) {
-        std::vector<int> next;
-        for (int v : layer)
-          for (int k = adj.neighbour_offsets[v]; k < adj.neighbour_offsets[v + 1]; ++k) {
-            const int u = adj.neighbours[k];
-            if (mark[u] != stamp) mark[u] = stamp, next.push_back(u), all.push_back(u);
-          }
-        layer = std::move(next);
-      }
-      std::sort(all.begin(), all.end());
-      for (int v : all)
-        if (!fixed_[v] && !on_curve_[v] && !adj.boundary[v]) inner.push_back(v);
-      if (inner.empty()) continue;
-      evaluations += static_cast<long long>(inner.size()); // the lift and the checks, at least
-      patch_faces.clear();
-      for (int v : inner)
-        for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k)
-          if (face_mark[adj.faces[k]] != stamp) face_mark[adj.faces[k]] = stamp, patch_faces.push_back(adj.faces[k]);
-      std::sort(patch_faces.begin(), patch_faces.end());
-      // the plane: mean input normal of the patch's vertices
-      Vec3 nrm = Vec3::Zero(), centre = Vec3::Zero();
-      int count = 0;
-      for (int u : slotted) slot[u] = -1;
-      slotted.clear();
-      for (int f : patch_faces)
-        for (int u : m.face(f))
-          if (slot[u] < 0) {
-            slot[u] = count++;
-            slotted.push_back(u);
-            nrm += how[u] == Placement::kept ? Vec3::Zero() : Vec3(n_in[u].normalized());
-            centre += out[u];
-          }
-      if (!(nrm.norm() > 0.5 * count)) continue; // the patch's normals spread too wide for one plane
-      nrm.normalize();
-      centre /= count;
-      Vec3 t1, t2;
-      internal::tangent_frame(nrm, t1, t2);
-      std::vector<Vec2> uv(count);
-      double diameter = 0;
-      for (int u : slotted) uv[slot[u]] = Vec2((out[u] - centre).dot(t1), (out[u] - centre).dot(t2));
-      for (int f : patch_faces)
-        for (int u : m.face(f)) diameter = std::max(diameter, (out[u] - centre).norm());
-      if (!(diameter > 0)) continue;
-      // Gauss-Seidel sweeps in the plane: each free vertex to the Chebyshev centre of its kernel
-      // (the point farthest inside every corner of its faces), until no face of the patch folds
-      std::vector<CornerLine> plane_lines;
-      auto face_folds = [&](int f) {
-        const auto fv = m.face(f);
-        double a2 = 0;
-        for (std::size_t i2 = 0; i2 < fv.size(); ++i2) a2 += cross2(uv[slot[fv[i2]]], uv[slot[fv[(i2 + 1) % fv.size()]]]);
-        return !(a2 > 0);
-      };
-      for (int sweep = 0; sweep < options_.untangle_patch_sweeps; ++sweep) {
-        int folds = 0;
-        for (int f : patch_faces) folds += face_folds(f) ? 1 : 0;
-        if (folds == 0) break;
-        for (int v : inner) {
-          const Vec2 x0 = uv[slot[v]];
-          plane_lines.clear();
-          double len = 0;
-          const int b = adj.neighbour_offsets[v], e = adj.neighbour_offsets[v + 1];
-          for (int k = b; k < e; ++k) len += (uv[slot[adj.neighbours[k]]] - x0).norm();
-          len = e > b ? len / (e - b) : 0.0;
-          if (!(len > 0)) continue;
-          double worst = std::numeric_limits<double>::infinity();
-          for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) {
-            const auto fv = m.face(adj.faces[k]);
-            const int sz = static_cast<int>(fv.size());
-            if (std::count(fv.begin(), fv.end(), v) != 1) continue;
-            for (int i2 = 0; i2 < sz; ++i2) {
-              const int cur = fv[i2], next = fv[(i2 + 1) % sz], prev = fv[(i2 + sz - 1) % sz];
-              Vec2 a;
-              double c;
-              if (cur == v) {
-                const Vec2 &pn = uv[slot[next]], &pp = uv[slot[prev]];
-                a = Vec2(pn.y() - pp.y(), pp.x() - pn.x()), c = cross2(pn, pp);
-              } else if (next == v) {
-                const Vec2 &pc = uv[slot[cur]], ed = uv[slot[prev]] - pc;
-                a = Vec2(ed.y(), -ed.x()), c = -cross2(pc, ed);
-              } else if (prev == v) {
-                const Vec2 &pc = uv[slot[cur]], ed = uv[slot[next]] - pc;
-                a = Vec2(-ed.y(), ed.x()), c = -cross2(ed, pc);
-              } else {
-                continue;
-              }
-              const double g = a.norm();
-              if (!(g > 0)) continue;
-              const double at = (a.dot(x0) + c) / g;
-              worst = std::min(worst, at);
-              plane_lines.push_back({a.x() / g, a.y() / g, at});
-            }
-          }
-          if (plane_lines.empty()) continue;
-          if (plane_lines.size() > kMaxKernelLines) {
-            ++st.kernel_skipped;
-            continue;
-          }
-          double su = 0, uu = 0;
-          const double t = chebyshev_centre(plane_lines, len, su, uu);
-          ++evaluations;
-          if (t > worst) uv[slot[v]] = x0 + Vec2(su, uu);
-        }
-      }
-      // the patch's faces and those around them, as a small mesh at the current positions: its
-      // self-intersections before and after
-      std::vector<int> ring_faces;
-      for (int f : patch_faces)
-        for (int u : m.face(f))
-          for (int k = adj.face_offsets[u]; k < adj.face_offsets[u + 1]; ++k) ring_faces.push_back(adj.faces[k]);
-      std::sort(ring_faces.begin(), ring_faces.end());
-      ring_faces.erase(std::unique(ring_faces.begin(), ring_faces.end()), ring_faces.end());
-      auto ring_cuts = [&] {
-        PolyMesh local;
-        std::unordered_map<int, int> index;
-        std::vector<int> face;
-        for (int f : ring_faces) {
-          face.clear();
-          for (int u : m.face(f)) {
-            const auto [it, added] = index.emplace(u, static_cast<int>(local.positions.size()));
-            if (added) local.positions.push_back(out[u]);
-            face.push_back(it->second);
-          }
-          local.add_face(face);
-        }
-        return count_self_intersections(local).faces;
-      };
-      const long long cuts_before = ring_cuts();
-      int before_a = 0, before_b = 0;
-      for (int f : patch_faces) before_a += is_flipped(f) ? 1 : 0, before_b += against_at_centroid(f) ? 1 : 0;
-      std::vector<Vec3> keep_out(inner.size()), keep_n(inner.size());
-      std::vector<Placement> keep_how(inner.size());
-      for (std::size_t j = 0; j < inner.size(); ++j)
-        keep_out[j] = out[inner[j]], keep_n[j] = n_in[inner[j]], keep_how[j] = how[inner[j]];
-      bool lifted = true;
-      for (std::size_t j = 0; j < inner.size() && lifted; ++j) {
-        const int v = inner[j];
-        const Vec2 q = uv[slot[v]];
-        const Vec3 base = centre + q.x() * t1 + q.y() * t2;
-        if (!base.allFinite()) {
-          lifted = false;
-          break;
-        }
-        // the nearest input sheet facing nrm along the line through base, within the patch's size
-        RayHit best;
-        Vec3 best_point = Vec3::Zero();
-        for (const Vec3& d : {Vec3(nrm), Vec3(-nrm)}) {
-          double tnear = 0;
-          for (int attempt = 0; attempt < 4 && tnear < 2 * diameter; ++attempt) {
-            const RayHit h = surface_.intersect(base, d, tnear, 2 * diameter);
-            if (!h.hit() || !(h.t >= 0 && h.t <= 2 * diameter) || (best.hit() && h.t >= best.t)) break;
-            if (input_face_normals_[h.triangle].dot(nrm) > 0 && hit_allowed(m, adj, v, h.triangle)) {
-              best = h;
-              best_point = base + h.t * d;
-              break;
-            }
-            tnear = h.t + 1e-9 * diameter;
-          }
-        }
-        if (!best.hit()) {
-          // off the input's edge along the line (a rim or a hole beside the patch): its closest point
-          const ClosestPoint c = surface_.closest_point_near(base);
-          if (!c.found() || !hit_allowed(m, adj, v, c.triangle)) {
-            lifted = false;
-            break;
-          }
-          best.triangle = c.triangle, best.u = c.u, best.v = c.v;
-          best_point = c.point;
-        }
-        out[v] = best_point;
-        n_in[v] = input_normal_at(best.triangle, best.u, best.v);
-        how[v] = Placement::closest;
-      }
-      int after_a = 0, after_b = 0;
-      if (lifted)
-        for (int f : patch_faces) after_a += is_flipped(f) ? 1 : 0, after_b += against_at_centroid(f) ? 1 : 0;
-      if (lifted && after_a <= before_a && after_b <= before_b && after_a + after_b < before_a + before_b &&
-          ring_cuts() <= cuts_before) {
-        st.untangled += static_cast<int>(inner.size());
-        break;
-      }
-      for (std::size_t j = 0; j < inner.size(); ++j)
-        out[inner[j]] = keep_out[j], n_in[inner[j]] = keep_n[j], how[inner[j]] = keep_how[j];
-    }
-  }
-  std::vector<int> still;
-  for (int f : flipped)
-    if (is_flipped(f)) still.push_back(f);
-  flipped = std::move(still);
-}
-
 void Resampler::regularize(PolyMesh& m, const PolyAdjacency& adj) {
   const int nv = m.n_vertices();
   const double w = options_.regularize_weight;
@@ -857,7 +346,7 @@ void Resampler::regularize(PolyMesh& m, const PolyAdjacency& adj) {
     const std::vector<Vec3> areas = face_vector_areas(m, p);
     tbb::parallel_for(tbb::blocked_range<int>(0, nv, 1024), [&](const tbb::blocked_range<int>& r) {
       for (int v = r.begin(); v != r.end(); ++v) {
-        if (fixed_[v] || on_curve_[v] || adj.boundary[v]) continue;
+        if (constraints_.fixed[v] || constraints_.on_curve[v] || adj.boundary[v]) continue;
         const int b = adj.neighbour_offsets[v], e = adj.neighbour_offsets[v + 1];
         if (e == b) continue;
         Vec3 c = Vec3::Zero();
@@ -886,12 +375,12 @@ void Resampler::regularize(PolyMesh& m, const PolyAdjacency& adj) {
 // (after the first pass, only the samples still uncovered or next to a move are measured).
 void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st, double limit, bool final_level) {
   if (cover_points_.empty()) {
-    cover_points_ = input_.positions;
-    cover_normals_ = input_vertex_normals_;
-    for (std::size_t t = 0; t < input_.triangles.size(); ++t) {
-      const auto& tri = input_.triangles[t];
-      cover_points_.push_back((input_.positions[tri[0]] + input_.positions[tri[1]] + input_.positions[tri[2]]) / 3.0);
-      cover_normals_.push_back(input_face_normals_[t]);
+    cover_points_ = input_.mesh.positions;
+    cover_normals_ = input_.vertex_normals;
+    for (std::size_t t = 0; t < input_.mesh.triangles.size(); ++t) {
+      const auto& tri = input_.mesh.triangles[t];
+      cover_points_.push_back((input_.mesh.positions[tri[0]] + input_.mesh.positions[tri[1]] + input_.mesh.positions[tri[2]]) / 3.0);
+      cover_normals_.push_back(input_.face_normals[t]);
     }
     cover_base_samples_ = cover_points_.size();
     cover_order_ = internal::spatial_order(cover_points_);
@@ -907,7 +396,7 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
   auto limit_of = [&](int i) { return i < n_base ? limit : edge_limit; };
   const int n_f = m.n_faces();
   std::vector<char> movable(m.n_vertices(), 0);
-  for (int v = 0; v < m.n_vertices(); ++v) movable[v] = !fixed_[v] && !on_curve_[v] && !adj.boundary[v];
+  for (int v = 0; v < m.n_vertices(); ++v) movable[v] = !constraints_.fixed[v] && !constraints_.on_curve[v] && !adj.boundary[v];
   // A pull moves level vertex v onto input point target; key orders equal distances (input
   // samples first, then level faces, by index), so the result does not depend on thread timing.
   struct Pull {
@@ -981,14 +470,14 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
       const auto fv = m.face(f);
       Vec3 centroid = Vec3::Zero();
       for (int u : fv) centroid += m.positions[u];
-      const ClosestPoint q0 = surface_.closest_point_near(centroid / static_cast<double>(fv.size()));
-      if (q0.found() && internal::faces_against_input(face_vector_area(m, m.positions, f), input_,
-                                                      input_vertex_normals_, input_face_normals_, q0)) {
+      const ClosestPoint q0 = input_.query.closest_point_near(centroid / static_cast<double>(fv.size()));
+      if (q0.found() && internal::faces_against_input(face_vector_area(m, m.positions, f), input_.mesh,
+                                                      input_.vertex_normals, input_.face_normals, q0)) {
         ++b.flipped;
         if (k - adj.face_offsets[v] < 64) b.flipped_mask |= std::uint64_t{1} << (k - adj.face_offsets[v]);
       }
       for (std::size_t j = 1; j + 1 < fv.size(); ++j) {
-        const ClosestPoint q = surface_.closest_point_near(fan_centroid(fv, j));
+        const ClosestPoint q = input_.query.closest_point_near(fan_centroid(fv, j));
         if (q.found()) b.distance = std::max(b.distance, q.distance);
       }
     }
@@ -1073,8 +562,8 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
         far.distance = -1;
         for (std::size_t k = 1; k + 1 < fv.size(); ++k) {
           const Vec3 c = fan_centroid(fv, k);
-          if (surface_.closest_point(c, limit).found()) continue; // covered
-          const ClosestPoint q = surface_.closest_point_near(c, limit);
+          if (input_.query.closest_point(c, limit).found()) continue; // covered
+          const ClosestPoint q = input_.query.closest_point_near(c, limit);
           if (q.found() && q.distance > far.distance) far = q;
         }
         if (!far.found() || !(far.distance > limit)) continue;
@@ -1161,9 +650,9 @@ void Resampler::cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStat
         for (const Vec3& a : before) around += a;
         for (const double f : {0.5, 0.25}) {
           const Vec3 mid = old + f * (p.target - old);
-          const ClosestPoint c = surface_.closest_point_near(mid);
+          const ClosestPoint c = input_.query.closest_point_near(mid);
           if (!c.found() || (c.point - mid).norm() > 0.5 * f * (p.target - old).norm()) continue;
-          if (!(input_face_normals_[c.triangle].dot(around) > 0)) continue;
+          if (!(input_.face_normals[c.triangle].dot(around) > 0)) continue;
           if ((part = try_move(c.point, 0.0, true))) break;
         }
       }
@@ -1242,12 +731,12 @@ void Resampler::add_edge_samples(double spacing, long long max_samples) {
   // the long edges first (few on a scan; the input's topology is not needed for the rest), each
   // by its two corners
   std::unordered_map<std::uint64_t, std::array<int, 2>> long_edges;
-  const int n_tri = static_cast<int>(input_.triangles.size());
+  const int n_tri = static_cast<int>(input_.mesh.triangles.size());
   for (int t = 0; t < n_tri; ++t) {
-    const auto& tri = input_.triangles[t];
+    const auto& tri = input_.mesh.triangles[t];
     for (int i = 0; i < 3; ++i) {
       const std::uint32_t a = tri[i], b = tri[(i + 1) % 3];
-      if (!((input_.positions[b] - input_.positions[a]).norm() >= min_len)) continue;
+      if (!((input_.mesh.positions[b] - input_.mesh.positions[a]).norm() >= min_len)) continue;
       const std::uint64_t key = edge_key(static_cast<int>(a), static_cast<int>(b));
       auto [it, added] = long_edges.try_emplace(key, std::array<int, 2>{3 * t + i, -1});
       if (!added) it->second[1] = it->second[1] == -1 ? 3 * t + i : -2; // a third face: not manifold
@@ -1266,13 +755,13 @@ void Resampler::add_edge_samples(double spacing, long long max_samples) {
   long long total = 0;
   for (const auto& [c, o] : pairs) {
     const int t = c / 3, u = o / 3;
-    const Vec3& na = input_face_normals_[t];
-    const Vec3& nb = input_face_normals_[u];
+    const Vec3& na = input_.face_normals[t];
+    const Vec3& nb = input_.face_normals[u];
     if (!(na.dot(nb) <= cos_min)) continue;
-    const auto& tri = input_.triangles[t];
+    const auto& tri = input_.mesh.triangles[t];
     Edge e;
-    e.a = input_.positions[tri[c % 3]]; // corner c starts the edge
-    e.b = input_.positions[tri[(c + 1) % 3]];
+    e.a = input_.mesh.positions[tri[c % 3]]; // corner c starts the edge
+    e.b = input_.mesh.positions[tri[(c + 1) % 3]];
     const double n = std::floor((e.b - e.a).norm() / spacing);
     if (!(n >= options_.cover_edge_min_length)) continue;
     e.n = static_cast<long long>(std::min(n, 1e9));
@@ -1298,9 +787,9 @@ void Resampler::add_edge_samples(double spacing, long long max_samples) {
 Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
   const auto t_start = std::chrono::steady_clock::now();
   validate();
-  input_face_normals_ = face_normals(input_);
-  input_vertex_normals_ = vertex_normals(input_);
-  input_diagonal_ = bounding_box_diagonal(input_.positions);
+  input_.face_normals = face_normals(input_.mesh);
+  input_.vertex_normals = vertex_normals(input_.mesh);
+  input_diagonal_ = bounding_box_diagonal(input_.mesh.positions);
   cover_floor_ = options_.cover_distance * input_diagonal_;
   setup_level0();
   const int L = options_.levels;
@@ -1317,18 +806,13 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
     setup_constraints(m);
     apply_curves(m, st[0]);
     for (int v = 0; v < m.n_vertices(); ++v)
-      if (adj.boundary[v]) fixed_[v] = 1;
+      if (adj.boundary[v]) constraints_.fixed[v] = 1;
     project(m, adj, st[0]);
     if (L > 1 && options_.regularize_from_level <= 0) regularize(m, adj);
   }
   for (int l = 0; l + 1 < L; ++l) {
     ops.push(levels[l]); // subdivideOnce
-    {
-      const std::vector<int>& parent = ops.steps.back()->face_parent();
-      std::vector<int> fb(parent.size());
-      for (std::size_t f = 0; f < fb.size(); ++f) fb[f] = face_base_[parent[f]];
-      face_base_ = std::move(fb);
-    }
+    regions_->refine(ops.steps.back()->face_parent());
     const internal::CatmullClarkStep& step = *ops.steps.back();
     refine_curve_edges(step);
     levels.push_back(step.refined());
@@ -1337,7 +821,7 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
     setup_constraints(m);
     apply_curves(m, st[l + 1]);
     for (int v = 0; v < m.n_vertices(); ++v)
-      if (adj.boundary[v]) fixed_[v] = 1;
+      if (adj.boundary[v]) constraints_.fixed[v] = 1;
     // the finest level's first projection: the final one below lays out folded patches
     project(m, adj, st[l + 1], l + 2 < L);
     if (l + 1 >= options_.regularize_from_level) regularize(m, adj);
