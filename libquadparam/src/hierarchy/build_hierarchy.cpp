@@ -15,7 +15,7 @@
 #include "hierarchy/multires_internal.h"
 #include "hierarchy/poly_adjacency.h"
 #include "hierarchy/resampling.h"
-#include "hierarchy/untangling.h"
+#include "hierarchy/projection.h"
 #include "internal/edge_key.h"
 #include "internal/flip_rule.h"
 #include "internal/spatial_order.h"
@@ -49,7 +49,8 @@ using hierarchy_detail::LevelConstraints;
 using hierarchy_detail::Placement;
 using hierarchy_detail::Placements;
 using hierarchy_detail::PolyAdjacency;
-using hierarchy_detail::UntangleOptions;
+using hierarchy_detail::ConstraintCurves;
+using hierarchy_detail::ProjectionOptions;
 using hierarchy_detail::face_vector_area;
 using hierarchy_detail::face_vector_areas;
 using hierarchy_detail::LevelOperators;
@@ -57,64 +58,41 @@ using hierarchy_detail::vertex_area_normal;
 
 using internal::edge_key;
 
-// A constraint curve parameterized by normalized arc length.
-struct Curve {
-  std::vector<Vec3> points;
-  std::vector<double> cumulative; // arc length at each point / total
-  Vec3 at(double s) const {
-    if (points.size() == 1 || cumulative.back() <= 0) return points.front();
-    s = std::clamp(s, 0.0, 1.0);
-    const auto it = std::upper_bound(cumulative.begin(), cumulative.end(), s);
-    std::size_t i = static_cast<std::size_t>(it - cumulative.begin());
-    if (i == 0) return points.front();
-    if (i >= points.size()) return points.back();
-    const double s0 = cumulative[i - 1], s1 = cumulative[i];
-    const double w = s1 > s0 ? (s - s0) / (s1 - s0) : 0.0;
-    return (1 - w) * points[i - 1] + w * points[i];
-  }
-};
-
-// A constraint edge of the current level and the stretch of its curve it covers.
-struct CurveEdge {
-  int a = -1, b = -1;    // vertices of the current level
-  int curve = -1;        // -1: no curve (the edge point is projected)
-  double sa = 0, sb = 1; // curve parameter at a and b
-};
-
-UntangleOptions untangle_options(const HierarchyOptions& o) {
-  UntangleOptions u;
-  u.passes = o.untangle_passes;
-  u.kernel_passes = o.untangle_kernel_passes;
-  u.patch_rings = o.untangle_patch_rings;
-  u.patch_sweeps = o.untangle_patch_sweeps;
-  u.patch_budget = o.untangle_patch_budget;
-  return u;
+ProjectionOptions projection_options(const HierarchyOptions& o) {
+  ProjectionOptions p;
+  p.bound = o.projection_bound;
+  p.untangle.passes = o.untangle_passes;
+  p.untangle.kernel_passes = o.untangle_kernel_passes;
+  p.untangle.patch_rings = o.untangle_patch_rings;
+  p.untangle.patch_sweeps = o.untangle_patch_sweeps;
+  p.untangle.patch_budget = o.untangle_patch_budget;
+  return p;
 }
 
 class Resampler {
 public:
   Resampler(const TriangleMesh& input, const SurfaceQuery& surface, const Domain& domain, const HierarchyOptions& o)
-      : input_{input, surface, {}, {}}, domain_(domain), options_(o) {}
+      : input_{input, surface, {}, {}}, domain_(domain), options_(o), projection_(projection_options(o)) {}
 
   Hierarchy run(std::vector<ResamplingLevelStats>* stats);
 
 private:
   void validate() const;
-  void setup_level0();
-  void setup_constraints(const PolyMesh& m);
-  void apply_curves(PolyMesh& m, ResamplingLevelStats& st);
+  //! The constraints of level m (adjacency adj), its curve vertices put on their curves.
+  void setup_level(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st);
   //! patches: lay out the patches of faces still folded (off for a projection that another follows)
-  void project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st, bool patches = true);
+  void project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st, bool patches = true) {
+    hierarchy_detail::project({input_, *regions_, constraints_}, projection_, m, adj, st, patches);
+  }
   void regularize(PolyMesh& m, const PolyAdjacency& adj);
   void cover(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st, double limit, bool final_level = false);
   void add_edge_samples(double spacing, long long max_samples);
-  void refine_curve_edges(const internal::CatmullClarkStep& step);
 
   InputSurface input_;
   const Domain& domain_;
   const HierarchyOptions& options_;
-  std::vector<Curve> curves_;
-  std::vector<CurveEdge> curve_edges_; // constraint edges of the current level
+  const ProjectionOptions projection_;
+  std::optional<ConstraintCurves> curves_;
   LevelConstraints constraints_;       // current level
   std::optional<DomainRegions> regions_;
   // cover()'s input samples (vertices, then triangle centroids), their normals and spatial order,
@@ -167,44 +145,11 @@ void Resampler::validate() const {
   }
 }
 
-void Resampler::setup_level0() {
-  const PolyMesh& b = domain_.base;
-  regions_.emplace(domain_, input_.mesh.triangles.size());
-  std::unordered_map<std::uint64_t, int> sharp;
-  for (std::size_t i = 0; i < b.sharp_edges.size(); ++i) sharp.emplace(edge_key(b.sharp_edges[i][0], b.sharp_edges[i][1]), static_cast<int>(i));
-  curve_edges_.clear();
-  std::vector<int> edge_curve(b.sharp_edges.size(), -1);
-  for (const auto& c : domain_.base_curves) {
-    const auto it = sharp.find(edge_key(c.ends[0], c.ends[1]));
-    if (it == sharp.end())
-      throw std::invalid_argument("build_hierarchy: a constraint curve does not follow a sharp edge of the base");
-    Curve cv;
-    cv.points = c.points;
-    cv.cumulative.assign(cv.points.size(), 0.0);
-    for (std::size_t i = 1; i < cv.points.size(); ++i)
-      cv.cumulative[i] = cv.cumulative[i - 1] + (cv.points[i] - cv.points[i - 1]).norm();
-    const double total = cv.cumulative.back();
-    if (total > 0)
-      for (double& s : cv.cumulative) s /= total;
-    curves_.push_back(std::move(cv));
-    edge_curve[it->second] = static_cast<int>(curves_.size()) - 1;
-  }
-  for (std::size_t i = 0; i < b.sharp_edges.size(); ++i) {
-    CurveEdge ce;
-    ce.curve = edge_curve[i];
-    if (ce.curve >= 0) {
-      // orient the record along the curve
-      const auto& c = domain_.base_curves[ce.curve];
-      ce.a = c.ends[0];
-      ce.b = c.ends[1];
-    } else {
-      ce.a = b.sharp_edges[i][0];
-      ce.b = b.sharp_edges[i][1];
-    }
-    ce.sa = 0;
-    ce.sb = 1;
-    curve_edges_.push_back(ce);
-  }
+void Resampler::setup_level(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st) {
+  constraints_ = curves_->constraints_of(m);
+  st.on_curves = curves_->apply(m);
+  for (int v = 0; v < m.n_vertices(); ++v)
+    if (adj.boundary[v]) constraints_.fixed[v] = 1;
 }
 
 // Median length of the mesh's face sides (an interior edge counts twice).
@@ -218,124 +163,6 @@ double median_edge_length(const PolyMesh& m) {
   if (len.empty()) return 0;
   std::nth_element(len.begin(), len.begin() + len.size() / 2, len.end());
   return len[len.size() / 2];
-}
-
-void Resampler::setup_constraints(const PolyMesh& m) {
-  constraints_.fixed.assign(m.n_vertices(), 0);
-  constraints_.on_curve.assign(m.n_vertices(), 0);
-  for (const auto& e : m.sharp_edges) constraints_.fixed[e[0]] = constraints_.fixed[e[1]] = 1;
-  for (int v : m.sharp_vertices) constraints_.fixed[v] = 1;
-  for (const CurveEdge& ce : curve_edges_)
-    if (ce.curve >= 0) constraints_.on_curve[ce.a] = constraints_.on_curve[ce.b] = 1;
-}
-
-void Resampler::apply_curves(PolyMesh& m, ResamplingLevelStats& st) {
-  std::vector<char> done(m.n_vertices(), 0);
-  for (const CurveEdge& ce : curve_edges_) {
-    if (ce.curve < 0) continue;
-    const Curve& c = curves_[ce.curve];
-    if (!done[ce.a]) m.positions[ce.a] = c.at(ce.sa), done[ce.a] = 1;
-    if (!done[ce.b]) m.positions[ce.b] = c.at(ce.sb), done[ce.b] = 1;
-  }
-  st.on_curves = static_cast<int>(std::count(done.begin(), done.end(), 1));
-}
-
-void Resampler::refine_curve_edges(const internal::CatmullClarkStep& step) {
-  const auto& origin = step.vertex_origin();
-  const auto& cedges = step.coarse_edges();
-  std::vector<int> vertex_child, edge_child(cedges.size(), -1);
-  for (std::size_t v = 0; v < origin.size(); ++v) {
-    if (origin[v][0] == 2) {
-      if (static_cast<int>(vertex_child.size()) <= origin[v][1]) vertex_child.resize(origin[v][1] + 1, -1);
-      vertex_child[origin[v][1]] = static_cast<int>(v);
-    } else if (origin[v][0] == 1) {
-      edge_child[origin[v][1]] = static_cast<int>(v);
-    }
-  }
-  std::unordered_map<std::uint64_t, int> edge_index;
-  edge_index.reserve(curve_edges_.size() * 2);
-  std::vector<std::uint64_t> wanted;
-  for (const CurveEdge& ce : curve_edges_) edge_index.emplace(edge_key(ce.a, ce.b), -1);
-  for (std::size_t e = 0; e < cedges.size(); ++e) {
-    auto it = edge_index.find(edge_key(cedges[e][0], cedges[e][1]));
-    if (it != edge_index.end()) it->second = static_cast<int>(e);
-  }
-  std::vector<CurveEdge> next;
-  next.reserve(curve_edges_.size() * 2);
-  for (const CurveEdge& ce : curve_edges_) {
-    const int e = edge_index[edge_key(ce.a, ce.b)];
-    if (e < 0 || edge_child[e] < 0) continue; // not an edge of the mesh: dropped
-    const int a = vertex_child[ce.a], b = vertex_child[ce.b], mid = edge_child[e];
-    const double sm = 0.5 * (ce.sa + ce.sb);
-    next.push_back({a, mid, ce.curve, ce.sa, sm});
-    next.push_back({mid, b, ce.curve, sm, ce.sb});
-  }
-  curve_edges_ = std::move(next);
-}
-
-void Resampler::project(PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st, bool patches) {
-  const int nv = m.n_vertices();
-  const std::vector<Vec3> p = m.positions;
-  Placements placed{p, std::vector<Vec3>(nv, Vec3::Zero()), std::vector<Placement>(nv, Placement::kept)};
-  std::vector<Vec3>& out = placed.positions;
-  std::vector<Vec3>& n_in = placed.input_normals; // input normal at each vertex's new place
-  std::vector<Placement>& how = placed.how;
-  const std::vector<Vec3> areas = face_vector_areas(m, p);
-  tbb::parallel_for(tbb::blocked_range<int>(0, nv, 256), [&](const tbb::blocked_range<int>& r) {
-    for (int v = r.begin(); v != r.end(); ++v) {
-      if (constraints_.on_curve[v]) {
-        how[v] = Placement::curve;
-        continue;
-      }
-      Vec3 n = vertex_area_normal(adj, areas, v);
-      double len = 0;
-      const int nb = adj.neighbour_offsets[v + 1] - adj.neighbour_offsets[v];
-      for (int k = adj.neighbour_offsets[v]; k < adj.neighbour_offsets[v + 1]; ++k) len += (p[adj.neighbours[k]] - p[v]).norm();
-      len = nb > 0 ? len / nb : 0.0;
-      const double nn = n.norm();
-      if (nn > 0 && len > 0 && !constraints_.fixed[v]) {
-        n /= nn;
-        const double bound = options_.projection_bound * len;
-        double best_t = std::numeric_limits<double>::infinity();
-        for (int dir = 0; dir < 2; ++dir) {
-          const Vec3 d = dir == 0 ? n : Vec3(-n);
-          double tnear = 0;
-          for (int attempt = 0; attempt < 4; ++attempt) {
-            const RayHit h = input_.query.intersect(p[v], d, tnear, std::min(bound, best_t));
-            if (!h.hit() || h.t > bound || h.t >= best_t) break;
-            // the sheet faces the same way and belongs to the vertex's part of the domain (§4.2:
-            // input regions are height fields over their base faces)
-            if (input_.face_normals[h.triangle].dot(n) > 0 && regions_->allows(adj, v, h.triangle)) {
-              best_t = h.t;
-              out[v] = p[v] + h.t * d;
-              n_in[v] = input_.normal_at(h.triangle, h.u, h.v);
-              how[v] = Placement::ray;
-              break;
-            }
-            tnear = h.t + 1e-9 * len; // back-facing sheet (e.g. the other side of a thin part)
-          }
-        }
-      }
-      if (how[v] != Placement::ray) {
-        const ClosestPoint c = input_.query.closest_point_near(p[v]);
-        if (c.found()) {
-          out[v] = c.point;
-          n_in[v] = input_.normal_at(c.triangle, c.u, c.v);
-          how[v] = Placement::closest;
-        }
-      }
-    }
-  });
-  untangle({input_, *regions_, constraints_}, untangle_options(options_), m, adj, areas, placed, st, patches);
-  for (int v = 0; v < nv; ++v) {
-    switch (how[v]) {
-    case Placement::ray: ++st.ray_hits; break;
-    case Placement::closest: ++st.closest_points; break;
-    case Placement::kept: ++st.kept; break;
-    default: break;
-    }
-  }
-  m.positions = std::move(out);
 }
 
 void Resampler::regularize(PolyMesh& m, const PolyAdjacency& adj) {
@@ -791,7 +618,8 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
   input_.vertex_normals = vertex_normals(input_.mesh);
   input_diagonal_ = bounding_box_diagonal(input_.mesh.positions);
   cover_floor_ = options_.cover_distance * input_diagonal_;
-  setup_level0();
+  regions_.emplace(domain_, input_.mesh.triangles.size());
+  curves_.emplace(domain_);
   const int L = options_.levels;
   std::vector<ResamplingLevelStats> st(L);
   std::vector<PolyMesh> levels;
@@ -803,10 +631,7 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
   {
     PolyMesh& m = levels.back();
     const PolyAdjacency& adj = *ops.adjacency[0];
-    setup_constraints(m);
-    apply_curves(m, st[0]);
-    for (int v = 0; v < m.n_vertices(); ++v)
-      if (adj.boundary[v]) constraints_.fixed[v] = 1;
+    setup_level(m, adj, st[0]);
     project(m, adj, st[0]);
     if (L > 1 && options_.regularize_from_level <= 0) regularize(m, adj);
   }
@@ -814,14 +639,11 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
     ops.push(levels[l]); // subdivideOnce
     regions_->refine(ops.steps.back()->face_parent());
     const internal::CatmullClarkStep& step = *ops.steps.back();
-    refine_curve_edges(step);
+    curves_->refine(step);
     levels.push_back(step.refined());
     PolyMesh& m = levels.back();
     const PolyAdjacency& adj = *ops.adjacency.back();
-    setup_constraints(m);
-    apply_curves(m, st[l + 1]);
-    for (int v = 0; v < m.n_vertices(); ++v)
-      if (adj.boundary[v]) constraints_.fixed[v] = 1;
+    setup_level(m, adj, st[l + 1]);
     // the finest level's first projection: the final one below lays out folded patches
     project(m, adj, st[l + 1], l + 2 < L);
     if (l + 1 >= options_.regularize_from_level) regularize(m, adj);
