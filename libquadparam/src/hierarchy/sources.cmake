@@ -1,6 +1,7 @@
 # hierarchy/ sources and public headers.
 set(QP_HIERARCHY_SOURCES
   src/hierarchy/build_hierarchy.cpp
+  src/hierarchy/coverage.cpp
   src/hierarchy/projection.cpp
   src/hierarchy/untangling.cpp
   src/hierarchy/multires.cpp
