@@ -1,65 +1,45 @@
 // Progressive resampling, Alg. 3 (§4.2), with constrained resampling of feature and boundary curves
-// by arc length (§5), followed by the multiresolution analysis of §4.3 (multires.cpp).
-// Boier-Martin, Rushmeier & Jin, SGP 2004. project() is the normal-shooting / closest-point scheme
-// of [31] (rays both ways, nearest hit within a bound that faces the same way and lies in the
-// vertex's part of the domain, closest point as fallback; vertices of faces that end up against the
-// input normal are untangled by moving them to the projected centroid of their neighbours, then
-// one by one to the centre of their kernel in the tangent plane);
-// regularize() is tangential Laplacian smoothing [37] with constraint vertices fixed.
+// by arc length (§5), followed by the multiresolution analysis of §4.3. Boier-Martin, Rushmeier &
+// Jin, SGP 2004. The driver of the stages: per level, subdivideOnce, the constraint curves
+// (projection.cpp), project() (normal shooting / closest point, projection.cpp, then the untangling
+// of folded faces, untangling.cpp), regularize() (tangential Laplacian smoothing [37] with
+// constraint vertices fixed, here) and the coverage pulls (coverage.cpp); the final projection of
+// the finest level; then the analysis (analysis.cpp).
 #include "quadparam/hierarchy/build_hierarchy.h"
 
-#include "quadparam/hierarchy/multires.h"
-#include "quadparam/metrics/self_intersection.h"
-#include "quadparam/metrics/surface_distance.h"
-
-#include "hierarchy/multires_internal.h"
+#include "hierarchy/analysis.h"
 #include "hierarchy/coverage.h"
+#include "hierarchy/multires_internal.h"
 #include "hierarchy/poly_adjacency.h"
-#include "hierarchy/resampling.h"
 #include "hierarchy/projection.h"
-#include "internal/edge_key.h"
-#include "internal/flip_rule.h"
-#include "internal/spatial_order.h"
+#include "hierarchy/resampling.h"
 #include "internal/subdivision.h"
-#include "internal/triangle_geometry.h"
 
-#include <Eigen/Dense>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include <algorithm>
-#include <atomic>
 #include <chrono>
-#include <cmath>
-#include <cstdint>
-#include <functional>
-#include <limits>
 #include <memory>
 #include <optional>
-#include <span>
+#include <stdexcept>
 #include <string>
-#include <unordered_map>
+#include <vector>
 
 namespace quadparam {
 
 namespace {
 
-using hierarchy_detail::DomainRegions;
-using hierarchy_detail::InputSurface;
-using hierarchy_detail::LevelConstraints;
-using hierarchy_detail::Placement;
-using hierarchy_detail::Placements;
-using hierarchy_detail::PolyAdjacency;
 using hierarchy_detail::ConstraintCurves;
 using hierarchy_detail::Coverage;
 using hierarchy_detail::CoverageOptions;
-using hierarchy_detail::ProjectionOptions;
-using hierarchy_detail::face_vector_area;
+using hierarchy_detail::DomainRegions;
 using hierarchy_detail::face_vector_areas;
+using hierarchy_detail::InputSurface;
+using hierarchy_detail::LevelConstraints;
 using hierarchy_detail::LevelOperators;
+using hierarchy_detail::PolyAdjacency;
+using hierarchy_detail::ProjectionOptions;
 using hierarchy_detail::vertex_area_normal;
-
-using internal::edge_key;
 
 ProjectionOptions projection_options(const HierarchyOptions& o) {
   ProjectionOptions p;
@@ -241,24 +221,7 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
                     std::to_string(st[l + 1].on_curves) + " on curves, " + std::to_string(st[l + 1].covered) + " covered");
   }
   // §4.3: analysis from the finest level down, then the synthesis the levels are stored as.
-  Hierarchy h;
-  h.levels = std::move(levels);
-  h.face_base.emplace_back(h.levels[0].n_faces());
-  for (int f = 0; f < h.levels[0].n_faces(); ++f) h.face_base[0][f] = f;
-  h.face_parent.emplace_back();
-  for (int k = 1; k < L; ++k) {
-    const std::vector<int>& parent = ops.steps[k - 1]->face_parent();
-    h.face_parent.push_back(parent);
-    std::vector<int> fb(parent.size());
-    for (std::size_t f = 0; f < fb.size(); ++f) fb[f] = h.face_base[k - 1][parent[f]];
-    h.face_base.push_back(std::move(fb));
-  }
-  hierarchy_detail::analyze_with(h, ops);
-  log_message(options_.log, LogLevel::debug, "hierarchy: analysis done at " +
-              std::to_string(std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count()) + " s");
-  hierarchy_detail::synthesize_with(h, ops, 1);
-  log_message(options_.log, LogLevel::debug, "hierarchy: synthesis done at " +
-              std::to_string(std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count()) + " s");
+  Hierarchy h = hierarchy_detail::analyze_levels(std::move(levels), ops, options_.log, t_start);
   if (stats) *stats = std::move(st);
   return h;
 }

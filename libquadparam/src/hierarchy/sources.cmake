@@ -1,9 +1,10 @@
 # hierarchy/ sources and public headers.
 set(QP_HIERARCHY_SOURCES
   src/hierarchy/build_hierarchy.cpp
-  src/hierarchy/coverage.cpp
   src/hierarchy/projection.cpp
   src/hierarchy/untangling.cpp
+  src/hierarchy/coverage.cpp
+  src/hierarchy/analysis.cpp
   src/hierarchy/multires.cpp
   src/hierarchy/hierarchy_io.cpp
 )
