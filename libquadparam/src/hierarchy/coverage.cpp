@@ -2,7 +2,8 @@
 // Rushmeier & Jin, SGP 2004, after the final projection (and on the levels between, after their
 // regularization): the input samples (vertices, triangle centroids, points along creased edges)
 // that the level bridges pull its nearest free vertices onto the input, and the level faces that
-// lie off the input pull their vertex nearest to the input.
+// lie off the input pull their vertex nearest to the input. An addition to the paper's Alg. 3
+// (step 7 only puts the finest control points on the input).
 #include "hierarchy/coverage.h"
 
 #include "quadparam/metrics/self_intersection.h"

@@ -2,7 +2,8 @@
 // Coverage of the input after a level's projection and regularization (Alg. 3 of Boier-Martin,
 // Rushmeier & Jin, SGP 2004, §4.2, after the final projection step): every control point lies on
 // the input M_I, but the input between them need not lie on the level; the input samples the level
-// misses pull its nearest free vertices onto themselves. Private, internal.
+// misses pull its nearest free vertices onto themselves (an addition to the paper's Alg. 3).
+// Private, internal.
 #include "quadparam/hierarchy/build_hierarchy.h"
 
 #include "hierarchy/poly_adjacency.h"

@@ -3,7 +3,8 @@
 // that point against the input normal. Their free vertices move to the projected centroid of their
 // neighbours (Jacobi passes), then one by one to the Chebyshev centre of their kernel in the tangent
 // plane; the folds both leave are unfolded by laying out the patches around them anew in the plane
-// of their input normals and casting them back onto the input.
+// of their input normals and casting them back onto the input. An addition to the paper's
+// project(), which does not say what becomes of such faces.
 #include "hierarchy/untangling.h"
 
 #include "quadparam/metrics/self_intersection.h"

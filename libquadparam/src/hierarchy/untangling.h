@@ -3,8 +3,8 @@
 // Rushmeier & Jin, SGP 2004): the faces of a level whose normal points against the input's at their
 // vertices' new places are unfolded, first by moving their free vertices to the projected centroid
 // of their neighbours, then one by one to the centre of their kernel in the tangent plane, then by
-// laying out the patches around the folds anew in a plane and casting them back onto the input.
-// Private, internal.
+// laying out the patches around the folds anew in a plane and casting them back onto the input
+// (an addition to the paper's project()). Private, internal.
 #include "quadparam/hierarchy/build_hierarchy.h"
 
 #include "hierarchy/poly_adjacency.h"
