@@ -23,12 +23,11 @@ Hierarchy analyze_levels(std::vector<PolyMesh> levels, const LevelOperators& ops
     for (std::size_t f = 0; f < fb.size(); ++f) fb[f] = h.face_base[k - 1][parent[f]];
     h.face_base.push_back(std::move(fb));
   }
+  auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   analyze_with(h, ops);
-  log_message(log, LogLevel::debug, "hierarchy: analysis done at " +
-              std::to_string(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()) + " s");
+  log_message(log, LogLevel::debug, "hierarchy: analysis done at " + std::to_string(seconds()) + " s");
   synthesize_with(h, ops, 1);
-  log_message(log, LogLevel::debug, "hierarchy: synthesis done at " +
-              std::to_string(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()) + " s");
+  log_message(log, LogLevel::debug, "hierarchy: synthesis done at " + std::to_string(seconds()) + " s");
   return h;
 }
 

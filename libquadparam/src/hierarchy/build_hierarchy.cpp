@@ -114,7 +114,8 @@ void Resampler::validate() const {
     throw std::invalid_argument("build_hierarchy: untangle_passes, untangle_kernel_passes, untangle_patch_rings and "
                                 "untangle_patch_sweeps, untangle_patch_budget must be >= 0");
   if (b.n_faces() <= 0) throw ProcessingError("build_hierarchy: the base domain has no faces");
-  if (input_.mesh.triangles.empty()) throw std::invalid_argument("build_hierarchy: the input has no triangles");
+  if (input_.mesh.triangles.empty())
+    throw std::invalid_argument("build_hierarchy: the input has no triangles");
   if (b.face_offsets.empty() || b.face_offsets.front() != 0 ||
       b.face_offsets.back() != static_cast<int>(b.face_vertices.size()))
     throw std::invalid_argument("build_hierarchy: malformed base face offsets");

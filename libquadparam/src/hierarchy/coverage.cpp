@@ -48,7 +48,8 @@ double median_edge_length(const PolyMesh& m) {
 
 } // namespace
 
-Coverage::Coverage(const InputSurface& input, const CoverageOptions& options) : input_(input), options_(options) {
+Coverage::Coverage(const InputSurface& input, const CoverageOptions& options)
+    : input_(input), options_(options) {
   input_diagonal_ = bounding_box_diagonal(input_.mesh.positions);
   cover_floor_ = options_.distance * input_diagonal_;
 }
@@ -58,7 +59,8 @@ void Coverage::cover_coarse(const LevelConstraints& constraints, PolyMesh& m, co
   // against the level's own edge length: a protrusion the levels above cut under is reached while
   // it is an edge or two away, not many finest-level edges
   if (options_.coarse_edges > 0)
-    cover(constraints, m, adj, st, std::max(cover_floor_, options_.coarse_edges * median_edge_length(m)), false);
+    cover(constraints, m, adj, st, std::max(cover_floor_, options_.coarse_edges * median_edge_length(m)),
+          false);
 }
 
 void Coverage::cover_final(const LevelConstraints& constraints, PolyMesh& m, const PolyAdjacency& adj,
@@ -77,14 +79,15 @@ void Coverage::cover_final(const LevelConstraints& constraints, PolyMesh& m, con
 // cannot follow goes part of the way (HierarchyOptions::cover_partial) and is taken on later. Each
 // pass measures against an Embree scene of the level, built once and refitted after the moves
 // (after the first pass, only the samples still uncovered or next to a move are measured).
-void Coverage::cover(const LevelConstraints& constraints, PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st,
-                     double limit, bool final_level) {
+void Coverage::cover(const LevelConstraints& constraints, PolyMesh& m, const PolyAdjacency& adj,
+                     ResamplingLevelStats& st, double limit, bool final_level) {
   if (cover_points_.empty()) {
     cover_points_ = input_.mesh.positions;
     cover_normals_ = input_.vertex_normals;
+    const std::vector<Vec3>& pos = input_.mesh.positions;
     for (std::size_t t = 0; t < input_.mesh.triangles.size(); ++t) {
       const auto& tri = input_.mesh.triangles[t];
-      cover_points_.push_back((input_.mesh.positions[tri[0]] + input_.mesh.positions[tri[1]] + input_.mesh.positions[tri[2]]) / 3.0);
+      cover_points_.push_back((pos[tri[0]] + pos[tri[1]] + pos[tri[2]]) / 3.0);
       cover_normals_.push_back(input_.face_normals[t]);
     }
     cover_base_samples_ = cover_points_.size();
@@ -101,7 +104,8 @@ void Coverage::cover(const LevelConstraints& constraints, PolyMesh& m, const Pol
   auto limit_of = [&](int i) { return i < n_base ? limit : edge_limit; };
   const int n_f = m.n_faces();
   std::vector<char> movable(m.n_vertices(), 0);
-  for (int v = 0; v < m.n_vertices(); ++v) movable[v] = !constraints.fixed[v] && !constraints.on_curve[v] && !adj.boundary[v];
+  for (int v = 0; v < m.n_vertices(); ++v)
+    movable[v] = !constraints.fixed[v] && !constraints.on_curve[v] && !adj.boundary[v];
   // A pull moves level vertex v onto input point target; key orders equal distances (input
   // samples first, then level faces, by index), so the result does not depend on thread timing.
   struct Pull {

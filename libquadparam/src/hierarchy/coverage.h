@@ -42,8 +42,8 @@ public:
                    ResamplingLevelStats& st);
 
 private:
-  void cover(const LevelConstraints& constraints, PolyMesh& m, const PolyAdjacency& adj, ResamplingLevelStats& st,
-             double limit, bool final_level);
+  void cover(const LevelConstraints& constraints, PolyMesh& m, const PolyAdjacency& adj,
+             ResamplingLevelStats& st, double limit, bool final_level);
   void add_edge_samples(double spacing, long long max_samples);
 
   const InputSurface& input_;

@@ -126,8 +126,8 @@ void ConstraintCurves::refine(const internal::CatmullClarkStep& step) {
   curve_edges_ = std::move(next);
 }
 
-void project(const ResamplingContext& ctx, const ProjectionOptions& options, PolyMesh& m, const PolyAdjacency& adj,
-             ResamplingLevelStats& st, bool patches) {
+void project(const ResamplingContext& ctx, const ProjectionOptions& options, PolyMesh& m,
+             const PolyAdjacency& adj, ResamplingLevelStats& st, bool patches) {
   const int nv = m.n_vertices();
   const std::vector<Vec3> p = m.positions;
   Placements placed{p, std::vector<Vec3>(nv, Vec3::Zero()), std::vector<Placement>(nv, Placement::kept)};

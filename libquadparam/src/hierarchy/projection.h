@@ -60,7 +60,7 @@ private:
 //! way and that ctx.regions allows, else the closest input point; curve vertices and fixed vertices
 //! stay. Then untangle() (patches: with patch layouts). Counts ray hits, closest points and kept
 //! vertices in st. Deterministic at any thread count.
-void project(const ResamplingContext& ctx, const ProjectionOptions& options, PolyMesh& m, const PolyAdjacency& adj,
-             ResamplingLevelStats& st, bool patches = true);
+void project(const ResamplingContext& ctx, const ProjectionOptions& options, PolyMesh& m,
+             const PolyAdjacency& adj, ResamplingLevelStats& st, bool patches = true);
 
 } // namespace quadparam::hierarchy_detail

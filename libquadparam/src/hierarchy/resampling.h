@@ -40,7 +40,8 @@ struct LevelConstraints {
 //! around the vertex. Unrestricted when the domain has no valid triangle_base_face map.
 class DomainRegions {
 public:
-  DomainRegions(const Domain& domain, std::size_t n_input_triangles) : triangle_base_face_(domain.triangle_base_face) {
+  DomainRegions(const Domain& domain, std::size_t n_input_triangles)
+      : triangle_base_face_(domain.triangle_base_face) {
     const PolyMesh& b = domain.base;
     face_base_.resize(b.n_faces());
     for (int f = 0; f < b.n_faces(); ++f) face_base_[f] = f;

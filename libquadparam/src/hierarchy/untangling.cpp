@@ -102,8 +102,8 @@ void untangle_patches(const ResamplingContext& ctx, const UntangleOptions& optio
     Vec3 c = Vec3::Zero();
     for (int u : fv) c += out[u];
     const ClosestPoint q = surface.closest_point_near(c / static_cast<double>(fv.size()));
-    return q.found() && internal::faces_against_input(face_vector_area(m, out, f), ctx.input.mesh, ctx.input.vertex_normals,
-                                                      ctx.input.face_normals, q);
+    return q.found() && internal::faces_against_input(face_vector_area(m, out, f), ctx.input.mesh,
+                                                      ctx.input.vertex_normals, ctx.input.face_normals, q);
   };
   std::vector<int> mark(nv, -1), face_mark(m.n_faces(), -1);
   int stamp = 0;
@@ -492,7 +492,8 @@ void untangle(const ResamplingContext& ctx, const UntangleOptions& options, cons
         const Vec3 target = x0 + su * t1 + uu * t2;
         const ClosestPoint c = surface.closest_point_near(target);
         // onto the input near the centre, within the vertex's part of the domain
-        if (!c.found() || (c.point - target).norm() > 0.5 * len || !ctx.regions.allows(adj, v, c.triangle)) continue;
+        if (!c.found() || (c.point - target).norm() > 0.5 * len || !ctx.regions.allows(adj, v, c.triangle))
+          continue;
         // not onto (or next to) another vertex of its faces: closest points gather at the input's
         // convex corners
         bool crowded = false;
