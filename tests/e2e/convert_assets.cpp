@@ -420,7 +420,7 @@ QP_SCAN_TEST(banana, "ycb_banana/textured_simple_reoriented.obj", "", false)
 QP_SCAN_TEST(cube, "cube_quads.obj", "", false)
 QP_SCAN_TEST(tube, "tube_open.obj", "", false)
 
-TEST_CASE("a missed quality target is a warning and a report entry; --strict makes it exit 3", "[e2e]") {
+TEST_CASE("a missed quality target is a warning and a report entry, and --strict makes it exit 3", "[e2e]") {
   // one level (M_H0 alone) and no refinement rounds: the coarse domain misses the distance target
   const fs::path input = qptest::samples_dir() / "spot_textured" / "spot.obj";
   const fs::path out = qptest::temp_dir("e2e-strict");
