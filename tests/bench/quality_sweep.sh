@@ -3,7 +3,8 @@
 # the given folders (default: ../shared/data and ../shared/data/corpus), one row per model from its
 # report.json, and a summary line counting the models that meet every target of the quality issue:
 #   finest level: 0 flipped faces, self-intersecting faces <= 0.05 % of its faces, its components,
-#   boundary loops and genus those of the input (quadparam info on the deepest level{k}.obj);
+#   boundary loops and genus those of the input, no non-manifold edge (the deepest level{k}.obj read
+#   as it is, no repairs);
 #   Hausdorff <= 0.0025 of the diagonal (<= 0.004 under 1,000 input triangles), RMS <= 0.0005,
 #   |1 - volume ratio| <= 0.0005 on closed inputs; M_H0: max shape number <= 8, mean <= 1.25, regular
 #   vertices >= 0.8; at most 30 s. A model that exits 3 is counted apart (refused, with its reason).
@@ -12,7 +13,8 @@
 # Environment: QUADPARAM_SWEEP_JOBS (models run at once, default 1; with N > 1 each gets
 # --threads 1 so the seconds compare with a quiet machine's single-thread run),
 # QUADPARAM_SWEEP_TIMEOUT (seconds per model, default 300), QUADPARAM_SWEEP_OUT (work folder,
-# default BUILD_DIR/sweep), QUADPARAM_SWEEP_ARGS (extra convert options, e.g. "--feature-angle 40").
+# default BUILD_DIR/sweep), QUADPARAM_SWEEP_ARGS (extra convert options, e.g. "--feature-angle 40"),
+# QUADPARAM_SWEEP_REPORT_ONLY=1 (print the table of the models already run in the work folder).
 # Writes OUT/sweep.tsv (machine-readable rows) and prints the table; exit 0 whatever the models
 # give (a benchmark), 2 on a usage error.
 set -euo pipefail
@@ -61,17 +63,14 @@ run_one() { # model -> OUT/<name>/ with exit code and seconds in OUT/<name>.stat
   timeout -k 10 "$timeout_s" "$exe" convert "$model" -o "$out" --force --quiet --formats glb $threads_arg $extra \
     > "$work/$name.log" 2>&1 || rc=$?
   t1=$(date +%s.%N)
-  local level=""
-  if [ "$rc" -eq 0 ]; then
-    level="$(ls "$out"/level*.obj 2>/dev/null | sed 's/.*level\([0-9]*\)\.obj/\1/' | sort -n | tail -n 1)"
-    [ -n "$level" ] && "$exe" info "$out/level$level.obj" --json > "$work/$name.finest.json" 2>/dev/null || true
-  fi
   printf '%s\t%s\t%s\t%s\n' "$model" "$out" "$rc" "$(echo "$t1 - $t0" | bc)" > "$work/$name.status"
 }
 export -f run_one
 export exe work timeout_s extra threads_arg
-rm -f "$work"/*.status
-printf '%s\n' "${models[@]}" | xargs -d '\n' -P "$jobs" -I{} bash -c 'run_one "$@"' _ {}
+if [ "${QUADPARAM_SWEEP_REPORT_ONLY:-0}" != 1 ]; then
+  rm -f "$work"/*.status
+  printf '%s\n' "${models[@]}" | xargs -d '\n' -P "$jobs" -I{} bash -c 'run_one "$@"' _ {}
+fi
 
 python3 - "$work" "$data" <<'PY'
 import glob, json, os, sys
@@ -81,6 +80,46 @@ for status in sorted(glob.glob(os.path.join(work, "*.status"))):
     model, out, rc, secs = open(status).read().rstrip("\n").split("\t")
     rows.append((model, out, int(rc), float(secs), status[:-len(".status")]))
 rows.sort(key=lambda r: r[0])
+
+def level_topology(path):
+    # the polygon mesh as written: components, boundary loops, genus (total), non-manifold edges
+    faces, nv = [], 0
+    with open(path) as f:
+        for line in f:
+            if line.startswith("v "): nv += 1
+            elif line.startswith("f "):
+                faces.append([int(tok.split("/")[0]) - 1 for tok in line.split()[1:]])
+    parent = list(range(nv))
+    def find(x):
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]; x = parent[x]
+        return x
+    edges = {}
+    used = set()
+    for fv in faces:
+        for i, a in enumerate(fv):
+            b = fv[(i + 1) % len(fv)]
+            used.add(a)
+            k = (a, b) if a < b else (b, a)
+            edges[k] = edges.get(k, 0) + 1
+            ra, rb = find(a), find(b)
+            if ra != rb: parent[ra] = rb
+    comps = len({find(v) for v in used})
+    nonmanifold = sum(1 for c in edges.values() if c > 2)
+    bparent = {}
+    def bfind(x):
+        while bparent[x] != x:
+            bparent[x] = bparent[bparent[x]]; x = bparent[x]
+        return x
+    for (a, b), c in edges.items():
+        if c == 1:
+            bparent.setdefault(a, a); bparent.setdefault(b, b)
+            ra, rb = bfind(a), bfind(b)
+            if ra != rb: bparent[ra] = rb
+    loops = len({bfind(v) for v in bparent})
+    chi = len(used) - len(edges) + len(faces)
+    return {"components": comps, "boundary_loops": loops, "genus": (2 * comps - loops - chi) // 2,
+            "non_manifold_edges": nonmanifold}
 
 def target_misses(r, fin):
     inp, dom, h = r["input"], r["domain"], r["hierarchy"]
@@ -97,10 +136,9 @@ def target_misses(r, fin):
     if dom["shape_number"]["mean"] > 1.25: miss.append("shape_mean")
     if dom["regular_fraction"] < 0.8: miss.append("regular")
     if fin is not None:
-        fi = fin.get("topology", fin)
         for key in ("components", "boundary_loops", "genus"):
-            if key in fi and key in inp and fi[key] != inp[key]: miss.append("topo_" + key)
-        if fi.get("non_manifold_edges", 0) or fi.get("non_manifold_vertices", 0): miss.append("nonmanifold")
+            if key in inp and fin[key] != inp[key]: miss.append("topo_" + key)
+        if fin["non_manifold_edges"]: miss.append("nonmanifold")
     return miss
 
 hdr = ("model", "faces", "coarse", "quads", "regular", "shp_mean", "shp_max", "hausdorff", "rms", "vol",
@@ -117,8 +155,8 @@ for model, out, rc, secs, base in rows:
     if rc == 0 and os.path.exists(os.path.join(out, "report.json")):
         r = json.load(open(os.path.join(out, "report.json")))
         fin = None
-        try: fin = json.load(open(base + ".finest.json"))
-        except Exception: pass
+        levels = sorted(glob.glob(os.path.join(out, "level*.obj")), key=lambda p: int(p.rsplit("level", 1)[1][:-4]))
+        if levels: fin = level_topology(levels[-1])
         inp, dom, h, a = r["input"], r["domain"], r["hierarchy"], r.get("atlas", {})
         vol = h.get("volume_ratio")
         cells[1:13] = [str(inp["triangles"]), str(dom["coarse_faces"]), str(dom["quads"]),
