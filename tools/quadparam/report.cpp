@@ -33,7 +33,8 @@ json domain_block(const quadparam::Domain& domain) {
                  {"crease_borders", st.crease_borders},
                  {"retracted_curve_edges", st.retracted_curve_edges},
                  {"triangles_after_quadrangulation", st.triangles_after_quadrangulation},
-                 {"subdivided_chords", st.subdivided_chords}};
+                 {"subdivided_chords", st.subdivided_chords},
+                 {"removed_valence_two", st.removed_valence_two}};
   return j;
 }
 

@@ -5,6 +5,7 @@
 #include "quadparam/domain/build_domain.h"
 
 #include "quadparam/domain/decimation.h"
+#include "quadparam/domain/valence_two.h"
 #include "quadparam/mesh/surface_query.h"
 #include "quadparam/metrics/quad_quality.h"
 
@@ -207,6 +208,7 @@ Domain build_domain(const TriangleMesh& input, const SurfaceQuery& surface, cons
   const Quadrangulation split = subdivide_chords(full, coarse, quads, opt.chords);
   st.subdivided_chords = split.subdivided_chords;
   BaseMesh base = build_base_mesh(full, surface, coarse, split, triangle_region, opt.base);
+  st.removed_valence_two = remove_valence_two_vertices(base, opt.valence_two);
   st.base_quads = base.mesh.n_faces();
   st.seconds_base = seconds_since(t0);
   st.seconds_total = seconds_since(t_start);

@@ -5,6 +5,7 @@ set(QP_DOMAIN_SOURCES
   src/domain/quadrangulation.cpp
   src/domain/chord_subdivision.cpp
   src/domain/base_mesh.cpp
+  src/domain/valence_two.cpp
   src/domain/decimation.cpp
   src/domain/build_domain.cpp
 )
@@ -14,6 +15,7 @@ set(QP_DOMAIN_HEADERS
   include/quadparam/domain/quadrangulation.h
   include/quadparam/domain/chord_subdivision.h
   include/quadparam/domain/base_mesh.h
+  include/quadparam/domain/valence_two.h
   include/quadparam/domain/decimation.h
   include/quadparam/domain/build_domain.h
 )

@@ -9,6 +9,7 @@
 #include "quadparam/domain/coarse_mesh.h"
 #include "quadparam/domain/domain.h"
 #include "quadparam/domain/quadrangulation.h"
+#include "quadparam/domain/valence_two.h"
 #include "quadparam/mesh/refine.h"
 #include "quadparam/mesh/surface_query.h"
 #include "quadparam/segment/cleanup.h"
@@ -36,6 +37,7 @@ struct DomainOptions {
   QuadrangulationOptions quadrangulation; //!< §4.1
   ChordSubdivisionOptions chords;   //!< elongated quads of the quadrangulation split along their chords
   BaseMeshOptions base;             //!< §4.1 subdivision step and placement
+  ValenceTwoOptions valence_two;    //!< interior vertices of M_H0 in two quads only, removed
   //! --target-patches: aim for about this many coarse faces; 0 = automatic (Alg. 2's N0, §3.2).
   int target_patches = 0;
   //! Without target_patches: where the cleanup's splits leave more regions than this, neighbours

@@ -20,6 +20,7 @@ struct DomainStats {
   int retracted_curve_edges = 0; //!< constraint edges dropped from curves ending between two regions (§5)
   int triangles_after_quadrangulation = 0; //!< triangles left by odd-sided faces (§4.1)
   int subdivided_chords = 0;    //!< chords of elongated quads split before the subdivision step
+  int removed_valence_two = 0;  //!< interior M_H0 vertices of valence 2 removed (domain/valence_two.h)
   // Added by the domain stage (additive):
   int input_faces = 0;          //!< triangles of the input
   int extraction_faces = 0;     //!< triangles stages 1-6 ran on (< input_faces when decimated, §6)
