@@ -151,7 +151,12 @@ private:
       }
   }
 
-  // Loops with no corner get min(4, length) corners spread by arc length.
+  // Loops with no corner get min(4, length) corners: at the loop's sharpest turns (measured over a
+  // window of an eighth of its length on each side), each at least a fifth of the loop's length
+  // from the others; where the loop turns evenly (a round hole), spread by arc length from the
+  // vertex farthest from its centroid. A corner on a straight stretch of the loop would be a
+  // straight angle of its face: a quad of zero area in M_H0 (an open sheet's boundary with
+  // corners at even spacing, beetle_lowres_nonmanifold).
   bool insert_loop_corners() {
     bool changed = false;
     for (const auto& loop : a_.loops) {
@@ -164,28 +169,70 @@ private:
       for (int k = 0; k < n; ++k)
         cum[k + 1] = cum[k] + (mesh_.positions[internal::edge_to(mesh_, loop[k])] -
                                mesh_.positions[edge_from(mesh_, loop[k])]).norm();
-      // Start at the vertex farthest from the loop's centroid (a geometric corner of a sheet).
-      Vec3 centroid = Vec3::Zero();
-      for (int c : loop) centroid += mesh_.positions[edge_from(mesh_, c)];
-      centroid /= n;
-      int start = 0;
-      double far = -1;
-      for (int k = 0; k < n; ++k) {
-        const double d = (mesh_.positions[edge_from(mesh_, loop[k])] - centroid).squaredNorm();
-        if (d > far) {
-          far = d;
-          start = k;
-        }
-      }
       const double total = cum[n];
+      auto at = [&](int k) { return mesh_.positions[edge_from(mesh_, loop[((k % n) + n) % n])]; };
+      // the point of the loop an arc length s after vertex k (s may be negative)
+      auto along = [&](int k, double s) {
+        int j = k;
+        double left = std::abs(s);
+        const int step = s >= 0 ? 1 : -1;
+        for (int guard = 0; guard < n; ++guard) {
+          const int j1 = j + step;
+          const double len = (at(j1) - at(j)).norm();
+          if (len >= left) return Vec3(at(j) + (left / std::max(len, 1e-300)) * (at(j1) - at(j)));
+          left -= len;
+          j = j1;
+        }
+        return Vec3(at(j));
+      };
+      std::vector<double> turn(n, 0.0);
+      const double window = total / 8;
+      for (int k = 0; k < n && total > 0; ++k) {
+        const Vec3 u = at(k) - along(k, -window), w = along(k, window) - at(k);
+        const double c = u.norm() * w.norm();
+        turn[k] = c > 0 ? std::acos(std::clamp(u.dot(w) / c, -1.0, 1.0)) : 0.0;
+      }
       std::set<int> chosen;
-      for (int j = 0; j < want; ++j) {
-        double target = cum[start] + total * j / want;
-        if (target >= total) target -= total;
-        int k = static_cast<int>(std::lower_bound(cum.begin(), cum.end() - 1, target) - cum.begin());
-        k = std::clamp(k, 0, n - 1);
-        while (chosen.count(k)) k = (k + 1) % n;
-        chosen.insert(k);
+      if (n > 8 && total > 0) {
+        std::vector<int> order(n);
+        std::iota(order.begin(), order.end(), 0);
+        std::stable_sort(order.begin(), order.end(), [&](int x, int y) { return turn[x] > turn[y]; });
+        auto apart = [&](int k) {
+          for (int c : chosen) {
+            const double d = std::abs(cum[k] - cum[c]);
+            if (std::min(d, total - d) < total / 5) return false;
+          }
+          return true;
+        };
+        for (int k : order) {
+          if (static_cast<int>(chosen.size()) >= want) break;
+          if (turn[k] < 30.0 * M_PI / 180.0) break; // no sharp turn left
+          if (apart(k)) chosen.insert(k);
+        }
+        if (static_cast<int>(chosen.size()) < want) chosen.clear(); // an even loop: by arc length
+      }
+      if (chosen.empty()) {
+        // Start at the vertex farthest from the loop's centroid (a geometric corner of a sheet).
+        Vec3 centroid = Vec3::Zero();
+        for (int c : loop) centroid += mesh_.positions[edge_from(mesh_, c)];
+        centroid /= n;
+        int start = 0;
+        double far = -1;
+        for (int k = 0; k < n; ++k) {
+          const double d = (mesh_.positions[edge_from(mesh_, loop[k])] - centroid).squaredNorm();
+          if (d > far) {
+            far = d;
+            start = k;
+          }
+        }
+        for (int j = 0; j < want; ++j) {
+          double target = cum[start] + total * j / want;
+          if (target >= total) target -= total;
+          int k = static_cast<int>(std::lower_bound(cum.begin(), cum.end() - 1, target) - cum.begin());
+          k = std::clamp(k, 0, n - 1);
+          while (chosen.count(k)) k = (k + 1) % n;
+          chosen.insert(k);
+        }
       }
       for (int k : chosen) corner_[edge_from(mesh_, loop[k])] = 1;
       out_.inserted_corners += static_cast<int>(chosen.size());
@@ -277,8 +324,10 @@ private:
       if (p.front() == p.back()) {
         const int n = static_cast<int>(p.size()) - 1; // edges
         if (n >= 3) {
-          corner_[p[n / 3]] = 1;
-          corner_[p[(2 * n) / 3]] = 1;
+          const int first = sharpest_turn(p, std::max(1, n / 6), std::max(1, n / 2 - 1));
+          const int second = sharpest_turn(p, std::max(first + 1, n / 2 + 1), std::max(first + 1, (5 * n) / 6));
+          corner_[p[first]] = 1;
+          corner_[p[std::min(second, n - 1)]] = 1;
           out_.inserted_corners += 2;
           inserted = true;
         }
@@ -294,13 +343,49 @@ private:
       for (std::size_t i = 1; i < list.size(); ++i) {
         const auto& p = arcs_[list[i]].path;
         if (p.size() >= 3) {
-          corner_[p[p.size() / 2]] = 1;
+          const int last = static_cast<int>(p.size()) - 2;
+          corner_[p[sharpest_turn(p, std::max(1, last / 4), std::max(1, (3 * last + 3) / 4))]] = 1;
           ++out_.inserted_corners;
           inserted = true;
         }
       }
     }
     return inserted;
+  }
+
+  // The vertex of path[lo .. hi] (inner vertices) where the path turns most, seen over a window of
+  // an eighth of its length on each side (ties: the one nearest the middle of the range): a corner
+  // inserted on a straight stretch of a border would be a straight angle of both its faces, a
+  // quad of zero area in M_H0.
+  int sharpest_turn(const std::vector<int>& path, int lo, int hi) const {
+    const int last = static_cast<int>(path.size()) - 1;
+    lo = std::clamp(lo, 1, std::max(1, last - 1));
+    hi = std::clamp(hi, lo, std::max(1, last - 1));
+    std::vector<double> cum(path.size(), 0.0);
+    for (int k = 1; k <= last; ++k) cum[k] = cum[k - 1] + (mesh_.positions[path[k]] - mesh_.positions[path[k - 1]]).norm();
+    const double window = cum[last] / 8;
+    auto point_at = [&](double s) {
+      s = std::clamp(s, 0.0, cum[last]);
+      const int k = std::clamp(static_cast<int>(std::upper_bound(cum.begin(), cum.end(), s) - cum.begin()), 1, last);
+      const double len = cum[k] - cum[k - 1];
+      const double t = len > 0 ? (s - cum[k - 1]) / len : 0.0;
+      return Vec3((1 - t) * mesh_.positions[path[k - 1]] + t * mesh_.positions[path[k]]);
+    };
+    int best = (lo + hi) / 2;
+    double best_turn = -1, best_off = 0;
+    for (int k = lo; k <= hi; ++k) {
+      const Vec3 p = mesh_.positions[path[k]];
+      const Vec3 u = p - point_at(cum[k] - window), w = point_at(cum[k] + window) - p;
+      const double c = u.norm() * w.norm();
+      const double turn = c > 0 ? std::acos(std::clamp(u.dot(w) / c, -1.0, 1.0)) : 0.0;
+      const double off = std::abs(k - 0.5 * (lo + hi));
+      if (turn > best_turn + 1e-9 || (std::abs(turn - best_turn) <= 1e-9 && off < best_off)) {
+        best_turn = turn;
+        best_off = off;
+        best = k;
+      }
+    }
+    return best;
   }
 
   void assemble() {
