@@ -282,8 +282,10 @@ TEST_CASE("an input far from the origin is processed relative to its centre, out
   const quadparam::Vec3 offset(300000, 5000000, 40);
   for (auto& p : sphere.positions) p += offset;
   qptest::write_obj(dir / "far.obj", sphere);
-  const json near = convert(dir / "near.obj", dir / "near", "--levels 3 --formats glb,usda");
-  const json far = convert(dir / "far.obj", dir / "far", "--levels 3 --formats glb,usda");
+  // one fit (no refinement rounds): the sphere at 3 levels misses the volume target by a hair, and
+  // whether a round finds a region to split depends on the inputs' last bits
+  const json near = convert(dir / "near.obj", dir / "near", "--levels 3 --refine-rounds 0 --formats glb,usda");
+  const json far = convert(dir / "far.obj", dir / "far", "--levels 3 --refine-rounds 0 --formats glb,usda");
   CHECK(near["input"]["origin"] == json::array({0.0, 0.0, 0.0}));
   CHECK(far["input"]["origin"] == json::array({offset.x(), offset.y(), offset.z()}));
   const double hd_near = near["hierarchy"]["hausdorff"].get<double>(), hd_far = far["hierarchy"]["hausdorff"].get<double>();

@@ -399,6 +399,7 @@ TEST_CASE("partial coverage pulls reach the tips a whole pull cannot (gargoyle)"
   DomainOptions dopt;
   dopt.base.shape_passes = 0;
   dopt.cleanup.merge_extra_corners = 0;
+  dopt.valence_two.enabled = false; // the domain as measured (its valence-2 vertices kept)
   const Domain domain = build_domain(input, dopt);
   // and normal shooting bounded by two level edges, the finest level the only one covered, as when
   // this was measured: with the defaults the projection and the coarser levels reach most tips
