@@ -7,6 +7,8 @@ set(QP_TOOL_SOURCES
   report.cpp
   output_dir.cpp
   progress.cpp
+  batch_command.cpp
+  batch_inputs.cpp
 )
 add_executable(quadparam_cli ${QP_TOOL_SOURCES})
 set_target_properties(quadparam_cli PROPERTIES OUTPUT_NAME quadparam RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
