@@ -272,31 +272,37 @@ TEST_CASE("batch killed with SIGTERM leaves nothing partial, --resume redoes not
   fs::remove_all(dir);
 }
 
-TEST_CASE("batch kills a hanging model at --max-seconds and carries on", "[e2e][batch]") {
+TEST_CASE("batch kills a model at --max-seconds and carries on", "[e2e][batch]") {
   const fs::path dir = qptest::temp_dir("batch-hang");
   fs::create_directories(dir / "lib");
-  // An OBJ whose material library is a FIFO nobody writes: the reader waits for ever.
-  std::ofstream(dir / "lib" / "hang.obj") << "mtllib hang.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
-                                             "f 1 3 2\nf 1 2 4\nf 2 3 4\nf 1 4 3\n";
-  REQUIRE(::mkfifo((dir / "lib" / "hang.mtl").c_str(), 0644) == 0);
+  // The readers refuse what is not a regular file, so a FIFO cannot make one wait (it is reported
+  // as invalid input at once); a model far slower than the cap stands for one that hangs: 327,680
+  // triangles, tens of seconds at these options, killed at 2 s.
+  REQUIRE(::mkfifo((dir / "lib" / "fifo.obj").c_str(), 0644) == 0);
+  qptest::write_obj(dir / "lib" / "slow.obj", qptest::make_icosphere(7));
   qptest::write_obj(dir / "lib" / "ok.obj", qptest::make_cube_grid(4));
   const auto t0 = std::chrono::steady_clock::now();
   const auto r = qptest::run_command(exe() + " batch " + (dir / "lib").string() + " -o " + (dir / "out").string() +
-                                     kFast + " --threads 1 --jobs 2 --max-seconds 3", 120);
+                                     kFast + " --threads 1 --jobs 2 --max-seconds 2", 120);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   INFO(r.err);
   CHECK(r.exit_code == 3); // a model failed
   const auto status = by_output(json_lines(r.out));
-  REQUIRE(status.size() == 2);
-  CHECK(status.at("hang.obj")["status"] == "failed");
-  CHECK(status.at("hang.obj")["reason"] == "timeout");
-  CHECK(status.at("hang.obj")["seconds"].get<double>() >= 3.0);
-  CHECK(status.at("hang.obj")["seconds"].get<double>() < 4.5);
+  REQUIRE(status.size() == 3);
+  CHECK(status.at("slow.obj")["status"] == "failed");
+  CHECK(status.at("slow.obj")["reason"] == "timeout");
+  CHECK(status.at("slow.obj")["seconds"].get<double>() >= 2.0);
+  CHECK(status.at("slow.obj")["seconds"].get<double>() < 3.5);
+  CHECK(status.at("fifo.obj")["status"] == "failed");
+  CHECK(status.at("fifo.obj")["reason"] == "invalid_input");
+  CHECK(status.at("fifo.obj")["exit_code"] == 2);
+  CHECK(status.at("fifo.obj")["message"].get<std::string>().find("not a regular file") != std::string::npos);
   CHECK(status.at("ok.obj")["status"] == "done");
-  CHECK(seconds < 60);
-  CHECK_FALSE(fs::exists(dir / "out" / "hang.obj")); // nothing partial
+  CHECK(seconds < 30);
+  CHECK_FALSE(fs::exists(dir / "out" / "slow.obj")); // nothing partial
+  CHECK_FALSE(fs::exists(dir / "out" / "fifo.obj"));
   CHECK(leftovers(dir / "out").empty());
-  CHECK(r.err.find("1 failed (1 timeout)") != std::string::npos);
+  CHECK(r.err.find("2 failed (1 invalid_input, 1 timeout)") != std::string::npos);
   fs::remove_all(dir);
 }
 
