@@ -3,7 +3,8 @@
 //   01_quad_domain MESH OUT_PREFIX
 //
 // Loads a mesh, builds the coarse polygon mesh M_B and the all-quad domain M_H0, prints their quality
-// and writes OUT_PREFIX_coarse.obj and OUT_PREFIX_domain.obj.
+// and writes OUT_PREFIX_coarse.obj and OUT_PREFIX_domain.obj. Exits 3 when the domain is not what
+// §4.1 promises (CI runs the sample against the installed library: samples/run_samples.sh).
 #include "quadparam/domain/build_domain.h"
 #include "quadparam/mesh/load.h"
 #include "quadparam/mesh/write_mesh.h"
@@ -45,5 +46,26 @@ int main(int argc, char** argv) {
   const std::string prefix = argv[2];
   write_obj(prefix + "_coarse.obj", domain.coarse);
   write_obj(prefix + "_domain.obj", domain.base);
+
+  // 5. Check the result: M_H0 is all quads (every coarse polygon split into quads, §4.1), it has
+  //    more faces than M_B, its vertices lie on the scan's bounding box, and every quad has a finite
+  //    shape number (1 for a square).
+  const auto box = bounding_box(loaded.mesh.positions);
+  const double slack = 1e-6 * (box[1] - box[0]).norm();
+  bool inside = true;
+  for (const Vec3& p : domain.base.positions)
+    inside = inside && (p.array() >= box[0].array() - slack).all() && (p.array() <= box[1].array() + slack).all();
+  const char* problem = nullptr;
+  if (domain.coarse.n_faces() < 1) problem = "no coarse faces";
+  else if (!domain.base.is_all_quads()) problem = "the domain is not all quads";
+  else if (domain.base.n_faces() < domain.coarse.n_faces()) problem = "fewer quads than coarse faces";
+  else if (!inside) problem = "a domain vertex lies outside the scan's bounding box";
+  else if (!(quality.shape_mean >= 1.0 && quality.shape_max < 1e6)) problem = "a quad's shape number is not finite";
+  if (problem) {
+    std::fprintf(stderr, "check FAILED: %s\n", problem);
+    return 3;
+  }
+  std::printf("check passed: %d coarse faces, %d quads, shape max %.3f\n", domain.coarse.n_faces(),
+              domain.base.n_faces(), quality.shape_max);
   return 0;
 }

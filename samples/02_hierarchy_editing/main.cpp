@@ -4,7 +4,8 @@
 //
 // Fits a 4-level hierarchy, measures it against the scan, then (a) removes the high-frequency
 // details (seed Fig. 8d) and (b) pulls one coarse control point outward and re-synthesizes (seed
-// Fig. 12). Writes OUT_PREFIX_fitted.obj, OUT_PREFIX_smooth.obj and OUT_PREFIX_edited.obj.
+// Fig. 12). Writes OUT_PREFIX_fitted.obj, OUT_PREFIX_smooth.obj and OUT_PREFIX_edited.obj. Exits 3
+// when a result is out of its bounds (CI runs the sample against the installed library).
 #include "quadparam/domain/build_domain.h"
 #include "quadparam/hierarchy/build_hierarchy.h"
 #include "quadparam/hierarchy/multires.h"
@@ -13,6 +14,7 @@
 #include "quadparam/mesh/write_mesh.h"
 #include "quadparam/metrics/surface_distance.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
 
@@ -63,5 +65,47 @@ int main(int argc, char** argv) {
   write_obj(prefix + "_fitted.obj", fitted.finest());
   write_obj(prefix + "_smooth.obj", smooth.finest());
   write_obj(prefix + "_edited.obj", edited.finest());
+
+  // 6. Check the results, as fractions of the scan's bounding-box diagonal:
+  //    - the fitted finest level lies close to the scan (Hausdorff below 5 %);
+  //    - the smoothed level has the same connectivity, differs from the fitted one (the details
+  //      were removed) but by less than 5 % anywhere (they are small corrections);
+  //    - the edit moved the surface near the control point, by no more than the point itself moved,
+  //      and left the far side of the model where it was.
+  const double diagonal = bounding_box_diagonal(scan.positions);
+  auto max_offset = [](const PolyMesh& a, const PolyMesh& b) {
+    double m = 0;
+    for (int v = 0; v < a.n_vertices(); ++v) m = std::max(m, (a.positions[v] - b.positions[v]).norm());
+    return m;
+  };
+  const PolyMesh& f = fitted.finest();
+  const char* problem = nullptr;
+  double smooth_offset = 0, edit_offset = 0, far_offset = 0;
+  const double control_move = (moved - fitted.levels[0].positions[vertex]).norm();
+  if (!(d.hausdorff < 0.05)) problem = "the fitted surface is far from the scan";
+  else if (smooth.finest().n_vertices() != f.n_vertices() || edited.finest().n_vertices() != f.n_vertices())
+    problem = "an edited level lost its connectivity";
+  else {
+    smooth_offset = max_offset(smooth.finest(), f);
+    edit_offset = max_offset(edited.finest(), f);
+    // The fitted vertex farthest from the moved control point should not move.
+    int far = 0;
+    for (int v = 0; v < f.n_vertices(); ++v)
+      if ((f.positions[v] - moved).norm() > (f.positions[far] - moved).norm()) far = v;
+    far_offset = (edited.finest().positions[far] - f.positions[far]).norm();
+    if (!(smooth_offset > 1e-7 * diagonal)) problem = "the smoothed level equals the fitted one";
+    else if (!(smooth_offset < 0.05 * diagonal)) problem = "the smoothed level moved too far";
+    else if (!(edit_offset > 1e-7 * diagonal)) problem = "the edit changed nothing";
+    else if (!(edit_offset <= control_move * (1 + 1e-9))) problem = "the edit moved the surface more than the control point";
+    else if (!(far_offset < 1e-9 * diagonal)) problem = "the edit moved the far side of the model";
+  }
+  if (problem) {
+    std::fprintf(stderr, "check FAILED: %s (Hausdorff %.5f, smoothing moved %.5f, edit %.5f of %.5f, far side %.2e; "
+                 "diagonal %.4f)\n", problem, d.hausdorff, smooth_offset, edit_offset, control_move, far_offset, diagonal);
+    return 3;
+  }
+  std::printf("check passed: smoothing moved the finest level by up to %.3f %% of the diagonal, the edit by up to "
+              "%.3f %% (the control point %.3f %%)\n", 100 * smooth_offset / diagonal, 100 * edit_offset / diagonal,
+              100 * control_move / diagonal);
   return 0;
 }

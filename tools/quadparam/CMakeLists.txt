@@ -18,3 +18,5 @@ if(TARGET quadparam_export)
 endif()
 quadparam_target_defaults(quadparam_cli)
 install(TARGETS quadparam_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The installed executable finds the installed libraries beside it (PREFIX/bin -> PREFIX/lib).
+set_target_properties(quadparam_cli PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
