@@ -277,13 +277,14 @@ TEST_CASE("batch kills a model at --max-seconds and carries on", "[e2e][batch]")
   fs::create_directories(dir / "lib");
   // The readers refuse what is not a regular file, so a FIFO cannot make one wait (it is reported
   // as invalid input at once); a model far slower than the cap stands for one that hangs: 327,680
-  // triangles, tens of seconds at these options, killed at 2 s.
+  // triangles, tens of seconds at these options, killed at 6 s (the cube takes under a second; a
+  // few under the sanitizers).
   REQUIRE(::mkfifo((dir / "lib" / "fifo.obj").c_str(), 0644) == 0);
   qptest::write_obj(dir / "lib" / "slow.obj", qptest::make_icosphere(7));
   qptest::write_obj(dir / "lib" / "ok.obj", qptest::make_cube_grid(4));
   const auto t0 = std::chrono::steady_clock::now();
   const auto r = qptest::run_command(exe() + " batch " + (dir / "lib").string() + " -o " + (dir / "out").string() +
-                                     kFast + " --threads 1 --jobs 2 --max-seconds 2", 120);
+                                     kFast + " --threads 1 --jobs 2 --max-seconds 6", 120);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   INFO(r.err);
   CHECK(r.exit_code == 3); // a model failed
@@ -291,14 +292,14 @@ TEST_CASE("batch kills a model at --max-seconds and carries on", "[e2e][batch]")
   REQUIRE(status.size() == 3);
   CHECK(status.at("slow.obj")["status"] == "failed");
   CHECK(status.at("slow.obj")["reason"] == "timeout");
-  CHECK(status.at("slow.obj")["seconds"].get<double>() >= 2.0);
-  CHECK(status.at("slow.obj")["seconds"].get<double>() < 3.5);
+  CHECK(status.at("slow.obj")["seconds"].get<double>() >= 6.0);
+  CHECK(status.at("slow.obj")["seconds"].get<double>() < 8.0);
   CHECK(status.at("fifo.obj")["status"] == "failed");
   CHECK(status.at("fifo.obj")["reason"] == "invalid_input");
   CHECK(status.at("fifo.obj")["exit_code"] == 2);
   CHECK(status.at("fifo.obj")["message"].get<std::string>().find("not a regular file") != std::string::npos);
   CHECK(status.at("ok.obj")["status"] == "done");
-  CHECK(seconds < 30);
+  CHECK(seconds < 40);
   CHECK_FALSE(fs::exists(dir / "out" / "slow.obj")); // nothing partial
   CHECK_FALSE(fs::exists(dir / "out" / "fifo.obj"));
   CHECK(leftovers(dir / "out").empty());

@@ -230,10 +230,12 @@ pid_t spawn_child(const std::vector<std::string>& args, int err_fd, double max_m
     ::setpgid(0, 0);
     ::prctl(PR_SET_PDEATHSIG, SIGKILL);
     if (::getppid() != parent) ::_exit(127);
+#if !defined(__SANITIZE_ADDRESS__) // AddressSanitizer reserves terabytes of shadow address space
     if (max_memory_mb > 0) {
       rlimit rl{as_limit, as_limit};
       ::setrlimit(RLIMIT_AS, &rl);
     }
+#endif
     const int null_fd = ::open("/dev/null", O_RDWR);
     if (null_fd >= 0) {
       ::dup2(null_fd, 0);
