@@ -371,6 +371,10 @@ TEST_CASE("batch writes nothing outside OUTROOT whatever the input paths hold", 
   CHECK(std::distance(fs::directory_iterator(dir / "elsewhere"), {}) == 1);
   CHECK(std::distance(fs::directory_iterator(dir / "other"), {}) == 1);
   CHECK_FALSE(fs::exists(dir.parent_path() / "evil"));
+  // OUTROOT may not be an input folder (its models' folders would be named like its files).
+  const auto same = qptest::run_command(exe() + " batch " + (dir / "lib").string() + " -o " + (dir / "lib").string());
+  CHECK(same.exit_code == 1);
+  CHECK(same.err.find("OUTROOT is the input folder") != std::string::npos);
   fs::remove_all(dir);
 }
 

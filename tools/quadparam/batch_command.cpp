@@ -332,6 +332,12 @@ public:
       return 1;
     }
 
+    for (const std::string& input : s_.inputs)
+      if (fs::is_directory(input, ec) && fs::exists(outroot_, ec) && fs::equivalent(input, outroot_, ec)) {
+        std::fprintf(stderr, "Error: %s: OUTROOT is the input folder %s; choose another -o folder\n",
+                     s_.outroot.c_str(), input.c_str());
+        return 1;
+      }
     BatchInputs inputs = collect_models(s_);
     for (const auto& e : inputs.errors) std::fprintf(stderr, "Error: %s\n", e.c_str());
     if (!inputs.errors.empty()) return 2;
