@@ -3,17 +3,18 @@
 # own against it (find_package(quadparam)), and runs each numbered sample on the bundled spot; every
 # sample checks its own result and exits non-zero when it is wrong. Also runs the installed
 # quadparam executable once. Prints PASS or FAIL; exits non-zero on failure.
-#   bash samples/run_samples.sh [BUILD_DIR]      (default build; the prefix: QUADPARAM_PREFIX or /tmp/qp-prefix)
+#   bash samples/run_samples.sh [BUILD_DIR]      (default build)
+# The prefix is a fresh temporary folder (removed at the end), or QUADPARAM_PREFIX (installed into,
+# never removed).
 set -uo pipefail
 repo="$(cd "$(dirname "$0")/.." && pwd)"
 build="$(realpath "${1:-$repo/build}")"
-prefix="${QUADPARAM_PREFIX:-/tmp/qp-prefix}"
 work="$(mktemp -d /tmp/qp-samples.XXXXXX)"
+prefix="${QUADPARAM_PREFIX:-$work/prefix}"
 trap 'rm -rf "$work"' EXIT
 fail() { echo "samples: FAIL: $*"; exit 1; }
 t0=$SECONDS
 
-rm -rf "$prefix"
 cmake --install "$build" --prefix "$prefix" > "$work/install.log" 2>&1 || { tail -n 20 "$work/install.log"; fail "cmake --install"; }
 [ -f "$prefix/lib/cmake/quadparam/quadparamConfig.cmake" ] || fail "no package config installed"
 generator=()
