@@ -41,7 +41,8 @@ trap stop_daemons EXIT
 [ "$(id -u)" = 0 ] || fail "needs root (slurmd and slurmctld run as root here)"
 if ! command -v slurmctld > /dev/null || ! command -v slurmd > /dev/null || ! command -v munged > /dev/null; then
   say "installing slurm-wlm and munge"
-  DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends slurm-wlm munge > "$work/apt.log" 2>&1 ||
+  install() { DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends slurm-wlm munge >> "$work/apt.log" 2>&1; }
+  install || { apt-get update >> "$work/apt.log" 2>&1 && install; } ||
     { tail -n 20 "$work/apt.log"; fail "cannot install slurm-wlm and munge"; }
 fi
 
