@@ -406,5 +406,11 @@ TEST_CASE("batch manifests: per-model options, invalid lines reported and skippe
   CHECK(differences(dir / "out" / "lib" / "b.obj", dir / "ref_b") == "");
   reference_convert(dir / "lib" / "a.obj", dir / "ref_a");
   CHECK(differences(dir / "out" / "lib" / "a.obj", dir / "ref_a") == "");
+  // A manifest named as an INPUT (by its extension) is read the same way.
+  const auto positional = qptest::run_command(exe() + " batch " + (dir / "list.jsonl").string() + " -o " +
+                                              (dir / "out2").string() + kFast + " --threads 1 --quiet", 300);
+  CHECK(positional.exit_code == 0);
+  CHECK(by_output(json_lines(positional.out)).size() == 2);
+  CHECK(differences(dir / "out2" / "lib" / "b.obj", dir / "ref_b") == "");
   fs::remove_all(dir);
 }

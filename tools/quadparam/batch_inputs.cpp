@@ -278,8 +278,11 @@ BatchInputs collect_models(const BatchSettings& settings) {
     const auto status = fs::status(input, ec);
     if (fs::is_directory(status)) c.search_folder(input);
     else if (fs::exists(status)) {
+      const std::string ext = lower(fs::path(input).extension().string());
       if (is_model_file_name(input)) c.add_file(input);
-      else c.result.errors.push_back(input + ": not a folder or a readable format (obj ply off stl glb gltf)");
+      else if (ext == ".txt" || ext == ".jsonl" || ext == ".list") c.read_manifest(input); // a manifest
+      else c.result.errors.push_back(input + ": not a folder, a readable format (obj ply off stl glb gltf) or a manifest "
+                                     "(.txt .jsonl .list)");
     } else {
       c.result.errors.push_back(input + ": no such file or folder");
     }

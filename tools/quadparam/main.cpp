@@ -154,7 +154,7 @@ int main(int argc, char** argv) {
   CLI::App* batch_cmd = app.add_subcommand(
       "batch", "Convert a library: every model of folders and manifests into OUTROOT/<relative path>/, each in a "
                "child process with its own caps; resumable, sharded");
-  batch_cmd->add_option("INPUTS", batch.inputs, "folders (searched for OBJ, PLY, OFF, STL, glTF, GLB) and model files");
+  batch_cmd->add_option("INPUTS", batch.inputs, "folders (searched for OBJ, PLY, OFF, STL, glTF, GLB), model files and manifests (.txt .jsonl .list)");
   batch_cmd->add_option("-o,--output", batch.outroot, "output root: each model goes to OUTROOT/<relative path>/")
       ->required();
   batch_cmd->add_option("--manifest", batch.manifests,
