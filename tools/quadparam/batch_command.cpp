@@ -245,6 +245,7 @@ pid_t spawn_child(const std::vector<std::string>& args, int err_fd, double max_m
     sigset_t none;
     sigemptyset(&none);
     ::sigprocmask(SIG_SETMASK, &none, nullptr);
+    ::signal(SIGPIPE, SIG_DFL);
     ::execv("/proc/self/exe", argv.data());
     ::_exit(127);
   }
@@ -674,6 +675,9 @@ private:
 void block_batch_signals() {
   const sigset_t set = batch_signals();
   ::pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  // A closed stdout (the reader of the status lines gone) must not kill the batch mid-run: the
+  // lines still go to batch.jsonl. The children get the default back.
+  ::signal(SIGPIPE, SIG_IGN);
 }
 
 int run_batch(const BatchSettings& settings) { return BatchRun(settings).run(); }
