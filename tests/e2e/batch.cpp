@@ -7,6 +7,8 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include <cctype>
+#include <cerrno>
 #include <chrono>
 #include <csignal>
 #include <fstream>
@@ -272,38 +274,73 @@ TEST_CASE("batch killed with SIGTERM leaves nothing partial, --resume redoes not
   fs::remove_all(dir);
 }
 
-TEST_CASE("batch kills a model at --max-seconds and carries on", "[e2e][batch]") {
+//! The pid of a child of `parent` whose command line holds `needle`, or -1.
+pid_t find_child(pid_t parent, const std::string& needle) {
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.empty() || !std::isdigit(static_cast<unsigned char>(name[0]))) continue;
+    std::string stat = slurp(e.path() / "stat");
+    const auto close = stat.rfind(')');
+    if (close == std::string::npos) continue;
+    std::istringstream fields(stat.substr(close + 2));
+    char state = 0;
+    int ppid = 0;
+    fields >> state >> ppid;
+    if (ppid != parent) continue;
+    std::string cmdline = slurp(e.path() / "cmdline");
+    if (cmdline.find(needle) != std::string::npos) return static_cast<pid_t>(std::stoi(name));
+  }
+  return -1;
+}
+
+TEST_CASE("batch kills a hanging model at --max-seconds and carries on", "[e2e][batch]") {
   const fs::path dir = qptest::temp_dir("batch-hang");
   fs::create_directories(dir / "lib");
-  // The readers refuse what is not a regular file, so a FIFO cannot make one wait (it is reported
-  // as invalid input at once); a model far slower than the cap stands for one that hangs: 327,680
-  // triangles, tens of seconds at these options, killed at 6 s (the cube takes under a second; a
-  // few under the sanitizers).
+  // The readers refuse what is not a regular file, so a FIFO cannot make one wait (it is reported as
+  // invalid input at once). The hang is made here instead: the first model's convert is stopped
+  // (SIGSTOP) as soon as it starts, so it never ends; the batch must kill it at its cap and go on.
   REQUIRE(::mkfifo((dir / "lib" / "fifo.obj").c_str(), 0644) == 0);
-  qptest::write_obj(dir / "lib" / "slow.obj", qptest::make_icosphere(7));
+  qptest::write_obj(dir / "lib" / "a_hang.obj", qptest::make_icosphere(6));
   qptest::write_obj(dir / "lib" / "ok.obj", qptest::make_cube_grid(4));
+  const std::vector<std::string> args{"batch", (dir / "lib").string(), "-o", (dir / "out").string(), "--levels", "2",
+                                      "--atlas-size", "256", "--formats", "glb", "--threads", "1", "--jobs", "1",
+                                      "--max-seconds", "15"};
   const auto t0 = std::chrono::steady_clock::now();
-  const auto r = qptest::run_command(exe() + " batch " + (dir / "lib").string() + " -o " + (dir / "out").string() +
-                                     kFast + " --threads 1 --jobs 2 --max-seconds 6", 120);
+  const pid_t pid = start_background(args, dir / "batch.out", dir / "batch.err");
+  REQUIRE(pid > 0);
+  pid_t hung = -1;
+  while (hung < 0 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(30)) {
+    hung = find_child(pid, "a_hang.obj");
+    if (hung < 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  REQUIRE(hung > 0);
+  ::kill(hung, SIGSTOP);
+  int status = 0;
+  REQUIRE(::waitpid(pid, &status, 0) == pid);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  INFO(r.err);
-  CHECK(r.exit_code == 3); // a model failed
-  const auto status = by_output(json_lines(r.out));
-  REQUIRE(status.size() == 3);
-  CHECK(status.at("slow.obj")["status"] == "failed");
-  CHECK(status.at("slow.obj")["reason"] == "timeout");
-  CHECK(status.at("slow.obj")["seconds"].get<double>() >= 6.0);
-  CHECK(status.at("slow.obj")["seconds"].get<double>() < 8.0);
-  CHECK(status.at("fifo.obj")["status"] == "failed");
-  CHECK(status.at("fifo.obj")["reason"] == "invalid_input");
-  CHECK(status.at("fifo.obj")["exit_code"] == 2);
-  CHECK(status.at("fifo.obj")["message"].get<std::string>().find("not a regular file") != std::string::npos);
-  CHECK(status.at("ok.obj")["status"] == "done");
-  CHECK(seconds < 40);
-  CHECK_FALSE(fs::exists(dir / "out" / "slow.obj")); // nothing partial
+  const std::string err = slurp(dir / "batch.err");
+  INFO(err);
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 3); // a model failed
+  const auto lines = by_output(json_lines(slurp(dir / "batch.out")));
+  REQUIRE(lines.size() == 3);
+  CHECK(lines.at("a_hang.obj")["status"] == "failed");
+  CHECK(lines.at("a_hang.obj")["reason"] == "timeout");
+  CHECK(lines.at("a_hang.obj")["exit_code"] == -SIGKILL);
+  CHECK(lines.at("a_hang.obj")["seconds"].get<double>() >= 15.0);
+  CHECK(lines.at("a_hang.obj")["seconds"].get<double>() < 17.0);
+  CHECK(lines.at("fifo.obj")["status"] == "failed");
+  CHECK(lines.at("fifo.obj")["reason"] == "invalid_input");
+  CHECK(lines.at("fifo.obj")["exit_code"] == 2);
+  CHECK(lines.at("fifo.obj")["message"].get<std::string>().find("not a regular file") != std::string::npos);
+  CHECK(lines.at("ok.obj")["status"] == "done"); // the batch carried on after the hung model
+  CHECK(seconds < 90);
+  CHECK_FALSE(fs::exists(dir / "out" / "a_hang.obj")); // nothing partial
   CHECK_FALSE(fs::exists(dir / "out" / "fifo.obj"));
+  CHECK(fs::exists(dir / "out" / "ok.obj" / "report.json"));
   CHECK(leftovers(dir / "out").empty());
-  CHECK(r.err.find("2 failed (1 invalid_input, 1 timeout)") != std::string::npos);
+  CHECK(err.find("2 failed (1 invalid_input, 1 timeout)") != std::string::npos);
+  CHECK(::kill(hung, 0) == -1); // killed and reaped, not left stopped
   fs::remove_all(dir);
 }
 
