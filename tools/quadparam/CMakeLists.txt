@@ -7,6 +7,8 @@ set(QP_TOOL_SOURCES
   report.cpp
   output_dir.cpp
   progress.cpp
+  batch_command.cpp
+  batch_inputs.cpp
 )
 add_executable(quadparam_cli ${QP_TOOL_SOURCES})
 set_target_properties(quadparam_cli PROPERTIES OUTPUT_NAME quadparam RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
@@ -16,3 +18,5 @@ if(TARGET quadparam_export)
 endif()
 quadparam_target_defaults(quadparam_cli)
 install(TARGETS quadparam_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The installed executable finds the installed libraries beside it (PREFIX/bin -> PREFIX/lib).
+set_target_properties(quadparam_cli PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
