@@ -114,9 +114,9 @@ inline UsdRootMesh read_root_mesh(const std::string& layer, const std::string& b
   const std::size_t vset_at = mesh.find("variantSet \"lod\" = {");
   REQUIRE(vset_at != std::string::npos);
   const std::string variants = usda_block(mesh, vset_at);
-  static const std::regex variant_head("\"(level[0-9]+)\" \\{");
+  static const std::regex variant_head("\"(LOD[0-9]+)\" \\{");
   std::size_t at = 0;
-  while ((at = variants.find("\"level", at)) != std::string::npos) {
+  while ((at = variants.find("\"LOD", at)) != std::string::npos) {
     const std::string head = variants.substr(at, 32);
     std::smatch m;
     REQUIRE(std::regex_search(head, m, variant_head));

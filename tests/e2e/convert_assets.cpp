@@ -24,6 +24,20 @@ json read_json(const fs::path& p) {
   return json::parse(in);
 }
 
+// The JSON chunk of a GLB file.
+json glb_json(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  const std::string b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  REQUIRE(b.size() >= 20);
+  const auto u32 = [&](std::size_t at) {
+    return static_cast<std::uint32_t>(static_cast<unsigned char>(b[at])) | (static_cast<std::uint32_t>(static_cast<unsigned char>(b[at + 1])) << 8) |
+           (static_cast<std::uint32_t>(static_cast<unsigned char>(b[at + 2])) << 16) | (static_cast<std::uint32_t>(static_cast<unsigned char>(b[at + 3])) << 24);
+  };
+  const std::uint32_t n = u32(12);
+  REQUIRE(20 + static_cast<std::size_t>(n) <= b.size());
+  return json::parse(b.substr(20, n));
+}
+
 json node_json(const std::string& script, const fs::path& file) {
   const fs::path scripts = fs::path(QUADPARAM_SOURCE_DIR) / "tests" / "e2e" / "node";
   const auto r = qptest::run_command("node " + q(scripts / script) + " " + q(QUADPARAM_NODE_DIR) + " " + q(file), 300);
@@ -41,15 +55,22 @@ void check_gltf_valid(const fs::path& file) {
   CHECK(v["warnings"].get<int>() == 0);
 }
 
-//! Every output file of DESIGN.md's table for the given formats, and no staging leftovers.
+//! Every output file of DESIGN.md's table for the given formats, and no staging leftovers: the
+//! hierarchy's level{k}.obj and, per LOD of the chain (report.json's lods), lod/LOD{i}.glb and
+//! atlas_normal_LOD{i}.png, and no LOD file beyond the chain.
 void check_output_files(const fs::path& out, int levels, bool gltf, bool usda) {
   std::vector<std::string> names{"coarse.obj", "domain.obj", "regions.ply", "report.json", "hierarchy.qph",
                                  "atlas_color.png", "asset.glb", "asset.usdz"};
-  for (int k = 0; k < levels; ++k) {
-    names.push_back("level" + std::to_string(k) + ".obj");
-    names.push_back("atlas_normal_level" + std::to_string(k) + ".png");
-    names.push_back("lod/level" + std::to_string(k) + ".glb");
+  for (int k = 0; k < levels; ++k) names.push_back("level" + std::to_string(k) + ".obj");
+  const json report = read_json(out / "report.json");
+  const int lods = static_cast<int>(report["lods"].size());
+  CHECK(lods >= 1);
+  for (int i = 0; i < lods; ++i) {
+    names.push_back("atlas_normal_LOD" + std::to_string(i) + ".png");
+    names.push_back("lod/LOD" + std::to_string(i) + ".glb");
   }
+  CHECK_FALSE(fs::exists(out / ("atlas_normal_LOD" + std::to_string(lods) + ".png")));
+  CHECK_FALSE(fs::exists(out / "lod" / ("LOD" + std::to_string(lods) + ".glb")));
   if (gltf) {
     names.push_back("asset.gltf");
     names.push_back("asset.bin");
@@ -88,8 +109,8 @@ void check_report_keys(const json& r) {
 //! usdz's asset-path reference to base_domain.usda, so it reads the base domain as /root with two
 //! triangles per quad, de-indexed; it composes neither asset.usda's internal reference nor the lod
 //! variants, so /root/mesh has no points), and the layers composed in USD's strength order give,
-//! with no variant, the quad domain of domain.obj and, with the default selection level{L-1}, that
-//! level's control vertices and two triangles per quad.
+//! with no variant, the quad domain of domain.obj and, with the default selection LOD0, the finest
+//! LOD's triangles (report.json's lods[0]) on at most its hierarchy level's vertices.
 void check_usdz(const fs::path& file, const json& report) {
   const json u = node_json("read_usd.mjs", file);
   INFO(u.dump().substr(0, 2000));
@@ -126,12 +147,12 @@ void check_usdz(const fs::path& file, const json& report) {
     base_layer = text.substr(data, size);
   }
   const qptest::UsdRootMesh rm = qptest::read_root_mesh(layer, base_layer);
-  const int levels = report["hierarchy"]["levels"].get<int>();
-  const auto composed = qptest::compose_root_mesh(rm, "level" + std::to_string(levels - 1));
-  const long finest_quads = report["hierarchy"]["faces_per_level"][levels - 1].get<long>();
-  CHECK(qptest::usda_array_length(composed.at("faceVertexCounts")) == 2 * finest_quads);
+  const json& lod0 = report["lods"][0];
+  const auto composed = qptest::compose_root_mesh(rm, "LOD0");
+  CHECK(qptest::usda_array_length(composed.at("faceVertexCounts")) == lod0["triangles"].get<long>());
   CHECK(composed.at("subdivisionScheme").find("\"none\"") != std::string::npos);
-  CHECK(rm.mesh_metadata.find("string lod = \"level" + std::to_string(levels - 1) + "\"") != std::string::npos);
+  CHECK(rm.mesh_metadata.find("string lod = \"LOD0\"") != std::string::npos);
+  CHECK(rm.lod.size() == report["lods"].size());
   const auto base = qptest::compose_root_mesh(rm, "");
   CHECK(qptest::usda_array_length(base.at("faceVertexCounts")) == quads);
   CHECK(base.at("subdivisionScheme").find("\"catmullClark\"") != std::string::npos);
@@ -143,8 +164,9 @@ void check_usdz(const fs::path& file, const json& report) {
     return v;
   };
   CHECK(qptest::usda_array_length(base.at("points")) == obj_vertices(dir / "domain.obj"));
-  CHECK(qptest::usda_array_length(composed.at("points")) ==
-        obj_vertices(dir / ("level" + std::to_string(levels - 1) + ".obj")));
+  const long level_vertices = obj_vertices(dir / ("level" + std::to_string(lod0["hierarchy_level"].get<int>()) + ".obj"));
+  if (lod0["simplified"].get<bool>()) CHECK(qptest::usda_array_length(composed.at("points")) <= level_vertices);
+  else CHECK(qptest::usda_array_length(composed.at("points")) == level_vertices);
 }
 
 fs::path eval_script(const std::string& name) { return fs::path(QUADPARAM_EVAL_DIR) / name; }
@@ -207,6 +229,42 @@ void check_hierarchy_targets(const json& report, bool distance_targets) {
   if (!h["volume_ratio"].is_null()) CHECK(std::abs(1 - h["volume_ratio"].get<double>()) <= 0.0005);
 }
 
+//! The LOD chain of report.json and asset.glb: LOD0 the finest with at most `cap` triangles, the
+//! counts decreasing, one glTF mesh `<model>_LOD{i}` per LOD with extras naming its hierarchy level
+//! and geometry, MSFT_screencoverage following the triangle counts.
+void check_lod_chain(const fs::path& out, const json& report, long long cap, const std::string& model) {
+  const json& lods = report["lods"];
+  REQUIRE(lods.size() >= 1);
+  INFO(lods.dump());
+  CHECK(lods[0]["triangles"].get<long long>() <= cap);
+  for (std::size_t i = 0; i < lods.size(); ++i) {
+    CHECK(lods[i]["lod"].get<int>() == static_cast<int>(i));
+    CHECK(lods[i]["geometry"] == "fitted");
+    if (i > 0) CHECK(lods[i]["triangles"].get<long long>() < lods[i - 1]["triangles"].get<long long>());
+    CHECK(lods[i]["hierarchy_level"].get<int>() < report["hierarchy"]["levels"].get<int>());
+  }
+  const json g = glb_json(out / "asset.glb");
+  REQUIRE(g["meshes"].size() == lods.size());
+  const json& root = g["nodes"][g["scenes"][0]["nodes"][0].get<int>()];
+  CHECK(root["name"] == model + "_LOD0");
+  for (const json& mesh : g["meshes"]) {
+    const int i = mesh["extras"]["lod"].get<int>();
+    REQUIRE(i >= 0);
+    REQUIRE(i < static_cast<int>(lods.size()));
+    CHECK(mesh["name"] == model + "_LOD" + std::to_string(i));
+    CHECK(mesh["extras"]["hierarchy_level"] == lods[i]["hierarchy_level"]);
+    CHECK(mesh["extras"]["triangles"] == lods[i]["triangles"]);
+    CHECK(mesh["extras"]["geometry"] == "fitted");
+  }
+  if (lods.size() > 1) {
+    const json& cov = root["extras"]["MSFT_screencoverage"];
+    REQUIRE(cov.size() == lods.size());
+    for (std::size_t i = 0; i + 1 < lods.size(); ++i)
+      CHECK(cov[i].get<double>() == Approx(std::min(0.5, lods[i + 1]["triangles"].get<double>() / lods[0]["triangles"].get<double>())));
+    CHECK(cov.back().get<double>() == 0.0);
+  }
+}
+
 void convert_and_check(const std::string& scan, const std::string& extra, bool distance_targets) {
   const fs::path input = qptest::shared_data(scan);
   const fs::path out = qptest::temp_dir("e2e-scan");
@@ -214,6 +272,7 @@ void convert_and_check(const std::string& scan, const std::string& extra, bool d
   INFO(scan);
   check_hierarchy_targets(report, distance_targets);
   check_report_keys(report);
+  check_lod_chain(out, report, report["input"]["triangles"].get<long long>(), fs::path(scan).stem().string());
   check_output_files(out, report["hierarchy"]["levels"].get<int>(), false, false);
   check_gltf_valid(out / "asset.glb");
   check_usdz(out / "asset.usdz", report);
@@ -231,7 +290,11 @@ TEST_CASE("convert the bundled sample: every file with valid glTF and readable U
   check_output_files(out, 4, true, true);
   check_gltf_valid(out / "asset.glb");
   check_gltf_valid(out / "asset.gltf");
-  for (int k = 0; k < 4; ++k) check_gltf_valid(out / "lod" / ("level" + std::to_string(k) + ".glb"));
+  for (std::size_t i = 0; i < report["lods"].size(); ++i) check_gltf_valid(out / "lod" / ("LOD" + std::to_string(i) + ".glb"));
+  // spot (5,856 triangles): LOD0 at most the input's count, a coarse LOD of at most 1,500
+  check_lod_chain(out, report, 5856, "spot");
+  CHECK(report["lods"].back()["triangles"].get<long long>() <= 1500);
+  CHECK(report["lods"].size() >= 3);
   check_usdz(out / "asset.usdz", report);
   check_usdz(out / "asset.usda", report);
   CHECK(report["hierarchy"]["flipped_faces"].get<int>() == 0);
@@ -241,19 +304,6 @@ TEST_CASE("convert the bundled sample: every file with valid glTF and readable U
 
 namespace {
 
-// The JSON chunk of a GLB file.
-json glb_json(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  const std::string b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  REQUIRE(b.size() >= 20);
-  const auto u32 = [&](std::size_t at) {
-    return static_cast<std::uint32_t>(static_cast<unsigned char>(b[at])) | (static_cast<std::uint32_t>(static_cast<unsigned char>(b[at + 1])) << 8) |
-           (static_cast<std::uint32_t>(static_cast<unsigned char>(b[at + 2])) << 16) | (static_cast<std::uint32_t>(static_cast<unsigned char>(b[at + 3])) << 24);
-  };
-  const std::uint32_t n = u32(12);
-  REQUIRE(20 + static_cast<std::size_t>(n) <= b.size());
-  return json::parse(b.substr(20, n));
-}
 
 // Vertex positions of an OBJ file (v lines).
 std::vector<quadparam::Vec3> obj_vertices(const fs::path& file) {
@@ -309,7 +359,7 @@ TEST_CASE("an input far from the origin is processed relative to its centre, out
   // glTF: single-precision vertices about the origin, the node translation puts them back
   check_gltf_valid(dir / "far" / "asset.glb");
   const json g = glb_json(dir / "far" / "asset.glb");
-  REQUIRE(g["nodes"].size() == 3);
+  REQUIRE(g["nodes"].size() == far["lods"].size());
   for (const json& node : g["nodes"]) {
     REQUIRE(node.contains("translation"));
     CHECK(node["translation"][0].get<double>() == Approx(offset.x()).margin(1e-6));
@@ -319,7 +369,7 @@ TEST_CASE("an input far from the origin is processed relative to its centre, out
   const json g_near = glb_json(dir / "near" / "asset.glb");
   for (const json& node : g_near["nodes"]) CHECK_FALSE(node.contains("translation"));
   const json& acc = g["accessors"][g["meshes"][0]["primitives"][0]["attributes"]["POSITION"].get<int>()];
-  CHECK(acc["max"][1].get<double>() < 1.1); // the coarsest control mesh, about the sphere of radius 1
+  CHECK(acc["max"][1].get<double>() < 1.1); // the coarsest LOD, about the sphere of radius 1
   CHECK(acc["min"][1].get<double>() > -1.1);
   // USD: /root's translate
   std::ifstream usda(dir / "far" / "asset.usda");
@@ -346,12 +396,48 @@ TEST_CASE("convert the sample with compression and JPEG colour", "[e2e]") {
   CHECK(fs::is_regular_file(out / "atlas_color.jpg"));
   CHECK_FALSE(fs::exists(out / "asset.usdz"));
   check_gltf_valid(out / "asset.glb");
-  // the compressed asset reads back as input: the scene's node is the finest level
+  // the compressed asset reads back as input: the scene's node is the finest LOD
   const auto info = qptest::run_command(q(qptest::quadparam_exe()) + " info --json " + q(out / "asset.glb"), 120);
   INFO(info.err);
   REQUIRE(info.exit_code == 0);
   const json report = read_json(out / "report.json");
-  CHECK(json::parse(info.out)["triangles"].get<long long>() == report["hierarchy"]["faces_per_level"].back().get<long long>() * 2);
+  CHECK(json::parse(info.out)["triangles"].get<long long>() == report["lods"][0]["triangles"].get<long long>());
+  fs::remove_all(out);
+}
+
+TEST_CASE("--max-triangles caps the finest LOD", "[e2e]") {
+  const fs::path input = qptest::samples_dir() / "spot_textured" / "spot.obj";
+  const fs::path out = qptest::temp_dir("e2e-maxtris");
+  const json report = convert(input, out, "--max-triangles 2500 --formats glb");
+  check_lod_chain(out, report, 2500, "spot");
+  CHECK(report["lods"][0]["triangles"].get<long long>() > 1250); // simplified to the cap, not far below
+  check_gltf_valid(out / "asset.glb");
+  fs::remove_all(out);
+}
+
+TEST_CASE("the LODs lie on the input's surface, closer than the control meshes", "[e2e][shared]") {
+  // Each LOD of asset.glb against the input (meshdist.py): area within 3 % of the input's; a LOD that
+  // is a hierarchy level as it is lies closer to the input (Hausdorff) than that level's control
+  // mesh level{k}.obj (spot's M_H0: 1.0 % against the control mesh's 2.5 %).
+  const fs::path input = qptest::samples_dir() / "spot_textured" / "spot.obj";
+  const fs::path out = qptest::temp_dir("e2e-surface");
+  const json report = convert(input, out, "--formats glb");
+  const json& lods = report["lods"];
+  const int n = static_cast<int>(lods.size());
+  for (int i = 0; i < n; ++i) {
+    const int mesh = n - 1 - i; // glTF meshes are stored coarsest first
+    const json d = eval_json(q(eval_script("meshdist.py")) + " " + q(input) + " " + q(out / "asset.glb") +
+                             " --other-mesh " + std::to_string(mesh));
+    INFO("LOD" << i << ": " << d.dump());
+    CHECK(d["other_triangles"].get<long long>() == lods[i]["triangles"].get<long long>());
+    CHECK(std::abs(1 - d["area_ratio"].get<double>()) <= 0.03);
+    if (!lods[i]["simplified"].get<bool>()) {
+      const json c = eval_json(q(eval_script("meshdist.py")) + " " + q(input) + " " +
+                               q(out / ("level" + std::to_string(lods[i]["hierarchy_level"].get<int>()) + ".obj")));
+      INFO("control mesh: " << c.dump());
+      CHECK(d["hausdorff"].get<double>() < 0.75 * c["hausdorff"].get<double>());
+    }
+  }
   fs::remove_all(out);
 }
 

@@ -478,7 +478,7 @@ TEST_CASE("a failing run leaves an existing output folder exactly as it was", "[
   fs::create_directories(outdir / "lod");
   spit(outdir / "report.json", "{\"user\": true}\n");
   spit(outdir / "asset.glb", "not really a glb");
-  spit(outdir / "lod" / "level0.glb", "keep");
+  spit(outdir / "lod" / "LOD0.glb", "keep");
   spit(outdir / "notes.txt", "keep me");
   const auto before = snapshot(outdir);
   for (const char* in : {"flat.obj", "broken.obj"}) {

@@ -71,9 +71,13 @@ int main(int argc, char** argv) {
   add_domain_options(convert_cmd, convert);
   convert_cmd->add_option("--levels", convert.levels, "hierarchy levels M_H0..M_H(L-1) (default 4)")
       ->check(CLI::Range(1, 7));
+  convert_cmd->add_option("--max-triangles", convert.max_triangles,
+                          "the finest exported LOD has at most N triangles (default: the input's count); the LOD "
+                          "chain is chosen from the fitted levels")
+      ->check(CLI::Range(1LL, 1000000000LL));
   convert_cmd->add_option("--atlas-size", convert.atlas_size, "atlas width = height in texels (default 2048)")
       ->check(CLI::Range(64, 16384));
-  convert_cmd->add_option("--gutter", convert.gutter, "padding texels on each side of a chart (default 2)")
+  convert_cmd->add_option("--gutter", convert.gutter, "padding texels on each side of a chart (default 4: with the charts on an 8-texel grid, mip levels 0-3 of a chart never read another chart)")
       ->check(CLI::Range(0, 64));
   convert_cmd->add_option("--texel-density", convert.texel_density,
                           "texels per model unit (overrides --atlas-size)")

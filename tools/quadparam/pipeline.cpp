@@ -12,6 +12,7 @@
 #include "quadparam/export/atlas.h"
 #include "quadparam/export/bake.h"
 #include "quadparam/export/gltf_writer.h"
+#include "quadparam/export/lod_chain.h"
 #include "quadparam/export/usd_writer.h"
 #include "quadparam/hierarchy/build_hierarchy.h"
 #include "quadparam/hierarchy/hierarchy_io.h"
@@ -55,13 +56,13 @@ std::vector<std::string> output_names(const RunSettings& s) {
   if (!s.convert) return names;
   names.push_back("hierarchy.qph");
   names.push_back(s.texture_format == "jpg" ? "atlas_color.jpg" : "atlas_color.png");
-  for (int k = 0; k < s.levels; ++k) {
-    names.push_back("level" + std::to_string(k) + ".obj");
-    names.push_back("atlas_normal_level" + std::to_string(k) + ".png");
-  }
+  // The LOD chain has at most the hierarchy's levels plus two simplified LODs (lod_chain.h).
+  const int max_lods = s.levels + 2;
+  for (int k = 0; k < s.levels; ++k) names.push_back("level" + std::to_string(k) + ".obj");
+  for (int i = 0; i < max_lods; ++i) names.push_back("atlas_normal_LOD" + std::to_string(i) + ".png");
   if (wants(s, "glb")) {
     names.push_back("asset.glb");
-    for (int k = 0; k < s.levels; ++k) names.push_back("lod/level" + std::to_string(k) + ".glb");
+    for (int i = 0; i < max_lods; ++i) names.push_back("lod/LOD" + std::to_string(i) + ".glb");
   }
   if (wants(s, "gltf")) {
     names.push_back("asset.gltf");
@@ -71,7 +72,7 @@ std::vector<std::string> output_names(const RunSettings& s) {
   if (wants(s, "usda")) {
     names.push_back("asset.usda");
     names.push_back(std::string("textures/") + (s.texture_format == "jpg" ? "atlas_color.jpg" : "atlas_color.png"));
-    for (int k = 0; k < s.levels; ++k) names.push_back("textures/atlas_normal_level" + std::to_string(k) + ".png");
+    for (int i = 0; i < max_lods; ++i) names.push_back("textures/atlas_normal_LOD" + std::to_string(i) + ".png");
   }
   return names;
 }
@@ -118,6 +119,18 @@ Vec3 processing_origin(const TriangleMesh& mesh) {
   return Vec3((centre / step).array().round().matrix() * step);
 }
 
+//! Where the LODs' vertices lie (lod_chain.h): the levels' limit positions moved onto the input,
+//! offset against the chords' shrinkage.
+constexpr LodGeometry kLodGeometry = LodGeometry::fitted;
+//! The smallest side of a coarser LOD's normal map, texels.
+constexpr int kMinNormalMapSide = 1024;
+
+//! The model's name in the assets (`<name>_LOD{i}`): the input file's stem.
+std::string model_name(const std::string& mesh_path) {
+  std::string name = fs::path(mesh_path).stem().string();
+  return name.empty() ? std::string("model") : name;
+}
+
 LogCallback progress_log(Progress& progress) {
   return [&progress](LogLevel level, std::string_view msg) {
     if (level == LogLevel::warning) progress.warn(std::string(msg));
@@ -127,8 +140,9 @@ LogCallback progress_log(Progress& progress) {
 //! The export stage: encodes the atlases (both cores) and writes the textures, glTF 2.0 with LODs and
 //! USD into the staging folder. layout's level meshes are moved into the assets; baked's images are
 //! released once encoded (the asset writers need only the encoded bytes).
-void export_assets(const RunSettings& s, const Hierarchy& hierarchy, AtlasLayout& layout, BakeResult& baked,
-                   const Vec3& origin, OutputDir& out, Progress& progress, json& timings) {
+void export_assets(const RunSettings& s, const Hierarchy& hierarchy, std::vector<Vec2f>& base_uvs, AtlasLayout& layout,
+                   BakeResult& baked, const Vec3& origin, OutputDir& out, Progress& progress, json& timings,
+                   json& report) {
   progress.stage("export");
   Timer t_export;
   AssetContent content;
@@ -137,8 +151,24 @@ void export_assets(const RunSettings& s, const Hierarchy& hierarchy, AtlasLayout
   content.unit_scale = s.unit_scale;
   content.origin = origin;
   content.base = hierarchy.levels[0];
-  // Encode every atlas in parallel (both cores), fast PNG compression.
+  content.base_uvs = std::move(base_uvs);
+  content.name = model_name(s.mesh);
+  // Normal maps sized to each LOD's screen coverage (the MSFT_screencoverage hints follow the
+  // triangle counts): a LOD with a quarter of the finest LOD's triangles is seen at about half its
+  // size on screen, so its map has half the side; at least 1024 texels (or the atlas's side): below,
+  // its charts are too few texels across for mip levels 2-3 to stay inside them.
   const int n_normal = static_cast<int>(baked.normal_per_level.size());
+  std::vector<int> reduction(n_normal, 1);
+  const double finest = std::max<double>(1.0, static_cast<double>(layout.levels.back().n_triangles()));
+  for (int k = 0; k < n_normal; ++k) {
+    const double tris = std::max<double>(1.0, static_cast<double>(layout.levels[k].n_triangles()));
+    const int halvings = std::max(0, static_cast<int>(std::lround(0.5 * std::log2(finest / tris))));
+    int factor = 1;
+    for (int h = 0; h < halvings && std::min(layout.width, layout.height) / (2 * factor) >= kMinNormalMapSide; ++h)
+      factor *= 2;
+    reduction[k] = factor;
+  }
+  // Encode every atlas in parallel (both cores), fast PNG compression.
   content.normal_maps.resize(n_normal);
   const std::string color_format = s.texture_format == "jpg" ? "jpg" : "png";
   tbb::parallel_for(-1, n_normal, [&](int i) {
@@ -146,10 +176,16 @@ void export_assets(const RunSettings& s, const Hierarchy& hierarchy, AtlasLayout
       content.color.bytes = encode_image(baked.color, color_format);
       content.color.mime_type = color_format == "jpg" ? "image/jpeg" : "image/png";
     } else {
+      if (reduction[i] > 1) baked.normal_per_level[i] = reduce_normal_map(baked.normal_per_level[i], reduction[i]);
       content.normal_maps[i].bytes = encode_image(baked.normal_per_level[i], "png");
       content.normal_maps[i].mime_type = "image/png";
     }
   });
+  for (int k = 0; k < n_normal; ++k) {
+    json& entry = report["lods"][n_normal - 1 - k];
+    entry["normal_map"] = {baked.normal_per_level[k].width, baked.normal_per_level[k].height};
+    entry["normal_map_bytes"] = content.normal_maps[k].bytes.size();
+  }
   baked.color = Image{};
   std::vector<Image>().swap(baked.normal_per_level);
   content.levels = std::move(layout.levels);
@@ -216,6 +252,7 @@ int run_pipeline(const RunSettings& s) {
   MeshTopology input_topology = build_topology(loaded.mesh); // also the bake's (its crossings walk it)
   report["input"] = input_block(loaded, summarize_topology(loaded.mesh, input_topology));
   TriangleMesh& mesh = loaded.mesh;
+  const long long input_triangles = static_cast<long long>(mesh.n_triangles()); // the LOD cap's default
   const Vec3 origin = processing_origin(mesh);
   report["input"]["origin"] = {origin.x(), origin.y(), origin.z()};
   if (origin != Vec3::Zero()) {
@@ -285,6 +322,7 @@ int run_pipeline(const RunSettings& s) {
       for (int k = 0; k < hierarchy.n_levels(); ++k)
         level_paths.push_back(out.stage("level" + std::to_string(k) + ".obj").string());
       const auto qph_path = out.stage("hierarchy.qph");
+      std::vector<Vec2f> base_uvs;
       SurfaceDistance distance;
       SelfIntersections self_intersections;
       double side_seconds = 0;
@@ -308,12 +346,47 @@ int run_pipeline(const RunSettings& s) {
       AtlasLayout layout;
       BakeResult baked;
       try {
+        // The LOD chain (lod_chain.h): the levels up to the triangle cap with their vertices on the
+        // surface, the next level simplified to the cap when the cap is well above the last kept
+        // one, and a coarse LOD simplified from the finest along its chart seams.
+        const long long cap = s.max_triangles > 0 ? s.max_triangles : std::max<long long>(1, input_triangles);
+        LodChainOptions lod_options;
+        lod_options.max_triangles = cap;
+        const std::vector<int> kept = choose_lod_levels(hierarchy, lod_options);
+        int atlas_levels = kept.empty() ? 1 : kept.back() + 1;
+        const bool simplify_finest =
+            kept.empty() || (atlas_levels < hierarchy.n_levels() &&
+                             static_cast<double>(cap) >= 1.5 * static_cast<double>(triangulated_count(hierarchy.levels[kept.back()])));
+        if (!kept.empty() && simplify_finest) ++atlas_levels;
+        const LodGeometry lod_geometry = kLodGeometry;
+        const Hierarchy surface_hierarchy = surface_levels(hierarchy, lod_geometry, &surface, atlas_levels);
         AtlasOptions atlas_options;
         atlas_options.atlas_size = s.atlas_size;
         atlas_options.texel_density = s.texel_density;
         atlas_options.gutter = s.gutter;
         atlas_options.log = progress_log(progress);
-        layout = build_atlas(mesh, domain, hierarchy, atlas_options);
+        layout = build_atlas(mesh, domain, surface_hierarchy, atlas_options);
+        for (LevelMesh& m : layout.levels) m.geometry = to_string(lod_geometry);
+        // M_H0's face-varying UVs for the USD base domain, before the chain replaces level 0.
+        base_uvs = face_varying_uvs(hierarchy.levels[0], layout.levels[0]);
+        if (simplify_finest) {
+          LevelMesh finest = simplify_lod(layout.levels.back(), cap);
+          if (finest.n_triangles() > 0) layout.levels.back() = std::move(finest);
+          else if (!kept.empty()) layout.levels.pop_back();
+        }
+        const long long coarse_max = 1500, coarse_target = 1000;
+        if (static_cast<long long>(layout.levels.front().n_triangles()) > coarse_max) {
+          // M_B's polygons over the region charts; where that leaves more than the target, the
+          // seam-keeping simplifier from the finest LOD, whichever is smaller.
+          LevelMesh coarse = region_polygon_lod(layout.levels.front());
+          if (coarse.n_triangles() == 0 || static_cast<long long>(coarse.n_triangles()) > coarse_max) {
+            LevelMesh simplified = simplify_lod(layout.levels.back(), coarse_target);
+            if (simplified.n_triangles() > 0 && (coarse.n_triangles() == 0 || simplified.n_triangles() < coarse.n_triangles()))
+              coarse = std::move(simplified);
+          }
+          if (coarse.n_triangles() > 0 && coarse.n_triangles() < layout.levels.front().n_triangles() * 4 / 5)
+            layout.levels.insert(layout.levels.begin(), std::move(coarse));
+        }
         BakeOptions bake_options;
         bake_options.log = progress_log(progress);
         // glTF NORMAL is the asset's shading normal (glTF 2.0); OBJ / PLY normals of scans are often
@@ -321,8 +394,19 @@ int run_pipeline(const RunSettings& s) {
         bake_options.use_input_normals = loaded.report.format == "gltf" || loaded.report.format == "glb";
         baked = bake_textures(mesh, surface, layout, bake_options, &input_topology);
         report["atlas"] = atlas_block(layout, baked);
+        json lods = json::array();
+        for (int k = static_cast<int>(layout.levels.size()) - 1; k >= 0; --k) {
+          const LevelMesh& m = layout.levels[k];
+          lods.push_back({{"lod", static_cast<int>(layout.levels.size()) - 1 - k},
+                          {"hierarchy_level", m.level},
+                          {"geometry", m.geometry},
+                          {"simplified", m.simplified},
+                          {"triangles", m.n_triangles()},
+                          {"vertices", m.n_vertices()}});
+        }
+        report["lods"] = std::move(lods);
         timings["bake"] = t_bake.seconds();
-        export_assets(s, hierarchy, layout, baked, origin, out, progress, timings);
+        export_assets(s, hierarchy, base_uvs, layout, baked, origin, out, progress, timings, report);
       } catch (...) {
         try { // the side task uses this frame's objects; the bake's or export's error is the one reported
           side.wait();

@@ -203,7 +203,7 @@ public:
     double density = choose_density();
     // Few charts: equal blocks pack coarsely into a square (six squares fill at most 2/3 of one), so
     // the layout with every block dissolved into its quads is tried too and kept when it covers more.
-    if (n_charts() <= opt_.small_layout_charts && has_blocks()) {
+    if (!opt_.region_charts && n_charts() <= opt_.small_layout_charts && has_blocks()) {
       Layout blocked = save_layout();
       const double covered = coverage_estimate(density);
       dissolve_blocks([](int) { return true; });
@@ -309,6 +309,8 @@ private:
   void validate() {
     if (hier_.levels.empty()) throw std::invalid_argument("build_atlas: the hierarchy has no levels");
     if (opt_.gutter < 0 || opt_.gutter > 64) throw std::invalid_argument("build_atlas: gutter must be in [0, 64]");
+    if (opt_.align < 1 || opt_.align > 64 || (opt_.align & (opt_.align - 1)) != 0)
+      throw std::invalid_argument("build_atlas: align must be a power of two in [1, 64]");
     if (!(opt_.texel_density > 0) && (opt_.atlas_size < 16 || opt_.atlas_size > opt_.max_atlas_size))
       throw std::invalid_argument("build_atlas: atlas_size must be in [16, max_atlas_size]");
     if (!std::isfinite(opt_.texel_density) || opt_.texel_density < 0)
@@ -349,6 +351,29 @@ private:
   // region (the quads of one quadrangulated M_B face, §4.1), chosen greedily, flattest first; the
   // remaining quads are charts of their own.
   void form_charts() {
+    if (opt_.region_charts && domain_.base_face_region.size() == static_cast<std::size_t>(n_base_)) {
+      // One chart per region of M_B (a disk, a height field along its normal by the shape test):
+      // charts in base-face order of their first face; no outer corners (not a quad patch).
+      chart_faces_.clear();
+      chart_corners_.clear();
+      std::unordered_map<int, int> region_chart;
+      for (int b = 0; b < n_base_; ++b) {
+        const int r = domain_.base_face_region[b];
+        const auto it = r >= 0 ? region_chart.find(r) : region_chart.end();
+        if (it != region_chart.end()) {
+          chart_faces_[it->second].push_back(b);
+          continue;
+        }
+        if (r >= 0) region_chart.emplace(r, static_cast<int>(chart_faces_.size()));
+        chart_faces_.push_back({b});
+        chart_corners_.push_back(r >= 0 ? std::array<int, 4>{-1, -1, -1, -1} : quad_corners(b));
+      }
+      // A region of one quad keeps its corners (the projective basis and the grid apply to it).
+      for (std::size_t c = 0; c < chart_faces_.size(); ++c)
+        if (chart_faces_[c].size() == 1) chart_corners_[c] = quad_corners(chart_faces_[c][0]);
+      index_charts();
+      return;
+    }
     const PolyMesh& m0 = hier_.levels[0];
     const bool blocks = opt_.block_charts;
     std::vector<std::vector<int>> vf(static_cast<std::size_t>(m0.n_vertices()));
@@ -849,10 +874,28 @@ private:
     std::vector<PackRect> rects(charts_.size());
     for (std::size_t c = 0; c < charts_.size(); ++c) {
       const Vec2 ext = (charts_[c].qmax - charts_[c].qmin) * density;
-      rects[c].width = std::max(1, static_cast<int>(std::ceil(ext.x()))) + 2 * opt_.gutter;
-      rects[c].height = std::max(1, static_cast<int>(std::ceil(ext.y()))) + 2 * opt_.gutter;
+      const int a = std::max(1, opt_.align);
+      rects[c].width = (std::max(1, static_cast<int>(std::ceil(ext.x()))) + 2 * opt_.gutter + a - 1) / a * a;
+      rects[c].height = (std::max(1, static_cast<int>(std::ceil(ext.y()))) + 2 * opt_.gutter + a - 1) / a * a;
     }
     return rects;
+  }
+
+  // pack_rectangles() on the AtlasOptions::align grid: sizes (multiples of align) and the bin in
+  // align units, placements back in texels.
+  PackResult pack(const std::vector<PackRect>& rects, int width, int height) const {
+    const int a = std::max(1, opt_.align);
+    if (a == 1) return pack_rectangles(rects, width, height);
+    std::vector<PackRect> units(rects.size());
+    for (std::size_t i = 0; i < rects.size(); ++i) units[i] = {rects[i].width / a, rects[i].height / a};
+    PackResult p = pack_rectangles(units, width / a, height / a);
+    for (PackPlacement& pl : p.placements) {
+      pl.x *= a;
+      pl.y *= a;
+    }
+    p.used_width *= a;
+    p.used_height *= a;
+    return p;
   }
 
   double choose_density() {
@@ -870,7 +913,7 @@ private:
         if (size > opt_.max_atlas_size)
           throw ProcessingError("atlas: charts at texel density " + std::to_string(d) + " do not fit in " +
                                 std::to_string(opt_.max_atlas_size) + " texels");
-        pack_ = pack_rectangles(rects, size, size);
+        pack_ = pack(rects, size, size);
         if (pack_.success) break;
         size = static_cast<int>(std::ceil(size * 1.02)) + 4;
       }
@@ -884,7 +927,7 @@ private:
     PackResult lo_pack;
     for (int it = 0; it < 60; ++it) {
       lo *= 0.7;
-      lo_pack = pack_rectangles(rects_at(lo), S, S);
+      lo_pack = pack(rects_at(lo), S, S);
       if (lo_pack.success) break;
     }
     if (!lo_pack.success)
@@ -892,7 +935,7 @@ private:
                             std::to_string(opt_.gutter) + " do not fit in " + std::to_string(S) + " texels");
     for (int it = 0; it < 32 && hi - lo > 2e-3 * lo; ++it) {
       const double mid = 0.5 * (lo + hi);
-      PackResult p = pack_rectangles(rects_at(mid), S, S);
+      PackResult p = pack(rects_at(mid), S, S);
       if (p.success) { lo = mid; lo_pack = std::move(p); }
       else hi = mid;
     }

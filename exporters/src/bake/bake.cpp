@@ -20,6 +20,10 @@ namespace quadparam {
 
 namespace {
 
+// The smallest tangent-space z a normal map stores (about 87 degrees from the surface normal; an
+// 8-bit z of 128 or more, so no texel decodes to a normal below the tangent plane).
+constexpr float kMinTangentZ = 0.05f;
+
 // A component in [-1, 1] stored as (v * 0.5 + 0.5) in T = std::uint8_t or std::uint16_t.
 template <class T> T unit_to(float v) {
   constexpr float full = std::numeric_limits<T>::max();
@@ -103,6 +107,95 @@ private:
   std::mutex lock_;
   std::vector<std::unique_ptr<ChartScratch>> free_;
 };
+
+// Nearest valid texel of every texel of the rectangle [x0, x0 + w) x [y0, y0 + h) of a W-wide image,
+// among the valid texels of the rectangle (exact Euclidean distance): a column pass, then the lower
+// envelope of parabolas along each row (Felzenszwalb and Huttenlocher's distance transform),
+// tracking the site. Sites are image texel indices, -1 where the rectangle has no valid texel.
+std::vector<std::int64_t> nearest_valid(std::span<const std::uint8_t> valid, int W, int x0, int y0, int w, int h) {
+  constexpr std::int64_t kInf = std::int64_t(1) << 40;
+  const std::size_t n = static_cast<std::size_t>(w) * h;
+  std::vector<std::int64_t> col_dist(n), col_row(n, -1); // rectangle-local, row-major
+  auto is_valid = [&](int x, int y) { return valid[static_cast<std::size_t>(y0 + y) * W + (x0 + x)] == 1; };
+  tbb::parallel_for(0, w, [&](int x) {
+    std::int64_t last = -1;
+    for (int y = 0; y < h; ++y) {
+      if (is_valid(x, y)) last = y;
+      col_row[static_cast<std::size_t>(y) * w + x] = last;
+    }
+    last = -1;
+    for (int y = h - 1; y >= 0; --y) {
+      const std::size_t i = static_cast<std::size_t>(y) * w + x;
+      if (is_valid(x, y)) last = y;
+      if (last >= 0 && (col_row[i] < 0 || last - y < y - col_row[i])) col_row[i] = last;
+      col_dist[i] = col_row[i] < 0 ? kInf : (col_row[i] - y) * (col_row[i] - y);
+    }
+  });
+  std::vector<std::int64_t> site(n, -1);
+  tbb::parallel_for(0, h, [&](int y) {
+    const std::int64_t* f = &col_dist[static_cast<std::size_t>(y) * w];
+    std::vector<int> v(w);
+    std::vector<double> z(w + 1);
+    int k = -1;
+    for (int q = 0; q < w; ++q) {
+      if (f[q] >= kInf) continue;
+      if (k < 0) {
+        v[0] = q;
+        z[0] = -1e300;
+        z[1] = 1e300;
+        k = 0;
+        continue;
+      }
+      double sx;
+      for (;;) {
+        const int p = v[k];
+        sx = ((static_cast<double>(f[q]) + double(q) * q) - (static_cast<double>(f[p]) + double(p) * p)) / (2.0 * (q - p));
+        if (sx <= z[k] && k > 0) --k;
+        else break;
+      }
+      ++k;
+      v[k] = q;
+      z[k] = sx;
+      z[k + 1] = 1e300;
+    }
+    if (k < 0) return;
+    int j = 0;
+    for (int x = 0; x < w; ++x) {
+      while (z[j + 1] < x) ++j;
+      const int q = v[j];
+      site[static_cast<std::size_t>(y) * w + x] =
+          (y0 + col_row[static_cast<std::size_t>(y) * w + q]) * static_cast<std::int64_t>(W) + (x0 + q);
+    }
+  });
+  return site;
+}
+
+// Fills every invalid texel of the rectangle with its nearest valid texel of the rectangle
+// (nearest_valid()); they become valid. Returns the number of texels filled.
+template <class Img>
+long long fill_nearest(Img& image, std::span<std::uint8_t> valid, int x0, int y0, int w, int h) {
+  const int W = image.width;
+  const std::vector<std::int64_t> site = nearest_valid(valid, W, x0, y0, w, h);
+  std::atomic<long long> filled{0};
+  tbb::parallel_for(0, h, [&](int y) {
+    long long count = 0;
+    for (int x = 0; x < w; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y0 + y) * W + (x0 + x);
+      const std::int64_t from = site[static_cast<std::size_t>(y) * w + x];
+      if (valid[i] == 1 || from < 0) continue;
+      for (int c = 0; c < 4; ++c) image.rgba[4 * i + c] = image.rgba[4 * static_cast<std::size_t>(from) + c];
+      ++count;
+    }
+    filled += count;
+  });
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      if (site[static_cast<std::size_t>(y) * w + x] >= 0) valid[static_cast<std::size_t>(y0 + y) * W + (x0 + x)] = 1;
+  return filled.load();
+}
+template <class Img> long long fill_nearest(Img& image, std::span<std::uint8_t> valid) {
+  return fill_nearest(image, valid, 0, 0, image.width, image.height);
+}
 
 class Baker {
 public:
@@ -758,7 +851,15 @@ private:
           Eigen::Vector3f n = ns[li].cast<float>();
           const float len2 = n.squaredNorm();
           if (len2 > 0) n *= 1 / std::sqrt(len2);
-          const Eigen::Vector3f ts(n.dot(T), n.dot(B), n.dot(N));
+          Eigen::Vector3f ts(n.dot(T), n.dot(B), n.dot(N));
+          // A normal pointing into the level's surface (the input folds under it there) cannot be
+          // shaded: it is tilted up to the tangent plane's edge (z = kMinTangentZ), keeping its
+          // direction in the tangent plane.
+          if (!(ts.z() >= kMinTangentZ)) {
+            const float xy = std::sqrt(ts.x() * ts.x() + ts.y() * ts.y());
+            const float keep = std::sqrt(1 - kMinTangentZ * kMinTangentZ);
+            ts = xy > 1e-12f ? Eigen::Vector3f(ts.x() * keep / xy, ts.y() * keep / xy, kMinTangentZ) : Eigen::Vector3f::UnitZ();
+          }
           const std::size_t ai = static_cast<std::size_t>(y) * W_ + x;
           std::uint8_t* px = &img.rgba[4 * ai];
           for (int c = 0; c < 3; ++c) px[c] = unit_to<std::uint8_t>(ts[c]);
@@ -772,12 +873,12 @@ private:
           }
         });
         missed_normal_[k] += kmissed;
-        dilate_image(img, valid, zx, zy, zw, zh);
-        if (img16) dilate_image(*img16, *valid16, zx, zy, zw, zh);
+        fill_nearest(img, valid, zx, zy, zw, zh);
+        if (img16) fill_nearest(*img16, *valid16, zx, zy, zw, zh);
       }
     }
-    if (opt_.color) dilated_ += dilate_image(res_.color, color_valid_, zx, zy, zw, zh);
-    if (opt_.object_space_normals) dilate_image(res_.object_normal, object_valid_, zx, zy, zw, zh);
+    if (opt_.color) dilated_ += fill_nearest(res_.color, color_valid_, zx, zy, zw, zh);
+    if (opt_.object_space_normals) fill_nearest(res_.object_normal, object_valid_, zx, zy, zw, zh);
   }
 
   void fill_background() {
@@ -786,13 +887,13 @@ private:
     const int n8 = static_cast<int>(res_.normal_per_level.size()), n16 = static_cast<int>(res_.normal16_per_level.size());
     tbb::parallel_for(-2, n8 + n16, [&](int k) {
       if (k == -2) {
-        if (opt_.color) dilated_ += dilate_image(res_.color, color_valid_, 0, 0, W_, H_);
+        if (opt_.color) dilated_ += fill_nearest(res_.color, color_valid_);
       } else if (k == -1) {
-        if (opt_.object_space_normals) dilate_image(res_.object_normal, object_valid_, 0, 0, W_, H_);
+        if (opt_.object_space_normals) fill_nearest(res_.object_normal, object_valid_);
       } else if (k < n8) {
-        dilate_image(res_.normal_per_level[k], normal_valid_[k], 0, 0, W_, H_);
+        fill_nearest(res_.normal_per_level[k], normal_valid_[k]);
       } else {
-        dilate_image(res_.normal16_per_level[k - n8], normal16_valid_[k - n8], 0, 0, W_, H_);
+        fill_nearest(res_.normal16_per_level[k - n8], normal16_valid_[k - n8]);
       }
     });
     res_.stats.dilated_texels = dilated_.load();
@@ -908,6 +1009,31 @@ long long dilate_image(Image& image, std::span<std::uint8_t> valid, int x0, int 
 
 long long dilate_image(Image16& image, std::span<std::uint8_t> valid, int x0, int y0, int w, int h, int max_rings) {
   return dilate_rgba(image, valid, x0, y0, w, h, max_rings);
+}
+
+Image reduce_normal_map(const Image& map, int factor) {
+  if (map.empty() || factor < 1 || (factor & (factor - 1)) != 0)
+    throw std::invalid_argument("reduce_normal_map: empty map or factor not a power of two");
+  if (factor == 1) return map;
+  const int W = map.width, H = map.height;
+  const int w = (W + factor - 1) / factor, h = (H + factor - 1) / factor;
+  Image out = blank_image(w, h, 128, 128, 255);
+  tbb::parallel_for(0, h, [&](int y) {
+    for (int x = 0; x < w; ++x) {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      for (int yy = y * factor; yy < std::min(H, (y + 1) * factor); ++yy)
+        for (int xx = x * factor; xx < std::min(W, (x + 1) * factor); ++xx) {
+          const std::uint8_t* px = &map.rgba[4 * (static_cast<std::size_t>(yy) * W + xx)];
+          sum += Eigen::Vector3d(px[0], px[1], px[2]) * (2.0 / 255.0) - Eigen::Vector3d::Ones();
+        }
+      const double len = sum.norm();
+      const Eigen::Vector3d n = len > 1e-12 ? Eigen::Vector3d(sum / len) : Eigen::Vector3d::UnitZ();
+      std::uint8_t* q = &out.rgba[4 * (static_cast<std::size_t>(y) * w + x)];
+      for (int c = 0; c < 3; ++c) q[c] = unit_to<std::uint8_t>(static_cast<float>(n[c]));
+      q[3] = 255;
+    }
+  });
+  return out;
 }
 
 } // namespace quadparam

@@ -33,10 +33,11 @@ std::string color_texture_name(const std::string& mime_type) {
                               "' is neither image/png nor image/jpeg");
 }
 
-std::string normal_texture_name(int level) { return "atlas_normal_level" + std::to_string(level) + ".png"; }
+std::string normal_texture_name(int lod) { return "atlas_normal_LOD" + std::to_string(lod) + ".png"; }
 
 void validate_asset_content(const AssetContent& content) {
   require(!content.levels.empty(), "no levels");
+  require(!content.name.empty(), "empty model name");
   require(std::isfinite(content.unit_scale) && content.unit_scale > 0.0, "unit_scale must be > 0");
   require(content.origin.allFinite(), "origin must be finite");
   require(std::isfinite(content.roughness) && content.roughness >= 0.0f && content.roughness <= 1.0f,
@@ -50,7 +51,7 @@ void validate_asset_content(const AssetContent& content) {
             lk + "normal map must be non-empty PNG");
     const LevelMesh& m = content.levels[k];
     const std::size_t n = m.n_vertices();
-    require(m.level == static_cast<int>(k), lk + "LevelMesh::level does not match its index");
+    require(m.level >= 0, lk + "negative LevelMesh::level");
     require(n > 0 && !m.indices.empty(), lk + "empty mesh");
     require(n <= 0xffffffffu, lk + "too many vertices");
     require(m.normals.size() == n && m.tangents.size() == n && m.uvs.size() == n,
@@ -110,7 +111,7 @@ std::vector<std::string> write_texture_files(const AssetContent& content, const 
   write_bytes(directory / color, content.color.bytes);
   files.push_back(color);
   for (std::size_t k = 0; k < content.normal_maps.size(); ++k) {
-    const std::string name = normal_texture_name(static_cast<int>(k));
+    const std::string name = normal_texture_name(lod_index(content, static_cast<int>(k)));
     write_bytes(directory / name, content.normal_maps[k].bytes);
     files.push_back(name);
   }

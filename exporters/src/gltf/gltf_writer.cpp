@@ -1,4 +1,4 @@
-// glTF 2.0 writer: the hierarchy levels as one asset with a MSFT_lod chain, standalone per-level
+// glTF 2.0 writer: the LOD chain as one asset with a MSFT_lod chain, standalone per-LOD
 // assets, and a .gltf + .bin variant with external textures (DESIGN.md output table). Follows the
 // glTF 2.0 specification (GLB container §4.4, accessors, KHR_materials-free PBR metallic-roughness),
 // MSFT_lod (node LODs, ids ordered from the highest to the lowest level of detail,
@@ -385,23 +385,30 @@ void GltfBuilder::build(const std::vector<int>& levels, bool lod_chain, const st
   // Textures: 0 = colour atlas (shared), then one normal map per level of this asset.
   const int color_image = add_image("atlas_color", content_.color, color_texture_name(content_.color.mime_type));
   doc_["textures"].push_back({{"sampler", 0}, {"source", color_image}, {"name", "atlas_color"}});
-  // Meshes and materials in level order (mesh i = levels[i]).
+  // Meshes and materials in level order (mesh i = levels[i]), named by their LOD index.
   for (std::size_t i = 0; i < levels.size(); ++i) {
     const int k = levels[i];
-    const std::string normal_name = "atlas_normal_level" + std::to_string(k);
-    const int image = add_image(normal_name, content_.normal_maps[k], normal_texture_name(k));
+    const int lod = lod_index(content_, k);
+    const std::string normal_name = "atlas_normal_LOD" + std::to_string(lod);
+    const int image = add_image(normal_name, content_.normal_maps[k], normal_texture_name(lod));
     doc_["textures"].push_back({{"sampler", 0}, {"source", image}, {"name", normal_name}});
     const int normal_texture = static_cast<int>(doc_["textures"].size()) - 1;
     Json material;
-    material["name"] = "level" + std::to_string(k);
+    material["name"] = lod_name(content_, k);
     material["pbrMetallicRoughness"] = {{"baseColorTexture", {{"index", 0}}},
                                         {"metallicFactor", 0.0},
                                         {"roughnessFactor", static_cast<double>(content_.roughness)}};
     material["normalTexture"] = {{"index", normal_texture}};
     doc_["materials"].push_back(std::move(material));
     Json mesh;
-    mesh["name"] = "level" + std::to_string(k);
+    mesh["name"] = lod_name(content_, k);
     mesh["primitives"] = Json::array({add_mesh_primitive(streams_[k], static_cast<int>(i), grid)});
+    const LevelMesh& lm = content_.levels[k];
+    mesh["extras"] = {{"lod", lod},
+                      {"hierarchy_level", lm.level},
+                      {"geometry", lm.geometry},
+                      {"simplified", lm.simplified},
+                      {"triangles", lm.n_triangles()}};
     doc_["meshes"].push_back(std::move(mesh));
   }
   // AssetContent::origin in the output frame (Y-up metres); with compression plus the quantization
@@ -411,7 +418,7 @@ void GltfBuilder::build(const std::vector<int>& levels, bool lod_chain, const st
     const int k = order[j];
     const auto mesh_index = static_cast<int>(std::find(levels.begin(), levels.end(), k) - levels.begin());
     Json node;
-    node["name"] = "level" + std::to_string(k);
+    node["name"] = lod_name(content_, k);
     node["mesh"] = mesh_index;
     if (compress_) {
       node["translation"] = number_array({origin.x() + grid.origin[0], origin.y() + grid.origin[1], origin.z() + grid.origin[2]});
@@ -423,10 +430,15 @@ void GltfBuilder::build(const std::vector<int>& levels, bool lod_chain, const st
       Json ids = Json::array();
       for (std::size_t m = 1; m < order.size(); ++m) ids.push_back(m);
       node["extensions"]["MSFT_lod"] = {{"ids", ids}};
-      // Switching hints: each coarser level halves the screen coverage; the coarsest is never culled.
+      // Switching hints that follow the triangle counts: LOD m is shown while the model covers at
+      // least (triangles of LOD m+1) / (triangles of LOD 0) of the screen's area, so that the
+      // triangles per covered pixel stay about constant; the coarsest is never culled.
       Json coverage = Json::array();
+      const double finest = std::max<double>(1.0, static_cast<double>(content_.levels[order[0]].n_triangles()));
       for (std::size_t m = 0; m < order.size(); ++m)
-        coverage.push_back(m + 1 < order.size() ? std::ldexp(1.0, -static_cast<int>(m + 1)) : 0.0);
+        coverage.push_back(m + 1 < order.size()
+                               ? std::min(0.5, static_cast<double>(content_.levels[order[m + 1]].n_triangles()) / finest)
+                               : 0.0);
       node["extras"]["MSFT_screencoverage"] = coverage;
     }
     doc_["nodes"].push_back(std::move(node));
@@ -548,7 +560,7 @@ AssetFiles write_gltf_assets(const AssetContent& content, const std::filesystem:
     for (std::size_t k = 0; k < content.levels.size(); ++k) {
       GltfBuilder builder(content, streams, options.compress, GltfBuilder::Images::embedded);
       builder.build({static_cast<int>(k)}, false, "");
-      const std::string name = "lod/level" + std::to_string(k) + ".glb";
+      const std::string name = "lod/LOD" + std::to_string(lod_index(content, static_cast<int>(k))) + ".glb";
       write_glb_file(directory / name, builder.json().dump(), builder.bin());
       written(name, std::filesystem::file_size(directory / name));
     }

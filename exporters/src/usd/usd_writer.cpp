@@ -384,7 +384,7 @@ RootLayer make_root_layer(const AssetContent& content) {
   // lod variants must override cannot be authored on /root/mesh itself. The base domain is a prim
   // /base_domain that /root references (weaker than the variant set authored on /root/mesh): the
   // class prim of asset.usda, the defaultPrim of the usdz's base_domain.usda. With no variant
-  // selected /root/mesh composes to the base domain, with level{k} selected the variant's points,
+  // selected /root/mesh composes to the base domain, with LOD{i} selected the variant's points,
   // topology, st, creases, normals and binding win. The base's binding targets
   // /base_domain/materials/base, inside the referenced prim, so the reference maps it to
   // /root/materials/base.
@@ -407,17 +407,17 @@ RootLayer make_root_layer(const AssetContent& content) {
   t.line(1, "def Mesh \"mesh\" (");
   t.line(2, "prepend apiSchemas = [\"MaterialBindingAPI\"]");
   t.line(2, "variants = {");
-  t.line(3, "string lod = \"level" + std::to_string(L - 1) + "\"");
+  t.line(3, "string lod = \"LOD0\"");
   t.line(2, "}");
   t.line(2, "prepend variantSets = \"lod\"");
   t.line(1, ")");
   t.line(1, "{");
   t.line(2, "variantSet \"lod\" = {");
-  for (int k = 0; k < L; ++k) {
+  for (int k = L - 1; k >= 0; --k) { // LOD0 (the finest) first
     const UsdMeshData level = level_mesh_data(content.levels[k], content.up_axis);
-    t.line(3, "\"level" + std::to_string(k) + "\" {");
-    write_mesh_attributes(t, 4, level, false, base_has_creases, "/root/materials/level" + std::to_string(k),
-                          &base);
+    const std::string lod = "LOD" + std::to_string(lod_index(content, k));
+    t.line(3, "\"" + lod + "\" {");
+    write_mesh_attributes(t, 4, level, false, base_has_creases, "/root/materials/" + lod, &base);
     t.line(3, "}");
   }
   t.line(2, "}");
@@ -426,9 +426,9 @@ RootLayer make_root_layer(const AssetContent& content) {
   t.line(1, "def Scope \"materials\"");
   t.line(1, "{");
   write_material(t, 2, content, "base", -1);
-  for (int k = 0; k < L; ++k) {
+  for (int k = L - 1; k >= 0; --k) {
     t.line(2, "");
-    write_material(t, 2, content, "level" + std::to_string(k), k);
+    write_material(t, 2, content, "LOD" + std::to_string(lod_index(content, k)), lod_index(content, k));
   }
   t.line(1, "}");
   t.line(0, "}");
@@ -515,7 +515,7 @@ std::vector<internal::ZipEntry> usdz_entries(const AssetContent& content, const 
   entries.push_back({"base_domain.usda", {reinterpret_cast<const std::uint8_t*>(base_layer.data()), base_layer.size()}});
   entries.push_back({"textures/" + color_texture_name(content.color.mime_type), content.color.bytes});
   for (std::size_t k = 0; k < content.normal_maps.size(); ++k)
-    entries.push_back({"textures/" + normal_texture_name(static_cast<int>(k)), content.normal_maps[k].bytes});
+    entries.push_back({"textures/" + normal_texture_name(lod_index(content, static_cast<int>(k))), content.normal_maps[k].bytes});
   return entries;
 }
 } // namespace

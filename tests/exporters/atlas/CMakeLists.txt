@@ -1,1 +1,1 @@
-quadparam_add_test(test_export_atlas atlas.cpp fixture.cpp LIBS quadparam_export)
+quadparam_add_test(test_export_atlas atlas.cpp lod_chain.cpp fixture.cpp LIBS quadparam_export)

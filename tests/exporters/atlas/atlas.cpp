@@ -183,6 +183,8 @@ TEST_CASE("explicit texel density sizes the atlas", "[atlas]") {
   const qpfix::Scene s = qpfix::make_cube_scene(2, 2, false);
   AtlasOptions opt;
   opt.texel_density = 100; // a unit face = 100 x 100 texels
+  opt.gutter = 2;
+  opt.align = 1;
   const AtlasLayout a = build_atlas(s.input, s.domain, s.hierarchy, opt);
   CHECK(a.stats.texel_density == 100);
   // six 100 + 2 x 2 gutter squares need at least sqrt(6) * 104 texels per side
@@ -195,6 +197,8 @@ TEST_CASE("explicit texel density sizes the atlas", "[atlas]") {
   // The density search fills a requested atlas.
   AtlasOptions fit;
   fit.atlas_size = 512;
+  fit.gutter = 2;
+  fit.align = 1;
   const AtlasLayout b = build_atlas(s.input, s.domain, s.hierarchy, fit);
   CHECK(b.width == 512);
   CHECK(b.stats.utilization > 0.6);
@@ -265,6 +269,9 @@ TEST_CASE("few charts: a layout of single quads replaces blocks that pack coarse
   AtlasOptions blocks;
   blocks.atlas_size = 512;
   blocks.small_layout_charts = 0;
+  blocks.region_charts = false;
+  blocks.gutter = 2;
+  blocks.align = 1;
   AtlasOptions small = blocks;
   small.small_layout_charts = 256;
   const AtlasLayout a = build_atlas(s.input, s.domain, s.hierarchy, blocks);
@@ -334,4 +341,50 @@ TEST_CASE("patches that fill their parallelogram poorly take the projective basi
       for (int k = 0; k < 3; ++k) REQUIRE(m.tangents[m.indices[3 * t + k]].w() == 1.0f);
     }
   CHECK(checked > 0);
+}
+
+TEST_CASE("mip-aware layout: chart rectangles on the 8-texel grid, one chart per region", "[atlas]") {
+  // Unit cube, 2 x 2 base quads per side, one region per side (as above): with the defaults each
+  // side is one chart whose rectangle is a multiple of 8 texels placed on multiples of 8, so every
+  // texel of mip levels 1-3 lies inside one chart's rectangle.
+  qpfix::Scene s = qpfix::make_cube_scene(3, 4, false);
+  const PolyMesh base = qpfix::make_quad_cube_grid(2, 1.0);
+  s.domain.base = base;
+  s.domain.coarse = base;
+  s.domain.base_face_region.clear();
+  for (int f = 0; f < base.n_faces(); ++f) {
+    Vec3 c = Vec3::Zero();
+    for (int v : base.face(f)) c += base.positions[v];
+    int axis = 0;
+    c.cwiseAbs().maxCoeff(&axis);
+    s.domain.base_face_region.push_back(2 * axis + (c[axis] > 0 ? 1 : 0));
+  }
+  s.domain.triangle_base_face.clear();
+  for (const auto& t : s.input.triangles)
+    s.domain.triangle_base_face.push_back(qpfix::cube_grid_face(
+        (s.input.positions[t[0]] + s.input.positions[t[1]] + s.input.positions[t[2]]) / 3.0, 2));
+  s.hierarchy = qpfix::make_hierarchy(base, 3, [](const Vec3& p) { return p; });
+  AtlasOptions opt;
+  opt.atlas_size = 512;
+  const AtlasLayout a = build_atlas(s.input, s.domain, s.hierarchy, opt);
+  CHECK(a.gutter == 4);
+  REQUIRE(a.charts.size() == 6);
+  for (const Chart& c : a.charts) {
+    CHECK(c.base_faces.size() == 4);
+    CHECK(c.x % 8 == 0);
+    CHECK(c.y % 8 == 0);
+    CHECK(c.width % 8 == 0);
+    CHECK(c.height % 8 == 0);
+  }
+  check_no_overlap(a);
+  // Without alignment the rectangles are content + 2 gutters.
+  opt.align = 1;
+  opt.texel_density = 100;
+  const AtlasLayout b = build_atlas(s.input, s.domain, s.hierarchy, opt);
+  for (const Chart& c : b.charts) CHECK(c.width == 100 + 2 * 4);
+  // region charts off: 2 x 2 blocks, which the few-charts rule dissolves into their 24 quads
+  opt.region_charts = false;
+  CHECK(build_atlas(s.input, s.domain, s.hierarchy, opt).charts.size() == 24);
+  opt.align = 3;
+  CHECK_THROWS_AS(build_atlas(s.input, s.domain, s.hierarchy, opt), std::invalid_argument);
 }

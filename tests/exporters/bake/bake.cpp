@@ -10,6 +10,7 @@
 #include <catch2/catch.hpp>
 #include <tbb/global_control.h>
 
+#include <array>
 #include <cmath>
 #include <map>
 #include <set>
@@ -146,6 +147,23 @@ TEST_CASE("cube with per-face colours: every chart texel holds its face colour e
       CHECK(wrong == 0);
       CHECK(flat_wrong == 0);
     }
+    // Outside the chart rectangles every texel is its nearest chart texel: one of the six face
+    // colours exactly, never a mixture of two (a ring-by-ring mean would blend them between charts)
+    // nor a flat background colour.
+    std::set<std::array<int, 3>> face_colors;
+    for (int axis = 0; axis < 3; ++axis)
+      for (int sign : {-1, 1}) {
+        const Vec3f c = qpfix::cube_face_color(axis, sign) * 255.0f;
+        face_colors.insert({static_cast<int>(std::lround(c.x())), static_cast<int>(std::lround(c.y())),
+                            static_cast<int>(std::lround(c.z()))});
+      }
+    long long mixed = 0;
+    for (int y = 0; y < r.color.height; ++y)
+      for (int x = 0; x < r.color.width; ++x) {
+        const Vec3 t = texel_rgb(r.color, x, y);
+        mixed += !face_colors.count({static_cast<int>(t.x()), static_cast<int>(t.y()), static_cast<int>(t.z())});
+      }
+    CHECK(mixed == 0);
   }
 }
 
@@ -268,6 +286,27 @@ TEST_CASE("bumpy sphere: the coarsest level's normal map is several times better
   INFO("coarsest level: with map " << with << " without " << without);
   CHECK(with * 5 < without);
   CHECK(with < 1.0);
+  // No texel of any map points into its level's surface (tangent-space z >= 0: blue >= 128).
+  for (const Image& map : r.normal_per_level) {
+    long long inward = 0;
+    for (std::size_t i = 0; i < map.rgba.size(); i += 4) inward += map.rgba[i + 2] < 128;
+    CHECK(inward == 0);
+  }
+  // A coarser LOD's smaller map: each texel the renormalized mean of its block.
+  const Image half = reduce_normal_map(r.normal_per_level[0], 2);
+  CHECK(half.width == (r.normal_per_level[0].width + 1) / 2);
+  long long off = 0;
+  for (int y = 0; y < half.height; y += 7)
+    for (int x = 0; x < half.width; x += 7) {
+      Vec3 sum = Vec3::Zero();
+      for (int dy = 0; dy < 2; ++dy)
+        for (int dx = 0; dx < 2; ++dx) sum += texel_rgb(r.normal_per_level[0], 2 * x + dx, 2 * y + dy) / 255.0 * 2 - Vec3::Ones();
+      const Vec3 got = texel_rgb(half, x, y) / 255.0 * 2 - Vec3::Ones();
+      off += angle_deg(got.normalized(), sum.normalized()) > 1.0;
+    }
+  CHECK(off == 0);
+  CHECK(reduce_normal_map(r.normal_per_level[0], 1).rgba == r.normal_per_level[0].rgba);
+  CHECK_THROWS_AS(reduce_normal_map(r.normal_per_level[0], 3), std::invalid_argument);
 }
 
 TEST_CASE("16-bit normal maps: the 8-bit maps without their rounding, no less accurate, written as 16-bit PNG", "[bake]") {

@@ -123,9 +123,10 @@ TEST_CASE("glTF writer writes the DESIGN.md files and the validator reports no e
       options.compress = compress;
       const AssetFiles written = write_gltf_assets(content, dir, options);
       const std::string color = compress ? "atlas_color.jpg" : "atlas_color.png";
-      const std::vector<std::string> expected = {"asset.glb", "lod/level0.glb", "lod/level1.glb", "lod/level2.glb",
-                                                 "asset.bin", "asset.gltf", color, "atlas_normal_level0.png",
-                                                 "atlas_normal_level1.png", "atlas_normal_level2.png"};
+      // lod/LOD{i}.glb in content order (coarsest first); normal maps named by LOD index too.
+      const std::vector<std::string> expected = {"asset.glb", "lod/LOD2.glb", "lod/LOD1.glb", "lod/LOD0.glb",
+                                                 "asset.bin", "asset.gltf", color, "atlas_normal_LOD2.png",
+                                                 "atlas_normal_LOD1.png", "atlas_normal_LOD0.png"};
       CHECK(written.files == expected);
       std::vector<fs::path> to_validate;
       for (const auto& f : written.files) {
@@ -160,8 +161,8 @@ TEST_CASE("asset.glb: finest node in the scene, coarser levels through MSFT_lod"
   REQUIRE(m.scenes[0].nodes.size() == 1);
   const tinygltf::Node& root = m.nodes[m.scenes[0].nodes[0]];
   REQUIRE(root.mesh >= 0);
-  CHECK(root.name == "level" + std::to_string(L - 1));
-  CHECK(m.meshes[root.mesh].name == "level" + std::to_string(L - 1));
+  CHECK(root.name == "model_LOD0");
+  CHECK(m.meshes[root.mesh].name == "model_LOD0");
   REQUIRE(root.extensions.count("MSFT_lod") == 1);
   const tinygltf::Value& ids = root.extensions.at("MSFT_lod").Get("ids");
   REQUIRE(ids.IsArray());
@@ -173,10 +174,9 @@ TEST_CASE("asset.glb: finest node in the scene, coarser levels through MSFT_lod"
     REQUIRE(node < static_cast<int>(m.nodes.size()));
     CHECK(node != m.scenes[0].nodes[0]);
     lod_nodes.insert(node);
-    // finest -> coarsest: ids[i] is level L-2-i
-    const int level = L - 2 - static_cast<int>(i);
+    // finest -> coarsest: ids[i] is LOD i + 1
     CHECK(m.nodes[node].mesh >= 0);
-    CHECK(m.meshes[m.nodes[node].mesh].name == "level" + std::to_string(level));
+    CHECK(m.meshes[m.nodes[node].mesh].name == "model_LOD" + std::to_string(i + 1));
     CHECK(m.nodes[node].extensions.empty());
   }
   CHECK(lod_nodes.size() == static_cast<std::size_t>(L - 1));
@@ -185,15 +185,27 @@ TEST_CASE("asset.glb: finest node in the scene, coarser levels through MSFT_lod"
   const tinygltf::Value& cov = root.extras.Get("MSFT_screencoverage");
   REQUIRE(cov.ArrayLen() == static_cast<std::size_t>(L));
   for (int i = 1; i < L; ++i) CHECK(cov.Get(i).GetNumberAsDouble() < cov.Get(i - 1).GetNumberAsDouble());
+  // ... following the triangle counts: LOD i down to triangles(LOD i+1) / triangles(LOD0), the last 0.
+  const double finest = static_cast<double>(content.levels[L - 1].n_triangles());
+  for (int i = 0; i + 1 < L; ++i)
+    CHECK(cov.Get(i).GetNumberAsDouble() ==
+          Approx(std::min(0.5, static_cast<double>(content.levels[L - 2 - i].n_triangles()) / finest)));
+  CHECK(cov.Get(L - 1).GetNumberAsDouble() == 0.0);
 
   // One mesh per level with the level's geometry, converted to Y-up metres.
   REQUIRE(m.meshes.size() == static_cast<std::size_t>(L));
   REQUIRE(m.materials.size() == static_cast<std::size_t>(L));
   for (int k = 0; k < L; ++k) {
     const auto mesh_it = std::find_if(m.meshes.begin(), m.meshes.end(),
-                                      [&](const tinygltf::Mesh& x) { return x.name == "level" + std::to_string(k); });
+                                      [&](const tinygltf::Mesh& x) { return x.name == "model_LOD" + std::to_string(L - 1 - k); });
     REQUIRE(mesh_it != m.meshes.end());
     REQUIRE(mesh_it->primitives.size() == 1);
+    // extras: the LOD index and where the LOD came from
+    REQUIRE(mesh_it->extras.Has("lod"));
+    CHECK(mesh_it->extras.Get("lod").GetNumberAsInt() == L - 1 - k);
+    CHECK(mesh_it->extras.Get("hierarchy_level").GetNumberAsInt() == content.levels[k].level);
+    CHECK(mesh_it->extras.Get("geometry").Get<std::string>() == content.levels[k].geometry);
+    CHECK(mesh_it->extras.Get("triangles").GetNumberAsInt() == static_cast<int>(content.levels[k].n_triangles()));
     const tinygltf::Primitive& p = mesh_it->primitives[0];
     for (const char* a : {"POSITION", "NORMAL", "TANGENT", "TEXCOORD_0"}) REQUIRE(p.attributes.count(a) == 1);
     const LevelMesh& lm = content.levels[k];
@@ -216,7 +228,7 @@ TEST_CASE("asset.glb: finest node in the scene, coarser levels through MSFT_lod"
     CHECK(read_indices(m, p.indices) == lm.indices);
     // Material: shared colour texture, level k's normal map, metallic 0, roughness from content.
     const tinygltf::Material& mat = m.materials[p.material];
-    CHECK(mat.name == "level" + std::to_string(k));
+    CHECK(mat.name == "model_LOD" + std::to_string(L - 1 - k));
     CHECK(mat.pbrMetallicRoughness.metallicFactor == 0.0);
     CHECK(mat.pbrMetallicRoughness.roughnessFactor == Approx(content.roughness));
     const int color_tex = mat.pbrMetallicRoughness.baseColorTexture.index;
@@ -225,7 +237,7 @@ TEST_CASE("asset.glb: finest node in the scene, coarser levels through MSFT_lod"
     CHECK(image_bytes(m, m.textures[color_tex].source) == content.color.bytes);
     REQUIRE(mat.normalTexture.index >= 0);
     const int normal_image = m.textures[mat.normalTexture.index].source;
-    CHECK(m.images[normal_image].name == "atlas_normal_level" + std::to_string(k));
+    CHECK(m.images[normal_image].name == "atlas_normal_LOD" + std::to_string(L - 1 - k));
     CHECK(image_bytes(m, normal_image) == content.normal_maps[k].bytes);
   }
   // The colour image is stored once.
@@ -235,12 +247,12 @@ TEST_CASE("asset.glb: finest node in the scene, coarser levels through MSFT_lod"
   CHECK(m.images.size() == static_cast<std::size_t>(L + 1));
 }
 
-TEST_CASE("lod/level{k}.glb are standalone single-level assets", "[gltf]") {
+TEST_CASE("lod/LOD{i}.glb are standalone single-LOD assets", "[gltf]") {
   const AssetContent content = qptest::make_test_asset({});
   for (int k = 0; k < 3; ++k) {
     const tinygltf::Model m = load_glb(make_glb(content, {k, false}));
     REQUIRE(m.meshes.size() == 1);
-    CHECK(m.meshes[0].name == "level" + std::to_string(k));
+    CHECK(m.meshes[0].name == "model_LOD" + std::to_string(2 - k));
     REQUIRE(m.nodes.size() == 1);
     CHECK(m.nodes[0].extensions.empty());
     CHECK(m.extensionsUsed.empty());
@@ -270,10 +282,10 @@ TEST_CASE("asset.gltf references the texture files once and asset.bin holds the 
     CHECK_FALSE(img.contains("bufferView"));
     uris.insert(img["uri"].get<std::string>());
   }
-  CHECK(uris == std::multiset<std::string>{"atlas_color.png", "atlas_normal_level0.png", "atlas_normal_level1.png",
-                                           "atlas_normal_level2.png"});
+  CHECK(uris == std::multiset<std::string>{"atlas_color.png", "atlas_normal_LOD0.png", "atlas_normal_LOD1.png",
+                                           "atlas_normal_LOD2.png"});
   CHECK(qptest::read_file_bytes(dir / "atlas_color.png") == content.color.bytes);
-  CHECK(qptest::read_file_bytes(dir / "atlas_normal_level1.png") == content.normal_maps[1].bytes);
+  CHECK(qptest::read_file_bytes(dir / "atlas_normal_LOD1.png") == content.normal_maps[1].bytes);
   // No image bytes inside asset.bin: it only holds geometry.
   std::size_t geometry = 0;
   for (const auto& v : doc["bufferViews"]) geometry += v["byteLength"].get<std::size_t>();
@@ -571,6 +583,14 @@ TEST_CASE("glTF writer rejects inconsistent content", "[gltf]") {
     CHECK_THROWS_AS(make_glb(c), std::invalid_argument);
   }
   SECTION("level out of range") { CHECK_THROWS_AS(make_glb(c, {7, false}), std::invalid_argument); }
+  SECTION("empty model name") {
+    c.name.clear();
+    CHECK_THROWS_AS(make_glb(c), std::invalid_argument);
+  }
+  SECTION("negative hierarchy level") {
+    c.levels[0].level = -1;
+    CHECK_THROWS_AS(make_glb(c), std::invalid_argument);
+  }
 }
 
 TEST_CASE("asset helpers: Z-up rotation, face-varying UVs of the base domain, texture names", "[gltf]") {
@@ -590,7 +610,7 @@ TEST_CASE("asset helpers: Z-up rotation, face-varying UVs of the base domain, te
   for (int f = 0; f < c.base.n_faces(); ++f)
     for (int j = 0; j < 4; ++j) CHECK(uvs[4 * f + j] == c.levels[0].uvs[4 * f + order[j]]);
   CHECK(color_texture_name("image/jpeg") == "atlas_color.jpg");
-  CHECK(normal_texture_name(3) == "atlas_normal_level3.png");
+  CHECK(normal_texture_name(3) == "atlas_normal_LOD3.png");
   LevelMesh no_faces = c.levels[0];
   no_faces.triangle_face.clear();
   CHECK_THROWS_AS(face_varying_uvs(c.base, no_faces), std::invalid_argument);

@@ -163,7 +163,7 @@ TEST_CASE("usdz: stored zip, 64-byte aligned data, root layer first, correct CRC
                                     usdz.begin() + files[2].data_offset + files[2].size) == content.color.bytes);
     for (std::size_t k = 0; k < content.levels.size(); ++k) {
       const ZipFile& f = files[3 + k];
-      CHECK(f.name == "textures/atlas_normal_level" + std::to_string(k) + ".png");
+      CHECK(f.name == "textures/atlas_normal_LOD" + std::to_string(content.levels.size() - 1 - k) + ".png");
       CHECK(std::vector<std::uint8_t>(usdz.begin() + f.data_offset, usdz.begin() + f.data_offset + f.size) ==
             content.normal_maps[k].bytes);
     }
@@ -180,10 +180,10 @@ TEST_CASE("USD files: asset.usdz, asset.usda + textures/", "[usd]") {
   options.write_usda = true;
   const AssetFiles written = write_usd_assets(content, dir, options);
   CHECK(written.files == std::vector<std::string>{"asset.usdz", "asset.usda", "textures/atlas_color.png",
-                                                  "textures/atlas_normal_level0.png", "textures/atlas_normal_level1.png",
-                                                  "textures/atlas_normal_level2.png"});
+                                                  "textures/atlas_normal_LOD2.png", "textures/atlas_normal_LOD1.png",
+                                                  "textures/atlas_normal_LOD0.png"});
   for (const auto& f : written.files) CHECK(fs::exists(dir / f));
-  CHECK(qptest::read_file_bytes(dir / "textures/atlas_normal_level2.png") == content.normal_maps[2].bytes);
+  CHECK(qptest::read_file_bytes(dir / "textures/atlas_normal_LOD0.png") == content.normal_maps[2].bytes);
   const auto text = qptest::read_file_bytes(dir / "asset.usda");
   CHECK(std::string(text.begin(), text.end()) == make_usda(content));
   CHECK(qptest::read_file_bytes(dir / "asset.usdz") == make_usdz(content));
@@ -210,7 +210,7 @@ TEST_CASE("USD layer: stage metadata, catmullClark base domain, lod variants, ma
   const std::string root = qptest::usda_block(layer, root_at);
   const qptest::UsdRootMesh rm = qptest::read_root_mesh(layer);
   CHECK(rm.root_metadata.find("prepend references = </base_domain>") != std::string::npos);
-  CHECK(rm.mesh_metadata.find("string lod = \"level" + std::to_string(L - 1) + "\"") != std::string::npos);
+  CHECK(rm.mesh_metadata.find("string lod = \"LOD0\"") != std::string::npos);
   CHECK(rm.mesh_metadata.find("prepend variantSets = \"lod\"") != std::string::npos);
   const std::size_t mesh_at = root.find("def Mesh \"mesh\"");
   REQUIRE(mesh_at != std::string::npos);
@@ -233,7 +233,7 @@ TEST_CASE("USD layer: stage metadata, catmullClark base domain, lod variants, ma
   CHECK(rm.lod.size() == static_cast<std::size_t>(L));
   CHECK(qptest::compose_root_mesh(rm, "") == rm.base);
   for (int k = 0; k < L; ++k) {
-    const std::string sel = "level" + std::to_string(k);
+    const std::string sel = "LOD" + std::to_string(L - 1 - k);
     const auto composed = qptest::compose_root_mesh(rm, sel);
     for (const auto& [name, value] : composed) {
       INFO(sel << ": " << name);
@@ -251,7 +251,7 @@ TEST_CASE("USD layer: stage metadata, catmullClark base domain, lod variants, ma
   CHECK(zm.base == rm.base);
   CHECK(zm.local.empty());
   for (int k = -1; k < L; ++k) {
-    const std::string sel = k < 0 ? "" : "level" + std::to_string(k);
+    const std::string sel = k < 0 ? "" : "LOD" + std::to_string(k);
     CHECK(qptest::compose_root_mesh(zm, sel) == qptest::compose_root_mesh(rm, sel));
   }
   // The base's binding targets a path inside the referenced prim (mapped to /root/materials/base);
@@ -294,7 +294,7 @@ TEST_CASE("USD layer: stage metadata, catmullClark base domain, lod variants, ma
   // One variant per level, each a polygonal mesh with its own material.
   CHECK(count_of(variants, "\" {") == static_cast<std::size_t>(L));
   for (int k = 0; k < L; ++k) {
-    const std::string name = "\"level" + std::to_string(k) + "\" {";
+    const std::string name = "\"LOD" + std::to_string(L - 1 - k) + "\" {";
     const std::size_t at = variants.find(name);
     REQUIRE(at != std::string::npos);
     const std::string v = qptest::usda_block(variants, at);
@@ -311,7 +311,7 @@ TEST_CASE("USD layer: stage metadata, catmullClark base domain, lod variants, ma
     CHECK((array_length(v, "normal3f[] normals") == n_points ||
            array_length(v, "normal3f[] primvars:normals") == static_cast<long>(lm.n_vertices())));
     CHECK(v.find("uniform token subdivisionScheme = \"none\"") != std::string::npos);
-    CHECK(v.find("rel material:binding = </root/materials/level" + std::to_string(k) + ">") != std::string::npos);
+    CHECK(v.find("rel material:binding = </root/materials/LOD" + std::to_string(L - 1 - k) + ">") != std::string::npos);
     CHECK(array_length(v, "int[] creaseIndices") == 0);
     CHECK(array_length(v, "int[] cornerIndices") == 0);
   }
@@ -321,7 +321,7 @@ TEST_CASE("USD layer: stage metadata, catmullClark base domain, lod variants, ma
   REQUIRE(mats_at != std::string::npos);
   const std::string mats = qptest::usda_block(root, mats_at);
   for (int k = 0; k < L; ++k) {
-    const std::size_t at = mats.find("def Material \"level" + std::to_string(k) + "\"");
+    const std::size_t at = mats.find("def Material \"LOD" + std::to_string(L - 1 - k) + "\"");
     REQUIRE(at != std::string::npos);
     const std::string m = qptest::usda_block(mats, at);
     CHECK(count_of(m, "info:id = \"UsdPreviewSurface\"") == 1);
@@ -331,13 +331,13 @@ TEST_CASE("USD layer: stage metadata, catmullClark base domain, lod variants, ma
     const std::size_t nt = m.find("def Shader \"normal_texture\"");
     REQUIRE(nt != std::string::npos);
     const std::string normal = qptest::usda_block(m, nt);
-    CHECK(normal.find("@./textures/atlas_normal_level" + std::to_string(k) + ".png@") != std::string::npos);
+    CHECK(normal.find("@./textures/atlas_normal_LOD" + std::to_string(L - 1 - k) + ".png@") != std::string::npos);
     CHECK(normal.find("float4 inputs:scale = (2, 2, 2, 1)") != std::string::npos);
     CHECK(normal.find("float4 inputs:bias = (-1, -1, -1, 0)") != std::string::npos);
     CHECK(normal.find("token inputs:sourceColorSpace = \"raw\"") != std::string::npos);
     const std::string color = qptest::usda_block(m, m.find("def Shader \"color_texture\""));
     CHECK(color.find("token inputs:sourceColorSpace = \"sRGB\"") != std::string::npos);
-    CHECK(m.find("normal3f inputs:normal.connect = </root/materials/level" + std::to_string(k) +
+    CHECK(m.find("normal3f inputs:normal.connect = </root/materials/LOD" + std::to_string(L - 1 - k) +
                  "/normal_texture.outputs:rgb>") != std::string::npos);
     CHECK(m.find("float inputs:roughness = 0.75") != std::string::npos);
   }
@@ -425,7 +425,7 @@ TEST_CASE("USD layer: long arrays (formatted in parallel chunks) read back exact
   const AssetContent content = qptest::make_test_asset(o);
   const std::string layer = make_usda(content);
   const LevelMesh& lm = content.levels.back();
-  const std::string name = "\"level" + std::to_string(o.levels - 1) + "\" {";
+  const std::string name = "\"LOD0\" {";
   const std::size_t at = layer.find(name);
   REQUIRE(at != std::string::npos);
   const std::string v = qptest::usda_block(layer, at);

@@ -32,10 +32,13 @@ struct EncodedImage {
   std::string mime_type;           //!< "image/png" or "image/jpeg"
 };
 
-//! Everything an asset writer needs. Level k = 0 is the coarsest; level L-1 the finest.
+//! Everything an asset writer needs. levels[0] is the coarsest LOD, levels[L-1] the finest; the
+//! files name them by their LOD index i = L-1-k (LOD0 the finest, the engines' convention).
 struct AssetContent {
-  //! Triangulated levels, index = hierarchy level (levels[k].level == k), L >= 1.
+  //! The LOD chain, coarsest first, L >= 1; LevelMesh::level is the hierarchy level each came from.
   std::vector<LevelMesh> levels;
+  //! The model's name: meshes, materials and nodes are `<name>_LOD{i}`.
+  std::string name = "model";
   //! The quad base domain M_H0 after restriction (= level 0's control mesh), with sharp edges and
   //! corners; the USD writer ships it as a catmullClark surface. May be empty (no faces): the USD
   //! base prim then falls back to level 0's triangles.
@@ -45,7 +48,8 @@ struct AssetContent {
   std::vector<Vec2f> base_uvs;
   //! The colour atlas (sRGB): "image/png" or "image/jpeg".
   EncodedImage color;
-  //! One tangent-space normal map per level (PNG), baked against levels[k], glTF convention.
+  //! One tangent-space normal map per LOD (PNG), baked against levels[k], glTF convention; their
+  //! sizes may differ (coarser LODs are seen smaller).
   std::vector<EncodedImage> normal_maps;
   //! PBR roughness in [0, 1]; metallic is 0.
   float roughness = 1.0f;
@@ -78,16 +82,23 @@ std::vector<Vec2f> face_varying_uvs(const PolyMesh& control, const LevelMesh& le
 //! File name of the colour atlas for a MIME type: "atlas_color.png" or "atlas_color.jpg".
 //! \throw std::invalid_argument for another MIME type.
 std::string color_texture_name(const std::string& mime_type);
-//! File name of level k's normal map: "atlas_normal_level{k}.png".
-std::string normal_texture_name(int level);
+//! File name of LOD i's normal map: "atlas_normal_LOD{i}.png".
+std::string normal_texture_name(int lod);
 
-//! Checks an AssetContent before writing: at least one level, consistent attribute sizes, indices
+//! LOD index of content.levels[k]: L-1-k (0 = the finest).
+inline int lod_index(const AssetContent& content, int k) { return static_cast<int>(content.levels.size()) - 1 - k; }
+//! Name of content.levels[k]'s mesh, material and node: "<name>_LOD{i}".
+inline std::string lod_name(const AssetContent& content, int k) {
+  return content.name + "_LOD" + std::to_string(lod_index(content, k));
+}
+
+//! Checks an AssetContent before writing: at least one level, a non-empty name, consistent attribute sizes, indices
 //! in range, one normal map per level, known MIME types, unit_scale > 0, roughness in [0, 1].
 //! \throw std::invalid_argument naming the first problem.
 void validate_asset_content(const AssetContent& content);
 
 //! Writes the atlas textures under their DESIGN.md names into `directory` (created if needed):
-//! atlas_color.{png,jpg} and atlas_normal_level{k}.png.
+//! atlas_color.{png,jpg} and atlas_normal_LOD{i}.png.
 //! \return the files written, relative to `directory`, in writing order.
 //! \throw ProcessingError when a file cannot be written.
 std::vector<std::string> write_texture_files(const AssetContent& content,

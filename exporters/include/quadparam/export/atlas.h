@@ -123,7 +123,12 @@ struct Chart {
 struct AtlasOptions {
   int atlas_size = 2048;        //!< atlas width = height in texels (used when texel_density <= 0)
   double texel_density = 0;     //!< texels per model unit; > 0 overrides atlas_size (the atlas grows to fit)
-  int gutter = 2;               //!< padding texels on EACH side of every chart
+  //! padding texels on EACH side of every chart; with `align` = 2^m and gutter >= 2^(m-1), no mip
+  //! level up to m of a bilinear sample inside a chart reads another chart's texels (mip-aware)
+  int gutter = 4;
+  //! chart rectangles (gutters included) are multiples of `align` texels and placed on its grid, so
+  //! every texel of mip levels up to log2(align) lies inside one chart's rectangle (a power of two)
+  int align = 8;
   bool skewed_basis = true;     //!< allow the affine parallelogram basis (else minimum-area rectangles only)
   double min_skew_sine = 0.5;   //!< smallest sine of the parallelogram angle (texel spacing along its
                                 //!< long diagonal grows as sqrt(1 + cos))
@@ -138,6 +143,12 @@ struct AtlasOptions {
   //! most max_projective_scale (largest / smallest); false = skip it.
   bool projective_basis = true;
   double max_projective_scale = 4;
+  //! one chart per region of M_B (every M_H0 quad of the region; a region is a disk and a height
+  //! field along its normal, so one orthographic view usually sees it one-to-one); a region chart
+  //! that folds along every view is dissolved into its quads. Fewer, larger charts: fewer seams,
+  //! and the coarse LOD can be simplified down to about M_B's polygons (lod_chain.h). false: the
+  //! 2 x 2 blocks below.
+  bool region_charts = true;
   bool block_charts = true;     //!< merge 2 x 2 blocks of M_H0 quads (one region) into one chart
   double block_min_cosine = 0.5;//!< a block's quad normals must be within acos(this) of their mean
   //! With at most this many charts, the layout with every block dissolved into its quads is also

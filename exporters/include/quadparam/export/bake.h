@@ -18,7 +18,9 @@
 //!   the TBN of level k's triangle interpolated at the texel exactly as a glTF viewer does it (and as
 //!   the writers ship it): N = normalize(interpolated NORMAL), T = interpolated TANGENT.xyz
 //!   Gram-Schmidt against N, B = cross(N, T) * w of the triangle's first vertex; stored as
-//!   (x, y, z) * 0.5 + 0.5 in 8 bits, and in 16 bits too on request (+X right, +Y up). The hit is, by BakeOptions::normal_rays,
+//!   (x, y, z) * 0.5 + 0.5 in 8 bits, and in 16 bits too on request (+X right, +Y up); a normal
+//!   whose z is below 0.05 (pointing into the level's surface, where the input folds under it) is
+//!   tilted up to z = 0.05 keeping its tangent-plane direction, so no texel points inwards. The hit is, by BakeOptions::normal_rays,
 //!   the colour ray's (view), or a ray along level k's interpolated normal (the usual "cage" bake), or
 //!   along level k's triangle normal (default: the closest-point correspondence between level k and
 //!   the input, hence the smallest normal error when level k is compared with the input).
@@ -38,9 +40,11 @@
 //!   texel and a tenth of the bound is only a candidate (the ray goes on past it);
 //! - a texel whose rays all miss is flagged, counted (when its centre is inside a chart triangle)
 //!   and filled from its neighbours.
-//! Dilation: inside each chart rectangle, invalid texels are filled ring by ring from valid
-//! neighbours (mean of the valid 8-neighbours of the previous rings); then the background outside
-//! every chart is filled the same way from the charts.
+//! Dilation: every texel of a chart rectangle that was not baked (gutters, misses) takes the value of
+//! the chart's nearest baked texel (exact Euclidean distance transform inside the rectangle), so
+//! the mip levels that stay inside the rectangle (AtlasOptions::align) read only the chart's own
+//! colours; then every texel outside the rectangles takes its nearest rectangle texel's value
+//! (the same transform over the whole atlas): no mip level reads a flat background colour.
 //!
 //! Determinism: charts are processed in parallel (TBB), each writing only its own rectangle; ray
 //! batches are per-element; the result is identical at any thread count.
@@ -93,7 +97,7 @@ struct BakeOptions {
   //! diagonal).
   double ray_bound = 0;
   Vec3f default_color = Vec3f(1, 1, 1); //!< sRGB colour where the input has no colour source
-  bool fill_background = true;      //!< fill texels outside every chart from the charts
+  bool fill_background = true;      //!< fill texels outside every chart with their nearest chart texel
   LogCallback log;                  //!< optional messages
 };
 
@@ -141,6 +145,13 @@ BakeResult bake_textures(const TriangleMesh& input, const SurfaceQuery& surface,
 //! \pre valid.size() == width * height of image; the rectangle lies inside the image.
 //! \throw std::invalid_argument when a precondition fails.
 long long dilate_image(Image& image, std::span<std::uint8_t> valid, int x0, int y0, int w, int h, int max_rings = -1);
+
+//! A tangent-space normal map reduced by `factor` (a power of two, 1 = a copy) along each axis: each
+//! output texel decodes its factor x factor block ((c / 255) * 2 - 1), averages, renormalizes and
+//! re-encodes the mean normal (alpha 255), as a mip level of the map. The size is rounded up; a
+//! block past the border averages the texels it has. Used for the smaller maps of coarser LODs.
+//! \throw std::invalid_argument for an empty image or a factor that is not a power of two >= 1.
+Image reduce_normal_map(const Image& map, int factor);
 
 //! The same for a 16-bit image.
 long long dilate_image(Image16& image, std::span<std::uint8_t> valid, int x0, int y0, int w, int h, int max_rings = -1);

@@ -1,15 +1,18 @@
 #pragma once
 //! \file gltf_writer.h
-//! \brief glTF 2.0 assets with a LOD chain: asset.glb (MSFT_lod), lod/level{k}.glb and
+//! \brief glTF 2.0 assets with a LOD chain: asset.glb (MSFT_lod), lod/LOD{i}.glb and
 //! asset.gltf + asset.bin, optionally compressed with EXT_meshopt_compression + KHR_mesh_quantization.
 //!
-//! Layout of every asset: one mesh per level named `level{k}` (k = 0 coarsest) with POSITION
-//! (min/max), NORMAL, TANGENT, TEXCOORD_0 and indices; one PBR metallic-roughness material per
-//! level (named `level{k}`) sharing the colour atlas texture (sRGB base colour), normalTexture =
-//! `atlas_normal_level{k}`, metallic 0, roughness from the content. In asset.glb / asset.gltf the
-//! finest level's node is the scene's only root node and lists the coarser levels' nodes in its
-//! MSFT_lod extension (finest -> coarsest) with MSFT_screencoverage in its extras; MSFT_lod is used,
-//! not required, so viewers without it show the finest level. Positions are Y-up metres.
+//! Layout of every asset: one mesh per LOD named `<model>_LOD{i}` (i = 0 the finest, the engines'
+//! convention; AssetContent::levels[k] is LOD L-1-k) with POSITION (min/max), NORMAL, TANGENT,
+//! TEXCOORD_0 and indices, and `extras` {lod, hierarchy_level, geometry, simplified, triangles}
+//! (LevelMesh); one PBR metallic-roughness material per LOD (named like its mesh) sharing the colour
+//! atlas texture (sRGB base colour), normalTexture = `atlas_normal_LOD{i}`, metallic 0, roughness
+//! from the content. In asset.glb / asset.gltf LOD0's node is the scene's only root node and lists
+//! the coarser LODs' nodes in its MSFT_lod extension (finest -> coarsest) with MSFT_screencoverage
+//! in its extras (LOD m down to the coverage triangles(LOD m+1) / triangles(LOD0), at most 0.5; the
+//! coarsest 0); MSFT_lod is used, not required, so viewers without it show LOD0. Positions are Y-up
+//! metres.
 //!
 //! Compression (GltfOptions::compress): vertex attributes are quantized (KHR_mesh_quantization:
 //! POSITION uint16 with the dequantization in the node transform, NORMAL / TANGENT int16
@@ -33,10 +36,10 @@ namespace quadparam {
 //! Which glTF files write_gltf_assets() writes, and how.
 struct GltfOptions {
   bool write_glb = true;        //!< asset.glb: all levels, MSFT_lod chain, textures embedded
-  bool write_lod_files = true;  //!< lod/level{k}.glb: each level as a standalone asset
+  bool write_lod_files = true;  //!< lod/LOD{i}.glb: each LOD as a standalone asset
   bool write_gltf = false;      //!< asset.gltf + asset.bin, textures referenced as files beside it
   //! With write_gltf: also write the texture files asset.gltf references (atlas_color.*,
-  //! atlas_normal_level{k}.png). Turn off when the caller writes them itself.
+  //! atlas_normal_LOD{i}.png). Turn off when the caller writes them itself.
   bool write_texture_files = true;
   //! EXT_meshopt_compression + KHR_mesh_quantization (needs a build with meshoptimizer).
   bool compress = false;
@@ -50,7 +53,8 @@ struct AssetFiles {
 
 //! Which glTF asset make_glb() builds.
 struct GlbSelection {
-  //! -1: every level with the MSFT_lod chain (asset.glb); k >= 0: level k alone (lod/level{k}.glb).
+  //! -1: every level with the MSFT_lod chain (asset.glb); k >= 0: AssetContent::levels[k] alone
+  //! (lod/LOD{L-1-k}.glb).
   int level = -1;
   bool compress = false; //!< as GltfOptions::compress
 };

@@ -10,10 +10,10 @@
 //! `faceVaryingLinearInterpolation = "all"`, as the library's OpenSubdiv adapter), its sharp edges
 //! as creases and sharp vertices as corners (sharpness 10 = infinitely sharp), face-varying indexed
 //! `primvars:st` and a binding to the colour-only material `/root/materials/base`. A variant set
-//! `lod` on that prim has one variant `level{k}` per level overriding points, faceVertexCounts /
+//! `lod` on that prim has one variant `LOD{i}` per LOD (i = 0 the finest) overriding points, faceVertexCounts /
 //! faceVertexIndices (the level's triangles, control vertices welded through vertex_source),
 //! normals, `primvars:st` (face-varying, indexed), `subdivisionScheme = "none"`, empty creases /
-//! corners and the binding (to `/root/materials/level{k}`); the default selection is `level{L-1}`.
+//! corners and the binding (to `/root/materials/LOD{i}`); the default selection is `LOD0`.
 //! Materials are UsdPreviewSurface networks reading the atlas through UsdUVTexture (colour:
 //! sourceColorSpace "sRGB"; normal maps: "raw", scale (2,2,2,1), bias (-1,-1,-1,0)) and a
 //! UsdPrimvarReader_float2 for `st`. Texture paths are `textures/<DESIGN.md name>` relative to the
@@ -22,8 +22,8 @@
 //! Composition: in USD's strength order (LIVRPS) a prim's local opinions are stronger than its
 //! variants', so the base domain is not authored on /root/mesh itself (the variants could not
 //! override it): it is `over "mesh"` inside the class prim `/base_domain`, which `/root` references
-//! (an internal reference, weaker than the variant set). A composing reader therefore sees level k
-//! when `lod = level{k}` is selected and the subdivision base domain when no variant is selected.
+//! (an internal reference, weaker than the variant set). A composing reader therefore sees LOD i
+//! when `lod = LOD{i}` is selected and the subdivision base domain when no variant is selected.
 //! The base's binding targets `/base_domain/materials/base`, inside the referenced prim, which the
 //! reference maps to `/root/materials/base` (a target outside the referenced prim would be dropped).
 //! A variant that does not author the base's kind of normals blocks it (`= None`).
