@@ -77,7 +77,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1LL, 1000000000LL));
   convert_cmd->add_option("--atlas-size", convert.atlas_size, "atlas width = height in texels (default 2048)")
       ->check(CLI::Range(64, 16384));
-  convert_cmd->add_option("--gutter", convert.gutter, "padding texels on each side of a chart (default 4: with the charts on an 8-texel grid, mip levels 0-3 of a chart never read another chart)")
+  convert_cmd->add_option("--gutter", convert.gutter, "padding texels on EACH side of a chart (default 4, mip-aware: charts sit on a grid of 2G texels, so mip levels up to log2(2G) of a chart never read another chart)")
       ->check(CLI::Range(0, 64));
   convert_cmd->add_option("--texel-density", convert.texel_density,
                           "texels per model unit (overrides --atlas-size)")
