@@ -415,6 +415,35 @@ TEST_CASE("--max-triangles caps the finest LOD", "[e2e]") {
   fs::remove_all(out);
 }
 
+TEST_CASE("--max-size: asset.glb fits the budget and report.json says what was chosen", "[e2e]") {
+  const fs::path input = qptest::samples_dir() / "spot_textured" / "spot.obj";
+  const fs::path out = qptest::temp_dir("e2e-maxsize");
+  const json free_run = convert(input, out, "--formats glb");
+  const auto free_size = fs::file_size(out / "asset.glb");
+  REQUIRE(free_size > 2000000); // the budget below binds
+  CHECK_FALSE(free_run.contains("budget"));
+  const json report = convert(input, out, "--max-size 2 --formats glb,usdz");
+  INFO(report["budget"].dump());
+  CHECK(fs::file_size(out / "asset.glb") <= 2000000);
+  REQUIRE(report.contains("budget"));
+  CHECK(report["budget"]["fits"].get<bool>());
+  CHECK(report["budget"]["max_mb"].get<double>() == 2.0);
+  CHECK(report["budget"]["asset_glb_mb"].get<double>() == Approx(fs::file_size(out / "asset.glb") / 1e6));
+  CHECK_FALSE(report["budget"]["steps"].empty());
+  check_gltf_valid(out / "asset.glb");
+  for (std::size_t i = 0; i < report["lods"].size(); ++i) check_gltf_valid(out / "lod" / ("LOD" + std::to_string(i) + ".glb"));
+  check_lod_chain(out, report, 5856, "spot");
+  // A budget no asset can meet: the smallest choice is written and the run says so.
+  const auto tiny = qptest::run_command(q(qptest::quadparam_exe()) + " convert " + q(input) + " -o " + q(out) +
+                                            " --force --formats glb --max-size 0.05",
+                                        1800);
+  CHECK(tiny.exit_code == 0);
+  CHECK(tiny.err.find("above --max-size") != std::string::npos);
+  CHECK_FALSE(read_json(out / "report.json")["budget"]["fits"].get<bool>());
+  CHECK(read_json(out / "report.json")["lods"].size() == 1);
+  fs::remove_all(out);
+}
+
 TEST_CASE("the LODs lie on the input's surface, closer than the control meshes", "[e2e][shared]") {
   // Each LOD of asset.glb against the input (meshdist.py): area within 3 % of the input's; a LOD that
   // is a hierarchy level as it is lies closer to the input (Hausdorff) than that level's control

@@ -33,6 +33,7 @@
 #include <tbb/task_group.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -173,25 +174,101 @@ void export_assets(const RunSettings& s, const Hierarchy& hierarchy, std::vector
   ImageWriteOptions normal_png;
   normal_png.png_compression = 6;
   content.normal_maps.resize(n_normal);
-  const std::string color_format = s.texture_format == "jpg" ? "jpg" : "png";
+  std::vector<std::array<int, 2>> normal_size(n_normal);
+  std::string color_format = s.texture_format == "jpg" ? "jpg" : "png";
+  int color_reduction = 1;
+  std::array<int, 2> color_size{baked.color.width, baked.color.height};
+  auto encode_normal = [&](int i) {
+    const Image map = reduction[i] > 1 ? reduce_normal_map(baked.normal_per_level[i], reduction[i]) : Image{};
+    const Image& use = reduction[i] > 1 ? map : baked.normal_per_level[i];
+    content.normal_maps[i].bytes = encode_image(use, "png", normal_png);
+    content.normal_maps[i].mime_type = "image/png";
+    normal_size[i] = {use.width, use.height};
+  };
+  ImageWriteOptions color_options;
+  auto encode_color = [&] {
+    const Image reduced = color_reduction > 1 ? reduce_image(baked.color, color_reduction) : Image{};
+    const Image& use = color_reduction > 1 ? reduced : baked.color;
+    content.color.bytes = encode_image(use, color_format, color_options);
+    content.color.mime_type = color_format == "jpg" ? "image/jpeg" : "image/png";
+    color_size = {use.width, use.height};
+  };
   tbb::parallel_for(-1, n_normal, [&](int i) {
-    if (i < 0) {
-      content.color.bytes = encode_image(baked.color, color_format);
-      content.color.mime_type = color_format == "jpg" ? "image/jpeg" : "image/png";
-    } else {
-      if (reduction[i] > 1) baked.normal_per_level[i] = reduce_normal_map(baked.normal_per_level[i], reduction[i]);
-      content.normal_maps[i].bytes = encode_image(baked.normal_per_level[i], "png", normal_png);
-      content.normal_maps[i].mime_type = "image/png";
-    }
+    if (i < 0) encode_color();
+    else encode_normal(i);
   });
-  for (int k = 0; k < n_normal; ++k) {
-    json& entry = report["lods"][n_normal - 1 - k];
-    entry["normal_map"] = {baked.normal_per_level[k].width, baked.normal_per_level[k].height};
-    entry["normal_map_bytes"] = content.normal_maps[k].bytes.size();
+  content.levels = std::move(layout.levels);
+  bool compress = s.compress;
+  if (s.max_size_mb > 0) {
+    // --max-size: asset.glb's exact size (built in memory) against the budget. While above it, one
+    // step at a time: the geometry goes to EXT_meshopt_compression (16-bit quantization), the
+    // colour atlas to JPEG (quality 85), then the largest texture is halved (normal maps down to
+    // 256 texels, the colour atlas down to 512), and last the finest LOD is dropped.
+    const double budget = s.max_size_mb * 1e6;
+    json steps = json::array();
+    auto glb_size = [&] { return static_cast<double>(make_glb(content, {-1, compress}).size()); };
+    double size = glb_size();
+    while (size > budget) {
+      int largest = -2; // -1: the colour atlas
+      std::size_t largest_bytes = 0;
+      for (int i = 0; i < static_cast<int>(content.normal_maps.size()); ++i)
+        if (std::min(normal_size[i][0], normal_size[i][1]) > 256 && content.normal_maps[i].bytes.size() > largest_bytes) {
+          largest = i;
+          largest_bytes = content.normal_maps[i].bytes.size();
+        }
+      if (std::min(color_size[0], color_size[1]) > 512 && content.color.bytes.size() > largest_bytes) largest = -1;
+      if (!compress && gltf_compression_available()) {
+        compress = true;
+        steps.push_back("EXT_meshopt_compression");
+      } else if (color_format == "png") {
+        color_format = "jpg";
+        color_options.jpeg_quality = 85;
+        encode_color();
+        steps.push_back("colour atlas JPEG quality 85");
+      } else if (largest >= 0) {
+        reduction[largest] *= 2;
+        encode_normal(largest);
+        steps.push_back("LOD" + std::to_string(static_cast<int>(content.levels.size()) - 1 - largest) + " normal map " +
+                        std::to_string(normal_size[largest][0]));
+      } else if (largest == -1) {
+        color_reduction *= 2;
+        encode_color();
+        steps.push_back("colour atlas " + std::to_string(color_size[0]));
+      } else if (content.levels.size() > 1) {
+        steps.push_back("dropped LOD0 (" + std::to_string(content.levels.back().n_triangles()) + " triangles)");
+        content.levels.pop_back();
+        content.normal_maps.pop_back();
+        normal_size.pop_back();
+        reduction.pop_back();
+      } else {
+        break;
+      }
+      size = glb_size();
+    }
+    report["budget"] = {{"max_mb", s.max_size_mb}, {"asset_glb_mb", size / 1e6}, {"fits", size <= budget},
+                        {"steps", std::move(steps)}, {"color_atlas", color_size}, {"color_format", color_format},
+                        {"compress", compress}};
+    if (size > budget)
+      progress.warn(s.mesh + ": asset.glb is " + std::to_string(size / 1e6) + " MB, above --max-size " +
+                    std::to_string(s.max_size_mb) + " even with the smallest maps and one LOD");
   }
+  // report.json's LOD chain, finest first, as shipped.
+  json lods = json::array();
+  const int n_lods = static_cast<int>(content.levels.size());
+  for (int k = n_lods - 1; k >= 0; --k) {
+    const LevelMesh& m = content.levels[k];
+    lods.push_back({{"lod", n_lods - 1 - k},
+                    {"hierarchy_level", m.level},
+                    {"geometry", m.geometry},
+                    {"simplified", m.simplified},
+                    {"triangles", m.n_triangles()},
+                    {"vertices", m.n_vertices()},
+                    {"normal_map", normal_size[k]},
+                    {"normal_map_bytes", content.normal_maps[k].bytes.size()}});
+  }
+  report["lods"] = std::move(lods);
   baked.color = Image{};
   std::vector<Image>().swap(baked.normal_per_level);
-  content.levels = std::move(layout.levels);
   const auto textures = write_texture_files(content, out.staging());
   out.adopt(textures);
   // glTF and USD files are independent: written concurrently, adopted in a fixed order.
@@ -204,7 +281,7 @@ void export_assets(const RunSettings& s, const Hierarchy& hierarchy, std::vector
         gltf_options.write_lod_files = wants(s, "glb");
         gltf_options.write_gltf = wants(s, "gltf");
         gltf_options.write_texture_files = false; // written once above
-        gltf_options.compress = s.compress;
+        gltf_options.compress = compress;
         gltf_files = write_gltf_assets(content, out.staging(), gltf_options).files;
       },
       [&] {
@@ -401,17 +478,6 @@ int run_pipeline(const RunSettings& s) {
         bake_options.use_input_normals = loaded.report.format == "gltf" || loaded.report.format == "glb";
         baked = bake_textures(mesh, surface, layout, bake_options, &input_topology);
         report["atlas"] = atlas_block(layout, baked);
-        json lods = json::array();
-        for (int k = static_cast<int>(layout.levels.size()) - 1; k >= 0; --k) {
-          const LevelMesh& m = layout.levels[k];
-          lods.push_back({{"lod", static_cast<int>(layout.levels.size()) - 1 - k},
-                          {"hierarchy_level", m.level},
-                          {"geometry", m.geometry},
-                          {"simplified", m.simplified},
-                          {"triangles", m.n_triangles()},
-                          {"vertices", m.n_vertices()}});
-        }
-        report["lods"] = std::move(lods);
         timings["bake"] = t_bake.seconds();
         export_assets(s, hierarchy, base_uvs, layout, baked, origin, out, progress, timings, report);
       } catch (...) {

@@ -1036,4 +1036,28 @@ Image reduce_normal_map(const Image& map, int factor) {
   return out;
 }
 
+Image reduce_image(const Image& image, int factor) {
+  if (image.empty() || factor < 1 || (factor & (factor - 1)) != 0)
+    throw std::invalid_argument("reduce_image: empty image or factor not a power of two");
+  if (factor == 1) return image;
+  const int W = image.width, H = image.height;
+  const int w = (W + factor - 1) / factor, h = (H + factor - 1) / factor;
+  Image out = blank_image(w, h, 0, 0, 0);
+  tbb::parallel_for(0, h, [&](int y) {
+    for (int x = 0; x < w; ++x) {
+      long long sum[4] = {0, 0, 0, 0};
+      long long n = 0;
+      for (int yy = y * factor; yy < std::min(H, (y + 1) * factor); ++yy)
+        for (int xx = x * factor; xx < std::min(W, (x + 1) * factor); ++xx) {
+          const std::uint8_t* px = &image.rgba[4 * (static_cast<std::size_t>(yy) * W + xx)];
+          for (int c = 0; c < 4; ++c) sum[c] += px[c];
+          ++n;
+        }
+      std::uint8_t* q = &out.rgba[4 * (static_cast<std::size_t>(y) * w + x)];
+      for (int c = 0; c < 4; ++c) q[c] = static_cast<std::uint8_t>((sum[c] + n / 2) / n);
+    }
+  });
+  return out;
+}
+
 } // namespace quadparam

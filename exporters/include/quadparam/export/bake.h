@@ -153,6 +153,11 @@ long long dilate_image(Image& image, std::span<std::uint8_t> valid, int x0, int 
 //! \throw std::invalid_argument for an empty image or a factor that is not a power of two >= 1.
 Image reduce_normal_map(const Image& map, int factor);
 
+//! An RGBA image reduced by `factor` (a power of two, 1 = a copy) along each axis, each texel the
+//! rounded mean of its factor x factor block (the box filter of a mip level); size rounded up.
+//! \throw std::invalid_argument as reduce_normal_map().
+Image reduce_image(const Image& image, int factor);
+
 //! The same for a 16-bit image.
 long long dilate_image(Image16& image, std::span<std::uint8_t> valid, int x0, int y0, int w, int h, int max_rings = -1);
 
