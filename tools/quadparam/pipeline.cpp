@@ -471,6 +471,10 @@ int run_pipeline(const RunSettings& s) {
           if (coarse.n_triangles() > 0 && coarse.n_triangles() < layout.levels.front().n_triangles() * 4 / 5)
             layout.levels.insert(layout.levels.begin(), std::move(coarse));
         }
+        // A low-polygon input (fewer triangles than M_H0's simplifications reach, e.g. eight.obj's
+        // 634): the LODs above the cap go, the coarsest stays.
+        while (layout.levels.size() > 1 && static_cast<long long>(layout.levels.back().n_triangles()) > cap)
+          layout.levels.pop_back();
         BakeOptions bake_options;
         bake_options.log = progress_log(progress);
         // glTF NORMAL is the asset's shading normal (glTF 2.0); OBJ / PLY normals of scans are often

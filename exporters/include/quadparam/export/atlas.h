@@ -3,7 +3,12 @@
 //! \brief Per-patch orthographic charts, one texel density, packing into one atlas, and the
 //! triangulated levels with their atlas UVs and tangents (seed §6 "Texture mapping").
 //!
-//! Chart granularity: one chart per 2 x 2 block of M_H0 quads where four quads of one region meet at
+//! Chart granularity (default, AtlasOptions::region_charts): one chart per region of M_B, i.e. every
+//! M_H0 quad of one face of the coarse mesh: a disk and a height field along its normal (the shape
+//! test, §3.3), so one orthographic view usually sees it one-to-one; fewer, larger charts mean fewer
+//! seams, and a coarse LOD can keep only M_B's corners (lod_chain.h). A region chart that folds along
+//! every view is dissolved into its quads. With region_charts off (the rest of this paragraph): one
+//! chart per 2 x 2 block of M_H0 quads where four quads of one region meet at
 //! an interior vertex (typically the four children of one quad of the quadrangulated M_B, §4.1),
 //! otherwise one chart per quad of M_H0 (the base domain). Blocks that fold along every view are
 //! dissolved into their quads, and so is every block when that packs a small layout better
