@@ -126,4 +126,6 @@ TEST_CASE("convert is byte-deterministic on the textured sample (reruns, --threa
   const fs::path spot = qptest::samples_dir() / "spot_textured" / "spot.obj";
   REQUIRE(fs::exists(spot));
   check_deterministic("convert", spot, "--seed 1 --atlas-size 1024 --levels 3 --formats glb,gltf,usdz,usda");
+  // with a size budget (maps halved, JPEG colour, compressed geometry)
+  check_deterministic("convert", spot, "--seed 1 --levels 3 --max-size 1.5 --formats glb,usdz");
 }
