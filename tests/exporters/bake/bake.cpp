@@ -535,3 +535,22 @@ TEST_CASE("bake is identical at any thread count", "[bake]") {
   bo.supersample = 3;
   CHECK_THROWS_AS(bake_textures(s.input, sq, a, bo), std::invalid_argument);
 }
+
+TEST_CASE("reduce_image: each texel the rounded mean of its block, sizes rounded up", "[bake]") {
+  Image im;
+  im.width = 5;
+  im.height = 4;
+  im.rgba.assign(5 * 4 * 4, 255);
+  for (int y = 0; y < 4; ++y)
+    for (int x = 0; x < 5; ++x) im.rgba[4 * (y * 5 + x)] = static_cast<std::uint8_t>(10 * x + y);
+  const Image half = reduce_image(im, 2);
+  REQUIRE(half.width == 3);
+  REQUIRE(half.height == 2);
+  // block (0, 0): 0, 10, 1, 11 -> 5.5 -> 6; the last column's block holds one column: 40, 41 -> 41
+  CHECK(int(half.rgba[0]) == 6);
+  CHECK(int(half.rgba[4 * 2]) == 41);
+  CHECK(int(half.rgba[4 * (3 + 1)]) == 28); // block (1, 1): 22, 32, 23, 33 -> 27.5 -> 28
+  CHECK(int(half.rgba[3]) == 255);
+  CHECK(reduce_image(im, 1).rgba == im.rgba);
+  CHECK_THROWS_AS(reduce_image(im, 6), std::invalid_argument);
+}
