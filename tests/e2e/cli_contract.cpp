@@ -32,6 +32,7 @@ TEST_CASE("usage errors exit 1", "[e2e]") {
   CHECK(qptest::run_command(exe() + " convert in.obj -o out --levels 0").exit_code == 1);
   CHECK(qptest::run_command(exe() + " convert in.obj -o out --formats fbx").exit_code == 1);
   CHECK(qptest::run_command(exe() + " convert in.obj -o out --max-triangles 0").exit_code == 1);
+  CHECK(qptest::run_command(exe() + " convert in.obj -o out --max-size -1").exit_code == 1);
   CHECK(qptest::run_command(exe() + " --help").exit_code == 0);
   CHECK(qptest::run_command(exe() + " convert --help").out.find("Example:") != std::string::npos);
 }

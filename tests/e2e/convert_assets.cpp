@@ -423,7 +423,10 @@ TEST_CASE("--max-size: asset.glb fits the budget and report.json says what was c
   const json free_run = convert(input, out, "--formats glb");
   const auto free_size = fs::file_size(out / "asset.glb");
   REQUIRE(free_size > 2000000); // the budget below binds
-  CHECK_FALSE(free_run.contains("budget"));
+  // the default budget (8 MB) binds nothing here; --max-size 0 turns it off
+  CHECK(free_run["budget"]["max_mb"].get<double>() == 8.0);
+  CHECK(free_run["budget"]["steps"].empty());
+  CHECK_FALSE(convert(input, out, "--formats glb --max-size 0").contains("budget"));
   const json report = convert(input, out, "--max-size 2 --formats glb,usdz");
   INFO(report["budget"].dump());
   CHECK(fs::file_size(out / "asset.glb") <= 2000000);

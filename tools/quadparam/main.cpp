@@ -77,8 +77,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1LL, 1000000000LL));
   convert_cmd->add_option("--max-size", convert.max_size_mb,
                           "asset.glb fits in MB megabytes (map sizes, codecs and the LODs kept are chosen; "
-                          "report.json's budget says what)")
-      ->check(CLI::Range(0.01, 1e6));
+                          "report.json's budget says what; default 8, 0 = no budget)")
+      ->check(CLI::Range(0.0, 1e6));
   convert_cmd->add_option("--atlas-size", convert.atlas_size, "atlas width = height in texels (default 2048)")
       ->check(CLI::Range(64, 16384));
   convert_cmd->add_option("--gutter", convert.gutter, "padding texels on EACH side of a chart (default 4, mip-aware: charts sit on a grid of 2G texels, so mip levels up to log2(2G) of a chart never read another chart)")

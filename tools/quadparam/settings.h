@@ -20,7 +20,7 @@ struct RunSettings {
   // convert options
   int levels = 4;
   long long max_triangles = 0; //!< the finest exported LOD's triangle cap; 0 = the input's count
-  double max_size_mb = 0;      //!< asset.glb budget in megabytes (10^6 bytes); 0 = none
+  double max_size_mb = 8;      //!< asset.glb budget in megabytes (10^6 bytes); 0 = none
   int atlas_size = 2048;
   int gutter = 4; //!< with the atlas's 8-texel chart grid: mip-aware up to mip 3
   double texel_density = 0; //!< texels per model unit; 0 = from atlas_size
