@@ -59,10 +59,12 @@ void check_gltf_valid(const fs::path& file) {
 //! hierarchy's level{k}.obj and, per LOD of the chain (report.json's lods), lod/LOD{i}.glb and
 //! atlas_normal_LOD{i}.png, and no LOD file beyond the chain.
 void check_output_files(const fs::path& out, int levels, bool gltf, bool usda) {
-  std::vector<std::string> names{"coarse.obj", "domain.obj", "regions.ply", "report.json", "hierarchy.qph",
-                                 "atlas_color.png", "asset.glb", "asset.usdz"};
-  for (int k = 0; k < levels; ++k) names.push_back("level" + std::to_string(k) + ".obj");
   const json report = read_json(out / "report.json");
+  // the colour atlas: PNG, unless the size budget chose JPEG
+  const bool jpeg = report.contains("budget") && report["budget"]["color_format"] == "jpg";
+  std::vector<std::string> names{"coarse.obj", "domain.obj", "regions.ply", "report.json", "hierarchy.qph",
+                                 jpeg ? "atlas_color.jpg" : "atlas_color.png", "asset.glb", "asset.usdz"};
+  for (int k = 0; k < levels; ++k) names.push_back("level" + std::to_string(k) + ".obj");
   const int lods = static_cast<int>(report["lods"].size());
   CHECK(lods >= 1);
   for (int i = 0; i < lods; ++i) {

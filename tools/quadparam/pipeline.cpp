@@ -57,6 +57,7 @@ std::vector<std::string> output_names(const RunSettings& s) {
   if (!s.convert) return names;
   names.push_back("hierarchy.qph");
   names.push_back(s.texture_format == "jpg" ? "atlas_color.jpg" : "atlas_color.png");
+  if (s.max_size_mb > 0 && s.texture_format != "jpg") names.push_back("atlas_color.jpg"); // the budget may choose JPEG
   // The LOD chain has at most the hierarchy's levels plus two simplified LODs (lod_chain.h).
   const int max_lods = s.levels + 2;
   for (int k = 0; k < s.levels; ++k) names.push_back("level" + std::to_string(k) + ".obj");
@@ -73,6 +74,7 @@ std::vector<std::string> output_names(const RunSettings& s) {
   if (wants(s, "usda")) {
     names.push_back("asset.usda");
     names.push_back(std::string("textures/") + (s.texture_format == "jpg" ? "atlas_color.jpg" : "atlas_color.png"));
+    if (s.max_size_mb > 0 && s.texture_format != "jpg") names.push_back("textures/atlas_color.jpg");
     for (int i = 0; i < max_lods; ++i) names.push_back("textures/atlas_normal_LOD" + std::to_string(i) + ".png");
   }
   return names;
