@@ -66,9 +66,19 @@ void add_convert_options(CLI::App* cmd, qp_tool::RunSettings& s) {
                   "self-intersections and far parts are split (default 2; 0 = fit once)")
       ->check(CLI::Range(0, 8));
   cmd->add_flag("--strict", s.strict, "exit 3 (writing nothing) when a quality target is still missed (default: warn)");
+  cmd->add_option("--max-triangles", s.max_triangles,
+                  "the finest exported LOD has at most N triangles (default: the input's count); the LOD "
+                  "chain is chosen from the fitted levels")
+      ->check(CLI::Range(1LL, 1000000000LL));
+  cmd->add_option("--max-size", s.max_size_mb,
+                  "asset.glb fits in MB megabytes (map sizes, codecs and the LODs kept are chosen; "
+                  "report.json's budget says what; default 8, 0 = no budget)")
+      ->check(CLI::Range(0.0, 1e6));
   cmd->add_option("--atlas-size", s.atlas_size, "atlas width = height in texels (default 2048)")
       ->check(CLI::Range(64, 16384));
-  cmd->add_option("--gutter", s.gutter, "padding texels on each side of a chart (default 2)")
+  cmd->add_option("--gutter", s.gutter,
+                  "padding texels on EACH side of a chart (default 4, mip-aware: charts sit on a grid of 2G "
+                  "texels, so mip levels up to log2(2G) of a chart never read another chart)")
       ->check(CLI::Range(0, 64));
   cmd->add_option("--texel-density", s.texel_density, "texels per model unit (overrides --atlas-size)")
       ->check(CLI::PositiveNumber);

@@ -12,6 +12,7 @@
 #include "quadparam/export/atlas.h"
 #include "quadparam/export/bake.h"
 #include "quadparam/export/gltf_writer.h"
+#include "quadparam/export/lod_chain.h"
 #include "quadparam/export/usd_writer.h"
 #include "quadparam/hierarchy/build_hierarchy.h"
 #include "quadparam/hierarchy/fit_refinement.h"
@@ -33,6 +34,7 @@
 #include <tbb/task_group.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -56,13 +58,14 @@ std::vector<std::string> output_names(const RunSettings& s) {
   if (!s.convert) return names;
   names.push_back("hierarchy.qph");
   names.push_back(s.texture_format == "jpg" ? "atlas_color.jpg" : "atlas_color.png");
-  for (int k = 0; k < s.levels; ++k) {
-    names.push_back("level" + std::to_string(k) + ".obj");
-    names.push_back("atlas_normal_level" + std::to_string(k) + ".png");
-  }
+  if (s.max_size_mb > 0 && s.texture_format != "jpg") names.push_back("atlas_color.jpg"); // the budget may choose JPEG
+  // The LOD chain has at most the hierarchy's levels plus two simplified LODs (lod_chain.h).
+  const int max_lods = s.levels + 2;
+  for (int k = 0; k < s.levels; ++k) names.push_back("level" + std::to_string(k) + ".obj");
+  for (int i = 0; i < max_lods; ++i) names.push_back("atlas_normal_LOD" + std::to_string(i) + ".png");
   if (wants(s, "glb")) {
     names.push_back("asset.glb");
-    for (int k = 0; k < s.levels; ++k) names.push_back("lod/level" + std::to_string(k) + ".glb");
+    for (int i = 0; i < max_lods; ++i) names.push_back("lod/LOD" + std::to_string(i) + ".glb");
   }
   if (wants(s, "gltf")) {
     names.push_back("asset.gltf");
@@ -72,7 +75,8 @@ std::vector<std::string> output_names(const RunSettings& s) {
   if (wants(s, "usda")) {
     names.push_back("asset.usda");
     names.push_back(std::string("textures/") + (s.texture_format == "jpg" ? "atlas_color.jpg" : "atlas_color.png"));
-    for (int k = 0; k < s.levels; ++k) names.push_back("textures/atlas_normal_level" + std::to_string(k) + ".png");
+    if (s.max_size_mb > 0 && s.texture_format != "jpg") names.push_back("textures/atlas_color.jpg");
+    for (int i = 0; i < max_lods; ++i) names.push_back("textures/atlas_normal_LOD" + std::to_string(i) + ".png");
   }
   return names;
 }
@@ -119,6 +123,18 @@ Vec3 processing_origin(const TriangleMesh& mesh) {
   return Vec3((centre / step).array().round().matrix() * step);
 }
 
+//! Where the LODs' vertices lie (lod_chain.h): the levels' limit positions moved onto the input,
+//! offset against the chords' shrinkage.
+constexpr LodGeometry kLodGeometry = LodGeometry::fitted;
+//! The smallest side of a coarser LOD's normal map, texels.
+constexpr int kMinNormalMapSide = 1024;
+
+//! The model's name in the assets (`<name>_LOD{i}`): the input file's stem.
+std::string model_name(const std::string& mesh_path) {
+  std::string name = fs::path(mesh_path).stem().string();
+  return name.empty() ? std::string("model") : name;
+}
+
 LogCallback progress_log(Progress& progress) {
   return [&progress](LogLevel level, std::string_view msg) {
     if (level == LogLevel::warning) progress.warn(std::string(msg));
@@ -128,8 +144,9 @@ LogCallback progress_log(Progress& progress) {
 //! The export stage: encodes the atlases (both cores) and writes the textures, glTF 2.0 with LODs and
 //! USD into the staging folder. layout's level meshes are moved into the assets; baked's images are
 //! released once encoded (the asset writers need only the encoded bytes).
-void export_assets(const RunSettings& s, const Hierarchy& hierarchy, AtlasLayout& layout, BakeResult& baked,
-                   const Vec3& origin, OutputDir& out, Progress& progress, json& timings) {
+void export_assets(const RunSettings& s, const Hierarchy& hierarchy, std::vector<Vec2f>& base_uvs, AtlasLayout& layout,
+                   BakeResult& baked, const Vec3& origin, OutputDir& out, Progress& progress, json& timings,
+                   json& report) {
   progress.stage("export");
   Timer t_export;
   AssetContent content;
@@ -138,22 +155,123 @@ void export_assets(const RunSettings& s, const Hierarchy& hierarchy, AtlasLayout
   content.unit_scale = s.unit_scale;
   content.origin = origin;
   content.base = hierarchy.levels[0];
-  // Encode every atlas in parallel (both cores), fast PNG compression.
+  content.base_uvs = std::move(base_uvs);
+  content.name = model_name(s.mesh);
+  // Normal maps sized to each LOD's screen coverage (the MSFT_screencoverage hints follow the
+  // triangle counts): a LOD with a quarter of the finest LOD's triangles is seen at about half its
+  // size on screen, so its map has half the side; at least 1024 texels (or the atlas's side): below,
+  // its charts are too few texels across for mip levels 2-3 to stay inside them.
   const int n_normal = static_cast<int>(baked.normal_per_level.size());
+  std::vector<int> reduction(n_normal, 1);
+  const double finest = std::max<double>(1.0, static_cast<double>(layout.levels.back().n_triangles()));
+  for (int k = 0; k < n_normal; ++k) {
+    const double tris = std::max<double>(1.0, static_cast<double>(layout.levels[k].n_triangles()));
+    const int halvings = std::max(0, static_cast<int>(std::lround(0.5 * std::log2(finest / tris))));
+    int factor = 1;
+    for (int h = 0; h < halvings && std::min(layout.width, layout.height) / (2 * factor) >= kMinNormalMapSide; ++h)
+      factor *= 2;
+    reduction[k] = factor;
+  }
+  // Encode every atlas in parallel (both cores). Normal maps: DEFLATE level 6 (bunny: 2,048^2 map
+  // 2.15 -> 1.6 MB, about 0.2 s more per map).
+  ImageWriteOptions normal_png;
+  normal_png.png_compression = 6;
   content.normal_maps.resize(n_normal);
-  const std::string color_format = s.texture_format == "jpg" ? "jpg" : "png";
+  std::vector<std::array<int, 2>> normal_size(n_normal);
+  std::string color_format = s.texture_format == "jpg" ? "jpg" : "png";
+  int color_reduction = 1;
+  std::array<int, 2> color_size{baked.color.width, baked.color.height};
+  auto encode_normal = [&](int i) {
+    const Image map = reduction[i] > 1 ? reduce_normal_map(baked.normal_per_level[i], reduction[i]) : Image{};
+    const Image& use = reduction[i] > 1 ? map : baked.normal_per_level[i];
+    content.normal_maps[i].bytes = encode_image(use, "png", normal_png);
+    content.normal_maps[i].mime_type = "image/png";
+    normal_size[i] = {use.width, use.height};
+  };
+  ImageWriteOptions color_options;
+  auto encode_color = [&] {
+    const Image reduced = color_reduction > 1 ? reduce_image(baked.color, color_reduction) : Image{};
+    const Image& use = color_reduction > 1 ? reduced : baked.color;
+    content.color.bytes = encode_image(use, color_format, color_options);
+    content.color.mime_type = color_format == "jpg" ? "image/jpeg" : "image/png";
+    color_size = {use.width, use.height};
+  };
   tbb::parallel_for(-1, n_normal, [&](int i) {
-    if (i < 0) {
-      content.color.bytes = encode_image(baked.color, color_format);
-      content.color.mime_type = color_format == "jpg" ? "image/jpeg" : "image/png";
-    } else {
-      content.normal_maps[i].bytes = encode_image(baked.normal_per_level[i], "png");
-      content.normal_maps[i].mime_type = "image/png";
-    }
+    if (i < 0) encode_color();
+    else encode_normal(i);
   });
+  content.levels = std::move(layout.levels);
+  bool compress = s.compress;
+  if (s.max_size_mb > 0) {
+    // --max-size: asset.glb's exact size (built in memory) against the budget. While above it, one
+    // step at a time: the geometry goes to EXT_meshopt_compression (16-bit quantization), the
+    // colour atlas to JPEG (quality 85), then the largest texture is halved (normal maps down to
+    // 256 texels, the colour atlas down to 512), and last the finest LOD is dropped.
+    const double budget = s.max_size_mb * 1e6;
+    json steps = json::array();
+    auto glb_size = [&] { return static_cast<double>(make_glb(content, {-1, compress}).size()); };
+    double size = glb_size();
+    while (size > budget) {
+      int largest = -2; // -1: the colour atlas
+      std::size_t largest_bytes = 0;
+      for (int i = 0; i < static_cast<int>(content.normal_maps.size()); ++i)
+        if (std::min(normal_size[i][0], normal_size[i][1]) > 256 && content.normal_maps[i].bytes.size() > largest_bytes) {
+          largest = i;
+          largest_bytes = content.normal_maps[i].bytes.size();
+        }
+      if (std::min(color_size[0], color_size[1]) > 512 && content.color.bytes.size() > largest_bytes) largest = -1;
+      if (!compress && gltf_compression_available()) {
+        compress = true;
+        steps.push_back("EXT_meshopt_compression");
+      } else if (color_format == "png") {
+        color_format = "jpg";
+        color_options.jpeg_quality = 85;
+        encode_color();
+        steps.push_back("colour atlas JPEG quality 85");
+      } else if (largest >= 0) {
+        reduction[largest] *= 2;
+        encode_normal(largest);
+        steps.push_back("LOD" + std::to_string(static_cast<int>(content.levels.size()) - 1 - largest) + " normal map " +
+                        std::to_string(normal_size[largest][0]));
+      } else if (largest == -1) {
+        color_reduction *= 2;
+        encode_color();
+        steps.push_back("colour atlas " + std::to_string(color_size[0]));
+      } else if (content.levels.size() > 1) {
+        steps.push_back("dropped LOD0 (" + std::to_string(content.levels.back().n_triangles()) + " triangles)");
+        content.levels.pop_back();
+        content.normal_maps.pop_back();
+        normal_size.pop_back();
+        reduction.pop_back();
+      } else {
+        break;
+      }
+      size = glb_size();
+    }
+    report["budget"] = {{"max_mb", s.max_size_mb}, {"asset_glb_mb", size / 1e6}, {"fits", size <= budget},
+                        {"steps", std::move(steps)}, {"color_atlas", color_size}, {"color_format", color_format},
+                        {"compress", compress}};
+    if (size > budget)
+      progress.warn(s.mesh + ": asset.glb is " + std::to_string(size / 1e6) + " MB, above --max-size " +
+                    std::to_string(s.max_size_mb) + " even with the smallest maps and one LOD");
+  }
+  // report.json's LOD chain, finest first, as shipped.
+  json lods = json::array();
+  const int n_lods = static_cast<int>(content.levels.size());
+  for (int k = n_lods - 1; k >= 0; --k) {
+    const LevelMesh& m = content.levels[k];
+    lods.push_back({{"lod", n_lods - 1 - k},
+                    {"hierarchy_level", m.level},
+                    {"geometry", m.geometry},
+                    {"simplified", m.simplified},
+                    {"triangles", m.n_triangles()},
+                    {"vertices", m.n_vertices()},
+                    {"normal_map", normal_size[k]},
+                    {"normal_map_bytes", content.normal_maps[k].bytes.size()}});
+  }
+  report["lods"] = std::move(lods);
   baked.color = Image{};
   std::vector<Image>().swap(baked.normal_per_level);
-  content.levels = std::move(layout.levels);
   const auto textures = write_texture_files(content, out.staging());
   out.adopt(textures);
   // glTF and USD files are independent: written concurrently, adopted in a fixed order.
@@ -166,7 +284,7 @@ void export_assets(const RunSettings& s, const Hierarchy& hierarchy, AtlasLayout
         gltf_options.write_lod_files = wants(s, "glb");
         gltf_options.write_gltf = wants(s, "gltf");
         gltf_options.write_texture_files = false; // written once above
-        gltf_options.compress = s.compress;
+        gltf_options.compress = compress;
         gltf_files = write_gltf_assets(content, out.staging(), gltf_options).files;
       },
       [&] {
@@ -217,6 +335,7 @@ int run_pipeline(const RunSettings& s) {
   MeshTopology input_topology = build_topology(loaded.mesh); // also the bake's (its crossings walk it)
   report["input"] = input_block(loaded, summarize_topology(loaded.mesh, input_topology));
   TriangleMesh& mesh = loaded.mesh;
+  const long long input_triangles = static_cast<long long>(mesh.n_triangles()); // the LOD cap's default
   const Vec3 origin = processing_origin(mesh);
   report["input"]["origin"] = {origin.x(), origin.y(), origin.z()};
   if (origin != Vec3::Zero()) {
@@ -312,6 +431,7 @@ int run_pipeline(const RunSettings& s) {
       for (int k = 0; k < hierarchy.n_levels(); ++k)
         level_paths.push_back(out.stage("level" + std::to_string(k) + ".obj").string());
       const auto qph_path = out.stage("hierarchy.qph");
+      std::vector<Vec2f> base_uvs;
       double side_seconds = 0;
       tbb::task_group side;
       side.run([&] {
@@ -329,12 +449,55 @@ int run_pipeline(const RunSettings& s) {
       AtlasLayout layout;
       BakeResult baked;
       try {
+        // The LOD chain (lod_chain.h): the levels up to the triangle cap with their vertices on the
+        // surface, the next level simplified to the cap when the cap is well above the last kept
+        // one, and a coarse LOD simplified from the finest along its chart seams.
+        const long long cap = s.max_triangles > 0 ? s.max_triangles : std::max<long long>(1, input_triangles);
+        LodChainOptions lod_options;
+        lod_options.max_triangles = cap;
+        const std::vector<int> kept = choose_lod_levels(hierarchy, lod_options);
+        int atlas_levels = kept.empty() ? 1 : kept.back() + 1;
+        const bool simplify_finest =
+            kept.empty() || (atlas_levels < hierarchy.n_levels() &&
+                             static_cast<double>(cap) >= 1.5 * static_cast<double>(triangulated_count(hierarchy.levels[kept.back()])));
+        if (!kept.empty() && simplify_finest) ++atlas_levels;
+        const LodGeometry lod_geometry = kLodGeometry;
+        const Hierarchy surface_hierarchy = surface_levels(hierarchy, lod_geometry, &surface, atlas_levels);
         AtlasOptions atlas_options;
         atlas_options.atlas_size = s.atlas_size;
         atlas_options.texel_density = s.texel_density;
         atlas_options.gutter = s.gutter;
+        // Charts on a grid of twice the gutter (a power of two): a bilinear sample inside a chart
+        // reads only its chart up to mip level log2(align) of the full-size maps.
+        atlas_options.align = 1;
+        while (atlas_options.align < 2 * s.gutter && atlas_options.align < 64) atlas_options.align *= 2;
         atlas_options.log = progress_log(progress);
-        layout = build_atlas(mesh, domain, hierarchy, atlas_options);
+        layout = build_atlas(mesh, domain, surface_hierarchy, atlas_options);
+        for (LevelMesh& m : layout.levels) m.geometry = to_string(lod_geometry);
+        // M_H0's face-varying UVs for the USD base domain, before the chain replaces level 0.
+        base_uvs = face_varying_uvs(hierarchy.levels[0], layout.levels[0]);
+        if (simplify_finest) {
+          LevelMesh finest = simplify_lod(layout.levels.back(), cap);
+          if (finest.n_triangles() > 0) layout.levels.back() = std::move(finest);
+          else if (!kept.empty()) layout.levels.pop_back();
+        }
+        const long long coarse_max = 1500, coarse_target = 1000;
+        if (static_cast<long long>(layout.levels.front().n_triangles()) > coarse_max) {
+          // M_B's polygons over the region charts; where that leaves more than the target, the
+          // seam-keeping simplifier from the finest LOD, whichever is smaller.
+          LevelMesh coarse = region_polygon_lod(layout.levels.front());
+          if (coarse.n_triangles() == 0 || static_cast<long long>(coarse.n_triangles()) > coarse_max) {
+            LevelMesh simplified = simplify_lod(layout.levels.back(), coarse_target);
+            if (simplified.n_triangles() > 0 && (coarse.n_triangles() == 0 || simplified.n_triangles() < coarse.n_triangles()))
+              coarse = std::move(simplified);
+          }
+          if (coarse.n_triangles() > 0 && coarse.n_triangles() < layout.levels.front().n_triangles() * 4 / 5)
+            layout.levels.insert(layout.levels.begin(), std::move(coarse));
+        }
+        // A low-polygon input (fewer triangles than M_H0's simplifications reach, e.g. eight.obj's
+        // 634): the LODs above the cap go, the coarsest stays.
+        while (layout.levels.size() > 1 && static_cast<long long>(layout.levels.back().n_triangles()) > cap)
+          layout.levels.pop_back();
         BakeOptions bake_options;
         bake_options.log = progress_log(progress);
         // glTF NORMAL is the asset's shading normal (glTF 2.0); OBJ / PLY normals of scans are often
@@ -343,7 +506,7 @@ int run_pipeline(const RunSettings& s) {
         baked = bake_textures(mesh, surface, layout, bake_options, &input_topology);
         report["atlas"] = atlas_block(layout, baked);
         timings["bake"] = t_bake.seconds();
-        export_assets(s, hierarchy, layout, baked, origin, out, progress, timings);
+        export_assets(s, hierarchy, base_uvs, layout, baked, origin, out, progress, timings, report);
       } catch (...) {
         try { // the side task uses this frame's objects; the bake's or export's error is the one reported
           side.wait();

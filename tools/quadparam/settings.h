@@ -20,8 +20,10 @@ struct RunSettings {
   // convert options
   int levels = 4;          //!< --levels L, or the most levels (auto) when levels_auto
   bool levels_auto = true; //!< --levels auto (the default): fewer levels for large domains
+  long long max_triangles = 0; //!< the finest exported LOD's triangle cap; 0 = the input's count
+  double max_size_mb = 8;      //!< asset.glb budget in megabytes (10^6 bytes); 0 = none
   int atlas_size = 2048;
-  int gutter = 2;
+  int gutter = 4; //!< with the atlas's 8-texel chart grid: mip-aware up to mip 3
   double texel_density = 0; //!< texels per model unit; 0 = from atlas_size
   std::vector<std::string> formats{"glb", "usdz"};
   std::string texture_format = "png";
