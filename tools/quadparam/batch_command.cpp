@@ -114,11 +114,24 @@ Completeness check_complete(const fs::path& dir, const RunSettings& s) {
   int levels = s.levels;
   if (c.report["hierarchy"].contains("levels") && c.report["hierarchy"]["levels"].is_number_integer())
     levels = c.report["hierarchy"]["levels"].get<int>();
+  // the colour atlas in the format the run chose (--max-size may switch it to JPEG)
+  std::string color_format = s.texture_format == "jpg" ? "jpg" : "png";
+  if (c.report.contains("budget") && c.report["budget"].contains("color_format") &&
+      c.report["budget"]["color_format"].is_string())
+    color_format = c.report["budget"]["color_format"].get<std::string>() == "jpg" ? "jpg" : "png";
   std::vector<std::string> files{"coarse.obj", "domain.obj", "regions.ply", "hierarchy.qph",
-                                 s.texture_format == "jpg" ? "atlas_color.jpg" : "atlas_color.png"};
-  for (int k = 0; k < levels; ++k) {
-    files.push_back("level" + std::to_string(k) + ".obj");
-    files.push_back("atlas_normal_level" + std::to_string(k) + ".png");
+                                 "atlas_color." + color_format};
+  for (int k = 0; k < levels; ++k) files.push_back("level" + std::to_string(k) + ".obj");
+  // one normal map per LOD of the chain report.json lists (and lod/LOD{i}.glb with glb)
+  const int n_lods = c.report.contains("lods") && c.report["lods"].is_array() ? static_cast<int>(c.report["lods"].size()) : 0;
+  if (n_lods == 0) {
+    c.missing = "report.json's lods";
+    c.report = json();
+    return c;
+  }
+  for (int i = 0; i < n_lods; ++i) {
+    files.push_back("atlas_normal_LOD" + std::to_string(i) + ".png");
+    if (wants(s, "glb")) files.push_back("lod/LOD" + std::to_string(i) + ".glb");
   }
   if (wants(s, "glb")) files.push_back("asset.glb");
   if (wants(s, "gltf")) {
