@@ -7,7 +7,9 @@
 #   as it is, no repairs);
 #   Hausdorff <= 0.0025 of the diagonal (<= 0.004 under 1,000 input triangles), RMS <= 0.0005,
 #   |1 - volume ratio| <= 0.0005 on closed inputs; M_H0: max shape number <= 8, mean <= 1.25, regular
-#   vertices >= 0.8; at most 30 s. A model that exits 3 is counted apart (refused, with its reason).
+#   vertices >= 0.8; at most 30 s (QUADPARAM_SWEEP_TIME_LIMIT; seconds on a busy machine say little,
+#   so the summary also counts the models meeting every other target). A model that exits 3 is
+#   counted apart (refused, with its reason).
 #
 # Usage: quality_sweep.sh BUILD_DIR [DIR_OR_MODEL ...]
 # Environment: QUADPARAM_SWEEP_JOBS (models run at once, default 1; with N > 1 each gets
@@ -147,7 +149,8 @@ fmt = "%-44s %8s %6s %6s %7s %8s %9s %9s %8s %7s %6s %7s %6s %7s %4s  %s"
 print(fmt % hdr)
 tsv = open(os.path.join(work, "sweep.tsv"), "w")
 tsv.write("\t".join(hdr) + "\n")
-ok = refused = failed = 0
+ok = refused = failed = quality_ok = 0
+time_limit = float(os.environ.get("QUADPARAM_SWEEP_TIME_LIMIT", "30"))
 for model, out, rc, secs, base in rows:
     name = os.path.relpath(os.path.realpath(model), data) if os.path.realpath(model).startswith(data) else model
     cells = [name] + ["-"] * 12 + ["%.1f" % secs, str(rc)]
@@ -165,7 +168,8 @@ for model, out, rc, secs, base in rows:
                        "%.4f" % vol if vol is not None else "-", str(h["flipped_faces"]),
                        str(h.get("self_intersections", "-")), "%.3f" % a.get("utilization", 0)]
         misses = target_misses(r, fin)
-        if secs > 30: misses.append("time")
+        if not misses: quality_ok += 1
+        if secs > time_limit: misses.append("time")
         if misses: failed += 1
         else: ok += 1
     elif rc == 3:
@@ -179,6 +183,6 @@ for model, out, rc, secs, base in rows:
     cells.append(",".join(misses) if misses else "ok")
     print(fmt % tuple(cells))
     tsv.write("\t".join(cells) + "\n")
-print("summary: %d models, %d meet every target, %d miss one or more, %d refused (exit 3)" %
-      (len(rows), ok, failed, refused))
+print("summary: %d models, %d meet every target, %d miss one or more, %d refused (exit 3); "
+      "%d meet every quality target when time is left aside" % (len(rows), ok, failed, refused, quality_ok))
 PY

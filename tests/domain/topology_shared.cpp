@@ -84,6 +84,9 @@ TEST_CASE("bunny-sized scans give 100-300 coarse faces", "[shared][domain]") {
     lo.load_textures = false;
     const TriangleMesh mesh = load_mesh(file.string(), lo).mesh;
     if (mesh.triangles.size() < 50000 || mesh.triangles.size() > 100000) continue;
+    // the scans of ../shared/data; the corpus (assemblies of several parts, CAD models whose
+    // facets R3 splits) is measured by tests/bench/quality_sweep.sh
+    if (file.string().find("/corpus/") != std::string::npos) continue;
     INFO(file.filename().string());
     const Domain d = build_domain(mesh);
     CHECK(d.coarse.n_faces() >= 100);

@@ -411,7 +411,7 @@ TEST_CASE("convert the sample with compression and JPEG colour", "[e2e]") {
   fs::remove_all(out);
 }
 
-TEST_CASE("--max-triangles caps the finest LOD", "[e2e]") {
+TEST_CASE("the finest LOD is capped by --max-triangles", "[e2e]") {
   const fs::path input = qptest::samples_dir() / "spot_textured" / "spot.obj";
   const fs::path out = qptest::temp_dir("e2e-maxtris");
   const json report = convert(input, out, "--max-triangles 2500 --formats glb");
@@ -421,7 +421,7 @@ TEST_CASE("--max-triangles caps the finest LOD", "[e2e]") {
   fs::remove_all(out);
 }
 
-TEST_CASE("--max-size: asset.glb fits the budget and report.json says what was chosen", "[e2e]") {
+TEST_CASE("asset.glb fits the --max-size budget and report.json says what was chosen", "[e2e]") {
   const fs::path input = qptest::samples_dir() / "spot_textured" / "spot.obj";
   const fs::path out = qptest::temp_dir("e2e-maxsize");
   const json free_run = convert(input, out, "--formats glb");
@@ -569,4 +569,21 @@ TEST_CASE("a missed quality target is a warning and a report entry, and --strict
   CHECK(ok["quality"]["met"].get<bool>());
   CHECK(ok["quality"]["missed"].empty());
   fs::remove_all(out);
+}
+
+// A subset of the corpus sweep (tests/bench/quality_sweep.sh runs all of it): models of other kinds
+// than the scans above that meet every quality target at default options, two of them only after
+// the fit's loop back to the domain (goathead_horns' horn tips, max_planck_bust's nose and ears).
+TEST_CASE("corpus models meet every quality target at default options", "[e2e][shared][quality]") {
+  for (const char* file : {"corpus/goathead_horns.obj", "corpus/max_planck_bust.obj", "corpus/duck.glb",
+                           "corpus/halftunnel_quads.off"}) {
+    INFO(file);
+    const fs::path out = qptest::temp_dir("e2e-corpus");
+    const json report = convert(qptest::shared_data(file), out, "--formats glb --strict");
+    CHECK(report["quality"]["met"].get<bool>());
+    CHECK(report["hierarchy"]["flipped_faces"].get<int>() == 0);
+    CHECK(report["domain"]["shape_number"]["max"].get<double>() <= 8);
+    check_gltf_valid(out / "asset.glb");
+    fs::remove_all(out);
+  }
 }

@@ -472,7 +472,21 @@ int run_pipeline(const RunSettings& s) {
         atlas_options.align = 1;
         while (atlas_options.align < 2 * s.gutter && atlas_options.align < 64) atlas_options.align *= 2;
         atlas_options.log = progress_log(progress);
-        layout = build_atlas(mesh, domain, surface_hierarchy, atlas_options);
+        // Many charts in a small atlas (--atlas-size 256 on a domain the fit refined): the gutter
+        // and the chart grid are halved until the charts fit, with a warning; down to 1 texel.
+        for (;;) {
+          try {
+            layout = build_atlas(mesh, domain, surface_hierarchy, atlas_options);
+            break;
+          } catch (const ProcessingError& e) {
+            if (std::string(e.what()).find("do not fit") == std::string::npos || atlas_options.gutter <= 1) throw;
+            atlas_options.gutter = std::max(1, atlas_options.gutter / 2);
+            atlas_options.align = std::max(1, atlas_options.align / 2);
+            progress.warn(s.mesh + ": the charts do not fit in " + std::to_string(s.atlas_size) +
+                          " texels with their gutters; gutter " + std::to_string(atlas_options.gutter) +
+                          " texels instead (seams may bleed at coarser mip levels)");
+          }
+        }
         for (LevelMesh& m : layout.levels) m.geometry = to_string(lod_geometry);
         // M_H0's face-varying UVs for the USD base domain, before the chain replaces level 0.
         base_uvs = face_varying_uvs(hierarchy.levels[0], layout.levels[0]);

@@ -241,6 +241,14 @@ FittedHierarchy fit_with_refinement(const TriangleMesh& mesh, const SurfaceQuery
       log_message(options.log, LogLevel::info, "fit refinement: no region located under the missed targets");
       break;
     }
+    // defects under most of the domain: the input, not the regions' size, is what the fit misses
+    // (a triangle soup, a crumpled part); splitting every region would only double the work
+    if (n_bad > options.max_split_fraction * static_cast<double>(bad.size())) {
+      log_message(options.log, LogLevel::info,
+                  "fit refinement: defects under " + std::to_string(n_bad) + " of " + std::to_string(bad.size()) +
+                      " regions; the domain is not rebuilt");
+      break;
+    }
     std::vector<double> region_area(bad.size(), 0.0);
     for (std::size_t t = 0; t < tri_area.size(); ++t) region_area[d.triangle_region[t]] += tri_area[t];
     if (area_limit.empty()) area_limit.assign(mesh.triangles.size(), 0.0);
@@ -278,7 +286,7 @@ FittedHierarchy fit_with_refinement(const TriangleMesh& mesh, const SurfaceQuery
       best.kept = round;
       current = &best;
     } else {
-      current = &latest;
+      break; // no better than the best round: a further split of the same regions rarely is
     }
   }
   best.rounds = std::move(rounds);

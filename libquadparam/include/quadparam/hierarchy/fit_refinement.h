@@ -75,6 +75,10 @@ struct FitRefinementOptions {
   //! The rebuilt domain may have this many more regions than the automatic cap per region split
   //! (DomainOptions::max_auto_patches or target_patches), so the merges do not coarsen the rest.
   int extra_patches_per_split = 1;
+  //! No round is started where defects lie under more than this fraction of the regions (the
+  //! input is what the fit misses: splitting every region only doubles the work), nor after a
+  //! round that was no better than the best one.
+  double max_split_fraction = 0.5;
   //! A round is not started when the rounds so far took more than this many seconds (0: no cap,
   //! byte-identical results on any machine; a cap makes the number of rounds depend on its speed).
   double max_seconds = 0;
