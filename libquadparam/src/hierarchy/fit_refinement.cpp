@@ -286,7 +286,7 @@ FittedHierarchy fit_with_refinement(const TriangleMesh& mesh, const SurfaceQuery
       best.kept = round;
       current = &best;
     } else {
-      break; // no better than the best round: a further split of the same regions rarely is
+      current = &latest; // the next round refines this one's domain further
     }
   }
   best.rounds = std::move(rounds);

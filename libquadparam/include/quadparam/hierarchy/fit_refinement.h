@@ -75,10 +75,12 @@ struct FitRefinementOptions {
   //! The rebuilt domain may have this many more regions than the automatic cap per region split
   //! (DomainOptions::max_auto_patches or target_patches), so the merges do not coarsen the rest.
   int extra_patches_per_split = 1;
-  //! No round is started where defects lie under more than this fraction of the regions (the
-  //! input is what the fit misses: splitting every region only doubles the work), nor after a
-  //! round that was no better than the best one.
-  double max_split_fraction = 0.5;
+  //! No round is started where defects lie under more than this fraction of the regions: the
+  //! input is what the fit misses (a triangle soup, a crumpled part), and splitting every region
+  //! only multiplies the work. Measured on the corpus: soup_triangles 334 of 345 regions,
+  //! two_cylinder_engine 2063 of 2205; a round still helped at 0.72 (cesium_milk_truck, flipped
+  //! faces 16,967 -> 7,259) and 0.71 (ogre_multicomp).
+  double max_split_fraction = 0.9;
   //! A round is not started when the rounds so far took more than this many seconds (0: no cap,
   //! byte-identical results on any machine; a cap makes the number of rounds depend on its speed).
   double max_seconds = 0;
