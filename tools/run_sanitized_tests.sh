@@ -57,7 +57,9 @@ log="$build/sanitized_tests.log"
 set +e
 # The same selection for the run and its retry: ctest numbers the selected tests, and
 # --rerun-failed finds the failed ones by those numbers.
-selection=(-E "SIGINT and SIGTERM during a run|byte-deterministic|shared_data_tests" "$@")
+# batch runs convert children end to end (3-4 min under ASan on 2 cores); its own code is checked by
+# the release suite, and the children it starts are the convert runs tested here already.
+selection=(-E "SIGINT and SIGTERM during a run|byte-deterministic|shared_data_tests|^batch " "$@")
 timeout --signal=TERM "$budget" ctest --test-dir "$build" --output-on-failure -j"$(nproc)" --timeout 600 \
   "${selection[@]}" 2>&1 | tee "$log"
 status=${PIPESTATUS[0]}

@@ -28,7 +28,7 @@ if [ "${QUADPARAM_EXTRA_CHECKS:-1}" != 0 ]; then
     echo "run_tests: SKIPPED fuzzing: $(elapsed_min) min already used of CI's budget"
   fi
   if [ "${QUADPARAM_SANITIZED_TESTS:-1}" = 1 ] && [ "$(elapsed_min)" -lt 45 ]; then
-    QUADPARAM_ASAN_BUDGET="${QUADPARAM_ASAN_BUDGET:-900}" bash tools/run_sanitized_tests.sh || extra_status=$?
+    QUADPARAM_ASAN_BUDGET="${QUADPARAM_ASAN_BUDGET:-1200}" bash tools/run_sanitized_tests.sh || extra_status=$?
   else
     echo "run_tests: SKIPPED sanitized tests (QUADPARAM_SANITIZED_TESTS=${QUADPARAM_SANITIZED_TESTS:-1}; $(elapsed_min) min used)"
   fi
