@@ -383,6 +383,15 @@ int run_pipeline(const RunSettings& s) {
       chosen.rejected.reset();
     }
     timings["domain"] = t_domain.seconds();
+    {
+      const DomainStats& st = chosen.domain.stats; // the stages of the domain kept (timings only)
+      timings["domain_stages"] = {{"normal_clustering", st.seconds_normal},
+                                  {"sampling_and_spatial_clustering", st.seconds_refine},
+                                  {"cleanup", st.seconds_cleanup},
+                                  {"coarse_mesh", st.seconds_coarse},
+                                  {"quadrangulation_and_base_mesh", st.seconds_base},
+                                  {"total", st.seconds_total}};
+    }
     auto write_domain = [&](const Domain& domain) {
       write_obj(out.stage("coarse.obj").string(), domain.coarse, "quadparam coarse mesh M_B", origin);
       write_obj(out.stage("domain.obj").string(), domain.base, "quadparam quad domain M_H0", origin);
