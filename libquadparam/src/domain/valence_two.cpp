@@ -3,6 +3,7 @@
 #include "quadparam/domain/valence_two.h"
 
 #include "internal/edge_key.h"
+#include "quadparam/domain/quadrangulation.h"
 
 #include <algorithm>
 #include <array>
@@ -10,6 +11,29 @@
 #include <vector>
 
 namespace quadparam {
+
+namespace {
+
+Vec3 quad_normal(const std::vector<Vec3>& p, const std::array<int, 4>& q) {
+  return (p[q[2]] - p[q[0]]).cross(p[q[3]] - p[q[1]]);
+}
+
+// The quad (a, f1, b, f2) replacing q1 and q2: every corner turns the way of the two quads'
+// summed normal, and its shape number is below the worse of theirs.
+bool merge_improves(const std::vector<Vec3>& p, const std::array<int, 4>& q1, const std::array<int, 4>& q2,
+                    const std::array<int, 4>& merged) {
+  const Vec3 n = quad_normal(p, q1) + quad_normal(p, q2);
+  if (!(n.squaredNorm() > 0)) return false;
+  for (int k = 0; k < 4; ++k) {
+    const Vec3& c = p[merged[k]];
+    const Vec3 corner = (p[merged[(k + 1) % 4]] - c).cross(p[merged[(k + 3) % 4]] - c);
+    if (!(corner.dot(n) > 0)) return false;
+  }
+  auto shape = [&](const std::array<int, 4>& q) { return quad_shape_number(p[q[0]], p[q[1]], p[q[2]], p[q[3]]); };
+  return shape(merged) < std::max(shape(q1), shape(q2));
+}
+
+} // namespace
 
 int remove_valence_two_vertices(BaseMesh& base, const ValenceTwoOptions& options) {
   if (!options.enabled) return 0;
@@ -57,6 +81,9 @@ int remove_valence_two_vertices(BaseMesh& base, const ValenceTwoOptions& options
       if (q2[1] != b || q2[3] != a) continue; // not the two sides of one vertex
       const int f2 = q2[2];
       if (f1 == f2 || a == b || f1 == a || f1 == b || f2 == a || f2 == b) continue;
+      // only where the merged quad is better than the worse of the two and folds nowhere: a
+      // reflex corner at v would make it a bow-tie
+      if (!merge_improves(m.positions, q1, q2, {a, f1, b, f2})) continue;
       const int keep = vf[0], drop = vf[1];
       quads[keep] = {a, f1, b, f2};
       face_alive[drop] = 0;

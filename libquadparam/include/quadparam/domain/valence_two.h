@@ -18,7 +18,8 @@ struct ValenceTwoOptions {
 
 //! Merges the two quads (v, a, f1, b) and (v, b, f2, a) around every interior vertex v of valence
 //! 2 that carries no constraint (no sharp edge or sharp vertex) into the quad (a, f1, b, f2), and
-//! drops v; repeated while a and b become such vertices. The mesh stays an all-quad manifold with
+//! drops v, where the merged quad turns the two quads' way at every corner and has a lower shape
+//! number than the worse of them; repeated while a and b become such vertices. The mesh stays an all-quad manifold with
 //! the same topology; the merged quad keeps the first quad's M_B face, and the input triangles of
 //! the second are mapped to it. Vertices and faces are renumbered in their order.
 //! \return the vertices removed
