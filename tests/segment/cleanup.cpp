@@ -7,6 +7,19 @@
 
 using namespace quadparam;
 
+namespace {
+// The six sides of a cube grid as regions (by the axis of each triangle's normal).
+Partition cube_sides(const MeshTopology& topo, const std::vector<Vec3>& normals) {
+  std::vector<int> labels(normals.size());
+  for (std::size_t t = 0; t < labels.size(); ++t) {
+    int axis = 0;
+    normals[t].cwiseAbs().maxCoeff(&axis);
+    labels[t] = 2 * axis + (normals[t][axis] > 0 ? 1 : 0);
+  }
+  return connected_pieces(topo, labels);
+}
+} // namespace
+
 TEST_CASE("cleanup turns a torus-as-one-region into disks that pass R3", "[segment]") {
   const TriangleMesh torus = qptest::make_torus(48, 24);
   const MeshTopology topo = build_topology(torus);
@@ -120,13 +133,7 @@ TEST_CASE("regions that pass but cover too much area are split, and merges keep 
   const TriangleMesh cube = qptest::make_cube_grid(8);
   const MeshTopology topo = build_topology(cube);
   const auto normals = face_normals(cube);
-  std::vector<int> labels(cube.triangles.size());
-  for (std::size_t t = 0; t < labels.size(); ++t) {
-    int axis = 0;
-    normals[t].cwiseAbs().maxCoeff(&axis);
-    labels[t] = 2 * axis + (normals[t][axis] > 0 ? 1 : 0);
-  }
-  const Partition sides = connected_pieces(topo, labels);
+  const Partition sides = cube_sides(topo, normals);
   REQUIRE(sides.n_regions == 6);
   CleanupOptions off;
   off.target_regions = 6;
@@ -150,19 +157,13 @@ TEST_CASE("area limits split the regions they cover, and merges keep under them"
   const TriangleMesh cube = qptest::make_cube_grid(8);
   const MeshTopology topo = build_topology(cube);
   const auto normals = face_normals(cube);
-  std::vector<int> labels(cube.triangles.size());
-  for (std::size_t t = 0; t < labels.size(); ++t) {
-    int axis = 0;
-    normals[t].cwiseAbs().maxCoeff(&axis);
-    labels[t] = 2 * axis + (normals[t][axis] > 0 ? 1 : 0);
-  }
-  const Partition sides = connected_pieces(topo, labels);
+  const Partition sides = cube_sides(topo, normals);
   REQUIRE(sides.n_regions == 6);
   const int limited_side = sides.triangle_region[0];
   CleanupOptions opt;
   opt.max_area_factor = 0;
   opt.area_limit.assign(cube.triangles.size(), 0.0);
-  for (std::size_t t = 0; t < labels.size(); ++t)
+  for (std::size_t t = 0; t < cube.triangles.size(); ++t)
     if (sides.triangle_region[t] == limited_side) opt.area_limit[t] = 0.3;
   const std::vector<double> area = face_areas(cube);
   for (bool merge : {false, true}) {

@@ -249,23 +249,7 @@ TEST_CASE("patches that cover their rectangle poorly use their grid: no overlap,
 TEST_CASE("few charts: a layout of single quads replaces blocks that pack coarsely", "[atlas]") {
   // Unit cube with 2 x 2 base quads per side, one region per side: six 2 x 2 blocks, which fill at
   // most 2/3 of a square atlas; their 24 quads pack much closer.
-  qpfix::Scene s = qpfix::make_cube_scene(3, 4, false);
-  const PolyMesh base = qpfix::make_quad_cube_grid(2, 1.0);
-  s.domain.base = base;
-  s.domain.coarse = base;
-  s.domain.base_face_region.clear();
-  for (int f = 0; f < base.n_faces(); ++f) {
-    Vec3 c = Vec3::Zero();
-    for (int v : base.face(f)) c += base.positions[v];
-    int axis = 0;
-    c.cwiseAbs().maxCoeff(&axis);
-    s.domain.base_face_region.push_back(2 * axis + (c[axis] > 0 ? 1 : 0));
-  }
-  s.domain.triangle_base_face.clear();
-  for (const auto& t : s.input.triangles)
-    s.domain.triangle_base_face.push_back(qpfix::cube_grid_face(
-        (s.input.positions[t[0]] + s.input.positions[t[1]] + s.input.positions[t[2]]) / 3.0, 2));
-  s.hierarchy = qpfix::make_hierarchy(base, 3, [](const Vec3& p) { return p; });
+  qpfix::Scene s = qpfix::make_region_cube_scene(3);
   AtlasOptions blocks;
   blocks.atlas_size = 512;
   blocks.small_layout_charts = 0;
@@ -347,23 +331,7 @@ TEST_CASE("mip-aware layout: chart rectangles on the 8-texel grid, one chart per
   // Unit cube, 2 x 2 base quads per side, one region per side (as above): with the defaults each
   // side is one chart whose rectangle is a multiple of 8 texels placed on multiples of 8, so every
   // texel of mip levels 1-3 lies inside one chart's rectangle.
-  qpfix::Scene s = qpfix::make_cube_scene(3, 4, false);
-  const PolyMesh base = qpfix::make_quad_cube_grid(2, 1.0);
-  s.domain.base = base;
-  s.domain.coarse = base;
-  s.domain.base_face_region.clear();
-  for (int f = 0; f < base.n_faces(); ++f) {
-    Vec3 c = Vec3::Zero();
-    for (int v : base.face(f)) c += base.positions[v];
-    int axis = 0;
-    c.cwiseAbs().maxCoeff(&axis);
-    s.domain.base_face_region.push_back(2 * axis + (c[axis] > 0 ? 1 : 0));
-  }
-  s.domain.triangle_base_face.clear();
-  for (const auto& t : s.input.triangles)
-    s.domain.triangle_base_face.push_back(qpfix::cube_grid_face(
-        (s.input.positions[t[0]] + s.input.positions[t[1]] + s.input.positions[t[2]]) / 3.0, 2));
-  s.hierarchy = qpfix::make_hierarchy(base, 3, [](const Vec3& p) { return p; });
+  qpfix::Scene s = qpfix::make_region_cube_scene(3);
   AtlasOptions opt;
   opt.atlas_size = 512;
   const AtlasLayout a = build_atlas(s.input, s.domain, s.hierarchy, opt);

@@ -198,4 +198,25 @@ Scene make_cube_scene(int levels, int m, bool textured) {
   return s;
 }
 
+Scene make_region_cube_scene(int levels) {
+  Scene s = make_cube_scene(levels, 4, false);
+  const quadparam::PolyMesh base = make_quad_cube_grid(2, 1.0);
+  s.domain.base = base;
+  s.domain.coarse = base;
+  s.domain.base_face_region.clear();
+  for (int f = 0; f < base.n_faces(); ++f) {
+    quadparam::Vec3 c = quadparam::Vec3::Zero();
+    for (int v : base.face(f)) c += base.positions[v];
+    int axis = 0;
+    c.cwiseAbs().maxCoeff(&axis);
+    s.domain.base_face_region.push_back(2 * axis + (c[axis] > 0 ? 1 : 0));
+  }
+  s.domain.triangle_base_face.clear();
+  for (const auto& t : s.input.triangles)
+    s.domain.triangle_base_face.push_back(
+        cube_grid_face((s.input.positions[t[0]] + s.input.positions[t[1]] + s.input.positions[t[2]]) / 3.0, 2));
+  s.hierarchy = make_hierarchy(base, levels, [](const quadparam::Vec3& p) { return p; });
+  return s;
+}
+
 } // namespace qpfix

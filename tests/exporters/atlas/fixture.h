@@ -41,5 +41,8 @@ quadparam::Vec3f cube_face_color(int axis, int sign);
 //! vertex colours, or (textured) one 6 x 1 texture with the face colours and corner UVs at the texel
 //! centres; base = 6-quad cube; flat levels.
 Scene make_cube_scene(int levels, int m, bool textured);
+//! The unit cube of make_cube_scene(levels, 4, false) with 2 x 2 base quads per side and one region
+//! per side.
+Scene make_region_cube_scene(int levels);
 
 } // namespace qpfix

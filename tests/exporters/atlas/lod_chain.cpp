@@ -14,26 +14,7 @@ using namespace quadparam;
 namespace {
 
 // Unit cube with 2 x 2 base quads per side, one region per side.
-qpfix::Scene region_cube(int levels) {
-  qpfix::Scene s = qpfix::make_cube_scene(levels, 4, false);
-  const PolyMesh base = qpfix::make_quad_cube_grid(2, 1.0);
-  s.domain.base = base;
-  s.domain.coarse = base;
-  s.domain.base_face_region.clear();
-  for (int f = 0; f < base.n_faces(); ++f) {
-    Vec3 c = Vec3::Zero();
-    for (int v : base.face(f)) c += base.positions[v];
-    int axis = 0;
-    c.cwiseAbs().maxCoeff(&axis);
-    s.domain.base_face_region.push_back(2 * axis + (c[axis] > 0 ? 1 : 0));
-  }
-  s.domain.triangle_base_face.clear();
-  for (const auto& t : s.input.triangles)
-    s.domain.triangle_base_face.push_back(qpfix::cube_grid_face(
-        (s.input.positions[t[0]] + s.input.positions[t[1]] + s.input.positions[t[2]]) / 3.0, 2));
-  s.hierarchy = qpfix::make_hierarchy(base, levels, [](const Vec3& p) { return p; });
-  return s;
-}
+qpfix::Scene region_cube(int levels) { return qpfix::make_region_cube_scene(levels); }
 
 // Undirected edges (welded by vertex_source) with the number of triangles on each.
 std::map<std::pair<int, int>, int> welded_edges(const LevelMesh& m) {
