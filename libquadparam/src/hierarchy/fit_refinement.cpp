@@ -7,7 +7,6 @@
 // and the domain is rebuilt and the hierarchy fitted again; the best round is kept.
 #include "quadparam/hierarchy/fit_refinement.h"
 
-#include "internal/flip_rule.h"
 #include "quadparam/metrics/quad_quality.h"
 
 #include <tbb/parallel_for.h>
@@ -34,7 +33,8 @@ bool has_miss(const std::vector<MissedTarget>& misses, const char* figure) {
 
 // Per region of the domain: 1 where a defect of the fit lies (see fit_with_refinement()).
 std::vector<std::uint8_t> locate_defects(const TriangleMesh& mesh, const SurfaceQuery& surface, const Domain& domain,
-                                         const Hierarchy& hierarchy, const SelfIntersections& self_intersections,
+                                         const Hierarchy& hierarchy, const SurfaceDistance& distance,
+                                         const SelfIntersections& self_intersections,
                                          const std::vector<MissedTarget>& misses, const FitTargets& targets) {
   const int n_regions = domain.coarse.n_faces();
   std::vector<std::uint8_t> bad(n_regions, 0);
@@ -47,24 +47,10 @@ std::vector<std::uint8_t> locate_defects(const TriangleMesh& mesh, const Surface
     return b >= 0 && b < static_cast<int>(domain.base_face_region.size()) ? domain.base_face_region[b] : -1;
   };
   std::vector<std::uint8_t> face_bad(n_faces, 0);
-  // faces pointing against the input (the rule of the flipped-face count, metrics/surface_distance)
-  if (has_miss(misses, "flipped_faces")) {
-    const std::vector<Vec3> vn = vertex_normals(mesh);
-    const std::vector<Vec3> fn = face_normals(mesh);
-    tbb::parallel_for(tbb::blocked_range<int>(0, n_faces, 512), [&](const tbb::blocked_range<int>& r) {
-      for (int f = r.begin(); f != r.end(); ++f) {
-        const auto fv = finest.face(f);
-        Vec3 area = Vec3::Zero(), centroid = Vec3::Zero();
-        for (std::size_t i = 1; i + 1 < fv.size(); ++i)
-          area += (finest.positions[fv[i]] - finest.positions[fv[0]])
-                      .cross(finest.positions[fv[i + 1]] - finest.positions[fv[0]]);
-        for (int v : fv) centroid += finest.positions[v];
-        centroid /= static_cast<double>(fv.size());
-        const ClosestPoint c = surface.closest_point_near(centroid);
-        if (c.found() && internal::faces_against_input(area, mesh, vn, fn, c)) face_bad[f] = 1;
-      }
-    });
-  }
+  // faces pointing against the input, as the measure counted them
+  if (has_miss(misses, "flipped_faces") && static_cast<int>(distance.flipped.size()) == n_faces)
+    for (int f = 0; f < n_faces; ++f)
+      if (distance.flipped[f]) face_bad[f] = 1;
   if (has_miss(misses, "self_intersections") &&
       static_cast<int>(self_intersections.intersecting.size()) == n_faces)
     for (int f = 0; f < n_faces; ++f)
@@ -235,7 +221,8 @@ FittedHierarchy fit_with_refinement(const TriangleMesh& mesh, const SurfaceQuery
     if (options.max_seconds > 0 && seconds_since(t_start) > options.max_seconds) break;
     const Domain& d = current->domain;
     const std::vector<std::uint8_t> bad =
-        locate_defects(mesh, surface, d, current->hierarchy, current->self_intersections, misses, options.targets);
+        locate_defects(mesh, surface, d, current->hierarchy, current->distance, current->self_intersections, misses,
+                       options.targets);
     const int n_bad = static_cast<int>(std::count(bad.begin(), bad.end(), 1));
     if (n_bad == 0 || d.triangle_region.size() != mesh.triangles.size()) {
       log_message(options.log, LogLevel::info, "fit refinement: no region located under the missed targets");

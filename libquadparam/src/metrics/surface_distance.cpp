@@ -208,7 +208,8 @@ SurfaceDistance measure_surface_distance(const TriangleMesh& input, const Surfac
   if (options.count_flips) {
     const std::vector<Vec3> vn = vertex_normals(input);
     const std::vector<Vec3> fn = face_normals(input);
-    std::vector<char> flipped(mesh.n_faces(), 0);
+    std::vector<std::uint8_t>& flipped = out.flipped;
+    flipped.assign(mesh.n_faces(), 0);
     tbb::parallel_for(tbb::blocked_range<int>(0, mesh.n_faces(), 512), [&](const tbb::blocked_range<int>& r) {
       for (int f = r.begin(); f != r.end(); ++f) {
         const auto fv = mesh.face(f);
@@ -222,7 +223,7 @@ SurfaceDistance measure_surface_distance(const TriangleMesh& input, const Surfac
         flipped[f] = internal::faces_against_input(area, input, vn, fn, c) ? 1 : 0;
       }
     });
-    out.flipped_faces = static_cast<int>(std::count(flipped.begin(), flipped.end(), 1));
+    out.flipped_faces = static_cast<int>(std::count(flipped.begin(), flipped.end(), std::uint8_t{1}));
   }
   return out;
 }

@@ -70,6 +70,8 @@ struct SurfaceDistance {
   //! to the face centroid: against both the interpolated vertex normal and the triangle's normal
   //! there (dot products < 0; both, so that sharp creases do not count); -1 when not counted.
   int flipped_faces = -1;
+  //! per face of the mesh: 1 where it is one of flipped_faces (empty when not counted)
+  std::vector<std::uint8_t> flipped;
 };
 
 //! Measures mesh against input. \param input_query a SurfaceQuery built on input
