@@ -478,18 +478,26 @@ private:
     running_.push_back(c);
   }
 
-  void reap() {
+  //! The next running child that has exited, taken off running_; false when none has.
+  bool next_exited(Child& c, int& status, rusage& usage) {
     for (;;) {
-      int status = 0;
-      rusage usage{};
+      status = 0;
+      usage = rusage{};
       const pid_t pid = ::wait4(-1, &status, WNOHANG, &usage);
-      if (pid <= 0) return;
-      auto it = std::find_if(running_.begin(), running_.end(), [&](const Child& c) { return c.pid == pid; });
+      if (pid <= 0) return false;
+      auto it = std::find_if(running_.begin(), running_.end(), [&](const Child& r) { return r.pid == pid; });
       if (it == running_.end()) continue;
-      Child c = *it;
+      c = *it;
       running_.erase(it);
-      finished(c, status, usage);
+      return true;
     }
+  }
+
+  void reap() {
+    Child c;
+    int status = 0;
+    rusage usage{};
+    while (next_exited(c, status, usage)) finished(c, status, usage);
   }
 
   void enforce_caps() {
@@ -601,15 +609,10 @@ private:
   }
 
   void reap_interrupted() {
-    for (;;) {
-      int status = 0;
-      rusage usage{};
-      const pid_t pid = ::wait4(-1, &status, WNOHANG, &usage);
-      if (pid <= 0) return;
-      auto it = std::find_if(running_.begin(), running_.end(), [&](const Child& c) { return c.pid == pid; });
-      if (it == running_.end()) continue;
-      Child c = *it;
-      running_.erase(it);
+    Child c;
+    int status = 0;
+    rusage usage{};
+    while (next_exited(c, status, usage)) {
       if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
         finished(c, status, usage);
       } else {
