@@ -8,7 +8,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libopenmesh-dev libosd-dev libopenimageio-dev libtinygltf-dev libstb-dev nlohmann-json3-dev
   libembree-dev catch2 libtbb-dev libeigen3-dev libcli11-dev libmeshoptimizer-dev libdeflate-dev
-  clang-14 libclang-rt-14-dev time
+  clang-14 libclang-rt-14-dev time bc
   python3 python3-numpy python3-open3d python3-pil
 )
 missing=()
