@@ -42,14 +42,33 @@ constexpr std::size_t kMaxKernelLines = 64;
 // (s, u) maximizing t = min_i value_i(s, u) (a linear programme in (s, u, t), solved exactly by
 // enumerating the vertices of its feasible set: every optimum has three active constraints).
 // Deterministic. Returns t, writes the centre.
+//
+// The answer is the feasible vertex of largest t, the first in enumeration order among equals. Two
+// things keep the enumeration cheap without changing it: a vertex is tested only when its t passes
+// a lower bound of the optimum (t at s = u = 0, which is feasible by definition, less a margin of
+// rounding; a vertex below it cannot be the answer), and the feasibility test tries first the line
+// that last rejected a vertex (the test is the same whatever the order of its lines). Should no
+// vertex pass the bound (rounding at a degenerate optimum), the plain enumeration runs.
 double chebyshev_centre(std::vector<CornerLine> lines, double box, double& s_out, double& u_out) {
   lines.push_back({1, 0, box});
   lines.push_back({-1, 0, box});
   lines.push_back({0, 1, box});
   lines.push_back({0, -1, box});
   const std::size_t n = lines.size();
-  double best = -std::numeric_limits<double>::infinity();
+  double at_origin = std::numeric_limits<double>::infinity();
+  for (const CornerLine& c : lines) at_origin = std::min(at_origin, c.c);
+  const double bound = at_origin - 1e-9 * box;
+  double best = std::isfinite(bound) ? bound : -std::numeric_limits<double>::infinity();
+  const double floor = best;
   s_out = u_out = 0;
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  bool found = false;
+  for (int attempt = 0; attempt < 2 && !found; ++attempt) {
+    if (attempt == 1) {
+      if (!std::isfinite(floor)) break; // the plain enumeration already ran
+      best = -std::numeric_limits<double>::infinity();
+    }
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t j = i + 1; j < n; ++j)
       for (std::size_t k = j + 1; k < n; ++k) {
@@ -63,17 +82,22 @@ double chebyshev_centre(std::vector<CornerLine> lines, double box, double& s_out
         const Eigen::Vector3d x(xs, xu, li.a * xs + li.b * xu + li.c);
         if (!(x(2) > best)) continue;
         bool feasible = true;
-        for (const CornerLine& c : lines)
+        for (std::size_t q = 0; q < n; ++q) {
+          const CornerLine& c = lines[order[q]];
           if (c.a * x(0) + c.b * x(1) + c.c < x(2) - 1e-12 * box) {
             feasible = false;
+            std::rotate(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(q), order.begin() + static_cast<std::ptrdiff_t>(q) + 1);
             break;
           }
+        }
         if (!feasible) continue;
         best = x(2);
         s_out = x(0);
         u_out = x(1);
+        found = true;
       }
-  return best;
+  }
+  return found ? best : -std::numeric_limits<double>::infinity();
 }
 
 // Folds the vertex moves in untangle() leave (vertices gathered at a convex input corner or along a
@@ -347,25 +371,35 @@ void untangle(const ResamplingContext& ctx, const UntangleOptions& options, cons
     std::vector<int> movers;
     for (int f : faces)
       for (int v : m.face(f)) movers.push_back(v);
+    // distinct before each ring (the same set; repeated vertices would multiply ring by ring)
+    std::sort(movers.begin(), movers.end());
+    movers.erase(std::unique(movers.begin(), movers.end()), movers.end());
     for (int ring = 0; ring < rings; ++ring) {
       const std::size_t n = movers.size();
       for (std::size_t i = 0; i < n; ++i)
         for (int k = adj.neighbour_offsets[movers[i]]; k < adj.neighbour_offsets[movers[i] + 1]; ++k)
           movers.push_back(adj.neighbours[k]);
+      std::sort(movers.begin(), movers.end());
+      movers.erase(std::unique(movers.begin(), movers.end()), movers.end());
     }
-    std::sort(movers.begin(), movers.end());
-    movers.erase(std::unique(movers.begin(), movers.end()), movers.end());
     movers.erase(std::remove_if(movers.begin(), movers.end(), [&](int v) { return fixed[v] || on_curve[v]; }),
                  movers.end());
     return movers;
   };
   // the flipped faces among those around the movers and the extra ones, in face order
+  std::vector<int> face_seen; // face -> stamp of the last flipped_after() that listed it
+  int face_stamp = 0;
   auto flipped_after = [&](const std::vector<int>& movers, const std::vector<int>& extra) {
-    std::vector<int> check = extra;
+    if (face_seen.empty()) face_seen.assign(m.n_faces(), 0);
+    ++face_stamp;
+    std::vector<int> check;
+    auto list = [&](int f) {
+      if (face_seen[f] != face_stamp) face_seen[f] = face_stamp, check.push_back(f);
+    };
+    for (int f : extra) list(f);
     for (int v : movers)
-      for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) check.push_back(adj.faces[k]);
+      for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) list(adj.faces[k]);
     std::sort(check.begin(), check.end());
-    check.erase(std::unique(check.begin(), check.end()), check.end());
     std::vector<int> out_faces;
     for (int f : check)
       if (is_flipped(f)) out_faces.push_back(f);
@@ -456,11 +490,26 @@ void untangle(const ResamplingContext& ctx, const UntangleOptions& options, cons
       return w;
     };
     std::vector<CornerLine> lines;
+    // A vertex's trial depends only on the positions and input normals of the vertices of its faces
+    // (its own among them); a trial that moved nothing is not repeated while none of those moved
+    // since (moved_at: the clock of a vertex's last accepted move; tried_at: of its last trial
+    // that moved nothing). The passes give the same result, for less work.
+    std::vector<long long> moved_at(m.n_vertices(), 0), tried_at(m.n_vertices(), -1);
+    long long clock = 0;
+    auto unchanged_since_trial = [&](int v) {
+      if (tried_at[v] < 0) return false;
+      for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k)
+        for (int w : m.face(adj.faces[k]))
+          if (moved_at[w] > tried_at[v]) return false;
+      return true;
+    };
     for (int pass = 0; pass < options.kernel_passes && !flipped.empty(); ++pass) {
       const int rings = pass >= 6 ? 2 : pass >= 3 ? 1 : 0;
       const std::vector<int> movers = free_movers(flipped, rings);
       int accepted = 0;
       for (const int v : movers) {
+        if (unchanged_since_trial(v)) continue;
+        tried_at[v] = ++clock; // an accepted move below overrides it through moved_at
         const int nb0 = adj.neighbour_offsets[v], nb1 = adj.neighbour_offsets[v + 1];
         if (nb1 == nb0) continue;
         double len = 0;
@@ -511,6 +560,7 @@ void untangle(const ResamplingContext& ctx, const UntangleOptions& options, cons
         if (flips_after < flips_before || (flips_after == flips_before && worst_after > worst_before)) {
           ++accepted;
           ++st.untangled;
+          moved_at[v] = ++clock;
         } else {
           out[v] = x0;
           n_in[v] = old_n;
