@@ -104,3 +104,46 @@ TEST_CASE("the loop splits the regions a fit misses its distance target under", 
   CHECK(again.kept == fitted.kept);
   CHECK(again.hierarchy.finest().positions == fitted.hierarchy.finest().positions);
 }
+
+TEST_CASE("auto features: a machined part that misses a target gets a round with its sharp edges", "[hierarchy]") {
+  // the cube's targets set out of reach, so round 0 misses one and the machined test runs
+  const TriangleMesh cube = qptest::make_cube_grid(6);
+  const SurfaceQuery query(cube);
+  const Domain domain = build_domain(cube, query);
+  FitRefinementOptions opt;
+  opt.auto_features = true;
+  opt.max_rounds = 1;
+  opt.targets.hausdorff = opt.targets.hausdorff_low_poly = 0; // no fit is that close
+  HierarchyOptions hopt;
+  hopt.levels = 3;
+  const FittedHierarchy fitted = fit_with_refinement(cube, query, domain, {}, hopt, opt);
+  CHECK(fitted.machined_tested);
+  CHECK(fitted.machined.machined);
+  REQUIRE(fitted.rounds.size() >= 2);
+  CHECK(fitted.rounds[0].feature_angle_deg == 0);
+  CHECK(fitted.rounds[1].feature_angle_deg == 40);
+  CHECK(fitted.rounds[1].regions_split == 0);
+  // the kept round is the best by the order of rounds: no other has fewer targets missed
+  for (const auto& r : fitted.rounds) CHECK(fitted.rounds[fitted.kept].missed <= r.missed);
+  // without auto features no round has constraints by angle, and nothing is tested
+  opt.auto_features = false;
+  const FittedHierarchy plain = fit_with_refinement(cube, query, domain, {}, hopt, opt);
+  CHECK_FALSE(plain.machined_tested);
+  for (const auto& r : plain.rounds) CHECK(r.feature_angle_deg == 0);
+}
+
+TEST_CASE("auto features: a smooth shape is tested and keeps no angle constraints", "[hierarchy]") {
+  const TriangleMesh sphere = qptest::make_icosphere(4);
+  const SurfaceQuery query(sphere);
+  const Domain domain = build_domain(sphere, query);
+  FitRefinementOptions opt;
+  opt.auto_features = true;
+  opt.max_rounds = 1;
+  opt.targets.hausdorff = opt.targets.hausdorff_low_poly = 0;
+  HierarchyOptions hopt;
+  hopt.levels = 3;
+  const FittedHierarchy fitted = fit_with_refinement(sphere, query, domain, {}, hopt, opt);
+  CHECK(fitted.machined_tested);
+  CHECK_FALSE(fitted.machined.machined);
+  for (const auto& r : fitted.rounds) CHECK(r.feature_angle_deg == 0);
+}

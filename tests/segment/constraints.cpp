@@ -69,3 +69,44 @@ TEST_CASE("short lone creases are dropped, feature lines and creases reaching a 
   CHECK(c.dihedral_edges == 3);
   CHECK(c.dropped_short_edges == 0);
 }
+
+TEST_CASE("a cube is a machined part, a sphere and a torus are not", "[segment]") {
+  {
+    // flat faces cut into triangles, twelve edges bent by 90 degrees: 12 edges of length 1 over a
+    // diagonal of sqrt(3)
+    const TriangleMesh cube = qptest::make_cube_grid(4);
+    const MachinedEdges m = detect_machined_edges(cube, build_topology(cube));
+    CHECK(m.machined);
+    CHECK(m.feature_angle_deg == 40);
+    CHECK(m.sharp_edges == 12 * 4);
+    CHECK(m.sharp_length == Approx(12.0 / std::sqrt(3.0)).epsilon(1e-9));
+    CHECK(m.flat_share > 0.5);
+  }
+  {
+    // every edge bends a little, none by 40 degrees
+    const TriangleMesh sphere = qptest::make_icosphere(3);
+    const MachinedEdges m = detect_machined_edges(sphere, build_topology(sphere));
+    CHECK_FALSE(m.machined);
+    CHECK(m.feature_angle_deg == 0);
+    CHECK(m.flat_share == 0);
+    CHECK(m.sharp_edges == 0);
+  }
+  {
+    const TriangleMesh torus = qptest::make_torus(32, 16);
+    CHECK_FALSE(detect_machined_edges(torus, build_topology(torus)).machined);
+  }
+}
+
+TEST_CASE("machined: flat faces without long sharp lines are not enough", "[segment]") {
+  // a flat grid: every edge flat, no sharp edge at all
+  const TriangleMesh grid = qptest::make_grid(8, 8);
+  const MachinedEdges m = detect_machined_edges(grid, build_topology(grid));
+  CHECK(m.flat_share == 1.0);
+  CHECK(m.sharp_length == 0);
+  CHECK_FALSE(m.machined);
+  // and a cube whose sharp lines are asked to be longer than they are
+  const TriangleMesh cube = qptest::make_cube_grid(2);
+  MachinedEdgeOptions opt;
+  opt.min_sharp_length = 7.0; // the cube has 6.93 diagonals of sharp edges
+  CHECK_FALSE(detect_machined_edges(cube, build_topology(cube), opt).machined);
+}

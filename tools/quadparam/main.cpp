@@ -29,8 +29,30 @@ void add_mesh_and_output(CLI::App* cmd, qp_tool::RunSettings& s) {
 void add_domain_options(CLI::App* cmd, qp_tool::RunSettings& s) {
   cmd->add_option("--target-patches", s.target_patches, "aim for about N coarse faces (default: automatic, §3.2)")
       ->check(CLI::Range(0, 1000000));
-  cmd->add_option("--feature-angle", s.feature_angle, "sharp edges above DEG become constraints (default: off)")
-      ->check(CLI::Range(0.0, 180.0));
+  cmd->add_option_function<std::string>(
+         "--feature-angle",
+         [&s](const std::string& v) {
+           if (v == "auto") {
+             s.feature_angle_auto = true;
+             s.feature_angle = 0;
+             return;
+           }
+           std::size_t used = 0;
+           double deg = -1;
+           try {
+             deg = std::stod(v, &used);
+           } catch (const std::exception&) {
+             used = 0;
+           }
+           if (used != v.size() || !(deg >= 0 && deg <= 180))
+             throw CLI::ValidationError("--feature-angle", "must be an angle in [0, 180] degrees or auto: " + v);
+           s.feature_angle = deg;
+           s.feature_angle_auto = false;
+         },
+         "DEG|auto: edges bent by more than DEG degrees become constraint curves (0 = none); auto (default): "
+         "convert tries a machined part's edges above 40 degrees when the fit without misses a target, and keeps "
+         "the better fit; scans get none")
+      ->type_name("DEG|auto");
   cmd->add_option("--features", s.features_file,
                   "extra constraint edges: one \"i j\" pair of 0-based vertex indices of the input file per line");
   cmd->add_option("--extract-faces", s.extract_faces,

@@ -411,6 +411,7 @@ int run_pipeline(const RunSettings& s) {
       FitRefinementOptions fit_options;
       fit_options.max_rounds = s.refine_rounds;
       fit_options.automatic_levels = s.levels_auto;
+      fit_options.auto_features = s.feature_angle_auto;
       fit_options.distance.seed = s.seed;
       fit_options.log = [&progress](LogLevel level, std::string_view msg) {
         if (level == LogLevel::warning) progress.warn(std::string(msg));
@@ -425,6 +426,19 @@ int run_pipeline(const RunSettings& s) {
       timings["hierarchy"] = t_hier.seconds();
       write_domain(domain);
       report["domain"]["refinements"] = refinement_block(fitted);
+      {
+        // the constraint curves' feature angle: as asked, or what --feature-angle auto chose
+        json features = {{"feature_angle", s.feature_angle_auto ? json("auto") : json(s.feature_angle)},
+                         {"angle_deg", fitted.rounds[fitted.kept].feature_angle_deg},
+                         {"machined_test", nullptr}};
+        if (fitted.machined_tested)
+          features["machined_test"] = {{"machined", fitted.machined.machined},
+                                       {"flat_share", fitted.machined.flat_share},
+                                       {"sharp_share", fitted.machined.sharp_share},
+                                       {"sharp_length_diagonals", fitted.machined.sharp_length},
+                                       {"sharp_edges", fitted.machined.sharp_edges}};
+        report["domain"]["features"] = std::move(features);
+      }
       const auto misses = missed_targets(fitted.rounds[fitted.kept].figures,
                                          static_cast<long long>(mesh.n_triangles()), fit_options.targets);
       report["quality"] = quality_block(misses, fit_options.targets);

@@ -61,6 +61,7 @@ json refinement_block(const quadparam::FittedHierarchy& fitted) {
   for (const auto& r : fitted.rounds) {
     const auto& f = r.figures;
     rounds.push_back({{"regions_split", r.regions_split},
+                      {"feature_angle_deg", r.feature_angle_deg},
                       {"coarse_faces", f.coarse_faces},
                       {"quads", f.quads},
                       {"hausdorff", f.hausdorff},

@@ -14,6 +14,7 @@ struct RunSettings {
   // domain options
   int target_patches = 0;       //!< 0 = automatic (§3.2)
   double feature_angle = 0;     //!< degrees; 0 = off
+  bool feature_angle_auto = true; //!< --feature-angle auto (FitRefinementOptions::auto_features)
   std::string features_file;    //!< "i j" vertex pairs of the file as read, one per line
   long long extract_faces = 0; //!< 0 = automatic (above a few million faces), N = decimate to about N faces
 

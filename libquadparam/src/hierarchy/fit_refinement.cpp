@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <tuple>
 
 namespace quadparam {
@@ -189,7 +190,7 @@ FittedHierarchy fit_with_refinement(const TriangleMesh& mesh, const SurfaceQuery
                                     const FitRefinementOptions& options) {
   const auto t_start = std::chrono::steady_clock::now();
   const long long n_tri = static_cast<long long>(mesh.triangles.size());
-  auto fit = [&](Domain d, int regions_split) {
+  auto fit = [&](Domain d, int regions_split, double feature_angle) {
     const auto t0 = std::chrono::steady_clock::now();
     FittedHierarchy r;
     HierarchyOptions hopt = hierarchy_options;
@@ -200,18 +201,55 @@ FittedHierarchy fit_with_refinement(const TriangleMesh& mesh, const SurfaceQuery
     r.domain = std::move(d);
     FitRound round;
     round.regions_split = regions_split;
+    round.feature_angle_deg = feature_angle;
     round.figures = fit_figures(r.domain, r.hierarchy, r.distance, r.self_intersections);
     round.missed = static_cast<int>(missed_targets(round.figures, n_tri, options.targets).size());
     round.seconds = seconds_since(t0);
     r.rounds.push_back(round);
     return r;
   };
-  FittedHierarchy best = fit(std::move(domain), 0);
+  FittedHierarchy best = fit(std::move(domain), 0, domain_options.feature_angle_deg);
   std::vector<FitRound> rounds = best.rounds;
   // the current round's domain, hierarchy and measures (best holds the kept one)
   const FittedHierarchy* current = &best;
   FittedHierarchy latest;
   const bool decimated = best.domain.stats.extraction_faces > 0 && best.domain.stats.extraction_faces < n_tri;
+  // a machined part's sharp edges as constraints (options.auto_features)
+  bool machined_tested = false;
+  MachinedEdges machined;
+  if (options.auto_features && options.max_rounds > 0 && !decimated && !(domain_options.feature_angle_deg > 0) &&
+      !missed_targets(best.rounds.back().figures, n_tri, options.targets).empty()) {
+    machined_tested = true;
+    machined = detect_machined_edges(mesh, build_topology(mesh), options.machined);
+    if (machined.machined) {
+      DomainOptions dopt = domain_options;
+      dopt.feature_angle_deg = machined.feature_angle_deg;
+      std::optional<Domain> with_features;
+      try {
+        with_features = build_domain(mesh, surface, dopt);
+      } catch (const ProcessingError&) {
+        // no domain with these constraints: the round without stands
+      }
+      if (with_features) {
+        latest = fit(std::move(*with_features), 0, dopt.feature_angle_deg);
+        rounds.push_back(latest.rounds.back());
+        if (options.log) {
+          char buf[200];
+          const FitFigures& f = latest.rounds.back().figures;
+          std::snprintf(buf, sizeof buf,
+                        "fit refinement: machined part, sharp edges above %.0f degrees as constraints -> %d coarse "
+                        "faces, Hausdorff %.5f, %d flipped, %lld self-intersecting, %d targets missed",
+                        dopt.feature_angle_deg, f.coarse_faces, f.hausdorff, f.flipped_faces, f.self_intersections,
+                        latest.rounds.back().missed);
+          log_message(options.log, LogLevel::info, buf);
+        }
+        if (round_key(latest.rounds.back()) < round_key(best.rounds.back())) {
+          best = std::move(latest);
+          best.kept = static_cast<int>(rounds.size()) - 1;
+        }
+      }
+    }
+  }
   std::vector<double> area_limit;
   const std::vector<double> tri_area = options.max_rounds > 0 && !decimated ? face_areas(mesh) : std::vector<double>{};
   int extra_patches = 0;
@@ -247,6 +285,7 @@ FittedHierarchy fit_with_refinement(const TriangleMesh& mesh, const SurfaceQuery
     }
     extra_patches += n_bad * options.extra_patches_per_split;
     DomainOptions dopt = domain_options;
+    dopt.feature_angle_deg = current->rounds.back().feature_angle_deg; // the refined domain's constraints
     dopt.cleanup.area_limit = area_limit;
     if (dopt.target_patches > 0) dopt.target_patches += extra_patches;
     else if (dopt.max_auto_patches > 0) dopt.max_auto_patches += extra_patches;
@@ -256,7 +295,7 @@ FittedHierarchy fit_with_refinement(const TriangleMesh& mesh, const SurfaceQuery
     } catch (const ProcessingError&) {
       break; // the rounds so far stand
     }
-    latest = fit(std::move(rebuilt), n_bad);
+    latest = fit(std::move(rebuilt), n_bad, dopt.feature_angle_deg);
     rounds.push_back(latest.rounds.back());
     if (options.log) {
       char buf[200];
@@ -270,13 +309,15 @@ FittedHierarchy fit_with_refinement(const TriangleMesh& mesh, const SurfaceQuery
     }
     if (round_key(latest.rounds.back()) < round_key(best.rounds.back())) {
       best = std::move(latest);
-      best.kept = round;
+      best.kept = static_cast<int>(rounds.size()) - 1;
       current = &best;
     } else {
       current = &latest; // the next round refines this one's domain further
     }
   }
   best.rounds = std::move(rounds);
+  best.machined_tested = machined_tested;
+  best.machined = machined;
   return best;
 }
 

@@ -97,4 +97,44 @@ Constraints find_constraints(const TriangleMesh& mesh, const MeshTopology& topol
   return out;
 }
 
+MachinedEdges detect_machined_edges(const TriangleMesh& mesh, const MeshTopology& topology,
+                                    const MachinedEdgeOptions& options) {
+  MachinedEdges out;
+  const int n_corners = static_cast<int>(topology.opposite.size());
+  if (n_corners == 0) return out;
+  const std::vector<Vec3> normals = face_normals(mesh);
+  const double cos_flat = std::cos(options.flat_angle_deg * M_PI / 180.0);
+  const double cos_sharp = std::cos(options.sharp_angle_deg * M_PI / 180.0);
+  long long interior = 0, flat = 0, sharp = 0;
+  for (int c = 0; c < n_corners; ++c) {
+    const int o = topology.opposite[c];
+    if (o < c) continue; // boundary, non-manifold, or counted from the other side
+    ++interior;
+    const double d = normals[c / 3].dot(normals[o / 3]);
+    if (d >= cos_flat) ++flat;
+    if (d < cos_sharp) ++sharp;
+  }
+  if (interior == 0) return out;
+  out.flat_share = static_cast<double>(flat) / static_cast<double>(interior);
+  out.sharp_share = static_cast<double>(sharp) / static_cast<double>(interior);
+  // the feature lines that find_constraints() would keep at the sharp angle
+  ConstraintOptions copt;
+  copt.feature_angle_deg = options.sharp_angle_deg;
+  copt.min_feature_edges = options.min_feature_edges;
+  const Constraints lines = find_constraints(mesh, topology, copt);
+  double length = 0;
+  for (int c = 0; c < n_corners; ++c) {
+    const int o = topology.opposite[c];
+    if (o < c || !lines.corner_constrained[c]) continue;
+    const auto& tri = mesh.triangles[c / 3];
+    length += (mesh.positions[tri[(c % 3 + 1) % 3]] - mesh.positions[tri[c % 3]]).norm();
+  }
+  out.sharp_edges = lines.dihedral_edges;
+  const double diagonal = bounding_box_diagonal(mesh.positions);
+  out.sharp_length = diagonal > 0 ? length / diagonal : 0.0;
+  out.machined = out.flat_share >= options.min_flat_share && out.sharp_length >= options.min_sharp_length;
+  out.feature_angle_deg = out.machined ? options.sharp_angle_deg : 0.0;
+  return out;
+}
+
 } // namespace quadparam

@@ -14,6 +14,7 @@
 #include "quadparam/mesh/triangle_mesh.h"
 #include "quadparam/metrics/self_intersection.h"
 #include "quadparam/metrics/surface_distance.h"
+#include "quadparam/segment/constraints.h"
 
 #include <string>
 #include <vector>
@@ -89,6 +90,18 @@ struct FitRefinementOptions {
   //! levels asked for.
   bool automatic_levels = false;
   long long max_finest_faces = 500000; //!< see automatic_levels
+  //! --feature-angle auto: when round 0 (a domain without angle constraints) misses a target and
+  //! the input is a machined part (detect_machined_edges()), one round rebuilds the domain with
+  //! the part's sharp edges as constraint curves (§5; DomainOptions::feature_angle_deg =
+  //! machined.sharp_angle_deg) and fits it; the better of the two by the order of rounds is kept,
+  //! and the refinement rounds go on from the better one. A scan is never given such constraints.
+  //! Measured on the CAD parts of the corpus at 40 degrees against none: Hausdorff distance
+  //! fixed_top_cad 0.0282 -> 0.0009, featuretype_cad 0.0135 -> 0.0014, conrod_cad 0.0126 ->
+  //! 0.0015, plate_holes_cad 0.0133 -> 0.0020, tray_bottom_cad 0.0229 -> 0.0031, adis16480_cad
+  //! 0.0318 -> 0.0177; with worse quads on others (block_cad, sharp_sphere, trim_star), where the
+  //! round without is kept.
+  bool auto_features = false;
+  MachinedEdgeOptions machined; //!< see auto_features
   SurfaceDistanceOptions distance; //!< the measures of each round
   LogCallback log;                 //!< one line per round (may be empty)
 };
@@ -102,6 +115,7 @@ int automatic_levels(const Domain& domain, int max_levels, long long max_finest_
 //! One round of the loop.
 struct FitRound {
   int regions_split = 0;  //!< regions given limits before this round's domain (0 for round 0)
+  double feature_angle_deg = 0; //!< the domain's feature angle (DomainOptions::feature_angle_deg)
   FitFigures figures;
   int missed = 0;         //!< targets missed
   double seconds = 0;     //!< wall time of the round (not part of determinism)
@@ -115,6 +129,10 @@ struct FittedHierarchy {
   SelfIntersections self_intersections;
   std::vector<FitRound> rounds; //!< round 0 is the fit of the domain passed in
   int kept = 0;                 //!< the round kept
+  //! FitRefinementOptions::auto_features: whether the input was tested (round 0 missed a
+  //! target), and what the test found
+  bool machined_tested = false;
+  MachinedEdges machined;
 };
 
 //! Fits the hierarchy to domain, measures it, and while a target is missed (and rounds remain)
