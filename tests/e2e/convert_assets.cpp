@@ -587,3 +587,64 @@ TEST_CASE("corpus models meet every quality target at default options", "[e2e][s
     fs::remove_all(out);
   }
 }
+
+TEST_CASE("an input of several parts reports each part's figures", "[e2e]") {
+  // two spheres side by side, one much smaller: each part has its own entry, and the entries add up
+  // to the whole
+  const fs::path dir = qptest::temp_dir("e2e-parts");
+  quadparam::TriangleMesh two = qptest::make_icosphere(4, 1.0);
+  const quadparam::TriangleMesh small = qptest::make_icosphere(3, 0.3);
+  const int offset = static_cast<int>(two.positions.size());
+  for (const quadparam::Vec3& p : small.positions) two.positions.push_back(p + quadparam::Vec3(2.5, 0, 0));
+  for (const auto& t : small.triangles) two.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+  qptest::write_obj(dir / "two.obj", two);
+  const json report = convert(dir / "two.obj", dir / "out", "--formats glb --atlas-size 256");
+  REQUIRE(report["components"].is_array());
+  REQUIRE(report["components"].size() == 2);
+  long long triangles = 0, finest = 0, flipped = 0;
+  int coarse = 0, quads = 0;
+  double area = 0, worst = 0;
+  for (const json& c : report["components"]) {
+    triangles += c["triangles"].get<long long>();
+    coarse += c["coarse_faces"].get<int>();
+    quads += c["quads"].get<int>();
+    finest += c["finest_faces"].get<long long>();
+    flipped += c["flipped_faces"].get<long long>();
+    area += c["area_fraction"].get<double>();
+    worst = std::max(worst, c["shape_max"].get<double>());
+    CHECK(c["coarse_faces"].get<int>() >= 2); // a closed part needs at least two disks
+  }
+  CHECK(triangles == report["input"]["triangles"].get<long long>());
+  CHECK(coarse == report["domain"]["coarse_faces"].get<int>());
+  CHECK(quads == report["domain"]["quads"].get<int>());
+  CHECK(finest == report["hierarchy"]["faces_per_level"].back().get<long long>());
+  CHECK(flipped == report["hierarchy"]["flipped_faces"].get<long long>());
+  CHECK(area == Approx(1.0));
+  CHECK(worst == Approx(report["domain"]["shape_number"]["max"].get<double>()));
+  // the small sphere's share of the area: 0.09 of the large one's
+  CHECK(report["components"][1]["area_fraction"].get<double>() == Approx(0.09 / 1.09).epsilon(0.02));
+  // one part: no list
+  qptest::write_obj(dir / "one.obj", qptest::make_icosphere(4, 1.0));
+  const json one = convert(dir / "one.obj", dir / "one", "--formats glb --atlas-size 256");
+  CHECK(one["components"].empty());
+  CHECK(one["domain"]["features"]["feature_angle"] == "auto");
+  fs::remove_all(dir);
+}
+
+TEST_CASE("the feature angle option takes an angle or auto, and the report says which", "[e2e]") {
+  const fs::path dir = qptest::temp_dir("e2e-feature-angle");
+  qptest::write_obj(dir / "cube.obj", qptest::make_cube_grid(8));
+  const json fixed = convert(dir / "cube.obj", dir / "fixed", "--formats glb --atlas-size 256 --feature-angle 40");
+  CHECK(fixed["domain"]["features"]["feature_angle"].get<double>() == 40);
+  CHECK(fixed["domain"]["features"]["angle_deg"].get<double>() == 40);
+  for (const json& r : fixed["domain"]["refinements"]["per_round"]) CHECK(r["feature_angle_deg"].get<double>() == 40);
+  const auto bad = qptest::run_command(q(qptest::quadparam_exe()) + " convert " + q(dir / "cube.obj") + " -o " +
+                                       q(dir / "bad") + " --feature-angle sharp");
+  CHECK(bad.exit_code == 1);
+  CHECK(bad.err.find("--feature-angle") != std::string::npos);
+  CHECK(qptest::run_command(q(qptest::quadparam_exe()) + " convert " + q(dir / "cube.obj") + " -o " + q(dir / "bad") +
+                            " --feature-angle 200")
+            .exit_code == 1);
+  CHECK_FALSE(fs::exists(dir / "bad"));
+  fs::remove_all(dir);
+}

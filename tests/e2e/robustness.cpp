@@ -436,6 +436,48 @@ TEST_CASE("a polygon soup is refused with one line and exit 3, leaving nothing",
   fs::remove_all(dir);
 }
 
+TEST_CASE("a soup of lone triangles is refused with one line and exit 3; a part of two is kept", "[e2e][robustness]") {
+  // 60 triangles that share no edge, scattered and crossing each other (as the corpus's
+  // soup_triangles.stl): no surface to parameterize
+  const fs::path dir = qptest::temp_dir("robust-lone");
+  Poly soup;
+  for (int i = 0; i < 60; ++i) {
+    const double a = 0.37 * i, z = 0.05 * i;
+    const int v = static_cast<int>(soup.positions.size());
+    soup.positions.emplace_back(std::cos(a), std::sin(a), z);
+    soup.positions.emplace_back(-std::cos(a), -std::sin(a), z + 0.3);
+    soup.positions.emplace_back(0.2 * std::sin(a), 0.2 * std::cos(a), z - 0.4);
+    soup.faces.push_back({v, v + 1, v + 2});
+  }
+  write_poly_obj(dir / "lone.obj", soup);
+  const fs::path out = dir / "out";
+  std::vector<std::string> args{"convert", (dir / "lone.obj").string(), "-o", out.string()};
+  args.insert(args.end(), kConvertArgs.begin(), kConvertArgs.end());
+  const Proc r = run_quadparam(args);
+  INFO("exit " << r.exit_code << ", " << r.seconds << " s, stderr: " << r.err);
+  CHECK(r.exit_code == 3);
+  CHECK(count_lines(r.err) == 1);
+  CHECK(r.err.find("triangle soup") != std::string::npos);
+  CHECK(r.err.find("60 of 60") != std::string::npos);
+  CHECK_FALSE(fs::exists(out));
+  // a sphere with a few lone triangles beside it is a surface with debris: it converts
+  Poly mixed = from_triangles(qptest::make_icosphere(2));
+  for (int i = 0; i < 3; ++i) {
+    const int v = static_cast<int>(mixed.positions.size());
+    mixed.positions.emplace_back(3 + i, 0, 0);
+    mixed.positions.emplace_back(3.5 + i, 0.5, 0);
+    mixed.positions.emplace_back(3 + i, 0.5, 0.2);
+    mixed.faces.push_back({v, v + 1, v + 2});
+  }
+  write_poly_obj(dir / "mixed.obj", mixed);
+  std::vector<std::string> args2{"convert", (dir / "mixed.obj").string(), "-o", (dir / "mixed").string()};
+  args2.insert(args2.end(), kConvertArgs.begin(), kConvertArgs.end());
+  const Proc r2 = run_quadparam(args2);
+  INFO("mixed: exit " << r2.exit_code << ", stderr: " << r2.err);
+  CHECK(r2.exit_code == 0);
+  fs::remove_all(dir);
+}
+
 TEST_CASE("the domain does not depend on the scale or position of the input", "[e2e][robustness]") {
   // Same shape at 1e-7 scale, unit scale, 1e6 scale and a 1e6 offset: every tolerance of the
   // pipeline is relative to the model, so the coarse mesh must come out about the same.

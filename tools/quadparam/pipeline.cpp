@@ -426,6 +426,7 @@ int run_pipeline(const RunSettings& s) {
       timings["hierarchy"] = t_hier.seconds();
       write_domain(domain);
       report["domain"]["refinements"] = refinement_block(fitted);
+      report["components"] = components_block(mesh, input_topology, fitted);
       {
         // the constraint curves' feature angle: as asked, or what --feature-angle auto chose
         json features = {{"feature_angle", s.feature_angle_auto ? json("auto") : json(s.feature_angle)},

@@ -74,6 +74,71 @@ json refinement_block(const quadparam::FittedHierarchy& fitted) {
   return {{"rounds", static_cast<int>(fitted.rounds.size()) - 1}, {"kept", fitted.kept}, {"per_round", rounds}};
 }
 
+json components_block(const quadparam::TriangleMesh& mesh, const quadparam::MeshTopology& topology,
+                      const quadparam::FittedHierarchy& fitted) {
+  const int n = topology.n_components;
+  json out = json::array();
+  const quadparam::Domain& d = fitted.domain;
+  if (n <= 1 || d.triangle_region.size() != mesh.triangles.size() ||
+      topology.triangle_component.size() != mesh.triangles.size())
+    return out;
+  struct Part {
+    long long triangles = 0, finest = 0, flipped = 0, crossing = 0;
+    double area = 0, shape_max = 0;
+    int coarse = 0, quads = 0;
+  };
+  std::vector<Part> parts(n);
+  const std::vector<double> areas = quadparam::face_areas(mesh);
+  double total = 0;
+  std::vector<int> region_part(d.coarse.n_faces(), -1);
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const int c = topology.triangle_component[t];
+    ++parts[c].triangles;
+    parts[c].area += areas[t];
+    total += areas[t];
+    const int r = d.triangle_region[t];
+    if (r >= 0 && r < static_cast<int>(region_part.size()) && region_part[r] < 0) region_part[r] = c;
+  }
+  for (int r : region_part)
+    if (r >= 0) ++parts[r].coarse;
+  const quadparam::QuadQuality q = quadparam::measure_quad_quality(d.base);
+  std::vector<int> base_part(d.base.n_faces(), -1);
+  for (int b = 0; b < d.base.n_faces() && b < static_cast<int>(d.base_face_region.size()); ++b) {
+    const int r = d.base_face_region[b];
+    if (r < 0 || r >= static_cast<int>(region_part.size()) || region_part[r] < 0) continue;
+    base_part[b] = region_part[r];
+    ++parts[base_part[b]].quads;
+    parts[base_part[b]].shape_max = std::max(parts[base_part[b]].shape_max, q.shape_numbers[b]);
+  }
+  const quadparam::Hierarchy& h = fitted.hierarchy;
+  if (!h.face_base.empty() && h.n_levels() > 0) {
+    const std::vector<int>& face_base = h.face_base.back();
+    const int nf = h.finest().n_faces();
+    for (int f = 0; f < nf && f < static_cast<int>(face_base.size()); ++f) {
+      const int b = face_base[f];
+      if (b < 0 || b >= static_cast<int>(base_part.size()) || base_part[b] < 0) continue;
+      Part& p = parts[base_part[b]];
+      ++p.finest;
+      if (f < static_cast<int>(fitted.distance.flipped.size()) && fitted.distance.flipped[f]) ++p.flipped;
+      if (f < static_cast<int>(fitted.self_intersections.intersecting.size()) && fitted.self_intersections.intersecting[f])
+        ++p.crossing;
+    }
+  }
+  for (int c = 0; c < n; ++c) {
+    const Part& p = parts[c];
+    out.push_back({{"component", c},
+                   {"triangles", p.triangles},
+                   {"area_fraction", total > 0 ? p.area / total : 0.0},
+                   {"coarse_faces", p.coarse},
+                   {"quads", p.quads},
+                   {"shape_max", p.shape_max},
+                   {"finest_faces", p.finest},
+                   {"flipped_faces", p.flipped},
+                   {"self_intersecting_faces", p.crossing}});
+  }
+  return out;
+}
+
 json quality_block(const std::vector<quadparam::MissedTarget>& misses, const quadparam::FitTargets& t) {
   json missed = json::array();
   for (const auto& m : misses)

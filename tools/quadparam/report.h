@@ -25,6 +25,13 @@ nlohmann::json hierarchy_block(const quadparam::Hierarchy& hierarchy, const quad
 //! The fit's loop back to the domain: rounds run, the one kept, per round the regions split and the
 //! headline figures (report.json domain.refinements).
 nlohmann::json refinement_block(const quadparam::FittedHierarchy& fitted);
+
+//! One entry per connected component of the mesh the domain was built on (topology's components,
+//! in its order): triangles, share of the area, coarse faces and M_H0 quads, the worst quad's
+//! shape number, and the finest level's faces, flipped faces and self-intersecting faces over it;
+//! so a part that misses a target is named. Empty for a mesh of one component.
+nlohmann::json components_block(const quadparam::TriangleMesh& mesh, const quadparam::MeshTopology& topology,
+                                const quadparam::FittedHierarchy& fitted);
 //! The targets and the ones missed (report.json quality {targets, missed [{figure, stage, value, target}]}).
 nlohmann::json quality_block(const std::vector<quadparam::MissedTarget>& misses, const quadparam::FitTargets& targets);
 //! One warning line for a missed target: file, figure, value, target, stage.

@@ -116,6 +116,18 @@ void check_overlap(const TriangleMesh& mesh, const SurfaceQuery& surface, double
                           std::to_string(std::lround(visits)) + " of " + std::to_string(mesh.triangles.size()) +
                           " on average, a surface about 10): noise far above the triangle size?");
 }
+//! A soup of lone triangles is no surface (DomainOptions::max_lone_triangle_share).
+void check_lone_triangles(const TriangleMesh& mesh, const MeshTopology& topo, double max_share) {
+  if (!(max_share > 0) || topo.triangle_component.size() != mesh.triangles.size() || mesh.triangles.empty()) return;
+  std::vector<int> size(topo.n_components, 0);
+  for (int c : topo.triangle_component) ++size[c];
+  long long lone = 0;
+  for (int c : topo.triangle_component) lone += size[c] <= 2 ? 1 : 0;
+  if (static_cast<double>(lone) > max_share * static_cast<double>(mesh.triangles.size()))
+    throw ProcessingError("domain: a triangle soup, no surface: " + std::to_string(lone) + " of " +
+                          std::to_string(mesh.triangles.size()) +
+                          " triangles lie in parts of one or two triangles");
+}
 } // namespace
 
 Domain build_domain(const TriangleMesh& input, const DomainOptions& opt) {
@@ -145,6 +157,7 @@ Domain build_domain(const TriangleMesh& input, const SurfaceQuery& surface, cons
   }
   const TriangleMesh& mesh = decimated ? dec.mesh : input;
   const MeshTopology topo = build_topology(mesh);
+  check_lone_triangles(mesh, topo, opt.max_lone_triangle_share);
 
   ConstraintOptions copt;
   copt.feature_angle_deg = opt.feature_angle_deg;
@@ -234,6 +247,8 @@ bool prefer_refined_domain(const Domain& own, const Domain& refined) {
 
 ChosenDomain build_domain_or_refined(const TriangleMesh& mesh, const SurfaceQuery& surface, RefinedMesh refined,
                                      const DomainOptions& options) {
+  // the input's own parts decide whether it is a soup (its split copy's parts are larger)
+  check_lone_triangles(mesh, build_topology(mesh), options.max_lone_triangle_share);
   std::optional<Domain> own;
   std::exception_ptr own_error;
   try {

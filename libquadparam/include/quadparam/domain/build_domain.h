@@ -60,13 +60,20 @@ struct DomainOptions {
   //! lengths: 620 on a 22,000-face head) make every query of the domain, hierarchy and bake cost
   //! time linear in the mesh, minutes for that head, hours for a million faces. 0 = no check.
   double max_query_visits = 256;
+  //! Refuse (ProcessingError) a triangle soup: an input of which more than this share of the
+  //! triangles lie in parts of one or two triangles (triangles that share no edge with another).
+  //! Such a part is no surface of its own, and triangles that cross each other (a soup's usually
+  //! do) make the finest level cut itself wherever they do (soup_triangles.stl of the corpus: 100
+  //! lone triangles, 31,704 self-intersecting faces). 0 = no check.
+  double max_lone_triangle_share = 0.5;
   LogCallback log;                  //!< progress and warnings
 };
 
 //! Builds the domain of a validated mesh (manifold, consistently oriented; components, boundaries
 //! and any genus allowed). Deterministic for a given seed at any thread count.
-//! \throw ProcessingError if no valid domain can be built (e.g. the mesh has no triangles) or the
-//! triangles overlap beyond DomainOptions::max_query_visits
+//! \throw ProcessingError if no valid domain can be built (e.g. the mesh has no triangles), the
+//! triangles overlap beyond DomainOptions::max_query_visits or are a soup of lone triangles
+//! (DomainOptions::max_lone_triangle_share)
 //! \throw InputError if a feature edge is not an edge of the mesh
 Domain build_domain(const TriangleMesh& mesh, const DomainOptions& options = {});
 
