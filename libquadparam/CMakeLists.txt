@@ -18,6 +18,10 @@ target_link_libraries(quadparam
   PUBLIC Eigen3::Eigen
   PRIVATE TBB::tbb OpenMeshCore OpenMeshTools quadparam_opensubdiv embree quadparam_tinygltf quadparam_deflate
           ${CMAKE_DL_LIBS})
+if(TARGET quadparam_webp) # encode_image(..., "webp")
+  target_link_libraries(quadparam PRIVATE quadparam_webp)
+  target_compile_definitions(quadparam PRIVATE QUADPARAM_HAS_WEBP=1)
+endif()
 if(QUADPARAM_USE_MESHOPT) # the glTF reader decodes EXT_meshopt_compression
   target_link_libraries(quadparam PRIVATE quadparam_meshopt)
   target_compile_definitions(quadparam PRIVATE QUADPARAM_HAS_MESHOPT=1)

@@ -4,12 +4,18 @@
 #include "test_common.h"
 #include "usd_layer.h"
 
+#include "quadparam/mesh/image_io.h"
+
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
+#include <iterator>
+#include <map>
 #include <regex>
+#include <set>
 #include <sstream>
 
 namespace fs = std::filesystem;
@@ -408,6 +414,142 @@ TEST_CASE("convert the sample with compression and JPEG colour", "[e2e]") {
   REQUIRE(info.exit_code == 0);
   const json report = read_json(out / "report.json");
   CHECK(json::parse(info.out)["triangles"].get<long long>() == report["lods"][0]["triangles"].get<long long>());
+  fs::remove_all(out);
+}
+
+TEST_CASE("WebP textures: EXT_texture_webp in glTF, PNG / JPEG files and USD, validator clean", "[e2e]") {
+  const fs::path input = qptest::samples_dir() / "spot_textured" / "spot.obj";
+  const fs::path out = qptest::temp_dir("e2e-webp");
+  // three levels and a 1024 atlas: quicker, the same code paths
+  const std::string small = " --levels 3 --atlas-size 1024 --max-size 0";
+  const json png = convert(input, out / "png", "--formats glb" + small);
+  const json webp = convert(input, out / "webp", "--texture-format webp --formats glb,gltf,usdz" + small);
+  const json fb = convert(input, out / "fallback", "--texture-format webp --texture-fallback --formats glb" + small);
+  CHECK(webp["textures"]["color"]["gltf"] == "webp");
+  CHECK(webp["textures"]["color"]["file"] == "jpg");
+  CHECK(webp["textures"]["normal"]["gltf"] == "webp-lossless");
+  CHECK(fb["textures"]["fallback"].get<bool>());
+  // the files and USD keep what USD reads: a JPEG colour atlas, PNG normal maps; WebP beside asset.gltf
+  CHECK(fs::is_regular_file(out / "webp" / "atlas_color.jpg"));
+  CHECK(fs::is_regular_file(out / "webp" / "atlas_color.webp"));
+  CHECK_FALSE(fs::exists(out / "webp" / "atlas_color.png"));
+  for (std::size_t i = 0; i < webp["lods"].size(); ++i) {
+    CHECK(fs::is_regular_file(out / "webp" / ("atlas_normal_LOD" + std::to_string(i) + ".png")));
+    CHECK(fs::is_regular_file(out / "webp" / ("atlas_normal_LOD" + std::to_string(i) + ".webp")));
+    check_gltf_valid(out / "webp" / "lod" / ("LOD" + std::to_string(i) + ".glb"));
+  }
+  check_gltf_valid(out / "webp" / "asset.glb");
+  check_gltf_valid(out / "webp" / "asset.gltf");
+  check_gltf_valid(out / "fallback" / "asset.glb");
+  check_usdz(out / "webp" / "asset.usdz", webp);
+  const json g = glb_json(out / "webp" / "asset.glb");
+  CHECK(std::find(g["extensionsRequired"].begin(), g["extensionsRequired"].end(), "EXT_texture_webp") !=
+        g["extensionsRequired"].end());
+  for (const json& image : g["images"]) CHECK(image["mimeType"] == "image/webp");
+  const json gf = glb_json(out / "fallback" / "asset.glb");
+  CHECK_FALSE(gf.contains("extensionsRequired"));
+  for (const json& t : gf["textures"]) {
+    CHECK(t.contains("source"));
+    CHECK(t["extensions"].contains("EXT_texture_webp"));
+  }
+  // the same LOD chain; the WebP asset much smaller than the PNG one, the fallback one larger
+  CHECK(webp["lods"].size() == png["lods"].size());
+  const auto png_size = fs::file_size(out / "png" / "asset.glb"), webp_size = fs::file_size(out / "webp" / "asset.glb");
+  INFO("asset.glb: PNG " << png_size << " bytes, WebP " << webp_size << ", WebP with fallbacks "
+                         << fs::file_size(out / "fallback" / "asset.glb"));
+  CHECK(webp_size < png_size * 85 / 100); // spot at these options: 2.10 -> 1.63 MB
+  CHECK(fs::file_size(out / "fallback" / "asset.glb") > png_size);
+  for (std::size_t i = 0; i < webp["lods"].size(); ++i) {
+    CHECK(webp["lods"][i]["normal_map"] == png["lods"][i]["normal_map"]);
+    CHECK(webp["lods"][i]["normal_map_bytes"].get<long long>() < png["lods"][i]["normal_map_bytes"].get<long long>());
+  }
+  fs::remove_all(out);
+}
+
+TEST_CASE("with WebP asked for, --max-size chooses lossless WebP normal maps before halving any", "[e2e]") {
+  const fs::path input = qptest::samples_dir() / "spot_textured" / "spot.obj";
+  const fs::path out = qptest::temp_dir("e2e-webp-budget");
+  const json plain = convert(input, out / "plain", "--formats glb --max-size 2");
+  const json report = convert(input, out / "webp", "--formats glb --max-size 2 --normal-format webp");
+  INFO(report["budget"].dump());
+  CHECK(report["budget"]["fits"].get<bool>());
+  CHECK(fs::file_size(out / "webp" / "asset.glb") <= 2000000);
+  CHECK(report["budget"]["gltf_normal_format"] == "webp");
+  CHECK(report["budget"]["gltf_color_format"] == "webp");
+  CHECK(report["budget"]["color_format"] == "jpg");
+  check_gltf_valid(out / "webp" / "asset.glb");
+  // at least as many normal-map texels as the PNG / JPEG budget keeps, for every LOD
+  long long texels_plain = 0, texels_webp = 0;
+  for (const json& l : plain["lods"]) texels_plain += l["normal_map"][0].get<long long>() * l["normal_map"][1].get<long long>();
+  for (const json& l : report["lods"]) texels_webp += l["normal_map"][0].get<long long>() * l["normal_map"][1].get<long long>();
+  INFO("normal-map texels: PNG budget " << texels_plain << ", WebP budget " << texels_webp);
+  CHECK(texels_webp >= texels_plain);
+  fs::remove_all(out);
+}
+
+namespace {
+
+//! Mean absolute difference of two previews' grey values over the pixels where every one of
+//! `masks` shows the model (not the flat background), and that pixel count.
+std::pair<double, long> preview_difference(const quadparam::Image& a, const quadparam::Image& b,
+                                           const std::vector<const quadparam::Image*>& masks) {
+  const auto background = [](const quadparam::Image& im, std::size_t p) {
+    return im.rgba[4 * p] == 236 && im.rgba[4 * p + 1] == 236 && im.rgba[4 * p + 2] == 236;
+  };
+  double sum = 0;
+  long n = 0;
+  for (std::size_t p = 0; p < static_cast<std::size_t>(a.width) * a.height; ++p) {
+    bool all = true;
+    for (const quadparam::Image* m : masks) all = all && !background(*m, p);
+    if (!all) continue;
+    ++n;
+    sum += std::abs(int(a.rgba[4 * p]) - int(b.rgba[4 * p]));
+  }
+  return {n > 0 ? sum / n : 1e9, n};
+}
+
+} // namespace
+
+TEST_CASE("convert --previews: Embree-rendered PNGs, deterministic, the normal map visibly closer to the input", "[e2e]") {
+  const fs::path input = qptest::samples_dir() / "spot_textured" / "spot.obj";
+  const fs::path out = qptest::temp_dir("e2e-previews");
+  const json report = convert(input, out / "a", "--formats glb --previews --levels 3 --atlas-size 1024");
+  convert(input, out / "b", "--formats glb --previews --levels 3 --atlas-size 1024 --threads 1");
+  const std::vector<std::string> names{"input", "coarsest_normal_map", "coarsest_no_normal_map", "finest_normal_map",
+                                       "patches", "shape_numbers", "contact_sheet"};
+  REQUIRE(report["previews"]["files"].size() == names.size());
+  std::map<std::string, quadparam::Image> im;
+  for (const std::string& n : names) {
+    const fs::path f = out / "a" / "previews" / (n + ".png");
+    INFO(f);
+    REQUIRE(fs::is_regular_file(f));
+    std::ifstream a(f, std::ios::binary), b(out / "b" / "previews" / (n + ".png"), std::ios::binary);
+    const std::string ba((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>());
+    const std::string bb((std::istreambuf_iterator<char>(b)), std::istreambuf_iterator<char>());
+    CHECK(ba == bb); // the same bytes at 1 and 2 threads
+    im[n] = quadparam::read_image(f.string());
+  }
+  CHECK(im["input"].width == 512);
+  CHECK(im["contact_sheet"].width > im["input"].width);
+  // the model covers a good part of each view; the patch map has one colour per region and more
+  for (const char* n : {"input", "coarsest_normal_map", "finest_normal_map", "patches", "shape_numbers"}) {
+    long covered = 0;
+    for (std::size_t p = 0; p < im[n].rgba.size(); p += 4) covered += im[n].rgba[p] != 236 || im[n].rgba[p + 1] != 236;
+    INFO(n);
+    CHECK(covered > 512 * 512 / 20);
+  }
+  std::set<std::uint32_t> colours;
+  for (std::size_t p = 0; p < im["patches"].rgba.size(); p += 4)
+    colours.insert((std::uint32_t(im["patches"].rgba[p]) << 16) | (im["patches"].rgba[p + 1] << 8) | im["patches"].rgba[p + 2]);
+  CHECK(colours.size() > static_cast<std::size_t>(report["domain"]["coarse_faces"].get<int>()));
+  // the coarsest LOD with its normal map shades closer to the input than without it
+  const std::vector<const quadparam::Image*> masks{&im["input"], &im["coarsest_normal_map"], &im["coarsest_no_normal_map"]};
+  const auto with = preview_difference(im["input"], im["coarsest_normal_map"], masks);
+  const auto without = preview_difference(im["input"], im["coarsest_no_normal_map"], masks);
+  INFO("mean grey difference to the input: " << with.first << " with the normal map, " << without.first << " without ("
+                                             << with.second << " pixels)");
+  CHECK(with.second > 20000);
+  CHECK(with.first < 0.8 * without.first);
   fs::remove_all(out);
 }
 

@@ -173,6 +173,56 @@ TEST_CASE("jpeg round trip is close and opaque", "[mesh][image]") {
   CHECK(read_image((dir / "b.jpeg").string()).width == 64);
 }
 
+TEST_CASE("webp: lossless is exact, lossy is close, both deterministic", "[mesh][image]") {
+  if (!webp_encoding_available()) {
+    WARN("this build has no WebP encoder (libwebp-dev): not tested");
+    CHECK_THROWS_AS(encode_image(gradient(4, 4), "webp"), std::invalid_argument);
+    return;
+  }
+  const Image im = gradient(64, 48); // alpha 128 / 255 in alternate columns
+  const std::vector<std::uint8_t> lossless = encode_image(im, "webp", {.webp_lossless = true});
+  REQUIRE(lossless.size() > 12);
+  CHECK(std::string(lossless.begin(), lossless.begin() + 4) == "RIFF");
+  CHECK(std::string(lossless.begin() + 8, lossless.begin() + 12) == "WEBP");
+  CHECK(lossless == encode_image(im, "webp", {.webp_lossless = true}));
+  // (OpenImageIO's WebP reader premultiplies alpha: exact RGB where alpha is 255, exact alpha)
+  const Image dec = decode_image(lossless, "memory webp");
+  REQUIRE(dec.width == 64);
+  REQUIRE(dec.height == 48);
+  bool alpha_exact = true, opaque_exact = true;
+  for (std::size_t i = 0; i < im.rgba.size(); i += 4) {
+    alpha_exact = alpha_exact && dec.rgba[i + 3] == im.rgba[i + 3];
+    if (im.rgba[i + 3] == 255)
+      for (int c = 0; c < 3; ++c) opaque_exact = opaque_exact && dec.rgba[i + c] == im.rgba[i + c];
+  }
+  CHECK(alpha_exact);
+  CHECK(opaque_exact);
+  Image opaque = im;
+  for (std::size_t i = 3; i < opaque.rgba.size(); i += 4) opaque.rgba[i] = 255;
+  CHECK(decode_image(encode_image(opaque, "webp", {.webp_lossless = true}), "opaque webp").rgba == opaque.rgba);
+  const std::vector<std::uint8_t> lossy = encode_image(opaque, "webp", {.webp_quality = 90});
+  CHECK(lossy == encode_image(opaque, "webp", {.webp_quality = 90}));
+  const Image back = decode_image(lossy, "memory lossy webp");
+  REQUIRE(back.rgba.size() == opaque.rgba.size());
+  double err = 0;
+  for (std::size_t i = 0; i < back.rgba.size(); ++i) {
+    if (i % 4 == 3) {
+      CHECK(back.rgba[i] == 255);
+      continue;
+    }
+    err += std::abs(int(back.rgba[i]) - int(opaque.rgba[i]));
+  }
+  CHECK(err / (64.0 * 48 * 3) < 6.0);
+  const fs::path dir = qptest::temp_dir("image_io_webp");
+  write_image((dir / "c.webp").string(), opaque);
+  CHECK(read_image((dir / "c.webp").string()).width == 64);
+  Image wide;
+  wide.width = 16384;
+  wide.height = 1;
+  wide.rgba.assign(16384 * 4, 255);
+  CHECK_THROWS_AS(encode_image(wide, "webp"), std::invalid_argument);
+}
+
 TEST_CASE("bad images throw InputError naming the source", "[mesh][image]") {
   const fs::path dir = qptest::temp_dir("image_io_bad");
   auto fails = [](auto&& f, const std::string& name) {

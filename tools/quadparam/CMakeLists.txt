@@ -4,6 +4,8 @@ set(QP_TOOL_SOURCES
   info_command.cpp
   input_report.cpp
   pipeline.cpp
+  previews.cpp
+  ktx2_encoder.cpp
   report.cpp
   output_dir.cpp
   progress.cpp

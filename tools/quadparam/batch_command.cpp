@@ -119,6 +119,11 @@ Completeness check_complete(const fs::path& dir, const RunSettings& s) {
   if (c.report.contains("budget") && c.report["budget"].contains("color_format") &&
       c.report["budget"]["color_format"].is_string())
     color_format = c.report["budget"]["color_format"].get<std::string>() == "jpg" ? "jpg" : "png";
+  // report.json's textures block names the file's format (JPEG beside a WebP colour atlas in glTF)
+  if (c.report.contains("textures") && c.report["textures"].is_object() && c.report["textures"].contains("color") &&
+      c.report["textures"]["color"].is_object() && c.report["textures"]["color"].contains("file") &&
+      c.report["textures"]["color"]["file"].is_string())
+    color_format = c.report["textures"]["color"]["file"].get<std::string>() == "jpg" ? "jpg" : "png";
   std::vector<std::string> files{"coarse.obj", "domain.obj", "regions.ply", "hierarchy.qph",
                                  "atlas_color." + color_format};
   for (int k = 0; k < levels; ++k) files.push_back("level" + std::to_string(k) + ".obj");

@@ -26,8 +26,11 @@ struct RunSettings {
   int gutter = 4; //!< with the atlas's 8-texel chart grid: mip-aware up to mip 3
   double texel_density = 0; //!< texels per model unit; 0 = from atlas_size
   std::vector<std::string> formats{"glb", "usdz"};
-  std::string texture_format = "png";
+  std::string texture_format = "png"; //!< glTF colour atlas: png, jpg or webp (lossy; JPEG for the files and USD)
+  std::string normal_format;          //!< glTF normal maps: png or webp (lossless); empty = webp with a webp texture_format
+  bool texture_fallback = false;      //!< WebP textures also carry their PNG / JPEG image (EXT_texture_webp used, not required)
   bool compress = false;
+  bool previews = false; //!< --previews: previews/*.png ray-traced with Embree
   double roughness = 1.0;
   std::string up_axis = "Y";
   double unit_scale = 1.0;

@@ -29,11 +29,19 @@ void write_bytes(const std::filesystem::path& path, const std::vector<std::uint8
 std::string color_texture_name(const std::string& mime_type) {
   if (mime_type == "image/png") return "atlas_color.png";
   if (mime_type == "image/jpeg") return "atlas_color.jpg";
+  if (mime_type == "image/webp") return "atlas_color.webp";
+  if (mime_type == "image/ktx2") return "atlas_color.ktx2";
   throw std::invalid_argument("asset content: colour texture MIME type '" + mime_type +
-                              "' is neither image/png nor image/jpeg");
+                              "' is none of image/png, image/jpeg, image/webp, image/ktx2");
 }
 
-std::string normal_texture_name(int lod) { return "atlas_normal_LOD" + std::to_string(lod) + ".png"; }
+std::string normal_texture_name(int lod, const std::string& mime_type) {
+  const char* ext = mime_type == "image/png" ? ".png" : mime_type == "image/webp" ? ".webp" : mime_type == "image/ktx2" ? ".ktx2" : nullptr;
+  if (ext == nullptr)
+    throw std::invalid_argument("asset content: normal map MIME type '" + mime_type +
+                                "' is none of image/png, image/webp, image/ktx2");
+  return "atlas_normal_LOD" + std::to_string(lod) + ext;
+}
 
 void validate_asset_content(const AssetContent& content) {
   require(!content.levels.empty(), "no levels");
@@ -43,8 +51,17 @@ void validate_asset_content(const AssetContent& content) {
   require(std::isfinite(content.roughness) && content.roughness >= 0.0f && content.roughness <= 1.0f,
           "roughness must be in [0, 1]");
   require(!content.color.bytes.empty(), "empty colour texture");
-  color_texture_name(content.color.mime_type);
+  require(content.color.mime_type == "image/png" || content.color.mime_type == "image/jpeg",
+          "colour texture MIME type '" + content.color.mime_type + "' is neither image/png nor image/jpeg");
   require(content.normal_maps.size() == content.levels.size(), "need one normal map per level");
+  const auto compact = [](const EncodedImage& image) {
+    return image.bytes.empty() || image.mime_type == "image/webp" || image.mime_type == "image/ktx2";
+  };
+  require(compact(content.gltf_color), "gltf_color must be image/webp or image/ktx2");
+  require(content.gltf_normal_maps.empty() || content.gltf_normal_maps.size() == content.levels.size(),
+          "gltf_normal_maps must be empty or have one entry per level");
+  for (const EncodedImage& image : content.gltf_normal_maps)
+    require(compact(image), "gltf_normal_maps must be image/webp or image/ktx2");
   for (std::size_t k = 0; k < content.levels.size(); ++k) {
     const std::string lk = "level " + std::to_string(k) + ": ";
     require(content.normal_maps[k].mime_type == "image/png" && !content.normal_maps[k].bytes.empty(),

@@ -3,7 +3,10 @@
 // glTF 2.0 specification (GLB container §4.4, accessors, KHR_materials-free PBR metallic-roughness),
 // MSFT_lod (node LODs, ids ordered from the highest to the lowest level of detail,
 // MSFT_screencoverage in the node's extras), KHR_mesh_quantization and EXT_meshopt_compression
-// (fallback buffer without data at index >= 1, tagged `fallback`, both extensions required).
+// (fallback buffer without data at index >= 1, tagged `fallback`, both extensions required), and
+// EXT_texture_webp and KHR_texture_basisu (the WebP / KTX2 image as the extension's source;
+// required without a fallback image, only used when the texture's own `source` is a PNG / JPEG
+// fallback).
 //
 // The JSON is built with nlohmann::ordered_json rather than tinygltf's serializer: tinygltf 2.7
 // drops the extensions of buffers and bufferViews, which EXT_meshopt_compression needs. The tests
@@ -124,6 +127,13 @@ void pad_to(std::vector<std::uint8_t>& out, std::size_t alignment, std::uint8_t 
   while (out.size() % alignment != 0) out.push_back(fill);
 }
 
+// The glTF extension an image of this MIME type needs, or nullptr for PNG / JPEG.
+const char* texture_extension(const std::string& mime_type) {
+  if (mime_type == "image/webp") return "EXT_texture_webp";
+  if (mime_type == "image/ktx2") return "KHR_texture_basisu";
+  return nullptr;
+}
+
 std::int16_t snorm16(float v) {
   return static_cast<std::int16_t>(std::lround(std::clamp(v, -1.0f, 1.0f) * 32767.0f));
 }
@@ -143,8 +153,9 @@ public:
   enum class Images { embedded, files };
 
   // streams: every level of `content` converted by convert_level() (shared between the assets).
-  GltfBuilder(const AssetContent& content, const std::vector<LevelStreams>& streams, bool compress, Images images)
-      : content_(content), streams_(streams), compress_(compress), images_(images) {}
+  GltfBuilder(const AssetContent& content, const std::vector<LevelStreams>& streams, bool compress, Images images,
+              bool texture_fallback)
+      : content_(content), streams_(streams), compress_(compress), images_(images), fallback_(texture_fallback) {}
 
   // levels: the level indices this asset holds; lod_chain: finest node lists the others.
   void build(const std::vector<int>& levels, bool lod_chain, const std::string& bin_uri);
@@ -162,11 +173,14 @@ private:
   int add_accessor(Json accessor);
   Json add_mesh_primitive(const LevelStreams& s, int material, const PositionGrid& grid);
   int add_image(const std::string& name, const EncodedImage& image, const std::string& file_name);
+  int add_texture(const std::string& name, const EncodedImage& image, const std::string& file_name,
+                  const EncodedImage& fallback, const std::string& fallback_file);
 
   const AssetContent& content_;
   const std::vector<LevelStreams>& streams_;
   bool compress_;
   Images images_;
+  bool fallback_; // WebP textures get their PNG / JPEG image as `source`
   Json doc_;
   std::vector<std::uint8_t> bin_;  // buffer 0
   std::size_t fallback_size_ = 0; // buffer 1 (compressed assets only)
@@ -344,6 +358,25 @@ int GltfBuilder::add_image(const std::string& name, const EncodedImage& image, c
   return static_cast<int>(doc_["images"].size()) - 1;
 }
 
+// A texture (sampler 0) of `image`; a WebP or KTX2 image is the source of the texture's
+// EXT_texture_webp / KHR_texture_basisu, with `fallback` as the core `source` when fallbacks are on.
+int GltfBuilder::add_texture(const std::string& name, const EncodedImage& image, const std::string& file_name,
+                             const EncodedImage& fallback, const std::string& fallback_file) {
+  Json texture{{"sampler", 0}};
+  const char* extension = texture_extension(image.mime_type);
+  if (extension == nullptr) {
+    texture["source"] = add_image(name, image, file_name);
+    texture["name"] = name;
+  } else {
+    const int source = add_image(name, image, file_name);
+    if (fallback_) texture["source"] = add_image(name + "_fallback", fallback, fallback_file);
+    texture["name"] = name;
+    texture["extensions"][extension] = {{"source", source}};
+  }
+  doc_["textures"].push_back(std::move(texture));
+  return static_cast<int>(doc_["textures"].size()) - 1;
+}
+
 void GltfBuilder::build(const std::vector<int>& levels, bool lod_chain, const std::string& bin_uri) {
   doc_ = Json::object();
   bin_.clear();
@@ -355,8 +388,26 @@ void GltfBuilder::build(const std::vector<int>& levels, bool lod_chain, const st
     used.push_back("KHR_mesh_quantization");
   }
   if (lod_chain && levels.size() > 1) used.push_back("MSFT_lod");
+  // texture extensions in a fixed order
+  std::vector<std::string> texture_extensions;
+  auto note = [&](const EncodedImage& image) {
+    const char* e = texture_extension(image.mime_type);
+    if (e != nullptr && std::find(texture_extensions.begin(), texture_extensions.end(), e) == texture_extensions.end())
+      texture_extensions.emplace_back(e);
+  };
+  note(gltf_color_image(content_));
+  for (int k : levels) note(gltf_normal_image(content_, static_cast<std::size_t>(k)));
+  std::sort(texture_extensions.begin(), texture_extensions.end());
+  for (const std::string& e : texture_extensions) used.push_back(e);
   if (!used.empty()) doc_["extensionsUsed"] = used;
-  if (compress_) doc_["extensionsRequired"] = {"EXT_meshopt_compression", "KHR_mesh_quantization"};
+  Json required = Json::array();
+  if (compress_) {
+    required.push_back("EXT_meshopt_compression");
+    required.push_back("KHR_mesh_quantization");
+  }
+  if (!fallback_)
+    for (const std::string& e : texture_extensions) required.push_back(e);
+  if (!required.empty()) doc_["extensionsRequired"] = std::move(required);
   doc_["scene"] = 0;
 
   // Nodes: finest first, then the coarser levels in MSFT_lod order (finest -> coarsest).
@@ -377,22 +428,25 @@ void GltfBuilder::build(const std::vector<int>& levels, bool lod_chain, const st
   std::size_t reserve = 0;
   for (int k : levels) {
     stream_ptrs.push_back(&streams_[k]);
-    reserve += streams_[k].n_vertices() * 48 + streams_[k].indices.size() * 4 + 64 + content_.normal_maps[k].bytes.size();
+    reserve += streams_[k].n_vertices() * 48 + streams_[k].indices.size() * 4 + 64 +
+               gltf_normal_image(content_, static_cast<std::size_t>(k)).bytes.size() +
+               (fallback_ ? content_.normal_maps[k].bytes.size() : 0);
   }
-  bin_.reserve(reserve + content_.color.bytes.size() + 64);
+  bin_.reserve(reserve + gltf_color_image(content_).bytes.size() + (fallback_ ? content_.color.bytes.size() : 0) + 64);
   const PositionGrid grid = compress_ ? make_grid(stream_ptrs) : PositionGrid{};
 
   // Textures: 0 = colour atlas (shared), then one normal map per level of this asset.
-  const int color_image = add_image("atlas_color", content_.color, color_texture_name(content_.color.mime_type));
-  doc_["textures"].push_back({{"sampler", 0}, {"source", color_image}, {"name", "atlas_color"}});
+  const EncodedImage& color = gltf_color_image(content_);
+  add_texture("atlas_color", color, color_texture_name(color.mime_type), content_.color,
+              color_texture_name(content_.color.mime_type));
   // Meshes and materials in level order (mesh i = levels[i]), named by their LOD index.
   for (std::size_t i = 0; i < levels.size(); ++i) {
     const int k = levels[i];
     const int lod = lod_index(content_, k);
     const std::string normal_name = "atlas_normal_LOD" + std::to_string(lod);
-    const int image = add_image(normal_name, content_.normal_maps[k], normal_texture_name(lod));
-    doc_["textures"].push_back({{"sampler", 0}, {"source", image}, {"name", normal_name}});
-    const int normal_texture = static_cast<int>(doc_["textures"].size()) - 1;
+    const EncodedImage& normal = gltf_normal_image(content_, static_cast<std::size_t>(k));
+    const int normal_texture = add_texture(normal_name, normal, normal_texture_name(lod, normal.mime_type),
+                                           content_.normal_maps[k], normal_texture_name(lod));
     Json material;
     material["name"] = lod_name(content_, k);
     material["pbrMetallicRoughness"] = {{"baseColorTexture", {{"index", 0}}},
@@ -531,7 +585,7 @@ std::vector<std::uint8_t> make_glb(const AssetContent& content, const GlbSelecti
     throw std::invalid_argument("glTF: level " + std::to_string(selection.level) + " out of range");
   const std::vector<int> levels = selection.level < 0 ? all_levels(content) : std::vector<int>{selection.level};
   const std::vector<LevelStreams> streams = convert_levels(content, levels);
-  GltfBuilder builder(content, streams, selection.compress, GltfBuilder::Images::embedded);
+  GltfBuilder builder(content, streams, selection.compress, GltfBuilder::Images::embedded, selection.texture_fallback);
   builder.build(levels, selection.level < 0, "");
   return glb_container(builder.json().dump(), builder.bin());
 }
@@ -549,7 +603,7 @@ AssetFiles write_gltf_assets(const AssetContent& content, const std::filesystem:
   };
   const std::vector<LevelStreams> streams = convert_levels(content, all_levels(content));
   if (options.write_glb) {
-    GltfBuilder builder(content, streams, options.compress, GltfBuilder::Images::embedded);
+    GltfBuilder builder(content, streams, options.compress, GltfBuilder::Images::embedded, options.texture_fallback);
     builder.build(all_levels(content), true, "");
     const std::string json = builder.json().dump();
     write_glb_file(directory / "asset.glb", json, builder.bin());
@@ -558,7 +612,7 @@ AssetFiles write_gltf_assets(const AssetContent& content, const std::filesystem:
   if (options.write_lod_files) {
     std::filesystem::create_directories(directory / "lod");
     for (std::size_t k = 0; k < content.levels.size(); ++k) {
-      GltfBuilder builder(content, streams, options.compress, GltfBuilder::Images::embedded);
+      GltfBuilder builder(content, streams, options.compress, GltfBuilder::Images::embedded, options.texture_fallback);
       builder.build({static_cast<int>(k)}, false, "");
       const std::string name = "lod/LOD" + std::to_string(lod_index(content, static_cast<int>(k))) + ".glb";
       write_glb_file(directory / name, builder.json().dump(), builder.bin());
@@ -566,7 +620,7 @@ AssetFiles write_gltf_assets(const AssetContent& content, const std::filesystem:
     }
   }
   if (options.write_gltf) {
-    GltfBuilder builder(content, streams, options.compress, GltfBuilder::Images::files);
+    GltfBuilder builder(content, streams, options.compress, GltfBuilder::Images::files, options.texture_fallback);
     builder.build(all_levels(content), true, "asset.bin");
     const std::string text = builder.json().dump(1, '\t') + "\n";
     write_file(directory / "asset.bin", builder.bin().data(), builder.bin().size());
@@ -576,6 +630,19 @@ AssetFiles write_gltf_assets(const AssetContent& content, const std::filesystem:
     if (options.write_texture_files)
       for (const std::string& name : write_texture_files(content, directory))
         written(name, std::filesystem::file_size(directory / name));
+    // the glTF-only images (WebP) beside asset.gltf
+    if (!content.gltf_color.bytes.empty()) {
+      const std::string name = color_texture_name(content.gltf_color.mime_type);
+      write_file(directory / name, content.gltf_color.bytes.data(), content.gltf_color.bytes.size());
+      written(name, content.gltf_color.bytes.size());
+    }
+    for (std::size_t k = 0; k < content.gltf_normal_maps.size(); ++k) {
+      const EncodedImage& image = content.gltf_normal_maps[k];
+      if (image.bytes.empty()) continue;
+      const std::string name = normal_texture_name(lod_index(content, static_cast<int>(k)), image.mime_type);
+      write_file(directory / name, image.bytes.data(), image.bytes.size());
+      written(name, image.bytes.size());
+    }
   }
   return result;
 }

@@ -3,6 +3,7 @@
 #include "internal/image_backend.h"
 
 #include "internal/png_encoder.h"
+#include "internal/webp_encoder.h"
 
 #include <dlfcn.h>
 
@@ -59,12 +60,20 @@ std::string format_name(std::string format) {
   return format;
 }
 
-//! "png" or "jpg" from a format name or extension; throws std::invalid_argument otherwise.
+//! "png", "jpg" or "webp" from a format name or extension; throws std::invalid_argument otherwise.
 std::string normalized_format(const std::string& name) {
   const std::string format = format_name(name);
   if (format == "png") return "png";
   if (format == "jpg" || format == "jpeg") return "jpg";
-  throw std::invalid_argument("image_io: unsupported image format '" + format + "' (png or jpg)");
+  if (format == "webp") return "webp";
+  throw std::invalid_argument("image_io: unsupported image format '" + format + "' (png, jpg or webp)");
+}
+
+//! An 8-bit image in a normalized format: PNG and WebP by the library, JPEG by the module.
+std::vector<std::uint8_t> encode_rgba8(const Image& image, const std::string& fmt, const ImageWriteOptions& options) {
+  if (fmt == "png") return encode_png(image, options);
+  if (fmt == "webp") return encode_webp(image, options);
+  return image_backend().encode_image(image, fmt, options);
 }
 
 void write_bytes(const std::string& path, const std::vector<std::uint8_t>& bytes) {
@@ -106,10 +115,10 @@ Image decode_image(std::span<const std::uint8_t> bytes, const std::string& what,
 
 std::vector<std::uint8_t> encode_image(const Image& image, const std::string& format, const ImageWriteOptions& options) {
   internal::check_image_arg(image);
-  const std::string fmt = internal::normalized_format(format);
-  if (fmt == "png") return internal::encode_png(image, options);
-  return internal::image_backend().encode_image(image, fmt, options);
+  return internal::encode_rgba8(image, internal::normalized_format(format), options);
 }
+
+bool webp_encoding_available() { return internal::webp_available(); }
 
 std::vector<std::uint8_t> encode_image(const Image16& image, const std::string& format, const ImageWriteOptions& options) {
   internal::check_image_arg(image);
@@ -126,9 +135,7 @@ void write_image(const std::string& path, const Image16& image, const ImageWrite
 void write_image(const std::string& path, const Image& image, const ImageWriteOptions& options) {
   internal::check_image_arg(image);
   const std::string fmt = internal::normalized_format(std::filesystem::path(path).extension().string());
-  const std::vector<std::uint8_t> bytes =
-      fmt == "png" ? internal::encode_png(image, options) : internal::image_backend().encode_image(image, fmt, options);
-  internal::write_bytes(path, bytes);
+  internal::write_bytes(path, internal::encode_rgba8(image, fmt, options));
 }
 
 } // namespace quadparam

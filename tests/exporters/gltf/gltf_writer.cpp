@@ -2,6 +2,7 @@
 // tinygltf, external textures of asset.gltf, meshopt-compressed buffers decoded and compared with
 // the uncompressed asset, determinism, bad input.
 #include "quadparam/export/gltf_writer.h"
+#include "quadparam/mesh/image_io.h"
 #include "quadparam/mesh/load.h"
 
 #include "asset_fixture.h"
@@ -15,6 +16,7 @@
 #include <meshoptimizer.h>
 #endif
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -554,6 +556,100 @@ TEST_CASE("a content origin becomes every node's translation, in Y-up metres", "
             Approx(a["nodes"][i]["translation"][c].get<double>() + expected[c]).margin(1e-9));
   content.origin = Vec3(0, std::numeric_limits<double>::infinity(), 0);
   CHECK_THROWS_AS(make_glb(content), std::invalid_argument);
+}
+
+namespace {
+
+//! A w x h RGBA8 pattern (opaque).
+Image pattern_image(int w, int h, int seed) {
+  Image im;
+  im.width = w;
+  im.height = h;
+  im.rgba.resize(static_cast<std::size_t>(w) * h * 4);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      std::uint8_t* p = &im.rgba[(static_cast<std::size_t>(y) * w + x) * 4];
+      p[0] = static_cast<std::uint8_t>(x * 255 / std::max(1, w - 1));
+      p[1] = static_cast<std::uint8_t>(y * 255 / std::max(1, h - 1));
+      p[2] = static_cast<std::uint8_t>((x + y + seed) * 37);
+      p[3] = 255;
+    }
+  return im;
+}
+
+//! The fixture with WebP glTF images (colour lossy, normal maps lossless).
+AssetContent webp_asset() {
+  AssetContent c = qptest::make_test_asset({});
+  ImageWriteOptions lossless;
+  lossless.webp_lossless = true;
+  c.gltf_color = {encode_image(pattern_image(16, 16, 1), "webp"), "image/webp"};
+  for (std::size_t k = 0; k < c.levels.size(); ++k)
+    c.gltf_normal_maps.push_back({encode_image(pattern_image(8, 8, static_cast<int>(k)), "webp", lossless), "image/webp"});
+  return c;
+}
+
+} // namespace
+
+TEST_CASE("WebP textures through EXT_texture_webp: required alone, used with PNG / JPEG fallbacks", "[gltf]") {
+  if (!webp_encoding_available()) {
+    WARN("this build has no WebP encoder (libwebp-dev): EXT_texture_webp not tested");
+    return;
+  }
+  const AssetContent content = webp_asset();
+  for (const bool fallback : {false, true}) {
+    DYNAMIC_SECTION("fallback " << fallback) {
+      const fs::path dir = qptest::temp_dir("gltf_webp");
+      GltfOptions options;
+      options.write_gltf = true;
+      options.texture_fallback = fallback;
+      const AssetFiles written = write_gltf_assets(content, dir, options);
+      // the PNG files (write_texture_files) and the WebP ones asset.gltf references beside it
+      for (const char* f : {"atlas_color.png", "atlas_normal_LOD0.png", "atlas_color.webp", "atlas_normal_LOD0.webp",
+                            "atlas_normal_LOD2.webp"})
+        CHECK(std::find(written.files.begin(), written.files.end(), f) != written.files.end());
+      CHECK(qptest::read_file_bytes(dir / "atlas_color.webp") == content.gltf_color.bytes);
+      for (const char* f : {"asset.glb", "asset.gltf", "lod/LOD0.glb"}) {
+        INFO(f);
+        Json j;
+        if (std::string(f).ends_with(".glb")) j = Json::parse(qptest::split_glb(qptest::read_file_bytes(dir / f)).json);
+        else j = Json::parse(std::ifstream(dir / f));
+        const auto& used = j["extensionsUsed"];
+        CHECK(std::find(used.begin(), used.end(), "EXT_texture_webp") != used.end());
+        const bool required = j.contains("extensionsRequired") &&
+                              std::find(j["extensionsRequired"].begin(), j["extensionsRequired"].end(), "EXT_texture_webp") !=
+                                  j["extensionsRequired"].end();
+        CHECK(required == !fallback);
+        for (const Json& t : j["textures"]) {
+          REQUIRE(t.contains("extensions"));
+          const int webp = t["extensions"]["EXT_texture_webp"]["source"].get<int>();
+          const Json& image = j["images"][webp];
+          if (image.contains("mimeType")) CHECK(image["mimeType"] == "image/webp");
+          else CHECK(image["uri"].get<std::string>().ends_with(".webp"));
+          CHECK(t.contains("source") == fallback);
+          if (fallback) {
+            const Json& core = j["images"][t["source"].get<int>()];
+            if (core.contains("mimeType")) CHECK(core["mimeType"] == "image/png");
+            else CHECK(core["uri"].get<std::string>().ends_with(".png"));
+          }
+        }
+      }
+      require_clean(validate({dir / "asset.glb", dir / "asset.gltf", dir / "lod" / "LOD0.glb", dir / "lod" / "LOD2.glb"}));
+      // the glTF images are the WebP ones: asset.glb is smaller without the fallbacks
+      const auto glb = make_glb(content, {-1, false, fallback});
+      CHECK(glb == qptest::read_file_bytes(dir / "asset.glb"));
+    }
+  }
+  CHECK(make_glb(content, {-1, false, false}).size() < make_glb(content, {-1, false, true}).size());
+  // PNG primaries are still required for the files and USD; the glTF images must be WebP
+  AssetContent bad = content;
+  bad.gltf_color.mime_type = "image/png";
+  CHECK_THROWS_AS(make_glb(bad), std::invalid_argument);
+  bad = content;
+  bad.gltf_normal_maps.pop_back();
+  CHECK_THROWS_AS(make_glb(bad), std::invalid_argument);
+  CHECK(normal_texture_name(1, "image/webp") == "atlas_normal_LOD1.webp");
+  CHECK(color_texture_name("image/webp") == "atlas_color.webp");
+  CHECK_THROWS_AS(normal_texture_name(1, "image/jpeg"), std::invalid_argument);
 }
 
 TEST_CASE("glTF output bytes are deterministic", "[gltf]") {

@@ -28,8 +28,8 @@ enum class UpAxis { y, z };
 
 //! An encoded image file held in memory.
 struct EncodedImage {
-  std::vector<std::uint8_t> bytes; //!< complete PNG or JPEG file content
-  std::string mime_type;           //!< "image/png" or "image/jpeg"
+  std::vector<std::uint8_t> bytes; //!< complete PNG, JPEG, WebP or KTX2 file content
+  std::string mime_type;           //!< "image/png", "image/jpeg", "image/webp" or "image/ktx2"
 };
 
 //! Everything an asset writer needs. levels[0] is the coarsest LOD, levels[L-1] the finest; the
@@ -51,6 +51,15 @@ struct AssetContent {
   //! One tangent-space normal map per LOD (PNG), baked against levels[k], glTF convention; their
   //! sizes may differ (coarser LODs are seen smaller).
   std::vector<EncodedImage> normal_maps;
+  //! Optional compact images the glTF writer ships instead of `color` / `normal_maps`: WebP
+  //! ("image/webp", EXT_texture_webp) or KTX2 ("image/ktx2", Basis Universal, KHR_texture_basisu),
+  //! named atlas_color.{webp,ktx2} / atlas_normal_LOD{i}.{webp,ktx2} beside asset.gltf. Empty bytes (or an empty
+  //! gltf_normal_maps) = the glTF asset uses the PNG / JPEG image. The USD writer and
+  //! write_texture_files() always use `color` / `normal_maps`, which USD can read; the glTF writer
+  //! may use them as the fallback images (GltfOptions::texture_fallback).
+  EncodedImage gltf_color;
+  //! Empty, or one per level (entries with empty bytes use normal_maps[k]).
+  std::vector<EncodedImage> gltf_normal_maps;
   //! PBR roughness in [0, 1]; metallic is 0.
   float roughness = 1.0f;
   //! Up axis of the input; outputs are Y-up.
@@ -79,11 +88,25 @@ inline Vec3 to_y_up(const Vec3& v, UpAxis up) {
 //! \throw std::invalid_argument when triangle_face / vertex_source are missing or out of range.
 std::vector<Vec2f> face_varying_uvs(const PolyMesh& control, const LevelMesh& level);
 
-//! File name of the colour atlas for a MIME type: "atlas_color.png" or "atlas_color.jpg".
+//! File name of the colour atlas for a MIME type: "atlas_color.png", "atlas_color.jpg",
+//! "atlas_color.webp" or "atlas_color.ktx2".
 //! \throw std::invalid_argument for another MIME type.
 std::string color_texture_name(const std::string& mime_type);
-//! File name of LOD i's normal map: "atlas_normal_LOD{i}.png".
-std::string normal_texture_name(int lod);
+//! File name of LOD i's normal map: "atlas_normal_LOD{i}.png" (.webp for "image/webp", .ktx2 for
+//! "image/ktx2").
+//! \throw std::invalid_argument for another MIME type.
+std::string normal_texture_name(int lod, const std::string& mime_type = "image/png");
+
+//! The image the glTF asset ships for the colour atlas: gltf_color when it has bytes, else color.
+inline const EncodedImage& gltf_color_image(const AssetContent& content) {
+  return content.gltf_color.bytes.empty() ? content.color : content.gltf_color;
+}
+//! The image the glTF asset ships as level k's normal map: gltf_normal_maps[k] when it has bytes,
+//! else normal_maps[k].
+inline const EncodedImage& gltf_normal_image(const AssetContent& content, std::size_t k) {
+  return k < content.gltf_normal_maps.size() && !content.gltf_normal_maps[k].bytes.empty() ? content.gltf_normal_maps[k]
+                                                                                            : content.normal_maps[k];
+}
 
 //! LOD index of content.levels[k]: L-1-k (0 = the finest).
 inline int lod_index(const AssetContent& content, int k) { return static_cast<int>(content.levels.size()) - 1 - k; }
@@ -93,7 +116,8 @@ inline std::string lod_name(const AssetContent& content, int k) {
 }
 
 //! Checks an AssetContent before writing: at least one level, a non-empty name, consistent attribute sizes, indices
-//! in range, one normal map per level, known MIME types, unit_scale > 0, roughness in [0, 1].
+//! in range, one normal map per level, known MIME types (PNG / JPEG colour, PNG normal maps; the
+//! glTF-only images WebP or KTX2), unit_scale > 0, roughness in [0, 1].
 //! \throw std::invalid_argument naming the first problem.
 void validate_asset_content(const AssetContent& content);
 

@@ -21,6 +21,11 @@
 //! point into a data-less fallback buffer (index 1, tagged `fallback`), so both extensions are in
 //! extensionsRequired. Textures are never recompressed.
 //!
+//! Textures: the colour atlas and the normal maps as AssetContent gives them (gltf_color_image(),
+//! gltf_normal_image()): PNG / JPEG in the core `source`, WebP through EXT_texture_webp, KTX2
+//! (Basis Universal) through KHR_texture_basisu (see GltfOptions::texture_fallback for the
+//! extension rules).
+//!
 //! Output bytes depend only on the content and options (no time stamps, no thread-order effects).
 
 #include "quadparam/export/asset.h"
@@ -38,9 +43,16 @@ struct GltfOptions {
   bool write_glb = true;        //!< asset.glb: all levels, MSFT_lod chain, textures embedded
   bool write_lod_files = true;  //!< lod/LOD{i}.glb: each LOD as a standalone asset
   bool write_gltf = false;      //!< asset.gltf + asset.bin, textures referenced as files beside it
-  //! With write_gltf: also write the texture files asset.gltf references (atlas_color.*,
-  //! atlas_normal_LOD{i}.png). Turn off when the caller writes them itself.
+  //! With write_gltf: also write the PNG / JPEG texture files (write_texture_files():
+  //! atlas_color.{png,jpg}, atlas_normal_LOD{i}.png). Turn off when the caller writes them itself.
+  //! The WebP / KTX2 files asset.gltf references (AssetContent::gltf_color / gltf_normal_maps) are
+  //! always written beside it.
   bool write_texture_files = true;
+  //! WebP / KTX2 textures (EXT_texture_webp, KHR_texture_basisu) also carry the PNG / JPEG image
+  //! (AssetContent::color / normal_maps) as their core `source`, for viewers without the
+  //! extension, which is then only used, not required. Off: the WebP / KTX2 image alone, its
+  //! extension required (smaller files).
+  bool texture_fallback = false;
   //! EXT_meshopt_compression + KHR_mesh_quantization (needs a build with meshoptimizer).
   bool compress = false;
   LogCallback log; //!< optional progress / diagnostic messages
@@ -57,6 +69,7 @@ struct GlbSelection {
   //! (lod/LOD{L-1-k}.glb).
   int level = -1;
   bool compress = false; //!< as GltfOptions::compress
+  bool texture_fallback = false; //!< as GltfOptions::texture_fallback
 };
 
 //! Writes the glTF files selected by `options` into `directory` (created if needed).

@@ -9,7 +9,8 @@
 //! through OpenImageIO (src/internal/oiio_image.cpp, the only file that includes it, a module loaded
 //! on first use: see src/internal/image_backend.h), and so does OpenEXR encoding of 16-bit images;
 //! PNG encoding is the library's own
-//! (src/internal/png_encoder.cpp, libdeflate) and needs no module.
+//! (src/internal/png_encoder.cpp, libdeflate) and needs no module, and so is WebP encoding
+//! (src/internal/webp_encoder.cpp, libwebp; in builds that found libwebp: webp_encoding_available()).
 //!
 //! Untrusted input: the size an image header claims is checked against ImageReadOptions before
 //! anything is allocated for the pixels.
@@ -55,7 +56,16 @@ struct ImageWriteOptions {
   int png_filter = 0x20;
   //! JPEG quality 1 .. 100.
   int jpeg_quality = 92;
+  //! WebP: lossless (VP8L: exact texels, for data such as normal maps) or lossy (VP8, YUV 4:2:0).
+  bool webp_lossless = false;
+  //! WebP quality 0 .. 100: lossy, the image quality; lossless, how hard the encoder tries.
+  int webp_quality = 90;
+  //! WebP effort 0 (fastest) .. 6 (smallest file), libwebp's `method`.
+  int webp_effort = 4;
 };
+
+//! Whether this build encodes WebP (libwebp was found when it was configured).
+bool webp_encoding_available();
 
 //! Loads the image codecs now instead of on the first image call (they take about half a second to
 //! load; a tool may call this on a worker thread while it reads its input). Never throws: a failure
@@ -78,16 +88,18 @@ Image read_image(const std::string& path, const ImageReadOptions& options = {});
 Image decode_image(std::span<const std::uint8_t> bytes, const std::string& what,
                    const ImageReadOptions& options = {});
 
-//! Writes an image; the format follows the extension: .png, or .jpg / .jpeg (alpha dropped).
+//! Writes an image; the format follows the extension: .png, .jpg / .jpeg (alpha dropped) or .webp.
 //! \pre image is not empty and image.rgba.size() == width * height * 4.
 //! \throw std::invalid_argument when the precondition fails or the extension is neither.
 //! \throw ProcessingError when the file cannot be written.
 void write_image(const std::string& path, const Image& image, const ImageWriteOptions& options = {});
 
 //! Encodes an image to the bytes of a file in memory.
-//! \param format "png" or "jpg" ("jpeg" accepted).
+//! \param format "png", "jpg" ("jpeg" accepted) or "webp" (deterministic: single-threaded).
 //! \pre image is not empty and image.rgba.size() == width * height * 4.
-//! \throw std::invalid_argument when the precondition fails or the format is neither.
+//! \throw std::invalid_argument when the precondition fails, the format is none of these, or it is
+//!        "webp" in a build without libwebp (webp_encoding_available()) or on an image larger than
+//!        16,383 texels a side.
 //! \throw ProcessingError when encoding fails.
 std::vector<std::uint8_t> encode_image(const Image& image, const std::string& format,
                                        const ImageWriteOptions& options = {});
