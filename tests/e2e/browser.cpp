@@ -78,7 +78,8 @@ TEST_CASE("browser: every LOD renders in headless Chromium with three.js, and th
   const fs::path input = qptest::samples_dir() / "spot_textured" / "spot.obj";
   const fs::path dir = qptest::temp_dir("e2e-browser");
   const json png = convert(input, dir / "png", "");
-  const json webp = convert(input, dir / "webp", "--texture-format webp");
+  // the WebP asset only has to decode: two levels and a 1024 atlas keep it quick
+  const json webp = convert(input, dir / "webp", "--texture-format webp --levels 2 --atlas-size 1024");
   REQUIRE(webp["textures"]["color"]["gltf"] == "webp");
   const int lods = static_cast<int>(png["lods"].size());
   REQUIRE(lods >= 2);
@@ -97,11 +98,12 @@ TEST_CASE("browser: every LOD renders in headless Chromium with three.js, and th
   REQUIRE(v["files"].size() == static_cast<std::size_t>(lods + 2));
   // asset.glb: one node per LOD (finest first), each with its own mesh as report.json lists them
   for (const std::size_t f : {std::size_t(0), static_cast<std::size_t>(lods + 1)}) {
+    const json& report = f == 0 ? png : webp;
     const json& nodes = v["files"][f]["nodes"];
-    REQUIRE(nodes.size() == static_cast<std::size_t>(lods));
-    for (int i = 0; i < lods; ++i) {
+    REQUIRE(nodes.size() == report["lods"].size());
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
       CHECK(nodes[i]["name"] == "spot_LOD" + std::to_string(i));
-      CHECK(nodes[i]["triangles"].get<long long>() == (f == 0 ? png : webp)["lods"][i]["triangles"].get<long long>());
+      CHECK(nodes[i]["triangles"].get<long long>() == report["lods"][i]["triangles"].get<long long>());
       check_not_blank(nodes[i]);
     }
   }

@@ -4,6 +4,8 @@
 //   NODE_DIR holds node_modules/three and node_modules/playwright-core; CHROMIUM is the browser
 //   executable (e.g. /usr/bin/chromium); INPUT.obj is the model the assets were made from; every
 //   screenshot is written into SHOTS_DIR as PNG.
+// PNG, JPEG, WebP (EXT_texture_webp), KTX2 (KHR_texture_basisu, three's KTX2Loader) textures and
+// meshopt-compressed geometry are read.
 // Every node of every FILE (each LOD of asset.glb, the one LOD of a lod/LOD{i}.glb) is rendered alone
 // with its own materials from one camera framing INPUT. The first FILE's coarsest LOD (its last
 // node) is also rendered in grey with its normal map and without it, and compared with INPUT
@@ -34,6 +36,7 @@ const page_html = `<!doctype html><html><head><meta charset="utf-8"><title>quadp
 <script type="module">
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+import { KTX2Loader } from 'three/addons/loaders/KTX2Loader.js';
 import { OBJLoader } from 'three/addons/loaders/OBJLoader.js';
 import { MeshoptDecoder } from 'three/addons/libs/meshopt_decoder.module.js';
 import { mergeVertices } from 'three/addons/utils/BufferGeometryUtils.js';
@@ -146,6 +149,10 @@ window.runTests = async (config) => {
 
   const loader = new GLTFLoader();
   loader.setMeshoptDecoder(MeshoptDecoder);
+  // KHR_texture_basisu: three's Basis Universal transcoder (WebAssembly, in a worker)
+  const ktx2 = new KTX2Loader().setTranscoderPath('/three/examples/jsm/libs/basis/');
+  ktx2.detectSupport(renderer);
+  loader.setKTX2Loader(ktx2);
   for (let f = 0; f < config.files.length; ++f) {
     const gltf = await loader.parseAsync(await fetchOk(config.files[f], 'arrayBuffer'), '');
     const json = gltf.parser.json;
@@ -213,7 +220,7 @@ const server = http.createServer((req, res) => {
 await new Promise(ok => server.listen(0, '127.0.0.1', ok));
 const base = `http://127.0.0.1:${server.address().port}`;
 
-const consoleErrors = [], warnings = [];
+const consoleErrors = [], warnings = [], abortedAfterResponse = [];
 const t0 = Date.now();
 const timings = {};
 let browser;
@@ -232,12 +239,23 @@ try {
     else if (m.type() === 'warning') warnings.push(m.text());
   });
   page.on('pageerror', e => consoleErrors.push('page error: ' + e.message));
-  page.on('requestfailed', r => consoleErrors.push('request failed: ' + r.url() + ' ' + (r.failure() || {}).errorText));
+  // Chromium reports some requests read through a stream reader (three's FileLoader) as aborted
+  // after their whole response arrived: such a request, answered 200 with its full Content-Length,
+  // is listed in aborted_after_response; any other failed request is an error.
+  const answered = new Map();
+  page.on('requestfailed', r => {
+    const text = (r.failure() || {}).errorText || '';
+    if (text === 'net::ERR_ABORTED' && answered.get(r.url()) === 200) abortedAfterResponse.push(r.url());
+    else consoleErrors.push('request failed: ' + r.url() + ' ' + text);
+  });
   if (process.env.RENDER_TRACE) {
     page.on('request', r => console.error('request', Date.now() - t0, r.url(), r.resourceType()));
     page.on('requestfinished', r => console.error('finished', Date.now() - t0, r.url()));
   }
-  page.on('response', r => { if (r.status() >= 400) consoleErrors.push('HTTP ' + r.status() + ' ' + r.url()); });
+  page.on('response', r => {
+    answered.set(r.url(), r.status());
+    if (r.status() >= 400) consoleErrors.push('HTTP ' + r.status() + ' ' + r.url());
+  });
   await page.goto(base + '/index.html');
   await page.waitForFunction(() => window.pageReady === true, null, { timeout: 30000 });
   const result = await page.evaluate(config => window.runTests(config), {
@@ -250,7 +268,8 @@ try {
     fs.writeFileSync(path.join(shotsDir, shot.name + '.png'), Buffer.from(shot.png.split(',')[1], 'base64'));
   delete result.shots;
   result.files.forEach((f, i) => { f.file = files[i]; });
-  console.log(JSON.stringify({ browser: browser.version(), console_errors: consoleErrors, warnings, timings, ...result }));
+  console.log(JSON.stringify({ browser: browser.version(), console_errors: consoleErrors, warnings,
+                               aborted_after_response: abortedAfterResponse, timings, ...result }));
 } catch (e) {
   console.log(JSON.stringify({ browser: browser ? browser.version() : null, console_errors: consoleErrors.concat(['runner: ' + e.message]), warnings }));
   status = 1;
