@@ -475,11 +475,17 @@ int run_pipeline(const RunSettings& s) {
         AtlasOptions atlas_options;
         atlas_options.atlas_size = s.atlas_size;
         atlas_options.texel_density = s.texel_density;
-        atlas_options.gutter = s.gutter;
+        // The coarser LODs' normal maps are the atlas reduced by up to `reduce` (export_assets): the
+        // gutter is counted in the smallest map's texels, so that its mip levels keep to each chart's
+        // rectangle as the full-size maps' do.
+        int reduce = 1;
+        if (!(s.texel_density > 0))
+          while (s.atlas_size / (2 * reduce) >= kMinNormalMapSide) reduce *= 2;
+        atlas_options.gutter = std::min(64, s.gutter * reduce);
         // Charts on a grid of twice the gutter (a power of two): a bilinear sample inside a chart
         // reads only its chart up to mip level log2(align) of the full-size maps.
         atlas_options.align = 1;
-        while (atlas_options.align < 2 * s.gutter && atlas_options.align < 64) atlas_options.align *= 2;
+        while (atlas_options.align < 2 * atlas_options.gutter && atlas_options.align < 64) atlas_options.align *= 2;
         atlas_options.log = progress_log(progress);
         // Many charts in a small atlas (--atlas-size 256 on a domain the fit refined): the gutter
         // and the chart grid are halved until the charts fit, with a warning; down to 1 texel.
@@ -504,11 +510,21 @@ int run_pipeline(const RunSettings& s) {
           if (finest.n_triangles() > 0) layout.levels.back() = std::move(finest);
           else if (!kept.empty()) layout.levels.pop_back();
         }
-        const long long coarse_max = 1500, coarse_target = 1000;
-        if (static_cast<long long>(layout.levels.front().n_triangles()) > coarse_max) {
-          // M_B's polygons over the region charts; where that leaves more than the target, the
-          // seam-keeping simplifier from the finest LOD, whichever is smaller.
-          LevelMesh coarse = region_polygon_lod(layout.levels.front());
+        const long long coarse_max = 1500, coarse_target = 1000, refined_target = 1400;
+        const long long front_triangles = static_cast<long long>(layout.levels.front().n_triangles());
+        if (front_triangles > coarse_max || front_triangles > cap) {
+          // M_B's polygons over the region charts refined with the finest LOD's farthest points;
+          // where that leaves more than the target, the seam-keeping simplifier from the finest
+          // LOD, whichever is smaller.
+          // From the finest LOD that gives at most coarse_max (a chart that is not a disk keeps its
+          // triangles: fewer of them on a coarser LOD).
+          LevelMesh coarse;
+          for (int k = static_cast<int>(layout.levels.size()) - 1; k >= 0; --k) {
+            coarse = refined_region_lod(layout.levels[k], std::min(refined_target, cap));
+            if (coarse.n_triangles() > 0 && static_cast<long long>(coarse.n_triangles()) <= coarse_max) break;
+          }
+          if (coarse.n_triangles() == 0 || static_cast<long long>(coarse.n_triangles()) > coarse_max)
+            coarse = region_polygon_lod(layout.levels.front());
           if (coarse.n_triangles() == 0 || static_cast<long long>(coarse.n_triangles()) > coarse_max) {
             LevelMesh simplified = simplify_lod(layout.levels.back(), coarse_target);
             if (simplified.n_triangles() > 0 && (coarse.n_triangles() == 0 || simplified.n_triangles() < coarse.n_triangles()))

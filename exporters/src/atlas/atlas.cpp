@@ -199,6 +199,9 @@ public:
     charts_.assign(chart_faces_.size(), ChartWork{});
     choose_cameras();
     // Blocks that fold along every view are dissolved into their quads.
+    // Region charts first split into groups of quads facing one way, then any group that still
+    // folds into its quads.
+    dissolve_blocks([&](int c) { return !charts_[c].one_to_one; }, opt_.region_charts);
     dissolve_blocks([&](int c) { return !charts_[c].one_to_one; });
     double density = choose_density();
     // Few charts: equal blocks pack coarsely into a square (six squares fill at most 2/3 of one), so
@@ -237,7 +240,9 @@ private:
   // Replaces every block chart c with dissolve(c) by one chart per quad. A kept chart has the same
   // faces, triangles (in the same order) and so the same camera: only the new single-quad charts
   // choose theirs.
-  template <class Pred> void dissolve_blocks(Pred&& dissolve) {
+  // With `grow`, a region chart (no outer corners) is split into the few groups of its quads that
+  // face one direction (grow_groups()) rather than into single quads.
+  template <class Pred> void dissolve_blocks(Pred&& dissolve, bool grow = false) {
     bool dissolved = false;
     std::vector<std::vector<int>> faces;
     std::vector<std::array<int, 4>> corners;
@@ -245,6 +250,14 @@ private:
     for (int c = 0; c < n_charts(); ++c) {
       if (chart_faces_[c].size() > 1 && dissolve(c)) {
         dissolved = true;
+        if (grow && chart_corners_[c][0] < 0) {
+          for (std::vector<int>& g : grow_groups(c)) {
+            corners.push_back(g.size() == 1 ? quad_corners(g[0]) : std::array<int, 4>{-1, -1, -1, -1});
+            faces.push_back(std::move(g));
+            kept_from.push_back(-1);
+          }
+          continue;
+        }
         for (int b : chart_faces_[c]) {
           faces.push_back({b});
           corners.push_back(quad_corners(b));
@@ -267,6 +280,92 @@ private:
       if (kept_from[c] >= 0) charts_[c] = std::move(old[kept_from[c]]);
       else choose_camera(c);
     });
+  }
+
+  // The quads of chart c in edge-connected groups grown greedily (quads in base-face order, each
+  // group from its first free quad, a neighbour joining while every triangle of every level of the
+  // group faces the group's mean normal by more than kGroupFacing): a region that folds along
+  // every view becomes two or three charts rather than one per quad (fewer charts, fewer seams, and
+  // a coarse LOD of fewer triangles).
+  std::vector<std::vector<int>> grow_groups(int c) const {
+    constexpr double kGroupFacing = 0.1;
+    const std::vector<int>& faces = chart_faces_[c];
+    const int n = static_cast<int>(faces.size());
+    std::unordered_map<int, int> index;
+    for (int i = 0; i < n; ++i) index.emplace(faces[i], i);
+    // Each quad's level triangles (unit normals, areas) and its area-weighted normal.
+    std::vector<std::vector<std::pair<Vec3, double>>> tris(static_cast<std::size_t>(n));
+    std::vector<Vec3> sum(static_cast<std::size_t>(n), Vec3::Zero());
+    for_chart_tris(c, [&](int k, int t) {
+      const auto it = index.find(hier_.face_base[k][levels_[k].tri_face[t]]);
+      if (it == index.end() || !(levels_[k].tri_area[t] > 0)) return;
+      tris[it->second].emplace_back(levels_[k].tri_normal[t], levels_[k].tri_area[t]);
+      sum[it->second] += levels_[k].tri_normal[t] * levels_[k].tri_area[t];
+    });
+    // Edge neighbours among the chart's quads (M_H0 edges).
+    const PolyMesh& m0 = hier_.levels[0];
+    std::unordered_map<std::uint64_t, std::vector<int>> edge_faces;
+    for (int i = 0; i < n; ++i) {
+      const auto fv = m0.face(faces[i]);
+      for (std::size_t j = 0; j < fv.size(); ++j) {
+        int a = fv[j], b = fv[(j + 1) % fv.size()];
+        if (a > b) std::swap(a, b);
+        edge_faces[(static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b)].push_back(i);
+      }
+    }
+    std::vector<std::vector<int>> nb(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) {
+      const auto fv = m0.face(faces[i]);
+      for (std::size_t j = 0; j < fv.size(); ++j) {
+        int a = fv[j], b = fv[(j + 1) % fv.size()];
+        if (a > b) std::swap(a, b);
+        for (int o : edge_faces[(static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b)])
+          if (o != i && std::find(nb[i].begin(), nb[i].end(), o) == nb[i].end()) nb[i].push_back(o);
+      }
+      std::sort(nb[i].begin(), nb[i].end());
+    }
+    std::vector<int> group_of(static_cast<std::size_t>(n), -1);
+    std::vector<std::vector<int>> groups;
+    for (int s = 0; s < n; ++s) {
+      if (group_of[s] >= 0) continue;
+      const int g = static_cast<int>(groups.size());
+      std::vector<int> members{s};
+      group_of[s] = g;
+      Vec3 total = sum[s];
+      for (bool grew = true; grew;) {
+        grew = false;
+        std::vector<int> cand;
+        for (int i : members)
+          for (int o : nb[i])
+            if (group_of[o] < 0) cand.push_back(o);
+        std::sort(cand.begin(), cand.end());
+        cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
+        for (int o : cand) {
+          const Vec3 t = total + sum[o];
+          if (!(t.norm() > 0)) continue;
+          const Vec3 dir = t.normalized();
+          bool facing = true;
+          for (int i : members)
+            for (const auto& [nrm, area] : tris[i]) facing = facing && nrm.dot(dir) > kGroupFacing;
+          for (const auto& [nrm, area] : tris[o]) facing = facing && nrm.dot(dir) > kGroupFacing;
+          if (!facing) continue;
+          members.push_back(o);
+          group_of[o] = g;
+          total = t;
+          grew = true;
+          break;
+        }
+      }
+      groups.push_back(std::move(members));
+    }
+    std::vector<std::vector<int>> out;
+    for (auto& g : groups) {
+      std::sort(g.begin(), g.end());
+      std::vector<int> b;
+      for (int i : g) b.push_back(faces[i]);
+      out.push_back(std::move(b));
+    }
+    return out;
   }
 
   bool has_blocks() const {

@@ -12,6 +12,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <queue>
+#include <tuple>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -396,6 +398,417 @@ LevelMesh region_polygon_lod(const LevelMesh& level) {
   }
   compute_normals_and_tangents(out);
   return out;
+}
+
+} // namespace quadparam
+
+namespace quadparam {
+
+namespace {
+
+double orient2(const Vec2& a, const Vec2& b, const Vec2& c) {
+  return (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
+}
+
+// > 0 when d lies inside the circle through a, b, c (counter-clockwise), in coordinates scaled to
+// the four points' extent (a size-free threshold).
+double incircle2(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
+  double s = 0;
+  for (const Vec2* p : {&b, &c, &d}) s = std::max(s, (*p - a).cwiseAbs().maxCoeff());
+  if (!(s > 0)) return 0;
+  const Vec2 A = (a - d) / s, B = (b - d) / s, C = (c - d) / s;
+  return (A.squaredNorm()) * (B.x() * C.y() - B.y() * C.x()) - (B.squaredNorm()) * (A.x() * C.y() - A.y() * C.x()) +
+         (C.squaredNorm()) * (A.x() * B.y() - A.y() * B.x());
+}
+
+// One chart of the refined coarse LOD: its border loop, the loop vertices kept in its polygon, and
+// the triangulation of that polygon with the interior points inserted so far.
+struct RefineChart {
+  std::vector<int> loop;                 // border vertices in the triangles' orientation
+  std::unordered_map<int, int> loop_pos; // vertex -> position in loop
+  std::vector<char> kept;                // per loop position: a vertex of the polygon
+  std::vector<std::array<int, 3>> tris;  // level vertex ids
+  std::vector<int> points;               // every level vertex of the chart (ascending)
+  std::unordered_map<int, char> used;    // vertices of the triangulation
+  double sign = 1;                       // orientation of the triangles in UV
+  std::vector<std::pair<double, int>> candidates; // (error, vertex), largest first
+  int version = 0;
+  bool ok = false;
+};
+
+constexpr double kInsideEps = 1e-9;
+
+class CoarseRefiner {
+public:
+  explicit CoarseRefiner(const LevelMesh& level) : m_(level) {}
+
+  LevelMesh run(long long target) {
+    LevelMesh out;
+    const std::size_t nt = m_.n_triangles(), nv = m_.n_vertices();
+    if (nt == 0 || m_.triangle_chart.size() != nt || m_.vertex_source.size() != nv) return out;
+    int n_charts = 0;
+    for (int c : m_.triangle_chart) n_charts = std::max(n_charts, c + 1);
+    charts_.assign(static_cast<std::size_t>(n_charts), RefineChart{});
+    // Charts of each welded edge, charts at each welded vertex, and each chart's copy of a vertex.
+    std::unordered_map<int, std::vector<int>> vertex_charts;
+    for (std::size_t t = 0; t < nt; ++t) {
+      const int c = m_.triangle_chart[t];
+      for (int i = 0; i < 3; ++i) {
+        const int v = static_cast<int>(m_.indices[3 * t + i]), w = static_cast<int>(m_.indices[3 * t + (i + 1) % 3]);
+        const int a = m_.vertex_source[v], b = m_.vertex_source[w];
+        auto [it, fresh] = edge_charts_.try_emplace(edge_key(a, b), std::array<int, 2>{c, -1});
+        if (!fresh && it->second[0] != c) it->second[1] = c;
+        auto& vc = vertex_charts[a];
+        if (std::find(vc.begin(), vc.end(), c) == vc.end()) vc.push_back(c);
+        copy_.emplace(copy_key(c, a), v);
+      }
+    }
+    std::vector<std::vector<int>> chart_tris(static_cast<std::size_t>(n_charts));
+    for (std::size_t t = 0; t < nt; ++t) chart_tris[m_.triangle_chart[t]].push_back(static_cast<int>(t));
+    // A chart that is not a disk, or whose polygon has fewer than three corners or cannot be
+    // clipped, keeps its triangles ("fixed"); its border vertices are then kept in the polygons of
+    // the charts across (repeated until no further chart fails).
+    std::vector<char> fixed(static_cast<std::size_t>(n_charts), 0);
+    std::vector<std::vector<char>> base_corner(static_cast<std::size_t>(n_charts));
+    for (int c = 0; c < n_charts; ++c) {
+      RefineChart& ch = charts_[c];
+      if (chart_tris[c].empty()) continue;
+      std::unordered_map<std::uint64_t, char> directed;
+      for (int t : chart_tris[c])
+        for (int i = 0; i < 3; ++i) {
+          const std::uint64_t a = m_.indices[3 * t + i], b = m_.indices[3 * t + (i + 1) % 3];
+          directed[(a << 32) | b] = 1;
+          ch.points.push_back(static_cast<int>(a));
+        }
+      std::sort(ch.points.begin(), ch.points.end());
+      ch.points.erase(std::unique(ch.points.begin(), ch.points.end()), ch.points.end());
+      std::unordered_map<int, int> next;
+      bool ok = true;
+      for (const auto& [key, unused] : directed) {
+        const int a = static_cast<int>(key >> 32), b = static_cast<int>(key & 0xffffffffu);
+        if (directed.count((static_cast<std::uint64_t>(b) << 32) | static_cast<std::uint32_t>(a))) continue;
+        if (!next.emplace(a, b).second) ok = false;
+      }
+      if (!ok || next.size() < 3) {
+        fixed[c] = 1;
+        continue;
+      }
+      int start = next.begin()->first;
+      for (const auto& [a, b] : next) start = std::min(start, a);
+      ch.loop = {start};
+      for (int v = next[start]; v != start && ch.loop.size() <= next.size(); v = next.count(v) ? next[v] : start) ch.loop.push_back(v);
+      if (ch.loop.size() != next.size()) { // not a disk
+        fixed[c] = 1;
+        ch.loop.clear();
+        continue;
+      }
+      const std::size_t n = ch.loop.size();
+      for (std::size_t i = 0; i < n; ++i) ch.loop_pos[ch.loop[i]] = static_cast<int>(i);
+      double area = 0;
+      for (std::size_t i = 0; i < n; ++i) area += orient2(Vec2::Zero(), uv(ch.loop[i]), uv(ch.loop[(i + 1) % n]));
+      ch.sign = area >= 0 ? 1.0 : -1.0;
+      // Corners: where the chart across the border changes, or three or more charts meet.
+      base_corner[c].assign(n, 0);
+      for (std::size_t i = 0; i < n; ++i) {
+        const int prev = ch.loop[(i + n - 1) % n], v = ch.loop[i], nxt = ch.loop[(i + 1) % n];
+        if (vertex_charts[m_.vertex_source[v]].size() >= 3 || across(c, prev, v) != across(c, v, nxt)) base_corner[c][i] = 1;
+      }
+    }
+    for (bool again = true; again;) {
+      again = false;
+      for (int c = 0; c < n_charts; ++c) {
+        RefineChart& ch = charts_[c];
+        if (chart_tris[c].empty() || fixed[c]) continue;
+        const std::size_t n = ch.loop.size();
+        ch.kept.assign(n, 0);
+        std::vector<int> corners;
+        for (std::size_t i = 0; i < n; ++i) {
+          const int prev = ch.loop[(i + n - 1) % n], v = ch.loop[i], nxt = ch.loop[(i + 1) % n];
+          const int a = across(c, prev, v), b = across(c, v, nxt);
+          if (base_corner[c][i] || (a >= 0 && fixed[a]) || (b >= 0 && fixed[b])) {
+            corners.push_back(v);
+            ch.kept[i] = 1;
+          }
+        }
+        std::vector<std::array<int, 3>> clipped;
+        if (corners.size() < 3 || !ear_clip(corners, m_.uvs, clipped)) {
+          fixed[c] = 1;
+          again = true;
+          continue;
+        }
+        ch.tris = std::move(clipped);
+      }
+    }
+    for (int c = 0; c < n_charts; ++c) {
+      RefineChart& ch = charts_[c];
+      ch.used.clear();
+      if (chart_tris[c].empty()) continue;
+      if (fixed[c]) {
+        ch.tris.clear();
+        for (int t : chart_tris[c])
+          ch.tris.push_back({static_cast<int>(m_.indices[3 * t]), static_cast<int>(m_.indices[3 * t + 1]), static_cast<int>(m_.indices[3 * t + 2])});
+        for (int v : ch.points) ch.used[v] = 1;
+        ch.loop_pos.clear(); // no insertions
+        continue;
+      }
+      for (std::size_t i = 0; i < ch.loop.size(); ++i)
+        if (ch.kept[i]) ch.used[ch.loop[i]] = 1;
+      legalize(ch);
+      ch.ok = true;
+    }
+    // Greedy insertion: the point farthest from the LOD's surface (over the same UV) goes in, in
+    // its chart's interior or on its border (then in the chart across as well), until the target.
+    long long total = 0;
+    for (const RefineChart& ch : charts_) total += static_cast<long long>(ch.tris.size());
+    using Entry = std::tuple<double, int, int>; // error, -chart, version
+    std::priority_queue<Entry> queue;
+    for (int c = 0; c < n_charts; ++c) {
+      evaluate(charts_[c]);
+      if (!charts_[c].candidates.empty()) queue.emplace(charts_[c].candidates.front().first, -c, charts_[c].version);
+    }
+    double diag = 0;
+    {
+      Vec3f lo = Vec3f::Constant(1e30f), hi = Vec3f::Constant(-1e30f);
+      for (const Vec3f& p : m_.positions) {
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+      }
+      diag = static_cast<double>((hi - lo).norm());
+    }
+    const double tol = 1e-6 * diag;
+    while (total + 2 <= target && !queue.empty()) {
+      const auto [err, negc, version] = queue.top();
+      queue.pop();
+      const int c = -negc;
+      RefineChart& ch = charts_[c];
+      if (version != ch.version) continue;
+      if (!(err > tol)) break;
+      int changed = -1;
+      bool inserted = false;
+      for (const auto& [e, v] : ch.candidates) {
+        if (!(e > tol)) break;
+        const int added = insert(c, v, changed);
+        if (added > 0) {
+          total += added;
+          inserted = true;
+          break;
+        }
+      }
+      if (!inserted) {
+        ++ch.version; // nothing insertable: the chart stays as it is
+        continue;
+      }
+      for (int k : {c, changed}) {
+        if (k < 0) continue;
+        evaluate(charts_[k]);
+        ++charts_[k].version;
+        if (!charts_[k].candidates.empty()) queue.emplace(charts_[k].candidates.front().first, -k, charts_[k].version);
+      }
+    }
+    // The mesh: charts in order, vertices in first-use order.
+    std::vector<int> remap(nv, -1);
+    out.level = m_.level;
+    out.geometry = m_.geometry;
+    out.simplified = true;
+    for (int c = 0; c < n_charts; ++c)
+      for (const auto& tr : charts_[c].tris) {
+        for (int v : tr) {
+          if (remap[v] < 0) {
+            remap[v] = static_cast<int>(out.positions.size());
+            out.positions.push_back(m_.positions[v]);
+            out.uvs.push_back(m_.uvs[v]);
+            out.vertex_source.push_back(m_.vertex_source[v]);
+          }
+          out.indices.push_back(static_cast<std::uint32_t>(remap[v]));
+        }
+        out.triangle_chart.push_back(c);
+      }
+    compute_normals_and_tangents(out);
+    return out;
+  }
+
+private:
+  static std::uint64_t copy_key(int chart, int source) {
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(chart)) << 32) | static_cast<std::uint32_t>(source);
+  }
+  Vec2 uv(int v) const { return m_.uvs[v].cast<double>(); }
+  Vec3 pos(int v) const { return m_.positions[v].cast<double>(); }
+  int across(int c, int a, int b) const {
+    const auto it = edge_charts_.find(edge_key(m_.vertex_source[a], m_.vertex_source[b]));
+    if (it == edge_charts_.end()) return -1;
+    return it->second[0] == c ? it->second[1] : it->second[0];
+  }
+
+  // Barycentrics of q in triangle t (unclamped).
+  Vec3 bary(const std::array<int, 3>& t, const Vec2& q) const {
+    const Vec2 a = uv(t[0]), b = uv(t[1]), c = uv(t[2]);
+    const double d = orient2(a, b, c);
+    if (!(std::abs(d) > 0)) return Vec3::Constant(-1);
+    const double w1 = orient2(a, q, c) / d, w2 = orient2(a, b, q) / d;
+    return Vec3(1 - w1 - w2, w1, w2);
+  }
+
+  // The triangle of ch containing q (largest smallest barycentric) and its barycentrics.
+  int locate(const RefineChart& ch, const Vec2& q, Vec3& b) const {
+    int best = -1;
+    double best_min = -1e300;
+    for (std::size_t t = 0; t < ch.tris.size(); ++t) {
+      const Vec3 w = bary(ch.tris[t], q);
+      if (w.minCoeff() > best_min) {
+        best_min = w.minCoeff();
+        best = static_cast<int>(t);
+        b = w;
+        if (best_min >= 0) break;
+      }
+    }
+    return best;
+  }
+
+  // Errors of every point not yet in the triangulation: the distance between the point and the
+  // LOD's surface at its UV (barycentrics clamped to the triangle); the largest few are kept.
+  void evaluate(RefineChart& ch) const {
+    ch.candidates.clear();
+    if (ch.tris.empty()) return;
+    std::vector<std::pair<double, int>> all;
+    for (int v : ch.points) {
+      if (ch.used.count(v)) continue;
+      Vec3 b;
+      const int t = locate(ch, uv(v), b);
+      if (t < 0) continue;
+      for (int i = 0; i < 3; ++i) b[i] = std::max(b[i], 0.0);
+      const double s = b.sum();
+      if (!(s > 0)) continue;
+      b /= s;
+      const auto& tr = ch.tris[t];
+      const Vec3 p = b[0] * pos(tr[0]) + b[1] * pos(tr[1]) + b[2] * pos(tr[2]);
+      all.emplace_back((pos(v) - p).norm(), v);
+    }
+    const std::size_t keep = std::min<std::size_t>(all.size(), 12);
+    std::partial_sort(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(keep), all.end(), [](const auto& x, const auto& y) {
+      return x.first > y.first || (x.first == y.first && x.second < y.second);
+    });
+    all.resize(keep);
+    ch.candidates = std::move(all);
+  }
+
+  // Border point v of chart c: the polygon edge (a, b) it lies on and the triangle (a, b, x) of
+  // that edge, when splitting it at v keeps both halves oriented.
+  bool border_split(const RefineChart& ch, int v, int& tri, int& a, int& b) const {
+    const auto it = ch.loop_pos.find(v);
+    if (it == ch.loop_pos.end() || ch.used.count(v)) return false;
+    const int n = static_cast<int>(ch.loop.size()), i = it->second;
+    int pa = (i + n - 1) % n, pb = (i + 1) % n;
+    while (!ch.kept[pa]) pa = (pa + n - 1) % n;
+    while (!ch.kept[pb]) pb = (pb + 1) % n;
+    a = ch.loop[pa];
+    b = ch.loop[pb];
+    tri = -1;
+    for (std::size_t t = 0; t < ch.tris.size() && tri < 0; ++t)
+      for (int j = 0; j < 3; ++j)
+        if (ch.tris[t][j] == a && ch.tris[t][(j + 1) % 3] == b) tri = static_cast<int>(t);
+    if (tri < 0) return false;
+    const auto& tr = ch.tris[tri];
+    const int x = tr[0] != a && tr[0] != b ? tr[0] : (tr[1] != a && tr[1] != b ? tr[1] : tr[2]);
+    const Vec2 p = uv(v);
+    return ch.sign * orient2(uv(a), p, uv(x)) > 0 && ch.sign * orient2(p, uv(b), uv(x)) > 0;
+  }
+
+  void apply_border_split(RefineChart& ch, int v, int tri, int a, int b) {
+    const auto tr = ch.tris[tri];
+    const int x = tr[0] != a && tr[0] != b ? tr[0] : (tr[1] != a && tr[1] != b ? tr[1] : tr[2]);
+    ch.tris[tri] = {a, v, x};
+    ch.tris.push_back({v, b, x});
+    ch.kept[ch.loop_pos[v]] = 1;
+    ch.used[v] = 1;
+    legalize(ch);
+  }
+
+  // Inserts point v into chart c (and into the chart across when v is on the border); returns the
+  // triangles added (0: not insertable), `other` the other chart changed (-1: none).
+  int insert(int c, int v, int& other) {
+    RefineChart& ch = charts_[c];
+    other = -1;
+    if (ch.loop_pos.count(v)) {
+      int tri, a, b;
+      if (!border_split(ch, v, tri, a, b)) return 0;
+      const int i = ch.loop_pos[v], n = static_cast<int>(ch.loop.size());
+      const int c2 = across(c, v, ch.loop[(i + 1) % n]);
+      if (c2 == c) return 0;
+      int added = 1;
+      if (c2 >= 0) {
+        RefineChart& ch2 = charts_[c2];
+        const auto cp = copy_.find(copy_key(c2, m_.vertex_source[v]));
+        if (!ch2.ok || cp == copy_.end()) return 0;
+        int tri2, a2, b2;
+        if (!border_split(ch2, cp->second, tri2, a2, b2)) return 0;
+        apply_border_split(ch2, cp->second, tri2, a2, b2);
+        other = c2;
+        ++added;
+      }
+      apply_border_split(ch, v, tri, a, b);
+      return added;
+    }
+    Vec3 w;
+    const int t = locate(ch, uv(v), w);
+    if (t < 0 || !(w.minCoeff() > kInsideEps)) return 0;
+    const auto tr = ch.tris[t];
+    ch.tris[t] = {tr[0], tr[1], v};
+    ch.tris.push_back({tr[1], tr[2], v});
+    ch.tris.push_back({tr[2], tr[0], v});
+    for (int j = 0; j < 3; ++j) {
+      const auto& nt = ch.tris[j == 0 ? t : ch.tris.size() - 3 + j];
+      if (!(ch.sign * orient2(uv(nt[0]), uv(nt[1]), uv(nt[2])) > 0)) {
+        // numerically on an edge: undo
+        ch.tris.resize(ch.tris.size() - 2);
+        ch.tris[t] = tr;
+        return 0;
+      }
+    }
+    ch.used[v] = 1;
+    legalize(ch);
+    return 2;
+  }
+
+  // Lawson flips to the Delaunay triangulation (in UV) of the chart's points, its polygon edges kept.
+  void legalize(RefineChart& ch) const {
+    const std::size_t limit = 50 * (ch.tris.size() + 4) * (ch.tris.size() + 4);
+    for (std::size_t iter = 0; iter < limit; ++iter) {
+      std::unordered_map<std::uint64_t, std::pair<int, int>> edge; // directed (u, v) -> (triangle, corner)
+      for (std::size_t t = 0; t < ch.tris.size(); ++t)
+        for (int j = 0; j < 3; ++j) {
+          const std::uint64_t u = static_cast<std::uint32_t>(ch.tris[t][j]), w = static_cast<std::uint32_t>(ch.tris[t][(j + 1) % 3]);
+          edge[(u << 32) | w] = {static_cast<int>(t), j};
+        }
+      bool flipped = false;
+      for (std::size_t t = 0; t < ch.tris.size() && !flipped; ++t)
+        for (int j = 0; j < 3 && !flipped; ++j) {
+          const int u = ch.tris[t][j], w = ch.tris[t][(j + 1) % 3], x = ch.tris[t][(j + 2) % 3];
+          const auto it = edge.find((static_cast<std::uint64_t>(static_cast<std::uint32_t>(w)) << 32) | static_cast<std::uint32_t>(u));
+          if (it == edge.end()) continue; // a polygon edge
+          const int t2 = it->second.first;
+          const int y = ch.tris[t2][(it->second.second + 2) % 3];
+          Vec2 A = uv(u), B = uv(w), C = uv(x), D = uv(y);
+          if (ch.sign < 0) std::swap(A, B);
+          if (!(incircle2(A, B, C, D) > 1e-12)) continue;
+          if (!(ch.sign * orient2(uv(x), uv(u), uv(y)) > 0) || !(ch.sign * orient2(uv(y), uv(w), uv(x)) > 0)) continue;
+          ch.tris[t] = {x, u, y};
+          ch.tris[t2] = {y, w, x};
+          flipped = true;
+        }
+      if (!flipped) return;
+    }
+  }
+
+  const LevelMesh& m_;
+  std::vector<RefineChart> charts_;
+  std::unordered_map<std::uint64_t, std::array<int, 2>> edge_charts_;
+  std::unordered_map<std::uint64_t, int> copy_; // (chart, welded vertex) -> level vertex
+};
+
+} // namespace
+
+LevelMesh refined_region_lod(const LevelMesh& level, long long target_triangles) {
+  return CoarseRefiner(level).run(target_triangles);
 }
 
 } // namespace quadparam

@@ -15,6 +15,7 @@
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 namespace quadparam {
 
@@ -79,6 +80,8 @@ struct TexelTri {
 // waiting in a nested parallel loop may start another chart). Every use resets what it reads.
 struct ChartScratch {
   TexelTri ft, tt;                        // finest level's and the current level's texel triangles
+  std::vector<TexelTri> level_tt;         // every coarser level's texel triangles
+  std::vector<std::vector<char>> level_need; // and their ray masks
   std::vector<char> fneed, kneed, queued;  // ray masks; rasterize's ring-dilation marks
   std::vector<std::size_t> frontier, next;
   std::vector<int> chosen, ray_texel, kt, tex_hits, nrm_hits, fray;
@@ -170,6 +173,9 @@ std::vector<std::int64_t> nearest_valid(std::span<const std::uint8_t> valid, int
   return site;
 }
 
+// Mip levels over which fill_blocks() makes the gutter's block means the chart's (0: nearest texel only).
+constexpr int kBlockFill = 0;
+
 // Fills every invalid texel of the rectangle with its nearest valid texel of the rectangle
 // (nearest_valid()); they become valid. Returns the number of texels filled.
 template <class Img>
@@ -193,6 +199,53 @@ long long fill_nearest(Img& image, std::span<std::uint8_t> valid, int x0, int y0
       if (site[static_cast<std::size_t>(y) * w + x] >= 0) valid[static_cast<std::size_t>(y0 + y) * W + (x0 + x)] = 1;
   return filled.load();
 }
+// Mip-consistent gutter: every invalid texel of the rectangle whose 2^m x 2^m block (m = 1 ..
+// levels, blocks on the atlas grid) holds valid texels takes their mean, at the smallest such m, so
+// that the block's mean (its texel at mip level m) is about the chart's own mean there rather than
+// its border texels' copied outwards. The texels filled become valid; the others are left to
+// fill_nearest(). Returns the number of texels filled.
+template <class Img>
+long long fill_blocks(Img& image, std::span<std::uint8_t> valid, int x0, int y0, int w, int h, int levels) {
+  const int W = image.width;
+  std::vector<std::uint8_t> done(static_cast<std::size_t>(w) * h, 0);
+  long long filled = 0;
+  for (int m = 1; m <= levels; ++m) {
+    const int s = 1 << m;
+    for (int by = (y0 / s) * s; by < y0 + h; by += s)
+      for (int bx = (x0 / s) * s; bx < x0 + w; bx += s) {
+        const int ya = std::max(by, y0), yb = std::min(by + s, y0 + h), xa = std::max(bx, x0), xb = std::min(bx + s, x0 + w);
+        double sum[4] = {0, 0, 0, 0};
+        int n = 0;
+        bool need = false;
+        for (int y = ya; y < yb; ++y)
+          for (int x = xa; x < xb; ++x) {
+            const std::size_t i = static_cast<std::size_t>(y) * W + x;
+            if (valid[i] == 1) {
+              for (int c = 0; c < 4; ++c) sum[c] += image.rgba[4 * i + c];
+              ++n;
+            } else if (!done[static_cast<std::size_t>(y - y0) * w + (x - x0)]) {
+              need = true;
+            }
+          }
+        if (n == 0 || !need) continue;
+        for (int y = ya; y < yb; ++y)
+          for (int x = xa; x < xb; ++x) {
+            const std::size_t i = static_cast<std::size_t>(y) * W + x;
+            std::uint8_t& d = done[static_cast<std::size_t>(y - y0) * w + (x - x0)];
+            if (valid[i] == 1 || d) continue;
+            for (int c = 0; c < 4; ++c)
+              image.rgba[4 * i + c] = static_cast<std::remove_reference_t<decltype(image.rgba[0])>>(std::lround(sum[c] / n));
+            d = 1;
+            ++filled;
+          }
+      }
+  }
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      if (done[static_cast<std::size_t>(y) * w + x]) valid[static_cast<std::size_t>(y0 + y) * W + (x0 + x)] = 1;
+  return filled;
+}
+
 template <class Img> long long fill_nearest(Img& image, std::span<std::uint8_t> valid) {
   return fill_nearest(image, valid, 0, 0, image.width, image.height);
 }
@@ -453,6 +506,16 @@ private:
     }
   }
 
+  // The texels a level's rays are cast for: those inside its triangles, and with
+  // BakeOptions::bilinear_ring their 8-neighbours too.
+  void need_mask(const TexelTri& tt, int zw, int zh, std::vector<char>& need, std::vector<char>& rows) const {
+    if (opt_.bilinear_ring) {
+      ray_mask(tt, zw, zh, need, rows);
+      return;
+    }
+    need.assign(tt.inside.begin(), tt.inside.end());
+  }
+
   Vec2 texel_pos(const LevelMesh& m, std::uint32_t v) const {
     return Vec2(static_cast<double>(m.uvs[v].x()) * W_, static_cast<double>(m.uvs[v].y()) * H_);
   }
@@ -658,7 +721,18 @@ private:
     TexelTri& ft = s.ft;
     rasterize(c, fk, zx, zy, zw, zh, ft, s);
     std::vector<char>& fneed = s.fneed;
-    ray_mask(ft, zw, zh, fneed, s.queued);
+    need_mask(ft, zw, zh, fneed, s.queued);
+    // The coarser levels' texels as well: their triangles reach past the finest level's border
+    // where a chord cuts across it, and the colour atlas is shared, so the view lines of every
+    // level's texels are cast.
+    s.level_tt.resize(static_cast<std::size_t>(L_));
+    s.level_need.resize(static_cast<std::size_t>(L_));
+    for (int k = 0; k < fk; ++k) {
+      rasterize(c, k, zx, zy, zw, zh, s.level_tt[k], s);
+      need_mask(s.level_tt[k], zw, zh, s.level_need[k], s.queued);
+      const std::vector<char>& kn = s.level_need[k];
+      for (std::size_t li = 0; li < nz; ++li) fneed[li] |= kn[li];
+    }
     const double fbound = bound_for(c, fk);
     std::vector<Ray>& rays = s.rays;
     std::vector<int>& ray_texel = s.ray_texel;
@@ -746,12 +820,8 @@ private:
     if (opt_.normal_maps) {
       for (int k = 0; k < L_; ++k) {
         const LevelMesh& m = lay_.levels[k];
-        if (k != fk) {
-          rasterize(c, k, zx, zy, zw, zh, s.tt, s);
-          ray_mask(s.tt, zw, zh, s.kneed, s.queued);
-        }
-        const TexelTri& use = k == fk ? ft : s.tt;
-        const std::vector<char>& kneed = s.kneed;
+        const TexelTri& use = k == fk ? ft : s.level_tt[k];
+        const std::vector<char>& kneed = k == fk ? fneed : s.level_need[k];
         const bool own_rays = opt_.normal_rays != NormalRays::view && k != fk;
         const bool face_rays = opt_.normal_rays == NormalRays::face_normal;
         std::vector<Vec3>& nrm_sum = s.nrm_sum;
@@ -826,6 +896,7 @@ private:
         for_each_texel(zw, zh, [&](std::size_t li, int lx, int ly) {
           const int t = use.tri[li];
           if (t < 0) return;
+          if (!opt_.bilinear_ring && !use.inside[li]) return; // the level's own texels only
           if (nh[li] == 0) {
             kmissed += use.inside[li] ? 1 : 0;
             return;
@@ -873,10 +944,15 @@ private:
           }
         });
         missed_normal_[k] += kmissed;
+        if (kBlockFill > 0) {
+          fill_blocks(img, valid, zx, zy, zw, zh, kBlockFill);
+          if (img16) fill_blocks(*img16, *valid16, zx, zy, zw, zh, kBlockFill);
+        }
         fill_nearest(img, valid, zx, zy, zw, zh);
         if (img16) fill_nearest(*img16, *valid16, zx, zy, zw, zh);
       }
     }
+    if (opt_.color && kBlockFill > 0) dilated_ += fill_blocks(res_.color, color_valid_, zx, zy, zw, zh, kBlockFill);
     if (opt_.color) dilated_ += fill_nearest(res_.color, color_valid_, zx, zy, zw, zh);
     if (opt_.object_space_normals) fill_nearest(res_.object_normal, object_valid_, zx, zy, zw, zh);
   }

@@ -144,11 +144,14 @@ public:
     list(count, [&](std::string& s, std::size_t) { append_number(s, value); });
     out_.append("]\n");
   }
+  // Array items are written without spaces ("[(x,y,z),...]") and, with digits > 0, to that many
+  // significant digits (unit normals and st coordinates: 5 and 6 digits are below a 2 x 10^-5
+  // radian / 0.002-texel step at 2048 texels); digits = 0: shortest round trip.
   template <class V>
   void tuple_array(int indent, std::string_view decl, const std::vector<V>& values, int n,
-                   std::string_view interpolation = {}) {
+                   std::string_view interpolation = {}, int digits = 0) {
     begin(indent, decl);
-    list(values.size(), [&](std::string& s, std::size_t i) { append_tuple(s, values[i], n); });
+    list(values.size(), [&](std::string& s, std::size_t i) { append_compact_tuple(s, values[i], n, digits); });
     out_.push_back(']');
     if (!interpolation.empty()) {
       out_.append(" (\n");
@@ -175,6 +178,20 @@ private:
     const auto r = std::to_chars(buf, buf + sizeof buf, v);
     s.append(buf, r.ptr);
   }
+  static void append_digits(std::string& s, float v, int digits) {
+    char buf[32];
+    const auto r = digits > 0 ? std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, digits)
+                              : std::to_chars(buf, buf + sizeof buf, v);
+    s.append(buf, r.ptr);
+  }
+  template <class T> static void append_compact_tuple(std::string& s, const T& v, int n, int digits) {
+    s.push_back('(');
+    for (int c = 0; c < n; ++c) {
+      if (c) s.push_back(',');
+      append_digits(s, static_cast<float>(v[c]), digits);
+    }
+    s.push_back(')');
+  }
   template <class T> static void append_tuple(std::string& s, const T& v, int n) {
     s.push_back('(');
     for (int c = 0; c < n; ++c) {
@@ -189,7 +206,7 @@ private:
     constexpr std::size_t chunk = 16384;
     auto run = [&](std::string& s, std::size_t begin, std::size_t end) {
       for (std::size_t i = begin; i < end; ++i) {
-        if (i) s.append(", ");
+        if (i) s.push_back(',');
         item(s, i);
       }
     };
@@ -255,9 +272,9 @@ void write_mesh_attributes(UsdaText& t, int indent, const UsdMeshData& m, bool s
   t.line(indent, "rel material:binding = <" + material + ">");
   if (!m.normals.empty()) {
     if (m.normal_indices.empty()) {
-      t.tuple_array(indent, "normal3f[] normals", m.normals, 3, "vertex");
+      t.tuple_array(indent, "normal3f[] normals", m.normals, 3, "vertex", 5);
     } else {
-      t.tuple_array(indent, "normal3f[] primvars:normals", m.normals, 3, "faceVarying");
+      t.tuple_array(indent, "normal3f[] primvars:normals", m.normals, 3, "faceVarying", 5);
       t.int_array(indent, "int[] primvars:normals:indices", m.normal_indices);
     }
   }
@@ -275,7 +292,7 @@ void write_mesh_attributes(UsdaText& t, int indent, const UsdMeshData& m, bool s
   }
   t.line(indent, "uniform token orientation = \"rightHanded\"");
   t.tuple_array(indent, "point3f[] points", m.points, 3);
-  t.tuple_array(indent, "texCoord2f[] primvars:st", m.st, 2, "faceVarying");
+  t.tuple_array(indent, "texCoord2f[] primvars:st", m.st, 2, "faceVarying", 6);
   t.int_array(indent, "int[] primvars:st:indices", m.st_indices);
   t.line(indent, std::string("uniform token subdivisionScheme = \"") + (subdivision ? "catmullClark" : "none") + "\"");
 }

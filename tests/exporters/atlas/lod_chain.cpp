@@ -129,3 +129,62 @@ TEST_CASE("coarse LODs: region polygons and the seam-keeping simplifier keep cha
   bare.triangle_chart.clear();
   CHECK(region_polygon_lod(bare).n_triangles() == 0);
 }
+
+TEST_CASE("refined region LOD: corner polygons refined towards the surface, charts closed", "[lod]") {
+  // Flat sides: the corner polygons are exact, nothing is inserted.
+  {
+    const qpfix::Scene s = region_cube(3);
+    const AtlasLayout a = build_atlas(s.input, s.domain, s.hierarchy, {});
+    const LevelMesh flat = refined_region_lod(a.levels.back(), 200);
+    CHECK(flat.n_triangles() == 12);
+    for (const auto& [e, n] : welded_edges(flat)) CHECK(n == 2);
+  }
+  // A sphere with one region per side of its cube: the corner polygons (two triangles per side) sag
+  // far inside; the refined LOD takes the farthest points until the target.
+  qpfix::Scene s = qpfix::make_sphere_scene(2, 4, 4);
+  for (int f = 0; f < s.domain.base.n_faces(); ++f) {
+    Vec3 c = Vec3::Zero();
+    for (int v : s.domain.base.face(f)) c += s.domain.base.positions[v];
+    int axis = 0;
+    c.cwiseAbs().maxCoeff(&axis);
+    s.domain.base_face_region[f] = 2 * axis + (c[axis] > 0 ? 1 : 0);
+  }
+  const AtlasLayout a = build_atlas(s.input, s.domain, s.hierarchy, {});
+  REQUIRE(a.charts.size() == 6);
+  auto sag = [](const LevelMesh& m) {
+    double worst = 0;
+    for (std::size_t t = 0; t < m.n_triangles(); ++t) {
+      const Vec3f c = (m.positions[m.indices[3 * t]] + m.positions[m.indices[3 * t + 1]] + m.positions[m.indices[3 * t + 2]]) / 3.0f;
+      worst = std::max(worst, 1.0 - static_cast<double>(c.norm()));
+    }
+    return worst;
+  };
+  const LevelMesh corners = region_polygon_lod(a.levels.back());
+  REQUIRE(corners.n_triangles() == 12);
+  const LevelMesh refined = refined_region_lod(a.levels.back(), 200);
+  CHECK(refined.simplified);
+  CHECK(refined.n_triangles() <= 200);
+  CHECK(refined.n_triangles() >= 190);
+  CHECK(sag(refined) < 0.25 * sag(corners));
+  for (const auto& [e, n] : welded_edges(refined)) CHECK(n == 2); // closed
+  // Every triangle keeps its chart's UV orientation (no fold), vertices are the source's.
+  std::map<int, int> sign;
+  for (std::size_t t = 0; t < refined.n_triangles(); ++t) {
+    const Vec2f p = refined.uvs[refined.indices[3 * t]], q = refined.uvs[refined.indices[3 * t + 1]], r = refined.uvs[refined.indices[3 * t + 2]];
+    const float d = (q - p).x() * (r - p).y() - (q - p).y() * (r - p).x();
+    CHECK(d != 0.0f);
+    const int sg = d > 0 ? 1 : -1;
+    const auto [it, fresh] = sign.emplace(refined.triangle_chart[t], sg);
+    CHECK(it->second == sg);
+  }
+  CHECK(sign.size() == 6);
+  for (std::size_t v = 0; v < refined.n_vertices(); ++v) CHECK(refined.positions[v].norm() == Approx(1.0f).margin(0.02));
+  // Deterministic.
+  const LevelMesh again = refined_region_lod(a.levels.back(), 200);
+  CHECK(again.indices == refined.indices);
+  CHECK(again.positions == refined.positions);
+  // No charts: nothing.
+  LevelMesh bare = a.levels.back();
+  bare.triangle_chart.clear();
+  CHECK(refined_region_lod(bare, 200).n_triangles() == 0);
+}

@@ -416,7 +416,7 @@ TEST_CASE("USD output bytes are deterministic, bad content is rejected", "[usd]"
   CHECK_THROWS_AS(make_usda(content), std::invalid_argument);
 }
 
-TEST_CASE("USD layer: long arrays (formatted in parallel chunks) read back exactly and in order", "[usd]") {
+TEST_CASE("USD layer: long arrays (formatted in parallel chunks) read back in order, points exactly", "[usd]") {
   // Level 7 of the test asset: 98,306 welded points and 196,608 triangles, so points, indices and st
   // are formatted in chunks (more than 32,768 items); Z-up so that the points are converted.
   qptest::TestAssetOptions o;
@@ -451,7 +451,8 @@ TEST_CASE("USD layer: long arrays (formatted in parallel chunks) read back exact
   for (std::size_t c = 0; c < st_idx.size(); ++c) {
     const auto j = static_cast<std::size_t>(st_idx[c]);
     const Vec2f uv = lm.uvs[lm.indices[c]];
-    wrong += 2 * j + 1 >= st.size() || static_cast<float>(st[2 * j]) != uv.x() || static_cast<float>(st[2 * j + 1]) != 1.0f - uv.y();
+    // st to 6 significant digits: within 10^-6 (0.002 texel of a 2048 atlas)
+    wrong += 2 * j + 1 >= st.size() || std::abs(st[2 * j] - uv.x()) > 1e-6 || std::abs(st[2 * j + 1] - (1.0 - uv.y())) > 1e-6;
   }
   CHECK(wrong == 0);
   CHECK(array_length(v, "int[] faceVertexCounts") == static_cast<long>(lm.n_triangles()));

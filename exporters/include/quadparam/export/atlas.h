@@ -7,7 +7,8 @@
 //! M_H0 quad of one face of the coarse mesh: a disk and a height field along its normal (the shape
 //! test, §3.3), so one orthographic view usually sees it one-to-one; fewer, larger charts mean fewer
 //! seams, and a coarse LOD can keep only M_B's corners (lod_chain.h). A region chart that folds along
-//! every view is dissolved into its quads. With region_charts off (the rest of this paragraph): one
+//! every view is split into the few edge-connected groups of its quads whose triangles all face the
+//! group's mean normal (grown greedily), and a group that still folds into its quads. With region_charts off (the rest of this paragraph): one
 //! chart per 2 x 2 block of M_H0 quads where four quads of one region meet at
 //! an interior vertex (typically the four children of one quad of the quadrangulated M_B, §4.1),
 //! otherwise one chart per quad of M_H0 (the base domain). Blocks that fold along every view are
@@ -150,7 +151,7 @@ struct AtlasOptions {
   double max_projective_scale = 4;
   //! one chart per region of M_B (every M_H0 quad of the region; a region is a disk and a height
   //! field along its normal, so one orthographic view usually sees it one-to-one); a region chart
-  //! that folds along every view is dissolved into its quads. Fewer, larger charts: fewer seams,
+  //! that folds along every view is split into groups of quads facing one way (then quads). Fewer, larger charts: fewer seams,
   //! and the coarse LOD can be simplified down to about M_B's polygons (lod_chain.h). false: the
   //! 2 x 2 blocks below.
   bool region_charts = true;

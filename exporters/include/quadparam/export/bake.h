@@ -6,8 +6,8 @@
 //! background.
 //!
 //! Per texel of a chart (gutters included):
-//! - colour (and object-space normal), for texels inside a chart triangle and their 8-neighbours
-//!   (the bilinear support; other texels are dilated): the texel's view line, i.e. a ray along -Chart::view through
+//! - colour (and object-space normal), for texels inside a chart triangle of any level (and their
+//!   8-neighbours with BakeOptions::bilinear_ring; other texels are dilated): the texel's view line, i.e. a ray along -Chart::view through
 //!   the texel centre on the chart's image plane, through the finest level's surface (at the finest
 //!   triangle under the texel, or the nearest one for gutter texels), within a bound either way;
 //!   the accepted hit nearest to that surface point (below) gives the colour (barycentric vertex colour, or the
@@ -98,6 +98,14 @@ struct BakeOptions {
   double ray_bound = 0;
   Vec3f default_color = Vec3f(1, 1, 1); //!< sRGB colour where the input has no colour source
   bool fill_background = true;      //!< fill texels outside every chart with their nearest chart texel
+  //! Also bake the 8-neighbours of the texels inside a level's triangles (the bilinear support at
+  //! full size: a sample on a chart border reads the surface beyond it). false (default): only
+  //! the texels inside (the colour atlas: inside any level's triangles; a level's normal map:
+  //! inside its own), every other texel of the chart's rectangle takes its nearest such texel, so
+  //! that the mip levels' texels along a border average the chart's own texels and their copies,
+  //! not the surface's continuation across the border (evalseams.py: gutter_fill and the mip
+  //! levels' differences from the chart's own texels).
+  bool bilinear_ring = false;
   LogCallback log;                  //!< optional messages
 };
 

@@ -84,6 +84,22 @@ LevelMesh simplify_lod(const LevelMesh& source, long long target_triangles);
 //!         vertex_source.
 LevelMesh region_polygon_lod(const LevelMesh& level);
 
+//! The coarse LOD of region charts refined towards the surface: each chart of `level` (normally the
+//! finest LOD, whose vertices lie on the fitted surface) starts as its corner polygon (as
+//! region_polygon_lod()), triangulated Delaunay in its UVs with the polygon's edges kept; then, one at
+//! a time, the chart vertex farthest from the LOD (the 3D distance between the vertex and the LOD's
+//! point at the vertex's UV) is inserted, anywhere in the mesh (a priority queue over the charts):
+//! inside its chart (the triangle under it split in three), or on its chart's border, where it
+//! splits the border chord on both sides (the chart across takes its own copy of the vertex), so
+//! the charts stay closed and every triangle stays in one chart. Stops before target_triangles
+//! (each insertion adds two). The polygons' fans and chords are what put region_polygon_lod()'s
+//! triangles far from the surface; the inserted points are the input's farthest points from them.
+//! A chart that is not a disk, or whose polygon has fewer than three corners or cannot be clipped,
+//! keeps its triangles, and the charts across keep its border vertices in their polygons.
+//! \return the mesh (simplified = true; level, geometry, UVs and vertex_source from `level`), or an
+//!         empty mesh when `level` has no triangle_chart / vertex_source.
+LevelMesh refined_region_lod(const LevelMesh& level, long long target_triangles);
+
 //! Recomputes a triangulated mesh's normals (area-weighted, shared by vertices with the same
 //! vertex_source, or the same position where vertex_source is empty) and glTF tangents from its UVs.
 void compute_normals_and_tangents(LevelMesh& mesh);
