@@ -454,7 +454,7 @@ TEST_CASE("asset.glb fits the --max-size budget and report.json says what was ch
 }
 
 TEST_CASE("the LODs lie on the input's surface, closer than the control meshes", "[e2e][shared]") {
-  // Each LOD of asset.glb against the input (meshdist.py): area within 3 % of the input's; a LOD that
+  // Each LOD of asset.glb against the input (meshdist.py): area within 2 % of the input's; a LOD that
   // is a hierarchy level as it is lies closer to the input (Hausdorff) than that level's control
   // mesh level{k}.obj (spot's M_H0: 1.0 % against the control mesh's 2.5 %).
   const fs::path input = qptest::samples_dir() / "spot_textured" / "spot.obj";
@@ -468,7 +468,16 @@ TEST_CASE("the LODs lie on the input's surface, closer than the control meshes",
                              " --other-mesh " + std::to_string(mesh));
     INFO("LOD" << i << ": " << d.dump());
     CHECK(d["other_triangles"].get<long long>() == lods[i]["triangles"].get<long long>());
-    CHECK(std::abs(1 - d["area_ratio"].get<double>()) <= 0.03);
+    CHECK(std::abs(1 - d["area_ratio"].get<double>()) <= 0.02);
+    if (i == n - 1) {
+      // The coarse LOD (region polygons refined with the farthest points: 1,400 triangles, 0.87 %)
+      // against a quadric decimation of the input to the same count (decimate.py: 2.5 %).
+      const fs::path dec = out / "decimated.obj";
+      eval_json(q(eval_script("decimate.py")) + " " + q(input) + " " + lods[i]["triangles"].dump() + " " + q(dec));
+      const json e = eval_json(q(eval_script("meshdist.py")) + " " + q(input) + " " + q(dec));
+      INFO("decimation: " << e.dump());
+      CHECK(d["hausdorff"].get<double>() <= 1.25 * e["hausdorff"].get<double>());
+    }
     if (!lods[i]["simplified"].get<bool>()) {
       const json c = eval_json(q(eval_script("meshdist.py")) + " " + q(input) + " " +
                                q(out / ("level" + std::to_string(lods[i]["hierarchy_level"].get<int>()) + ".obj")));

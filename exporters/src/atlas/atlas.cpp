@@ -288,7 +288,7 @@ private:
   // every view becomes two or three charts rather than one per quad (fewer charts, fewer seams, and
   // a coarse LOD of fewer triangles).
   std::vector<std::vector<int>> grow_groups(int c) const {
-    constexpr double kGroupFacing = 0.1;
+    constexpr double kGroupFacing = 0.05;
     const std::vector<int>& faces = chart_faces_[c];
     const int n = static_cast<int>(faces.size());
     std::unordered_map<int, int> index;
@@ -340,20 +340,27 @@ private:
             if (group_of[o] < 0) cand.push_back(o);
         std::sort(cand.begin(), cand.end());
         cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
+        // Best first: the neighbour that keeps the group's worst-facing triangle the most upright.
+        int best = -1;
+        double best_facing = kGroupFacing;
         for (int o : cand) {
           const Vec3 t = total + sum[o];
           if (!(t.norm() > 0)) continue;
           const Vec3 dir = t.normalized();
-          bool facing = true;
+          double facing = 1;
           for (int i : members)
-            for (const auto& [nrm, area] : tris[i]) facing = facing && nrm.dot(dir) > kGroupFacing;
-          for (const auto& [nrm, area] : tris[o]) facing = facing && nrm.dot(dir) > kGroupFacing;
-          if (!facing) continue;
-          members.push_back(o);
-          group_of[o] = g;
-          total = t;
+            for (const auto& [nrm, area] : tris[i]) facing = std::min(facing, nrm.dot(dir));
+          for (const auto& [nrm, area] : tris[o]) facing = std::min(facing, nrm.dot(dir));
+          if (facing > best_facing) {
+            best_facing = facing;
+            best = o;
+          }
+        }
+        if (best >= 0) {
+          members.push_back(best);
+          group_of[best] = g;
+          total += sum[best];
           grew = true;
-          break;
         }
       }
       groups.push_back(std::move(members));
