@@ -605,6 +605,12 @@ public:
         if (!charts_[k].candidates.empty()) queue.emplace(charts_[k].candidates.front().first, -k, charts_[k].version);
       }
     }
+    // The chords' sag: flat triangles between surface points lie inside a convex surface (and
+    // outside a concave one). Every vertex (welded) moves along its normal by the mean signed offset
+    // of the chart points over its triangles (barycentric weights; its own point counts zero): the
+    // LOD then passes through the points' mean rather than under them (area, and the largest
+    // distance, about halved on a convex cap).
+    const std::vector<Vec3f> moved = sag_offsets(n_charts);
     // The mesh: charts in order, vertices in first-use order.
     std::vector<int> remap(nv, -1);
     out.level = m_.level;
@@ -615,7 +621,7 @@ public:
         for (int v : tr) {
           if (remap[v] < 0) {
             remap[v] = static_cast<int>(out.positions.size());
-            out.positions.push_back(m_.positions[v]);
+            out.positions.push_back(moved[v]);
             out.uvs.push_back(m_.uvs[v]);
             out.vertex_source.push_back(m_.vertex_source[v]);
           }
@@ -628,6 +634,52 @@ public:
   }
 
 private:
+  // Positions of every level vertex after the sag offset (see run()).
+  std::vector<Vec3f> sag_offsets(int n_charts) const {
+    std::unordered_map<int, Vec3> normal;               // welded vertex -> area-weighted normal
+    std::unordered_map<int, std::array<double, 2>> acc; // welded vertex -> (sum of offsets, weight)
+    for (int c = 0; c < n_charts; ++c)
+      for (const auto& tr : charts_[c].tris) {
+        const Vec3 n = (pos(tr[1]) - pos(tr[0])).cross(pos(tr[2]) - pos(tr[0]));
+        for (int v : tr) normal.try_emplace(m_.vertex_source[v], Vec3::Zero()).first->second += n;
+      }
+    for (int c = 0; c < n_charts; ++c) {
+      const RefineChart& ch = charts_[c];
+      if (!ch.ok || ch.tris.empty()) continue;
+      for (int v : ch.points) {
+        if (ch.used.count(v)) {
+          acc[m_.vertex_source[v]][1] += 1;
+          continue;
+        }
+        Vec3 b;
+        const int t = locate(ch, uv(v), b);
+        if (t < 0) continue;
+        for (int i = 0; i < 3; ++i) b[i] = std::max(b[i], 0.0);
+        if (!(b.sum() > 0)) continue;
+        b /= b.sum();
+        const auto& tr = ch.tris[t];
+        const Vec3 n = (pos(tr[1]) - pos(tr[0])).cross(pos(tr[2]) - pos(tr[0]));
+        if (!(n.norm() > 0)) continue;
+        const Vec3 q = b[0] * pos(tr[0]) + b[1] * pos(tr[1]) + b[2] * pos(tr[2]);
+        const double off = (pos(v) - q).dot(n.normalized());
+        for (int i = 0; i < 3; ++i) {
+          auto& a = acc[m_.vertex_source[tr[i]]];
+          a[0] += b[i] * off;
+          a[1] += b[i];
+        }
+      }
+    }
+    std::vector<Vec3f> out(m_.positions);
+    for (std::size_t v = 0; v < out.size(); ++v) {
+      const int w = m_.vertex_source[v];
+      const auto it = acc.find(w);
+      const auto nt = normal.find(w);
+      if (it == acc.end() || nt == normal.end() || !(it->second[1] > 0) || !(nt->second.norm() > 0)) continue;
+      out[v] = (pos(static_cast<int>(v)) + (it->second[0] / it->second[1]) * nt->second.normalized()).cast<float>();
+    }
+    return out;
+  }
+
   static std::uint64_t copy_key(int chart, int source) {
     return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(chart)) << 32) | static_cast<std::uint32_t>(source);
   }

@@ -151,12 +151,14 @@ TEST_CASE("refined region LOD: corner polygons refined towards the surface, char
   }
   const AtlasLayout a = build_atlas(s.input, s.domain, s.hierarchy, {});
   REQUIRE(a.charts.size() == 6);
+  // Largest distance from the unit sphere of the triangles' centroids and the vertices.
   auto sag = [](const LevelMesh& m) {
     double worst = 0;
     for (std::size_t t = 0; t < m.n_triangles(); ++t) {
       const Vec3f c = (m.positions[m.indices[3 * t]] + m.positions[m.indices[3 * t + 1]] + m.positions[m.indices[3 * t + 2]]) / 3.0f;
-      worst = std::max(worst, 1.0 - static_cast<double>(c.norm()));
+      worst = std::max(worst, std::abs(1.0 - static_cast<double>(c.norm())));
     }
+    for (const Vec3f& p : m.positions) worst = std::max(worst, std::abs(1.0 - static_cast<double>(p.norm())));
     return worst;
   };
   const LevelMesh corners = region_polygon_lod(a.levels.back());
@@ -178,7 +180,12 @@ TEST_CASE("refined region LOD: corner polygons refined towards the surface, char
     CHECK(it->second == sg);
   }
   CHECK(sign.size() == 6);
-  for (std::size_t v = 0; v < refined.n_vertices(); ++v) CHECK(refined.positions[v].norm() == Approx(1.0f).margin(0.02));
+  // The vertices are the finest level's points moved outwards by their triangles' mean sag: just
+  // outside the sphere, the triangles' centroids just inside.
+  for (std::size_t v = 0; v < refined.n_vertices(); ++v) {
+    CHECK(refined.positions[v].norm() >= 1.0f);
+    CHECK(refined.positions[v].norm() <= 1.04f);
+  }
   // Deterministic.
   const LevelMesh again = refined_region_lod(a.levels.back(), 200);
   CHECK(again.indices == refined.indices);
