@@ -532,6 +532,11 @@ int run_pipeline(const RunSettings& s) {
           }
           if (coarse.n_triangles() > 0 && coarse.n_triangles() < layout.levels.front().n_triangles() * 4 / 5)
             layout.levels.insert(layout.levels.begin(), std::move(coarse));
+        } else if (layout.levels.size() > 1) {
+          // M_H0 is coarse enough already: the refined LOD of its count lies closer to the surface.
+          LevelMesh coarse = refined_region_lod(layout.levels.back(), front_triangles);
+          if (coarse.n_triangles() > 0 && static_cast<long long>(coarse.n_triangles()) <= front_triangles)
+            layout.levels.front() = std::move(coarse);
         }
         // A low-polygon input (fewer triangles than M_H0's simplifications reach, e.g. eight.obj's
         // 634): the LODs above the cap go, the coarsest stays.
