@@ -470,7 +470,7 @@ TEST_CASE("the LODs lie on the input's surface, closer than the control meshes",
     CHECK(d["other_triangles"].get<long long>() == lods[i]["triangles"].get<long long>());
     CHECK(std::abs(1 - d["area_ratio"].get<double>()) <= 0.02);
     if (i == n - 1) {
-      // The coarse LOD (region polygons refined with the farthest points: 1,400 triangles, 0.87 %)
+      // The coarse LOD (region polygons refined with the farthest points: 1,500 triangles, 0.68 %)
       // against a quadric decimation of the input to the same count (decimate.py: 2.5 %).
       const fs::path dec = out / "decimated.obj";
       eval_json(q(eval_script("decimate.py")) + " " + q(input) + " " + lods[i]["triangles"].dump() + " " + q(dec));

@@ -510,7 +510,7 @@ int run_pipeline(const RunSettings& s) {
           if (finest.n_triangles() > 0) layout.levels.back() = std::move(finest);
           else if (!kept.empty()) layout.levels.pop_back();
         }
-        const long long coarse_max = 1500, coarse_target = 1000, refined_target = 1400;
+        const long long coarse_max = 1500, coarse_target = 1000, refined_target = 1500;
         const long long front_triangles = static_cast<long long>(layout.levels.front().n_triangles());
         if (front_triangles > coarse_max || front_triangles > cap) {
           // M_B's polygons over the region charts refined with the finest LOD's farthest points;
