@@ -8,3 +8,9 @@ add_custom_target(bench
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_bench.sh ${PROJECT_BINARY_DIR}
   DEPENDS quadparam_cli bench_make_dense
   USES_TERMINAL)
+# `cmake --build build --target scale_bench` runs tests/bench/scale_bench.sh: one surface at several
+# densities (armadillo x1..x64, igea_large x16, x64), per-stage seconds, peak RSS, fitted exponents.
+add_custom_target(scale_bench
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scale_bench.sh ${PROJECT_BINARY_DIR}
+  DEPENDS quadparam_cli bench_make_dense
+  USES_TERMINAL)

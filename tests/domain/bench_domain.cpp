@@ -1,7 +1,8 @@
 // Benchmark and report driver for build_domain (not a test): for each mesh file, prints input faces,
 // coarse faces, M_H0 quads, regular %, mean shape number, wall time and a topology comparison.
 // usage: bench_domain [--threads N] [--target N] [--extract N] [--subdivide N] [--repeat N] [--shape-passes N]
-//                     [--check-threads] [-v] files...
+//                     [--check-threads] [-v] [--stats] files...
+// --extract N: the domain on a copy decimated to N faces (N at least the input's faces: on the input itself).
 #include "poly_checks.h"
 #include "quadparam/domain/build_domain.h"
 #include "quadparam/mesh/load.h"
@@ -32,7 +33,7 @@ bool same_domain(const Domain& a, const Domain& b) {
 int main(int argc, char** argv) {
   int threads = 0, target = 0, repeat = 1;
   long long extract = 0;
-  bool check_threads = false, verbose = false;
+  bool check_threads = false, verbose = false, stats = false;
   int subdivide = 0; // 1-to-4 midpoint subdivisions of every input (to make a 1M-face scan)
   int shape_passes = -1; // < 0: the default of BaseMeshOptions
   std::vector<std::string> files;
@@ -44,6 +45,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--shape-passes") && i + 1 < argc) shape_passes = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--check-threads")) check_threads = true;
     else if (!std::strcmp(argv[i], "-v")) verbose = true;
+    else if (!std::strcmp(argv[i], "--stats")) stats = true; // the stage figures and times of -v only
     else if (!std::strcmp(argv[i], "--subdivide") && i + 1 < argc) subdivide = std::atoi(argv[++i]);
     else files.push_back(argv[i]);
   }
@@ -152,17 +154,18 @@ int main(int argc, char** argv) {
                 d.coarse.n_faces(), d.base.n_faces(), 100 * q.regular_fraction, q.shape_mean, q.shape_max, best,
                 topo_ok ? "ok" : "MISMATCH", pt.genus, in.genus, pt.components, in.components, pt.boundary_loops,
                 in.boundary_loops);
-    if (verbose) {
+    if (verbose || stats) {
       const DomainStats& s = d.stats;
       std::printf("   passed_shape=%d gens=%d spatialR=%d rounds=%d nsplit=%d ssplit=%d merges=%d forced=%d "
                   "accepted_failing=%d corners=%d+%d collapsed=%d tris=%d irregB=%d (no pref %d, tris %d)\n"
-                  "   t: normal %.3f refine %.3f cleanup %.3f coarse %.3f base %.3f total %.3f\n",
+                  "   t: decimation %.3f normal %.3f refine %.3f cleanup %.3f coarse %.3f (map %.3f) base %.3f total %.3f\n",
                   s.passed_shape_test, s.spatial_generators, s.spatial_regions, s.cleanup_rounds,
                   s.cleanup_normal_splits, s.cleanup_spatial_splits, s.cleanup_merges, s.cleanup_forced_splits,
                   s.accepted_failing, s.natural_corners, s.inserted_corners, s.collapsed_edges,
                   s.triangles_after_quadrangulation, s.irregular_after_quadrangulation,
-                  s.irregular_without_valence_preference, s.triangles_without_valence_preference, s.seconds_normal,
-                  s.seconds_refine, s.seconds_cleanup, s.seconds_coarse, s.seconds_base, s.seconds_total);
+                  s.irregular_without_valence_preference, s.triangles_without_valence_preference, s.seconds_decimation,
+                  s.seconds_normal, s.seconds_refine, s.seconds_cleanup, s.seconds_coarse, s.seconds_map, s.seconds_base,
+                  s.seconds_total);
       std::printf("   shape hist:");
       for (std::size_t b = 0; b < q.shape_counts.size(); ++b) std::printf(" %.1f:%d", q.shape_bin_edges[b], q.shape_counts[b]);
       std::printf("\n");

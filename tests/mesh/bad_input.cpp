@@ -130,6 +130,18 @@ std::vector<Case> make_corpus(const fs::path& dir) {
     const float nan = std::numeric_limits<float>::quiet_NaN();
     std::memcpy(&nanb[header_end + 4], &nan, 4);
     add("ply binary NaN coordinate", "binnan.ply", nanb);
+    std::string negb = bin;
+    const std::int32_t minus_one = -1;
+    std::memcpy(&negb[vertex_end + 1 + 4], &minus_one, 4); // first face, second corner
+    add("ply binary negative face index", "binneg.ply", negb);
+    std::string rangeb = bin;
+    const std::int32_t eight = 8;
+    std::memcpy(&rangeb[vertex_end + 13 + 1], &eight, 4); // second face, first corner: 8 vertices
+    add("ply binary face index out of range", "binrange.ply", rangeb);
+    std::string uintb = bin;
+    uintb.replace(uintb.find("list uchar int"), 14, "list uchar uint");
+    std::memcpy(&uintb[uintb.find("end_header\n") + 11 + 8 * 12 + 1], &minus_one, 4); // 4294967295 as uint
+    add("ply binary uint face index 2^32-1", "binuint.ply", uintb);
   }
 
   // ---- OFF ----

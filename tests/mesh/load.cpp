@@ -10,6 +10,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
 
 using namespace quadparam;
@@ -165,6 +166,45 @@ TEST_CASE("OBJ: vt seams, mtllib with two textured materials, v flipped", "[mesh
   CHECK(m.mesh.textures[1].empty());
   REQUIRE(m.report.repairs.size() == 1);
   CHECK(m.report.repairs[0].find("b.png") != std::string::npos);
+}
+
+TEST_CASE("PLY: binary face lists of polygons, uint indices and short faces, in either byte order", "[mesh][load]") {
+  // a unit square as one quad plus a 2-corner face (dropped), uint indices; the little-endian file
+  // takes the reader's in-place path for index lists, the big-endian one the general loop
+  const fs::path dir = qptest::temp_dir("load_ply_lists");
+  std::vector<LoadResult> loaded;
+  for (bool big : {false, true}) {
+    std::string body;
+    auto put32 = [&](std::uint32_t v) {
+      for (int k = 0; k < 4; ++k) body.push_back(static_cast<char>((v >> (8 * (big ? 3 - k : k))) & 255));
+    };
+    const float xyz[4][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+    for (const auto& p : xyz)
+      for (float c : p) {
+        std::uint32_t u;
+        std::memcpy(&u, &c, 4);
+        put32(u);
+      }
+    body.push_back(4);
+    for (std::uint32_t v : {0u, 1u, 2u, 3u}) put32(v);
+    body.push_back(2);
+    for (std::uint32_t v : {0u, 2u}) put32(v);
+    const std::string head = std::string("ply\nformat ") + (big ? "binary_big_endian" : "binary_little_endian") +
+                             " 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+                             "element face 2\nproperty list uchar uint vertex_indices\nend_header\n";
+    const fs::path p = dir / (big ? "be.ply" : "le.ply");
+    qptest::write_text(p, head + body);
+    loaded.push_back(load_mesh(p.string()));
+  }
+  for (const LoadResult& r : loaded) {
+    CHECK(r.mesh.triangles.size() == 2);
+    CHECK(r.mesh.positions.size() == 4);
+    bool dropped = false;
+    for (const std::string& line : r.report.repairs) dropped = dropped || line.find("fewer than 3") != std::string::npos;
+    CHECK(dropped);
+  }
+  CHECK(loaded[0].mesh.triangles == loaded[1].mesh.triangles);
+  CHECK(loaded[0].mesh.positions == loaded[1].mesh.positions);
 }
 
 TEST_CASE("PLY: ascii, binary little and big endian, uchar/float/RGBA colours", "[mesh][load]") {

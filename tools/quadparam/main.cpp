@@ -34,7 +34,7 @@ void add_domain_options(CLI::App* cmd, qp_tool::RunSettings& s) {
   cmd->add_option("--features", s.features_file,
                   "extra constraint edges: one \"i j\" pair of 0-based vertex indices of the input file per line");
   cmd->add_option("--extract-faces", s.extract_faces,
-                  "extract the domain on a copy decimated to about N faces (default: automatic above a few million)")
+                  "extract the domain on a copy decimated to about N faces (default: 100,000 above 1,200,000 faces)")
       ->check(CLI::Range(0LL, 1000000000LL));
 }
 

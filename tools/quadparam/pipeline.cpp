@@ -391,6 +391,10 @@ int run_pipeline(const RunSettings& s) {
                                   {"coarse_mesh", st.seconds_coarse},
                                   {"quadrangulation_and_base_mesh", st.seconds_base},
                                   {"total", st.seconds_total}};
+      if (st.extraction_faces < st.input_faces) { // extraction on a decimated copy (§6)
+        timings["domain_stages"]["decimation"] = st.seconds_decimation;
+        timings["domain_stages"]["map_to_input"] = st.seconds_map;
+      }
     }
     auto write_domain = [&](const Domain& domain) {
       write_obj(out.stage("coarse.obj").string(), domain.coarse, "quadparam coarse mesh M_B", origin);

@@ -15,7 +15,7 @@ struct RunSettings {
   int target_patches = 0;       //!< 0 = automatic (§3.2)
   double feature_angle = 0;     //!< degrees; 0 = off
   std::string features_file;    //!< "i j" vertex pairs of the file as read, one per line
-  long long extract_faces = 0; //!< 0 = automatic (above a few million faces), N = decimate to about N faces
+  long long extract_faces = 0; //!< 0 = automatic (DomainOptions::auto_extract_above), N = decimate to about N faces
 
   // convert options
   int levels = 4;          //!< --levels L, or the most levels (auto) when levels_auto

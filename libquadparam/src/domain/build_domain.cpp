@@ -9,6 +9,8 @@
 #include "quadparam/mesh/surface_query.h"
 #include "quadparam/metrics/quad_quality.h"
 
+#include <tbb/parallel_for.h>
+
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -136,13 +138,34 @@ Domain build_domain(const TriangleMesh& input, const SurfaceQuery& surface, cons
     extract = opt.auto_extract_faces;
   const bool decimated = extract > 0 && extract < static_cast<long long>(input.triangles.size());
   DecimationResult dec;
+  double t_decimation = 0;
+  // the fit's local area limits (CleanupOptions::area_limit, per input triangle) for the copy: each
+  // decimated triangle takes the limit of the input triangle nearest its barycentre (an area of
+  // the surface is the same on both)
+  const DomainOptions* use = &opt;
+  DomainOptions mapped;
   if (decimated) {
+    const auto t_dec = std::chrono::steady_clock::now();
     DecimationOptions dopt;
     dopt.target_faces = extract;
     dopt.locked_edges = opt.feature_edges;
     dec = decimate_mesh(input, dopt);
-    log("domain: extraction on a copy decimated to " + std::to_string(dec.mesh.triangles.size()) + " faces");
+    t_decimation = seconds_since(t_dec);
+    log("domain: extraction on a copy decimated to " + std::to_string(dec.mesh.triangles.size()) + " faces (" +
+        (dec.method == DecimationMethod::meshopt ? "meshoptimizer" : "OpenMesh") + ")");
+    if (opt.cleanup.area_limit.size() == input.triangles.size()) {
+      mapped = opt;
+      mapped.cleanup.area_limit.assign(dec.mesh.triangles.size(), 0.0);
+      tbb::parallel_for(std::size_t(0), dec.mesh.triangles.size(), [&](std::size_t t) {
+        const auto& tri = dec.mesh.triangles[t];
+        const Vec3 c = (dec.mesh.positions[tri[0]] + dec.mesh.positions[tri[1]] + dec.mesh.positions[tri[2]]) / 3.0;
+        const ClosestPoint cp = surface.closest_point_near(c);
+        if (cp.found()) mapped.cleanup.area_limit[t] = opt.cleanup.area_limit[cp.triangle];
+      });
+      use = &mapped;
+    }
   }
+  const DomainOptions& o = *use;
   const TriangleMesh& mesh = decimated ? dec.mesh : input;
   const MeshTopology topo = build_topology(mesh);
 
@@ -157,13 +180,13 @@ Domain build_domain(const TriangleMesh& input, const SurfaceQuery& surface, cons
   log("domain: normal clustering: " + std::to_string(nc.partition.n_regions) + " regions in " +
       std::to_string(nc.iterations) + " passes");
 
-  Segmentation seg = segment(mesh, topo, cons, nc, opt, opt.target_patches);
-  if (opt.target_patches > 0 && seg.partition.n_regions > 0) {
+  Segmentation seg = segment(mesh, topo, cons, nc, o, o.target_patches);
+  if (o.target_patches > 0 && seg.partition.n_regions > 0) {
     // one correction towards the requested number of coarse faces
-    const double ratio = static_cast<double>(opt.target_patches) / seg.partition.n_regions;
+    const double ratio = static_cast<double>(o.target_patches) / seg.partition.n_regions;
     if (std::abs(ratio - 1.0) > 0.2 && !(seg.stats.passed_shape_test && seg.stats.spatial_generators == 0)) {
-      const int gens = std::max(1, static_cast<int>(std::lround(opt.target_patches * ratio)));
-      seg = segment(mesh, topo, cons, nc, opt, gens);
+      const int gens = std::max(1, static_cast<int>(std::lround(o.target_patches * ratio)));
+      seg = segment(mesh, topo, cons, nc, o, gens);
     }
   }
   DomainStats st = seg.stats;
@@ -181,9 +204,12 @@ Domain build_domain(const TriangleMesh& input, const SurfaceQuery& surface, cons
   if (decimated) {
     // corners and border curves onto the full input; every input triangle takes the region of the
     // decimated triangle nearest to its barycentre
+    const auto t_map = std::chrono::steady_clock::now();
     const SurfaceQuery coarse_surface(mesh);
-    map_to_full_input(input, surface, mesh, coarse_surface, coarse, triangle_region);
+    map_to_full_input(input, surface, mesh, coarse_surface, coarse, triangle_region, dec.vertex_input);
+    st.seconds_map = seconds_since(t_map);
   }
+  st.seconds_decimation = t_decimation;
   st.natural_corners = coarse.natural_corners;
   st.inserted_corners = coarse.inserted_corners;
   st.collapsed_edges = coarse.collapsed_edges;

@@ -126,6 +126,8 @@ public:
     need(n, what);
     pos_ += n;
   }
+  bool swapped() const { return swap_; }
+  const char* here() const { return data_.data() + pos_; }
 
 private:
   const std::string& path_;
@@ -374,6 +376,16 @@ private:
     if (il < 0) fail("face element has no vertex_indices list");
     const int it = find_list(e, {"texcoord"});
     raw_.face_offsets.reserve(static_cast<std::size_t>(e.count) + 1);
+    if constexpr (std::is_same_v<Cursor, BinaryCursor>) {
+      // the common layout of scanners and exporters: one uchar-counted list of 32-bit indices in the
+      // machine's byte order, read in place
+      const PlyProperty& p = e.props[static_cast<std::size_t>(il)];
+      if (e.props.size() == 1 && !cur.swapped() && p.count_type == PlyType::u8 &&
+          (p.type == PlyType::i32 || p.type == PlyType::u32)) {
+        read_index_lists(e.count, p.type == PlyType::i32, cur);
+        return;
+      }
+    }
     std::vector<long long> corners;
     std::vector<Vec2f> tex;
     for (long long f = 0; f < e.count; ++f) {
@@ -424,6 +436,50 @@ private:
       raw_.face_offsets.push_back(static_cast<int>(raw_.corner_vertex.size()));
     }
     face_texcoords_ = it >= 0;
+  }
+
+  //! read_faces() for a face element of one uchar-counted list of int / uint indices, stored in the
+  //! machine's byte order: the same checks, messages and result as the general loop.
+  void read_index_lists(long long count, bool is_signed, BinaryCursor& cur) {
+    // check_count() bounded count by the bytes left; every face takes at least one byte
+    raw_.corner_vertex.reserve(static_cast<std::size_t>(std::min<long long>(3 * count, static_cast<long long>(cur.remaining() / 4))));
+    for (long long f = 0; f < count; ++f) {
+      ++raw_.stored_faces;
+      cur.need(1, "the face element");
+      const unsigned n = static_cast<unsigned char>(*cur.here());
+      cur.skip(1, "the face element");
+      cur.need(4 * static_cast<std::size_t>(n), "the face element");
+      const char* data = cur.here();
+      if (n < 3) {
+        // the general loop's checks on the indices of a dropped face
+        for (unsigned q = 0; q < n; ++q) check_index(data + 4 * q, is_signed, f);
+        cur.skip(4 * static_cast<std::size_t>(n), "the face element");
+        ++raw_.dropped_small_faces;
+        continue;
+      }
+      for (unsigned q = 0; q < n; ++q) {
+        const long long c = check_index(data + 4 * q, is_signed, f);
+        max_ref_ = std::max(max_ref_, c);
+        raw_.corner_vertex.push_back(static_cast<int>(c));
+      }
+      cur.skip(4 * static_cast<std::size_t>(n), "the face element");
+      raw_.face_offsets.push_back(static_cast<int>(raw_.corner_vertex.size()));
+    }
+  }
+  long long check_index(const char* p, bool is_signed, long long f) const {
+    long long v;
+    if (is_signed) {
+      std::int32_t x;
+      std::memcpy(&x, p, 4);
+      v = x;
+    } else {
+      std::uint32_t x;
+      std::memcpy(&x, p, 4);
+      v = x;
+    }
+    if (v < 0) fail("face " + std::to_string(f) + " has a negative vertex index");
+    if (v > max_elements) fail("face " + std::to_string(f) + " has an out-of-range vertex index");
+    return v;
   }
 
   void finish() {

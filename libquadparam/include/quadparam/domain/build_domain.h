@@ -48,11 +48,21 @@ struct DomainOptions {
   double feature_angle_deg = 0;
   //! --features: constraint edges as pairs of vertex indices of the mesh passed in.
   std::vector<std::array<int, 2>> feature_edges;
-  //! --extract-faces: run stages 1-6 on a copy decimated (quadric error) to about this many faces
-  //! and map the result onto the full input (§6). 0 = automatic: only above auto_extract_above.
+  //! --extract-faces: run stages 1-6 on a copy decimated (quadric error, decimation.h) to about this
+  //! many faces and map the result onto the full input (§6); the base mesh M_H0 is placed on, the
+  //! hierarchy fitted to, the full input. 0 = automatic: only above auto_extract_above.
   long long extract_faces = 0;
-  long long auto_extract_above = 3000000; //!< automatic extraction threshold (input triangles)
-  long long auto_extract_faces = 500000;  //!< automatic extraction size
+  //! Automatic extraction threshold (input triangles): every input above it is extracted on a copy
+  //! of auto_extract_faces, so that the regions, the coarse mesh and their cost depend on the
+  //! surface, not on how finely it is triangulated (the segmentation's sample counts, smoothing
+  //! passes and boundary tolerances count faces and edge lengths). Measured (domain only, 2 loaded
+  //! cores): armadillo split twice (1.38M) on itself 547 coarse faces, max shape number 30.5, the
+  //! domain 59-139 s; on a copy of 100,000: 300 faces, 4.59 (the scan itself: 300, 4.91), 12.6 s.
+  //! igea_large split once (1.07M) stays on itself: on a copy of 150,000 a region of the copy got no
+  //! input triangle (the map of regions onto the input, by nearest triangle, is not yet bounded by
+  //! the mapped borders). The scans and the corpus (at most 268,686 faces) are on themselves.
+  long long auto_extract_above = 1200000;
+  long long auto_extract_faces = 100000;  //!< automatic extraction size
   std::uint64_t seed = 0;           //!< random stream of Alg. 2's uniform samples
   //! Refuse (ProcessingError) an input on which a closest-point query visits more than this many
   //! triangles on average (SurfaceQuery::mean_closest_point_visits over 512 triangle centres): the

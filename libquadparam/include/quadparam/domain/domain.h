@@ -48,6 +48,8 @@ struct DomainStats {
   //! stage wall times in seconds (not part of determinism)
   double seconds_normal = 0, seconds_refine = 0, seconds_cleanup = 0, seconds_coarse = 0, seconds_base = 0,
          seconds_total = 0;
+  double seconds_decimation = 0; //!< the decimated copy (§6), where one was made
+  double seconds_map = 0;        //!< its regions, corners and borders mapped onto the full input
 };
 
 //! A constraint curve between two vertices of a PolyMesh, as a polyline on the input surface (§5).
