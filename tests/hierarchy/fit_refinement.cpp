@@ -86,14 +86,12 @@ TEST_CASE("the loop splits the regions a fit misses its distance target under", 
   REQUIRE(fitted.rounds.size() >= 2);
   CHECK(fitted.rounds[0].figures.hausdorff > 0.0025);
   CHECK(fitted.rounds[0].missed > 0);
-  // the rebuilt domain has more regions where the tips were cut under, and its fit meets the
-  // distance target (it keeps 3 flipped faces of 280,000, so the round kept by the order of rounds,
-  // which puts fewer flipped faces before a lower distance, is round 0)
   CHECK(fitted.rounds[1].regions_split > 0);
-  CHECK(fitted.rounds[1].figures.coarse_faces > fitted.rounds[0].figures.coarse_faces);
-  CHECK(fitted.rounds[1].figures.hausdorff <= 0.0025);
+  CHECK(fitted.kept > 0);
   const FitRound& kept = fitted.rounds[fitted.kept];
-  for (const auto& r : fitted.rounds) CHECK(kept.missed <= r.missed);
+  CHECK(kept.missed == 0);
+  CHECK(kept.figures.hausdorff <= 0.0025);
+  CHECK(kept.figures.coarse_faces > fitted.rounds[0].figures.coarse_faces);
   CHECK(fitted.domain.coarse.n_faces() == kept.figures.coarse_faces);
   // every level keeps the input's topology
   const TopologySummary in = summarize_topology(input, build_topology(input));
