@@ -13,14 +13,12 @@
 #include "hierarchy/poly_adjacency.h"
 #include "hierarchy/projection.h"
 #include "hierarchy/resampling.h"
-#include "internal/flip_rule.h"
 #include "internal/subdivision.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <chrono>
-#include <limits>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -173,11 +171,6 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
   validate();
   input_.face_normals = face_normals(input_.mesh);
   input_.vertex_normals = vertex_normals(input_.mesh);
-  {
-    Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-    for (const Vec3& p : input_.mesh.positions) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-    input_.degenerate_fan = internal::degenerate_fan_area(input_.mesh.positions.empty() ? 0.0 : (hi - lo).maxCoeff());
-  }
   coverage_.emplace(input_, coverage_options(options_));
   regions_.emplace(domain_, input_.mesh.triangles.size());
   curves_.emplace(domain_);

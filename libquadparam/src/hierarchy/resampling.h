@@ -21,9 +21,6 @@ struct InputSurface {
   const SurfaceQuery& query; //!< ray / closest-point queries on mesh
   std::vector<Vec3> face_normals;
   std::vector<Vec3> vertex_normals;
-  //! fan triangles with a smaller |cross product| are not judged (internal::degenerate_fan_area of
-  //! the input's extent)
-  double degenerate_fan = 0;
 
   //! The input's interpolated vertex normal at barycentrics (u, v) of triangle t (not unit).
   Vec3 normal_at(int t, double u, double v) const {

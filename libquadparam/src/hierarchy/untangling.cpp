@@ -122,7 +122,12 @@ void untangle_patches(const ResamplingContext& ctx, const UntangleOptions& optio
   const SurfaceQuery& surface = ctx.input.query;
   const int nv = m.n_vertices();
   auto against_at_centroid = [&](int f) {
-    return internal::fan_against_input(m.face(f), out, surface, ctx.input.face_normals, ctx.input.degenerate_fan);
+    const auto fv = m.face(f);
+    Vec3 c = Vec3::Zero();
+    for (int u : fv) c += out[u];
+    const ClosestPoint q = surface.closest_point_near(c / static_cast<double>(fv.size()));
+    return q.found() && internal::faces_against_input(face_vector_area(m, out, f), ctx.input.mesh,
+                                                      ctx.input.vertex_normals, ctx.input.face_normals, q);
   };
   std::vector<int> mark(nv, -1), face_mark(m.n_faces(), -1);
   int stamp = 0;
@@ -350,12 +355,7 @@ void untangle(const ResamplingContext& ctx, const UntangleOptions& options, cons
     Vec3 ref = Vec3::Zero();
     for (int v : m.face(f)) ref += how[v] == Placement::kept ? Vec3::Zero() : n_in[v];
     if (ref.squaredNorm() == 0) ref = areas[f];
-    // every fan triangle (v0, vi, vi+1) must face the input: a quad with a reflex corner 1 or 3
-    // turns one over (internal::fan_against_input)
-    const auto fv = m.face(f);
-    for (std::size_t i = 1; i + 1 < fv.size(); ++i)
-      if (!((out[fv[i]] - out[fv[0]]).cross(out[fv[i + 1]] - out[fv[0]]).dot(ref) > 0)) return true;
-    return false;
+    return !(face_vector_area(m, out, f).dot(ref) > 0);
   };
   std::vector<int> flipped;
   {

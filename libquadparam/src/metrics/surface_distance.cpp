@@ -19,7 +19,6 @@
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
-#include <limits>
 #include <charconv>
 #include <cmath>
 #include <stdexcept>
@@ -207,16 +206,22 @@ SurfaceDistance measure_surface_distance(const TriangleMesh& input, const Surfac
   const double vi = signed_volume(input);
   if (std::abs(vi) > 0 && is_closed(input) && is_closed(given)) out.volume_ratio = signed_volume(given) / vi;
   if (options.count_flips) {
-    // each fan triangle against the input triangle nearest its centroid (internal/flip_rule.h)
+    const std::vector<Vec3> vn = vertex_normals(input);
     const std::vector<Vec3> fn = face_normals(input);
-    Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-    for (const Vec3& p : mesh.positions) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-    const double degenerate = internal::degenerate_fan_area(mesh.positions.empty() ? 0.0 : (hi - lo).maxCoeff());
     std::vector<std::uint8_t>& flipped = out.flipped;
     flipped.assign(mesh.n_faces(), 0);
     tbb::parallel_for(tbb::blocked_range<int>(0, mesh.n_faces(), 512), [&](const tbb::blocked_range<int>& r) {
-      for (int f = r.begin(); f != r.end(); ++f)
-        flipped[f] = internal::fan_against_input(mesh.face(f), mesh.positions, input_query, fn, degenerate) ? 1 : 0;
+      for (int f = r.begin(); f != r.end(); ++f) {
+        const auto fv = mesh.face(f);
+        Vec3 area = Vec3::Zero(), centroid = Vec3::Zero();
+        for (std::size_t i = 1; i + 1 < fv.size(); ++i)
+          area += (mesh.positions[fv[i]] - mesh.positions[fv[0]]).cross(mesh.positions[fv[i + 1]] - mesh.positions[fv[0]]);
+        for (int v : fv) centroid += mesh.positions[v];
+        centroid /= static_cast<double>(fv.size());
+        const ClosestPoint c = input_query.closest_point_near(centroid);
+        if (!c.found()) continue;
+        flipped[f] = internal::faces_against_input(area, input, vn, fn, c) ? 1 : 0;
+      }
     });
     out.flipped_faces = static_cast<int>(std::count(flipped.begin(), flipped.end(), std::uint8_t{1}));
   }

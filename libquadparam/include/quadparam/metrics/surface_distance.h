@@ -66,10 +66,9 @@ struct SurfaceDistance {
   //! Volume of the mesh over the input's (signed volumes, divergence theorem); NaN unless both are
   //! closed (no boundary edges) and the input's volume is non-zero.
   double volume_ratio = std::numeric_limits<double>::quiet_NaN();
-  //! Faces one of whose fan triangles (v0, vi, vi+1) points against the normal of the input
-  //! triangle closest to that triangle's centroid (dot product < 0; zero-area triangles are not
-  //! judged): the rule of the independent measure, ../shared/eval/flips.py, and what a renderer
-  //! that splits a quad along v0-v2 shows; -1 when not counted.
+  //! Faces whose vector-area normal points against the input's normal at the closest input point
+  //! to the face centroid: against both the interpolated vertex normal and the triangle's normal
+  //! there (dot products < 0; both, so that sharp creases do not count); -1 when not counted.
   int flipped_faces = -1;
   //! per face of the mesh: 1 where it is one of flipped_faces (empty when not counted)
   std::vector<std::uint8_t> flipped;
