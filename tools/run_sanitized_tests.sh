@@ -58,8 +58,10 @@ set +e
 # The same selection for the run and its retry: ctest numbers the selected tests, and
 # --rerun-failed finds the failed ones by those numbers.
 # batch runs convert children end to end (3-4 min under ASan on 2 cores); its own code is checked by
-# the release suite, and the children it starts are the convert runs tested here already.
-selection=(-E "SIGINT and SIGTERM during a run|byte-deterministic|shared_data_tests|^batch " "$@")
+# the release suite, and the children it starts are the convert runs tested here already. The same
+# for the browser and KTX2 tests: Chromium and the basisu encoder are the slow part there, the
+# conversions they start are those tested here.
+selection=(-E "SIGINT and SIGTERM during a run|byte-deterministic|shared_data_tests|^batch |^browser: |^ktx2: " "$@")
 timeout --signal=TERM "$budget" ctest --test-dir "$build" --output-on-failure -j"$(nproc)" --timeout 600 \
   "${selection[@]}" 2>&1 | tee "$log"
 status=${PIPESTATUS[0]}

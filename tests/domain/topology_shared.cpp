@@ -38,6 +38,11 @@ TEST_CASE("domain topology matches the input on every shared model", "[shared][d
     lo.load_textures = false;
     const LoadResult lr = load_mesh(file.string(), lo);
     const TriangleMesh& mesh = lr.mesh;
+    if (file.filename() == "soup_triangles.stl") {
+      // 100 lone triangles: no surface, refused (DomainOptions::max_lone_triangle_share)
+      CHECK_THROWS_AS(build_domain(mesh), ProcessingError);
+      continue;
+    }
     const TopologySummary in = summarize_topology(mesh, build_topology(mesh));
     const Domain d = build_domain(mesh);
     REQUIRE(d.base.is_all_quads());

@@ -436,7 +436,7 @@ TEST_CASE("a polygon soup is refused with one line and exit 3, leaving nothing",
   fs::remove_all(dir);
 }
 
-TEST_CASE("a soup of lone triangles is refused with one line and exit 3; a part of two is kept", "[e2e][robustness]") {
+TEST_CASE("a soup of lone triangles is refused with one line and exit 3, and a part of two is kept", "[e2e][robustness]") {
   // 60 triangles that share no edge, scattered and crossing each other (as the corpus's
   // soup_triangles.stl): no surface to parameterize
   const fs::path dir = qptest::temp_dir("robust-lone");

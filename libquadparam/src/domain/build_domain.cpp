@@ -118,14 +118,20 @@ void check_overlap(const TriangleMesh& mesh, const SurfaceQuery& surface, double
                           std::to_string(std::lround(visits)) + " of " + std::to_string(mesh.triangles.size()) +
                           " on average, a surface about 10): noise far above the triangle size?");
 }
+//! A soup of lone triangles is no surface (DomainOptions::max_lone_triangle_share): at least this
+//! many parts of one or two triangles.
+constexpr int kMinLoneParts = 8;
 //! A soup of lone triangles is no surface (DomainOptions::max_lone_triangle_share).
 void check_lone_triangles(const TriangleMesh& mesh, const MeshTopology& topo, double max_share) {
   if (!(max_share > 0) || topo.triangle_component.size() != mesh.triangles.size() || mesh.triangles.empty()) return;
   std::vector<int> size(topo.n_components, 0);
   for (int c : topo.triangle_component) ++size[c];
   long long lone = 0;
+  int lone_parts = 0;
   for (int c : topo.triangle_component) lone += size[c] <= 2 ? 1 : 0;
-  if (static_cast<double>(lone) > max_share * static_cast<double>(mesh.triangles.size()))
+  for (int n : size) lone_parts += n <= 2 ? 1 : 0;
+  // a single triangle or quad is a surface (a disk); a soup is many such parts
+  if (lone_parts >= kMinLoneParts && static_cast<double>(lone) > max_share * static_cast<double>(mesh.triangles.size()))
     throw ProcessingError("domain: a triangle soup, no surface: " + std::to_string(lone) + " of " +
                           std::to_string(mesh.triangles.size()) +
                           " triangles lie in parts of one or two triangles");

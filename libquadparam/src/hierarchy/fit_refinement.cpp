@@ -131,6 +131,17 @@ std::vector<std::uint8_t> locate_defects(const TriangleMesh& mesh, const Surface
   return bad;
 }
 
+// One log line for a round: what was done, then its figures.
+void log_round(const LogCallback& log, const char* what, const FitRound& r) {
+  if (!log) return;
+  char buf[320];
+  const FitFigures& f = r.figures;
+  std::snprintf(buf, sizeof buf,
+                "%s -> %d coarse faces, Hausdorff %.5f, %d flipped, %lld self-intersecting, %d targets missed", what,
+                f.coarse_faces, f.hausdorff, f.flipped_faces, f.self_intersections, r.missed);
+  log_message(log, LogLevel::info, buf);
+}
+
 // Ordering of rounds: fewer missed targets, then fewer flipped and self-intersecting faces, then
 // the lower Hausdorff distance.
 auto round_key(const FitRound& r) {
@@ -233,16 +244,10 @@ FittedHierarchy fit_with_refinement(const TriangleMesh& mesh, const SurfaceQuery
       if (with_features) {
         latest = fit(std::move(*with_features), 0, dopt.feature_angle_deg);
         rounds.push_back(latest.rounds.back());
-        if (options.log) {
-          char buf[200];
-          const FitFigures& f = latest.rounds.back().figures;
-          std::snprintf(buf, sizeof buf,
-                        "fit refinement: machined part, sharp edges above %.0f degrees as constraints -> %d coarse "
-                        "faces, Hausdorff %.5f, %d flipped, %lld self-intersecting, %d targets missed",
-                        dopt.feature_angle_deg, f.coarse_faces, f.hausdorff, f.flipped_faces, f.self_intersections,
-                        latest.rounds.back().missed);
-          log_message(options.log, LogLevel::info, buf);
-        }
+        char what[120];
+        std::snprintf(what, sizeof what, "fit refinement: machined part, sharp edges above %.0f degrees as constraints",
+                      dopt.feature_angle_deg);
+        log_round(options.log, what, latest.rounds.back());
         if (round_key(latest.rounds.back()) < round_key(best.rounds.back())) {
           best = std::move(latest);
           best.kept = static_cast<int>(rounds.size()) - 1;
@@ -297,15 +302,10 @@ FittedHierarchy fit_with_refinement(const TriangleMesh& mesh, const SurfaceQuery
     }
     latest = fit(std::move(rebuilt), n_bad, dopt.feature_angle_deg);
     rounds.push_back(latest.rounds.back());
-    if (options.log) {
-      char buf[200];
-      const FitFigures& f = latest.rounds.back().figures;
-      std::snprintf(buf, sizeof buf,
-                    "fit refinement round %d: %d regions split -> %d coarse faces, Hausdorff %.5f, %d flipped, "
-                    "%lld self-intersecting, %d targets missed",
-                    round, n_bad, f.coarse_faces, f.hausdorff, f.flipped_faces, f.self_intersections,
-                    latest.rounds.back().missed);
-      log_message(options.log, LogLevel::info, buf);
+    {
+      char what[120];
+      std::snprintf(what, sizeof what, "fit refinement round %d: %d regions split", round, n_bad);
+      log_round(options.log, what, latest.rounds.back());
     }
     if (round_key(latest.rounds.back()) < round_key(best.rounds.back())) {
       best = std::move(latest);

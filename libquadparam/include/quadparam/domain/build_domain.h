@@ -71,7 +71,8 @@ struct DomainOptions {
   //! time linear in the mesh, minutes for that head, hours for a million faces. 0 = no check.
   double max_query_visits = 256;
   //! Refuse (ProcessingError) a triangle soup: an input of which more than this share of the
-  //! triangles lie in parts of one or two triangles (triangles that share no edge with another).
+  //! triangles lie in parts of one or two triangles (triangles that share no edge with a third),
+  //! eight such parts at least (a lone triangle or quad is a disk, and gets a domain).
   //! Such a part is no surface of its own, and triangles that cross each other (a soup's usually
   //! do) make the finest level cut itself wherever they do (soup_triangles.stl of the corpus: 100
   //! lone triangles, 31,704 self-intersecting faces). 0 = no check.
