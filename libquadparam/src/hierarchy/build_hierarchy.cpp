@@ -9,6 +9,7 @@
 
 #include "hierarchy/analysis.h"
 #include "hierarchy/coverage.h"
+#include "hierarchy/diagonals.h"
 #include "hierarchy/multires_internal.h"
 #include "hierarchy/poly_adjacency.h"
 #include "hierarchy/projection.h"
@@ -18,7 +19,9 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -223,6 +226,15 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
   }
   // §4.3: analysis from the finest level down, then the synthesis the levels are stored as.
   Hierarchy h = hierarchy_detail::analyze_levels(std::move(levels), ops, options_.log, t_start);
+  // §6: each finest quad written from the corner whose diagonal splits it into halves facing the
+  // input (diagonals.cpp); the coarser levels are subdivided again by their readers and stay.
+  if (L > 1) {
+    std::vector<std::uint8_t> start = hierarchy_detail::choose_fan_starts(input_.query, input_.face_normals, h.levels.back());
+    if (std::find(start.begin(), start.end(), std::uint8_t{1}) != start.end()) {
+      hierarchy_detail::apply_fan_starts(h.levels.back(), start);
+      h.finest_fan_start = std::move(start);
+    }
+  }
   if (stats) *stats = std::move(st);
   return h;
 }

@@ -6,6 +6,8 @@
 
 #include "quadparam/hierarchy/multires.h"
 
+#include "hierarchy/diagonals.h"
+
 #include <bit>
 #include <cstring>
 #include <fstream>
@@ -183,6 +185,15 @@ std::vector<std::uint64_t> level_vertex_counts(const PolyMesh& m, int n_levels) 
   return counts;
 }
 
+// Faces of the finest level that subdividing m (n_levels - 1) times gives: the corners of m, then
+// four per face each further step.
+std::uint64_t level_face_count(const PolyMesh& m, int n_levels) {
+  if (n_levels < 2) return static_cast<std::uint64_t>(m.n_faces());
+  std::uint64_t faces = m.face_vertices.size();
+  for (int k = 2; k < n_levels; ++k) faces *= 4;
+  return faces;
+}
+
 } // namespace
 
 std::vector<std::uint8_t> encode_hierarchy(const Hierarchy& h, const Domain* domain, const Vec3& offset) {
@@ -190,7 +201,13 @@ std::vector<std::uint8_t> encode_hierarchy(const Hierarchy& h, const Domain* dom
   Writer w;
   w.raw(magic, 4);
   w.u32(format_version);
-  w.u32(domain ? 1u : 0u);
+  std::vector<int> turned;
+  for (std::size_t f = 0; f < h.finest_fan_start.size(); ++f)
+    if (h.finest_fan_start[f] == 1) turned.push_back(static_cast<int>(f));
+    else if (h.finest_fan_start[f] != 0) throw std::invalid_argument("qph: a finest fan start other than 0 or 1");
+  if (!h.finest_fan_start.empty() && (h.n_levels() < 2 || static_cast<int>(h.finest_fan_start.size()) != h.finest().n_faces()))
+    throw std::invalid_argument("qph: finest_fan_start needs one entry per finest face");
+  w.u32((domain ? 1u : 0u) | (turned.empty() ? 0u : 2u));
   w.u32(static_cast<std::size_t>(h.n_levels()));
   w.polymesh(h.levels[0], offset);
   for (int k = 1; k < h.n_levels(); ++k) {
@@ -225,6 +242,7 @@ std::vector<std::uint8_t> encode_hierarchy(const Hierarchy& h, const Domain* dom
     w.i32(s.collapsed_edges);
     w.i32(s.triangles_after_quadrangulation);
   }
+  if (!turned.empty()) w.intvec(turned);
   w.scalar<std::uint64_t>(fnv1a(w.bytes));
   return std::move(w.bytes);
 }
@@ -242,7 +260,7 @@ HierarchyFile decode_hierarchy(std::span<const std::uint8_t> bytes, const std::s
   if (version != format_version) r.fail("unsupported version " + std::to_string(version));
   if (stored_hash != fnv1a(body)) r.fail("checksum mismatch (corrupt or truncated file)");
   const std::uint32_t flags = r.u32();
-  if (flags > 1) r.fail("unknown flags");
+  if (flags > 3) r.fail("unknown flags");
   const std::uint32_t n_levels = r.u32();
   if (n_levels < 1 || n_levels > max_levels) r.fail("level count out of range");
   HierarchyFile out;
@@ -282,6 +300,15 @@ HierarchyFile decode_hierarchy(std::span<const std::uint8_t> bytes, const std::s
     s.collapsed_edges = r.i32();
     s.triangles_after_quadrangulation = r.i32();
   }
+  std::vector<int> turned;
+  if (flags & 2u) {
+    if (n_levels < 2) r.fail("turned faces on a single level");
+    turned = r.intvec("turned faces");
+    const std::uint64_t finest_faces = level_face_count(base, static_cast<int>(n_levels));
+    for (std::size_t i = 0; i < turned.size(); ++i)
+      if (turned[i] < 0 || static_cast<std::uint64_t>(turned[i]) >= finest_faces || (i > 0 && turned[i] <= turned[i - 1]))
+        r.fail("turned face out of range or out of order");
+  }
   if (r.left() != 0) r.fail("trailing bytes after the last section");
   try {
     out.hierarchy = subdivide_hierarchy(base, static_cast<int>(n_levels));
@@ -294,6 +321,12 @@ HierarchyFile decode_hierarchy(std::span<const std::uint8_t> bytes, const std::s
     out.hierarchy.details[k] = std::move(details[k]);
   }
   synthesize(out.hierarchy);
+  if (!turned.empty()) {
+    Hierarchy& h = out.hierarchy;
+    h.finest_fan_start.assign(h.finest().n_faces(), 0);
+    for (int f : turned) h.finest_fan_start[f] = 1;
+    hierarchy_detail::apply_fan_starts(h.levels.back(), h.finest_fan_start);
+  }
   return out;
 }
 

@@ -3,6 +3,7 @@ set(QP_HIERARCHY_SOURCES
   src/hierarchy/build_hierarchy.cpp
   src/hierarchy/projection.cpp
   src/hierarchy/untangling.cpp
+  src/hierarchy/diagonals.cpp
   src/hierarchy/coverage.cpp
   src/hierarchy/analysis.cpp
   src/hierarchy/multires.cpp

@@ -1,9 +1,14 @@
 #pragma once
-// The one rule for a polygon facing against the input (not installed): used by the metrics'
-// flipped-face count (§6) and by the hierarchy's coverage pass, which must not create such faces.
+// The rules for a polygon facing against the input (not installed). faces_against_input() is the
+// hierarchy's working rule (the untangling and the coverage pulls, §4.2); triangle_against_input()
+// is the rule of the flipped-face count (§6), as an independent count applies it to a polygon
+// mesh as written: each fan triangle (v0, vi, vi+1) against the normal of the input triangle
+// nearest the fan triangle's centroid.
 #include "quadparam/mesh/surface_query.h"
 #include "quadparam/mesh/triangle_mesh.h"
 
+#include <algorithm>
+#include <span>
 #include <vector>
 
 namespace quadparam::internal {
@@ -16,6 +21,28 @@ inline bool faces_against_input(const Vec3& area, const TriangleMesh& input, con
   const auto& t = input.triangles[c.triangle];
   const Vec3 n = (1 - c.u - c.v) * vertex_normals[t[0]] + c.u * vertex_normals[t[1]] + c.v * vertex_normals[t[2]];
   return area.dot(n) < 0 && area.dot(face_normals[c.triangle]) < 0;
+}
+
+//! Squared-area floor below which a triangle is degenerate (neither flipped nor not): 1e-14 of the
+//! square of the mesh's largest extent (at least 1), on twice the area.
+inline double degenerate_area(std::span<const Vec3> positions) {
+  if (positions.empty()) return 0;
+  Vec3 lo = positions[0], hi = positions[0];
+  for (const Vec3& p : positions) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const double extent = std::max(1.0, (hi - lo).maxCoeff());
+  return 1e-14 * extent * extent;
+}
+
+//! Triangle (a, b, c) faces against the input: its normal points against the normal of the input
+//! triangle closest to its centroid. 0: faces along, 1: against, -1: degenerate (twice its area not
+//! above min_area) or no closest point.
+inline int triangle_against_input(const Vec3& a, const Vec3& b, const Vec3& c, const SurfaceQuery& query,
+                                  const std::vector<Vec3>& face_normals, double min_area) {
+  const Vec3 n = (b - a).cross(c - a);
+  if (!(n.norm() > min_area)) return -1;
+  const ClosestPoint cp = query.closest_point_near((a + b + c) / 3.0);
+  if (!cp.found()) return -1;
+  return n.dot(face_normals[cp.triangle]) < 0 ? 1 : 0;
 }
 
 } // namespace quadparam::internal

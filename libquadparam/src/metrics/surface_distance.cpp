@@ -206,21 +206,16 @@ SurfaceDistance measure_surface_distance(const TriangleMesh& input, const Surfac
   const double vi = signed_volume(input);
   if (std::abs(vi) > 0 && is_closed(input) && is_closed(given)) out.volume_ratio = signed_volume(given) / vi;
   if (options.count_flips) {
-    const std::vector<Vec3> vn = vertex_normals(input);
     const std::vector<Vec3> fn = face_normals(input);
+    const double min_area = internal::degenerate_area(mesh.positions);
     std::vector<std::uint8_t>& flipped = out.flipped;
     flipped.assign(mesh.n_faces(), 0);
     tbb::parallel_for(tbb::blocked_range<int>(0, mesh.n_faces(), 512), [&](const tbb::blocked_range<int>& r) {
       for (int f = r.begin(); f != r.end(); ++f) {
         const auto fv = mesh.face(f);
-        Vec3 area = Vec3::Zero(), centroid = Vec3::Zero();
-        for (std::size_t i = 1; i + 1 < fv.size(); ++i)
-          area += (mesh.positions[fv[i]] - mesh.positions[fv[0]]).cross(mesh.positions[fv[i + 1]] - mesh.positions[fv[0]]);
-        for (int v : fv) centroid += mesh.positions[v];
-        centroid /= static_cast<double>(fv.size());
-        const ClosestPoint c = input_query.closest_point_near(centroid);
-        if (!c.found()) continue;
-        flipped[f] = internal::faces_against_input(area, input, vn, fn, c) ? 1 : 0;
+        for (std::size_t i = 1; i + 1 < fv.size() && !flipped[f]; ++i)
+          flipped[f] = internal::triangle_against_input(mesh.positions[fv[0]], mesh.positions[fv[i]],
+                                                        mesh.positions[fv[i + 1]], input_query, fn, min_area) == 1;
       }
     });
     out.flipped_faces = static_cast<int>(std::count(flipped.begin(), flipped.end(), std::uint8_t{1}));

@@ -4,6 +4,7 @@
 
 #include "quadparam/mesh/poly_mesh.h"
 
+#include <cstdint>
 #include <vector>
 
 namespace quadparam {
@@ -20,6 +21,12 @@ struct Hierarchy {
   std::vector<std::vector<int>> face_base;
   //! face_parent[k][f] for k >= 1: the face of level k-1 that face f of level k refines.
   std::vector<std::vector<int>> face_parent;
+
+  //! finest_fan_start[f]: the corner the finest level's face f was turned to start at (0 or 1),
+  //! counted in the face order of the subdivided level before it, so that the fan triangulation
+  //! (v0, vi, vi+1) a reader of the written level splits it into faces the input (§6: the diagonal
+  //! of each quad, diagonals.cpp). Empty: no face turned (levels[k] as subdivided).
+  std::vector<std::uint8_t> finest_fan_start;
 
   int n_levels() const { return static_cast<int>(levels.size()); }
   const PolyMesh& finest() const { return levels.back(); }

@@ -5,8 +5,8 @@
 //!
 //! Format, version 1. All integers little-endian; u32 = uint32, i32 = int32, f64 = IEEE-754 double.
 //! \code
-//! header   : char[4] magic "QPH1", u32 version (= 1), u32 flags (bit 0: a domain section follows),
-//!            u32 n_levels (1 .. 10)
+//! header   : char[4] magic "QPH1", u32 version (= 1), u32 flags (bit 0: a domain section follows,
+//!            bit 1: a turned-faces section follows), u32 n_levels (1 .. 10)
 //! mesh     : levels[0] (M_H0's control mesh after analysis), written as a "polymesh" block
 //! details  : for k = 1 .. n_levels-1: u32 n (= vertex count of level k), then n x 3 f64
 //!            (tangent, bitangent, normal components of details[k])
@@ -15,6 +15,8 @@
 //!            i32 end0, i32 end1, u32 n_points, n_points x 3 f64; then 6 x i32 DomainStats
 //!            (normal_regions, passed_shape_test (0/1), spatial_generators, cleanup_splits,
 //!            collapsed_edges, triangles_after_quadrangulation)
+//! turned   : only if flags bit 1: intvec of the finest level's faces started at their corner 1
+//!            (Hierarchy::finest_fan_start), increasing
 //! trailer  : u64 FNV-1a 64-bit hash of every preceding byte
 //!
 //! polymesh : u32 n_vertices, u32 n_faces, u32 n_face_vertices, u32 n_sharp_edges,

@@ -66,9 +66,9 @@ struct SurfaceDistance {
   //! Volume of the mesh over the input's (signed volumes, divergence theorem); NaN unless both are
   //! closed (no boundary edges) and the input's volume is non-zero.
   double volume_ratio = std::numeric_limits<double>::quiet_NaN();
-  //! Faces whose vector-area normal points against the input's normal at the closest input point
-  //! to the face centroid: against both the interpolated vertex normal and the triangle's normal
-  //! there (dot products < 0; both, so that sharp creases do not count); -1 when not counted.
+  //! Faces of which a fan triangle (v0, vi, vi+1) points against the input: its normal against the
+  //! normal of the input triangle closest to its centroid (dot product < 0; triangles of zero area
+  //! not judged), the way a polygon mesh as written is split by its readers; -1 when not counted.
   int flipped_faces = -1;
   //! per face of the mesh: 1 where it is one of flipped_faces (empty when not counted)
   std::vector<std::uint8_t> flipped;
