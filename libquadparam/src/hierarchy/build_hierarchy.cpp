@@ -234,6 +234,10 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
       hierarchy_detail::apply_fan_starts(h.levels.back(), start);
       h.finest_fan_start = std::move(start);
     }
+    const auto turned = std::count(h.finest_fan_start.begin(), h.finest_fan_start.end(), std::uint8_t{1});
+    log_message(options_.log, LogLevel::debug,
+                "hierarchy: " + std::to_string(turned) + " finest faces turned to their other diagonal, " +
+                    std::to_string(std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count()) + " s");
   }
   if (stats) *stats = std::move(st);
   return h;

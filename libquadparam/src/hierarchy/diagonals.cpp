@@ -4,6 +4,7 @@
 // first corner, so the first corner decides which diagonal a reader splits along.
 #include "hierarchy/diagonals.h"
 
+#include "internal/edge_key.h"
 #include "internal/flip_rule.h"
 
 #include <tbb/blocked_range.h>
@@ -28,19 +29,6 @@ std::vector<std::uint8_t> choose_fan_starts(const SurfaceQuery& surface, const s
       auto tri = [&](int s, int k) {
         return std::array<Vec3, 3>{p[s], p[(s + k + 1) % 4], p[(s + k + 2) % 4]};
       };
-      // both fans well within the input's normal at the centroid: corner 0 stands
-      const ClosestPoint c = surface.closest_point_near((p[0] + p[1] + p[2] + p[3]) / 4.0);
-      if (!c.found()) continue;
-      const Vec3& nc = face_normals[c.triangle];
-      bool clear = true;
-      for (int s = 0; s < 2 && clear; ++s)
-        for (int k = 0; k < 2 && clear; ++k) {
-          const auto t = tri(s, k);
-          const Vec3 n = (t[1] - t[0]).cross(t[2] - t[0]);
-          const double len = n.norm();
-          clear = len > min_area && n.dot(nc) > 0.5 * len * nc.norm();
-        }
-      if (clear) continue;
       std::array<int, 2> against{0, 0};
       for (int s = 0; s < 2; ++s)
         for (int k = 0; k < 2; ++k) {
@@ -50,6 +38,30 @@ std::vector<std::uint8_t> choose_fan_starts(const SurfaceQuery& surface, const s
       if (against[1] < against[0]) start[f] = 1;
     }
   });
+  // A diagonal that is an edge of the mesh (the two faces of an interior valence-2 vertex share it)
+  // or another face's diagonal would give an edge of more than two triangles: such a face keeps
+  // corner 0 (as subdivided).
+  if (std::find(start.begin(), start.end(), std::uint8_t{1}) == start.end()) return start;
+  std::vector<std::uint64_t> keys;
+  keys.reserve(m.face_vertices.size());
+  for (int f = 0; f < m.n_faces(); ++f) {
+    const auto fv = m.face(f);
+    for (std::size_t i = 0; i < fv.size(); ++i) keys.push_back(internal::edge_key(fv[i], fv[(i + 1) % fv.size()]));
+  }
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  auto diagonal = [&](int f) {
+    const auto fv = m.face(f);
+    return start[f] ? internal::edge_key(fv[1], fv[3]) : internal::edge_key(fv[0], fv[2]);
+  };
+  for (int f = 0; f < m.n_faces(); ++f)
+    if (m.face_size(f) == 4) keys.push_back(diagonal(f));
+  std::sort(keys.begin(), keys.end());
+  for (int f = 0; f < m.n_faces(); ++f) {
+    if (!start[f]) continue;
+    const auto range = std::equal_range(keys.begin(), keys.end(), diagonal(f));
+    if (range.second - range.first > 1) start[f] = 0;
+  }
   return start;
 }
 

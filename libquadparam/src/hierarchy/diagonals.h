@@ -15,9 +15,7 @@ namespace quadparam::hierarchy_detail {
 
 //! Per face of m: 1 where m's quad f split from corner 1 has fewer fan triangles against the
 //! input (internal::triangle_against_input()) than split from corner 0; 0 otherwise (ties,
-//! polygons other than quads). A quad whose four corner triangles all lie within 60 degrees of the
-//! input's normal at its centroid keeps corner 0 without further queries. face_normals: the
-//! input's. Deterministic at any thread count.
+//! polygons other than quads). face_normals: the input's. Deterministic at any thread count.
 std::vector<std::uint8_t> choose_fan_starts(const SurfaceQuery& surface, const std::vector<Vec3>& face_normals,
                                             const PolyMesh& m);
 

@@ -3,6 +3,8 @@
 // PolyMesh in CSR form, vector-area normals and the local frames of §4.3. Header-only, internal.
 #include "quadparam/mesh/poly_mesh.h"
 
+#include "internal/flip_rule.h"
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -85,6 +87,11 @@ inline Vec3 face_vector_area(const PolyMesh& m, const std::vector<Vec3>& p, int 
   const Vec3& o = p[fv[0]];
   for (std::size_t i = 1; i + 1 < fv.size(); ++i) s += (p[fv[i]] - o).cross(p[fv[i + 1]] - o);
   return 0.5 * s;
+}
+
+//! Face f (positions p) faces along n (internal::polygon_along()).
+inline bool face_along(const PolyMesh& m, const std::vector<Vec3>& p, int f, const Vec3& n) {
+  return internal::polygon_along(m.face(f), p, n);
 }
 
 //! Unnormalized vertex normal: sum of incident faces' vector areas.

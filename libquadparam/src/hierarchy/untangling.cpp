@@ -126,8 +126,8 @@ void untangle_patches(const ResamplingContext& ctx, const UntangleOptions& optio
     Vec3 c = Vec3::Zero();
     for (int u : fv) c += out[u];
     const ClosestPoint q = surface.closest_point_near(c / static_cast<double>(fv.size()));
-    return q.found() && internal::faces_against_input(face_vector_area(m, out, f), ctx.input.mesh,
-                                                      ctx.input.vertex_normals, ctx.input.face_normals, q);
+    return q.found() && internal::faces_against_input(fv, out, ctx.input.mesh, ctx.input.vertex_normals,
+                                                      ctx.input.face_normals, q);
   };
   std::vector<int> mark(nv, -1), face_mark(m.n_faces(), -1);
   int stamp = 0;
@@ -355,7 +355,7 @@ void untangle(const ResamplingContext& ctx, const UntangleOptions& options, cons
     Vec3 ref = Vec3::Zero();
     for (int v : m.face(f)) ref += how[v] == Placement::kept ? Vec3::Zero() : n_in[v];
     if (ref.squaredNorm() == 0) ref = areas[f];
-    return !(face_vector_area(m, out, f).dot(ref) > 0);
+    return !face_along(m, out, f, ref);
   };
   std::vector<int> flipped;
   {

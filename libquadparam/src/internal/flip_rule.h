@@ -13,14 +13,29 @@
 
 namespace quadparam::internal {
 
-//! A polygon with vector area `area` (any positive multiple), whose centroid's closest input point
-//! is c, faces against the input when it points against both the input's interpolated vertex
-//! normal at c and the normal of c's triangle.
-inline bool faces_against_input(const Vec3& area, const TriangleMesh& input, const std::vector<Vec3>& vertex_normals,
-                                const std::vector<Vec3>& face_normals, const ClosestPoint& c) {
+//! Polygon fv (positions p) faces along n: a quad when one of its diagonals splits it into two
+//! triangles that both point along n (dot products > 0), so that it can be written without a half
+//! turned over (hierarchy/diagonals.cpp); another polygon when its vector area points along n.
+inline bool polygon_along(std::span<const int> fv, const std::vector<Vec3>& p, const Vec3& n) {
+  if (fv.size() == 4) {
+    const Vec3 &a = p[fv[0]], &b = p[fv[1]], &c = p[fv[2]], &d = p[fv[3]];
+    if ((b - a).cross(c - a).dot(n) > 0 && (c - a).cross(d - a).dot(n) > 0) return true;
+    return (c - b).cross(d - b).dot(n) > 0 && (d - b).cross(a - b).dot(n) > 0;
+  }
+  Vec3 s = Vec3::Zero();
+  for (std::size_t i = 1; i + 1 < fv.size(); ++i) s += (p[fv[i]] - p[fv[0]]).cross(p[fv[i + 1]] - p[fv[0]]);
+  return s.dot(n) > 0;
+}
+
+//! Polygon fv (positions p), whose centroid's closest input point is c, faces against the input
+//! when it faces along (polygon_along()) neither the input's interpolated vertex normal at c nor
+//! the normal of c's triangle (either will do, so that sharp creases do not count).
+inline bool faces_against_input(std::span<const int> fv, const std::vector<Vec3>& p, const TriangleMesh& input,
+                                const std::vector<Vec3>& vertex_normals, const std::vector<Vec3>& face_normals,
+                                const ClosestPoint& c) {
   const auto& t = input.triangles[c.triangle];
   const Vec3 n = (1 - c.u - c.v) * vertex_normals[t[0]] + c.u * vertex_normals[t[1]] + c.v * vertex_normals[t[2]];
-  return area.dot(n) < 0 && area.dot(face_normals[c.triangle]) < 0;
+  return !polygon_along(fv, p, n) && !polygon_along(fv, p, face_normals[c.triangle]);
 }
 
 //! Squared-area floor below which a triangle is degenerate (neither flipped nor not): 1e-14 of the
