@@ -226,17 +226,29 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
   }
   // §4.3: analysis from the finest level down, then the synthesis the levels are stored as.
   Hierarchy h = hierarchy_detail::analyze_levels(std::move(levels), ops, options_.log, t_start);
-  // §6: each finest quad written from the corner whose diagonal splits it into halves facing the
-  // input (diagonals.cpp); the coarser levels are subdivided again by their readers and stay.
+  // The finest level as written (diagonals.cpp): its last folds, judged per fan triangle as the
+  // flipped-face count of §6 judges them, are moved out where a vertex move can (details updated,
+  // the levels stay the synthesis of levels[0]); then each quad is written from the corner whose
+  // diagonal splits it into halves facing the input. The coarser levels are subdivided again by
+  // their readers and stay as they are.
   if (L > 1) {
+    const PolyAdjacency& adj = *ops.adjacency.back();
+    const hierarchy_detail::FoldRepair fix = hierarchy_detail::repair_fan_folds(
+        input_.query, input_.face_normals, h.levels.back(), adj,
+        [&](int v) { return !constraints_.fixed[v] && !constraints_.on_curve[v] && !adj.boundary[v]; },
+        [&](int v, int t) { return regions_->allows(adj, v, t); });
+    if (!fix.vertices.empty()) hierarchy_detail::move_control_points_with(h, ops, L - 1, fix.vertices, fix.positions);
     std::vector<std::uint8_t> start = hierarchy_detail::choose_fan_starts(input_.query, input_.face_normals, h.levels.back());
     if (std::find(start.begin(), start.end(), std::uint8_t{1}) != start.end()) {
       hierarchy_detail::apply_fan_starts(h.levels.back(), start);
       h.finest_fan_start = std::move(start);
     }
+    st[L - 1].folds_repaired = static_cast<int>(fix.vertices.size());
     const auto turned = std::count(h.finest_fan_start.begin(), h.finest_fan_start.end(), std::uint8_t{1});
     log_message(options_.log, LogLevel::debug,
-                "hierarchy: " + std::to_string(turned) + " finest faces turned to their other diagonal, " +
+                "hierarchy: finest level as written: " + std::to_string(fix.folded_before) + " faces folded along both diagonals, " +
+                    std::to_string(fix.vertices.size()) + " vertices moved, " + std::to_string(fix.folded_after) + " left; " +
+                    std::to_string(turned) + " faces turned to their other diagonal, " +
                     std::to_string(std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count()) + " s");
   }
   if (stats) *stats = std::move(st);

@@ -12,9 +12,28 @@
 
 #include <algorithm>
 #include <array>
+#include <functional>
 #include <stdexcept>
 
 namespace quadparam::hierarchy_detail {
+
+int fan_against(const SurfaceQuery& surface, const std::vector<Vec3>& face_normals, const PolyMesh& m,
+                const std::vector<Vec3>& p, int f, int s, double min_area) {
+  const auto fv = m.face(f);
+  const int n = static_cast<int>(fv.size());
+  int against = 0;
+  for (int k = 1; k + 1 < n; ++k)
+    against += internal::triangle_against_input(p[fv[s]], p[fv[(s + k) % n]], p[fv[(s + k + 1) % n]], surface,
+                                                face_normals, min_area) == 1;
+  return against;
+}
+
+int best_fan_against(const SurfaceQuery& surface, const std::vector<Vec3>& face_normals, const PolyMesh& m,
+                     const std::vector<Vec3>& p, int f, double min_area) {
+  const int a0 = fan_against(surface, face_normals, m, p, f, 0, min_area);
+  if (a0 == 0 || m.face_size(f) != 4) return a0;
+  return std::min(a0, fan_against(surface, face_normals, m, p, f, 1, min_area));
+}
 
 std::vector<std::uint8_t> choose_fan_starts(const SurfaceQuery& surface, const std::vector<Vec3>& face_normals,
                                             const PolyMesh& m) {
@@ -22,20 +41,10 @@ std::vector<std::uint8_t> choose_fan_starts(const SurfaceQuery& surface, const s
   const double min_area = internal::degenerate_area(m.positions);
   tbb::parallel_for(tbb::blocked_range<int>(0, m.n_faces(), 512), [&](const tbb::blocked_range<int>& r) {
     for (int f = r.begin(); f != r.end(); ++f) {
-      const auto fv = m.face(f);
-      if (fv.size() != 4) continue;
-      const std::array<Vec3, 4> p{m.positions[fv[0]], m.positions[fv[1]], m.positions[fv[2]], m.positions[fv[3]]};
-      // the fan from corner s: (s, s+1, s+2), (s, s+2, s+3)
-      auto tri = [&](int s, int k) {
-        return std::array<Vec3, 3>{p[s], p[(s + k + 1) % 4], p[(s + k + 2) % 4]};
-      };
-      std::array<int, 2> against{0, 0};
-      for (int s = 0; s < 2; ++s)
-        for (int k = 0; k < 2; ++k) {
-          const auto t = tri(s, k);
-          against[s] += internal::triangle_against_input(t[0], t[1], t[2], surface, face_normals, min_area) == 1;
-        }
-      if (against[1] < against[0]) start[f] = 1;
+      if (m.face_size(f) != 4) continue;
+      // the fan from corner s: (s, s+1, s+2), (s, s+2, s+3); corner 1 only where corner 0's turns
+      const int a0 = fan_against(surface, face_normals, m, m.positions, f, 0, min_area);
+      if (a0 > 0 && fan_against(surface, face_normals, m, m.positions, f, 1, min_area) < a0) start[f] = 1;
     }
   });
   // A diagonal that is an edge of the mesh (the two faces of an interior valence-2 vertex share it)
@@ -76,6 +85,88 @@ void apply_fan_starts(PolyMesh& m, const std::vector<std::uint8_t>& start) {
     auto first = m.face_vertices.begin() + m.face_offsets[f];
     std::rotate(first, first + s, first + n);
   }
+}
+
+} // namespace quadparam::hierarchy_detail
+
+namespace quadparam::hierarchy_detail {
+
+FoldRepair repair_fan_folds(const SurfaceQuery& surface, const std::vector<Vec3>& face_normals, const PolyMesh& m,
+                            const PolyAdjacency& adj, const std::function<bool(int)>& movable,
+                            const std::function<bool(int, int)>& allows, int passes) {
+  FoldRepair out;
+  const double min_area = internal::degenerate_area(m.positions);
+  const int nf = m.n_faces();
+  std::vector<int> folded(nf, 0);
+  tbb::parallel_for(tbb::blocked_range<int>(0, nf, 512), [&](const tbb::blocked_range<int>& r) {
+    for (int f = r.begin(); f != r.end(); ++f) folded[f] = best_fan_against(surface, face_normals, m, m.positions, f, min_area);
+  });
+  std::vector<int> movers;
+  for (int f = 0; f < nf; ++f)
+    if (folded[f] > 0) {
+      ++out.folded_before;
+      for (int v : m.face(f))
+        if (movable(v)) movers.push_back(v);
+    }
+  std::sort(movers.begin(), movers.end());
+  movers.erase(std::unique(movers.begin(), movers.end()), movers.end());
+  // and their neighbours: a fold at a tip may open only when the ring around it moves
+  for (std::size_t i = 0, n = movers.size(); i < n; ++i)
+    for (int k = adj.neighbour_offsets[movers[i]]; k < adj.neighbour_offsets[movers[i] + 1]; ++k)
+      if (movable(adj.neighbours[k])) movers.push_back(adj.neighbours[k]);
+  std::sort(movers.begin(), movers.end());
+  movers.erase(std::unique(movers.begin(), movers.end()), movers.end());
+  if (movers.empty()) {
+    out.folded_after = out.folded_before;
+    return out;
+  }
+  std::vector<Vec3> p = m.positions;
+  std::vector<char> moved(m.n_vertices(), 0);
+  auto around = [&](int v) {
+    int sum = 0;
+    for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k)
+      sum += best_fan_against(surface, face_normals, m, p, adj.faces[k], min_area);
+    return sum;
+  };
+  // one vertex after another (deterministic): to the input point closest to its neighbours'
+  // centroid, or halfway there, when that leaves fewer triangles against the input around it
+  for (int pass = 0; pass < passes; ++pass) {
+    bool any = false;
+    for (int v : movers) {
+      int before = around(v);
+      if (before == 0) continue;
+      const int b = adj.neighbour_offsets[v], e = adj.neighbour_offsets[v + 1];
+      if (e == b) continue;
+      Vec3 c = Vec3::Zero();
+      for (int k = b; k < e; ++k) c += p[adj.neighbours[k]];
+      c /= static_cast<double>(e - b);
+      const Vec3 old = p[v];
+      for (const Vec3& target : {c, Vec3(0.5 * (old + c))}) {
+        const ClosestPoint q = surface.closest_point_near(target);
+        if (!q.found() || !allows(v, q.triangle)) continue;
+        p[v] = q.point;
+        const int after = around(v);
+        if (after < before) {
+          before = after;
+          moved[v] = 1;
+          any = true;
+          break;
+        }
+        p[v] = old;
+      }
+    }
+    if (!any) break;
+  }
+  for (int v = 0; v < m.n_vertices(); ++v)
+    if (moved[v]) out.vertices.push_back(v), out.positions.push_back(p[v]);
+  int left = 0;
+  for (int f = 0; f < nf; ++f) {
+    bool near = false;
+    for (int v : m.face(f)) near = near || moved[v];
+    left += (near ? best_fan_against(surface, face_normals, m, p, f, min_area) : folded[f]) > 0;
+  }
+  out.folded_after = left;
+  return out;
 }
 
 } // namespace quadparam::hierarchy_detail

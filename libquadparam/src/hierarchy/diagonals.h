@@ -8,7 +8,10 @@
 #include "quadparam/mesh/surface_query.h"
 #include "quadparam/mesh/triangle_mesh.h"
 
+#include "hierarchy/poly_adjacency.h"
+
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 namespace quadparam::hierarchy_detail {
@@ -18,6 +21,25 @@ namespace quadparam::hierarchy_detail {
 //! polygons other than quads). face_normals: the input's. Deterministic at any thread count.
 std::vector<std::uint8_t> choose_fan_starts(const SurfaceQuery& surface, const std::vector<Vec3>& face_normals,
                                             const PolyMesh& m);
+
+//! What repair_fan_folds() found and did.
+struct FoldRepair {
+  std::vector<int> vertices;   //!< the vertices moved, increasing
+  std::vector<Vec3> positions; //!< their new places (on the input)
+  int folded_before = 0;       //!< faces with a triangle against the input whichever diagonal is chosen
+  int folded_after = 0;        //!< the same with the moves
+};
+
+//! The last folds of the finest level as written (§4.2 untangling, judged as the flipped-face count
+//! of §6 judges it): faces of m that have a fan triangle against the input along either diagonal
+//! (internal::triangle_against_input(); the untangling's own rule, at its vertices' input normals,
+//! can pass a quad whose corners straddle a tip or a thin part). Their movable vertices move, one
+//! after another, to the input point closest to their neighbours' centroid, or halfway there,
+//! where that point's triangle is allowed (allows(v, triangle)) and the faces around them then have
+//! fewer such triangles; at most `passes` sweeps. m is not changed. Deterministic.
+FoldRepair repair_fan_folds(const SurfaceQuery& surface, const std::vector<Vec3>& face_normals, const PolyMesh& m,
+                            const PolyAdjacency& adj, const std::function<bool(int)>& movable,
+                            const std::function<bool(int, int)>& allows, int passes = 4);
 
 //! Rotates each face f of m to start at corner start[f] (start empty: none).
 void apply_fan_starts(PolyMesh& m, const std::vector<std::uint8_t>& start);

@@ -150,6 +150,26 @@ void synthesize_with(Hierarchy& h, const LevelOperators& ops, int first) {
   }
 }
 
+void move_control_points_with(Hierarchy& h, const LevelOperators& ops, int level, std::span<const int> vertices,
+                              std::span<const Vec3> positions) {
+  PolyMesh& m = h.levels[level];
+  if (level == 0) {
+    for (std::size_t i = 0; i < vertices.size(); ++i) m.positions[vertices[i]] = positions[i];
+  } else {
+    const internal::CatmullClarkStep& step = *ops.steps[level - 1];
+    const std::vector<Vec3> q = step.apply(h.levels[level - 1].positions);
+    const std::vector<Vec3> areas = face_vector_areas(step.refined(), q);
+    if (h.details.size() <= static_cast<std::size_t>(level)) h.details.resize(level + 1);
+    std::vector<Vec3>& d = h.details[level];
+    if (d.empty()) d.assign(q.size(), Vec3::Zero());
+    for (std::size_t i = 0; i < vertices.size(); ++i) {
+      const int v = vertices[i];
+      d[v] = local_frame(step.refined(), *ops.adjacency[level], q, areas, v).transpose() * (positions[i] - q[v]);
+    }
+  }
+  synthesize_with(h, ops, level == 0 ? 1 : level);
+}
+
 } // namespace hierarchy_detail
 
 using hierarchy_detail::LevelOperators;
@@ -200,23 +220,7 @@ void move_control_points(Hierarchy& h, int level, std::span<const int> vertices,
   PolyMesh& m = h.levels[level];
   for (int v : vertices)
     if (v < 0 || v >= m.n_vertices()) throw std::invalid_argument("move_control_points: vertex index out of range");
-  const LevelOperators ops = LevelOperators::of(h);
-  if (level == 0) {
-    for (std::size_t i = 0; i < vertices.size(); ++i) m.positions[vertices[i]] = positions[i];
-  } else {
-    const internal::CatmullClarkStep& step = *ops.steps[level - 1];
-    const std::vector<Vec3> q = step.apply(h.levels[level - 1].positions);
-    const std::vector<Vec3> areas = hierarchy_detail::face_vector_areas(step.refined(), q);
-    if (h.details.size() <= static_cast<std::size_t>(level)) h.details.resize(level + 1);
-    std::vector<Vec3>& d = h.details[level];
-    if (d.empty()) d.assign(q.size(), Vec3::Zero());
-    for (std::size_t i = 0; i < vertices.size(); ++i) {
-      const int v = vertices[i];
-      d[v] = hierarchy_detail::local_frame(step.refined(), *ops.adjacency[level], q, areas, v).transpose() *
-             (positions[i] - q[v]);
-    }
-  }
-  hierarchy_detail::synthesize_with(h, ops, level == 0 ? 1 : level);
+  hierarchy_detail::move_control_points_with(h, LevelOperators::of(h), level, vertices, positions);
 }
 
 } // namespace quadparam

@@ -7,6 +7,7 @@
 #include "internal/subdivision.h"
 
 #include <memory>
+#include <span>
 #include <vector>
 
 namespace quadparam::hierarchy_detail {
@@ -27,5 +28,8 @@ struct LevelOperators {
 void analyze_with(Hierarchy& h, const LevelOperators& ops);
 //! Synthesizes levels first .. L-1 with prebuilt operators.
 void synthesize_with(Hierarchy& h, const LevelOperators& ops, int first);
+//! move_control_points() with prebuilt operators. \pre arguments checked
+void move_control_points_with(Hierarchy& h, const LevelOperators& ops, int level, std::span<const int> vertices,
+                              std::span<const Vec3> positions);
 
 } // namespace quadparam::hierarchy_detail

@@ -27,17 +27,6 @@ inline bool polygon_along(std::span<const int> fv, const std::vector<Vec3>& p, c
   return s.dot(n) > 0;
 }
 
-//! A polygon with vector area `area` (any positive multiple), whose centroid's closest input point
-//! is c, points against the input when it points against both the input's interpolated vertex
-//! normal at c and the normal of c's triangle: the looser rule of the coverage pulls (§4.2), which a
-//! quad folded over one corner can pass.
-inline bool area_against_input(const Vec3& area, const TriangleMesh& input, const std::vector<Vec3>& vertex_normals,
-                               const std::vector<Vec3>& face_normals, const ClosestPoint& c) {
-  const auto& t = input.triangles[c.triangle];
-  const Vec3 n = (1 - c.u - c.v) * vertex_normals[t[0]] + c.u * vertex_normals[t[1]] + c.v * vertex_normals[t[2]];
-  return area.dot(n) < 0 && area.dot(face_normals[c.triangle]) < 0;
-}
-
 //! Polygon fv (positions p), whose centroid's closest input point is c, faces against the input
 //! when it faces along (polygon_along()) neither the input's interpolated vertex normal at c nor
 //! the normal of c's triangle (either will do, so that sharp creases do not count).

@@ -158,6 +158,9 @@ struct ResamplingLevelStats {
   //! kernel centrings skipped: the vertex had more corner lines than the exact search takes (64,
   //! valence above ~32: a fan-triangulated cap's centre)
   int kernel_skipped = 0;
+  //! finest level: vertices moved out of the last folds as written (faces with a triangle against
+  //! the input along either diagonal, diagonals.cpp)
+  int folds_repaired = 0;
 };
 
 //! Builds the hierarchy over domain.base and fits it to the input surface.
