@@ -8,6 +8,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 
@@ -131,4 +132,49 @@ TEST_CASE("truncated, corrupted and lying qph files are rejected", "[hierarchy]"
   reseal(bad);
   CHECK_THROWS_AS(decode_hierarchy(bad, "details.qph"), InputError);
   CHECK_THROWS_AS(read_hierarchy(qptest::temp_dir("qph_missing") / "none.qph"), InputError);
+}
+
+namespace {
+
+// The fixture's hierarchy with every third finest face turned to start at its corner 1, as
+// build_hierarchy() turns the faces whose other diagonal faces the input.
+Hierarchy with_turned_faces(Hierarchy h) {
+  PolyMesh& m = h.levels.back();
+  h.finest_fan_start.assign(m.n_faces(), 0);
+  for (int f = 0; f < m.n_faces(); f += 3) {
+    h.finest_fan_start[f] = 1;
+    auto first = m.face_vertices.begin() + m.face_offsets[f];
+    std::rotate(first, first + 1, first + m.face_size(f));
+  }
+  return h;
+}
+
+} // namespace
+
+TEST_CASE("turned finest faces survive the qph round trip and a lying turned list is rejected", "[hierarchy]") {
+  const Fixture fx;
+  REQUIRE(fx.h.n_levels() >= 2);
+  const Hierarchy h = with_turned_faces(fx.h);
+  const std::vector<std::uint8_t> bytes = encode_hierarchy(h, &fx.domain);
+  CHECK(bytes != encode_hierarchy(fx.h, &fx.domain));
+  const HierarchyFile f = decode_hierarchy(bytes, "turned.qph");
+  CHECK(f.hierarchy.finest_fan_start == h.finest_fan_start);
+  for (int k = 0; k < h.n_levels(); ++k) {
+    CHECK(f.hierarchy.levels[k].face_vertices == h.levels[k].face_vertices);
+    CHECK(f.hierarchy.levels[k].positions == h.levels[k].positions);
+  }
+  // the turned list is the last section: its last index (before the 8-byte checksum) beyond the
+  // finest level's faces, or out of order
+  std::vector<std::uint8_t> bad = bytes;
+  put_u32(bad, bad.size() - 12, static_cast<std::uint32_t>(h.finest().n_faces()));
+  reseal(bad);
+  CHECK_THROWS_WITH(decode_hierarchy(bad, "beyond.qph"), Catch::Contains("turned face"));
+  bad = bytes;
+  put_u32(bad, bad.size() - 12, 0u);
+  reseal(bad);
+  CHECK_THROWS_WITH(decode_hierarchy(bad, "order.qph"), Catch::Contains("turned face"));
+  // a fan start of a face other than 0 or 1 is not written
+  Hierarchy wrong = h;
+  wrong.finest_fan_start[1] = 2;
+  CHECK_THROWS_AS(encode_hierarchy(wrong, nullptr), std::invalid_argument);
 }

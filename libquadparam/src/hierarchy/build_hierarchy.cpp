@@ -112,6 +112,8 @@ void Resampler::validate() const {
                                 ">= 0, cover_edge_min_length >= 1");
   if (!(options_.cover_min_face_fill >= 0 && options_.cover_min_face_fill < 1))
     throw std::invalid_argument("build_hierarchy: cover_min_face_fill must be in [0, 1)");
+  if (options_.finest_fold_passes < 0 || !(options_.finest_fold_gap >= 0))
+    throw std::invalid_argument("build_hierarchy: finest_fold_passes and finest_fold_gap must be >= 0");
   if (options_.untangle_passes < 0 || options_.untangle_kernel_passes < 0 || options_.untangle_patch_rings < 0 ||
       options_.untangle_patch_sweeps < 0 || !(options_.untangle_patch_budget >= 0))
     throw std::invalid_argument("build_hierarchy: untangle_passes, untangle_kernel_passes, untangle_patch_rings and "
@@ -231,14 +233,20 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
   // the levels stay the synthesis of levels[0]); then each quad is written from the corner whose
   // diagonal splits it into halves facing the input. The coarser levels are subdivided again by
   // their readers and stay as they are.
-  if (L > 1) {
+  if (L > 1 && (options_.finest_fold_passes > 0 || options_.finest_diagonals)) {
     const PolyAdjacency& adj = *ops.adjacency.back();
-    const hierarchy_detail::FoldRepair fix = hierarchy_detail::repair_fan_folds(
-        input_.query, input_.face_normals, h.levels.back(), adj,
-        [&](int v) { return !constraints_.fixed[v] && !constraints_.on_curve[v] && !adj.boundary[v]; },
-        [&](int v, int t) { return regions_->allows(adj, v, t); });
-    if (!fix.vertices.empty()) hierarchy_detail::move_control_points_with(h, ops, L - 1, fix.vertices, fix.positions);
-    std::vector<std::uint8_t> start = hierarchy_detail::choose_fan_starts(input_.query, input_.face_normals, h.levels.back());
+    hierarchy_detail::FoldRepair fix;
+    if (options_.finest_fold_passes > 0) {
+      fix = hierarchy_detail::repair_fan_folds(
+          input_.query, input_.face_normals, h.levels.back(), adj,
+          [&](int v) { return !constraints_.fixed[v] && !constraints_.on_curve[v] && !adj.boundary[v]; },
+          [&](int v, int t) { return regions_->allows(adj, v, t); }, options_.finest_fold_passes,
+          options_.finest_fold_gap);
+      if (!fix.vertices.empty()) hierarchy_detail::move_control_points_with(h, ops, L - 1, fix.vertices, fix.positions);
+    }
+    std::vector<std::uint8_t> start;
+    if (options_.finest_diagonals)
+      start = hierarchy_detail::choose_fan_starts(input_.query, input_.face_normals, h.levels.back());
     if (std::find(start.begin(), start.end(), std::uint8_t{1}) != start.end()) {
       hierarchy_detail::apply_fan_starts(h.levels.back(), start);
       h.finest_fan_start = std::move(start);

@@ -6,12 +6,15 @@
 
 #include "internal/edge_key.h"
 #include "internal/flip_rule.h"
+#include "internal/triangle_geometry.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <limits>
 #include <functional>
 #include <stdexcept>
 
@@ -93,7 +96,7 @@ namespace quadparam::hierarchy_detail {
 
 FoldRepair repair_fan_folds(const SurfaceQuery& surface, const std::vector<Vec3>& face_normals, const PolyMesh& m,
                             const PolyAdjacency& adj, const std::function<bool(int)>& movable,
-                            const std::function<bool(int, int)>& allows, int passes) {
+                            const std::function<bool(int, int)>& allows, int passes, double max_gap) {
   FoldRepair out;
   const double min_area = internal::degenerate_area(m.positions);
   const int nf = m.n_faces();
@@ -141,10 +144,25 @@ FoldRepair repair_fan_folds(const SurfaceQuery& surface, const std::vector<Vec3>
       for (int k = b; k < e; ++k) c += p[adj.neighbours[k]];
       c /= static_cast<double>(e - b);
       const Vec3 old = p[v];
+      double mean_edge = 0;
+      for (int k = b; k < e; ++k) mean_edge += (p[adj.neighbours[k]] - old).norm();
+      const double max_gap2 = std::pow(max_gap * mean_edge / (e - b), 2);
       for (const Vec3& target : {c, Vec3(0.5 * (old + c))}) {
         const ClosestPoint q = surface.closest_point_near(target);
         if (!q.found() || !allows(v, q.triangle)) continue;
         p[v] = q.point;
+        // the input where v was (on it) stays within max_gap of the faces around v
+        double gap2 = std::numeric_limits<double>::infinity();
+        for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) {
+          const auto fv = m.face(adj.faces[k]);
+          for (std::size_t i = 1; i + 1 < fv.size(); ++i)
+            gap2 = std::min({gap2, internal::point_triangle_d2(old, p[fv[0]], p[fv[i]], p[fv[i + 1]]),
+                             internal::point_triangle_d2(old, p[fv[i]], p[fv[i + 1]], p[fv[(i + 2) % fv.size()]])});
+        }
+        if (gap2 > max_gap2) {
+          p[v] = old;
+          continue;
+        }
         const int after = around(v);
         if (after < before) {
           before = after;

@@ -36,10 +36,12 @@ struct FoldRepair {
 //! can pass a quad whose corners straddle a tip or a thin part). Their movable vertices move, one
 //! after another, to the input point closest to their neighbours' centroid, or halfway there,
 //! where that point's triangle is allowed (allows(v, triangle)) and the faces around them then have
-//! fewer such triangles; at most `passes` sweeps. m is not changed. Deterministic.
+//! fewer such triangles, and the vertex's old place (on the input) lies within max_gap of its mean
+//! edge of the faces around it (a tip or a rim is not cut off); at most `passes` sweeps. m is not
+//! changed. Deterministic.
 FoldRepair repair_fan_folds(const SurfaceQuery& surface, const std::vector<Vec3>& face_normals, const PolyMesh& m,
                             const PolyAdjacency& adj, const std::function<bool(int)>& movable,
-                            const std::function<bool(int, int)>& allows, int passes = 4);
+                            const std::function<bool(int, int)>& allows, int passes, double max_gap);
 
 //! Rotates each face f of m to start at corner start[f] (start empty: none).
 void apply_fan_starts(PolyMesh& m, const std::vector<std::uint8_t>& start);

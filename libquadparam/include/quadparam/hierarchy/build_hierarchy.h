@@ -143,6 +143,19 @@ struct HierarchyOptions {
   //! before the pull, 1 %, also removed them but moved mountain_terrain's Hausdorff distance
   //! 0.00102 -> 0.00195.)
   double cover_min_face_fill = 1e-3;
+  //! The finest level as written (§6, diagonals.cpp): a reader splits each quad of level{k}.obj into
+  //! the fan triangles (v0, v1, v2), (v0, v2, v3), and the flipped-face count judges each such
+  //! triangle against the input triangle nearest its centroid. Sweeps of passes that move the free
+  //! vertices of faces with such a triangle along either diagonal (and their neighbours) to the
+  //! input point closest to their neighbours' centroid, or halfway there, when fewer triangles
+  //! around them then face against the input, and the vertex's old place stays within
+  //! finest_fold_gap of its mean edge of its faces (0 passes: off); then, with finest_diagonals, each quad is
+  //! started at the corner whose fan has fewer triangles against the input
+  //! (Hierarchy::finest_fan_start). Measured on all 77 models of ../shared/data and its corpus at
+  //! default options, the count as written: see README (quality table).
+  int finest_fold_passes = 4;
+  double finest_fold_gap = 0.25;
+  bool finest_diagonals = true;
   LogCallback log;                //!< progress and per-level counts (may be empty)
 };
 
