@@ -210,13 +210,13 @@ void cross_check(const fs::path& input, const fs::path& out, const json& report)
     const double ours = 1 - h["volume_ratio"].get<double>(), theirs = 1 - d["volume_ratio"].get<double>();
     CHECK(std::abs(ours - theirs) <= std::max(1e-4, 0.10 * std::abs(theirs)));
   }
-  // flipped faces: the report counts faces with a fan triangle against the input, flips.py the
-  // triangles themselves (open3d's float32 closest points may judge a nearly edge-on one otherwise)
+  // flipped faces: the report counts faces with a fan triangle against the input (against any
+  // input triangle tied for the closest one), flips.py the triangles themselves against the one its
+  // float32 closest point picks: it finds at most both triangles of each face counted (and one
+  // more, a nearly edge-on triangle its rounding judges otherwise)
   const json fl = eval_json(q(eval_script("flips.py")) + " " + q(input) + " " + q(out / ("level" + std::to_string(finest) + ".obj")));
   INFO("flips: " << fl.dump());
-  const int ours = h["flipped_faces"].get<int>(), theirs = fl["flipped"].get<int>();
-  CHECK(ours <= theirs + 1);
-  CHECK(theirs <= 2 * ours + 1);
+  CHECK(fl["flipped"].get<int>() <= 2 * h["flipped_faces"].get<int>() + 1);
   const json qs = eval_json(q(eval_script("quadstats.py")) + " " + q(out / "domain.obj"));
   CHECK(qs["irregular_vertices"].get<int>() == report["domain"]["irregular_vertices"].get<int>());
   CHECK(qs["faces"].get<int>() == report["domain"]["quads"].get<int>());

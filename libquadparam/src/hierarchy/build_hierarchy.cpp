@@ -235,10 +235,11 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
   // their readers and stay as they are.
   if (L > 1 && (options_.finest_fold_passes > 0 || options_.finest_diagonals)) {
     const PolyAdjacency& adj = *ops.adjacency.back();
+    const internal::FlipJudge judge(input_.query, input_.mesh, input_.face_normals);
     hierarchy_detail::FoldRepair fix;
     if (options_.finest_fold_passes > 0) {
       fix = hierarchy_detail::repair_fan_folds(
-          input_.query, input_.face_normals, h.levels.back(), adj,
+          judge, h.levels.back(), adj,
           [&](int v) { return !constraints_.fixed[v] && !constraints_.on_curve[v] && !adj.boundary[v]; },
           [&](int v, int t) { return regions_->allows(adj, v, t); }, options_.finest_fold_passes,
           options_.finest_fold_gap);
@@ -246,7 +247,7 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
     }
     std::vector<std::uint8_t> start;
     if (options_.finest_diagonals)
-      start = hierarchy_detail::choose_fan_starts(input_.query, input_.face_normals, h.levels.back());
+      start = hierarchy_detail::choose_fan_starts(judge, h.levels.back());
     if (std::find(start.begin(), start.end(), std::uint8_t{1}) != start.end()) {
       hierarchy_detail::apply_fan_starts(h.levels.back(), start);
       h.finest_fan_start = std::move(start);

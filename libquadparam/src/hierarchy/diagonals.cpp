@@ -20,25 +20,31 @@
 
 namespace quadparam::hierarchy_detail {
 
-int fan_against(const SurfaceQuery& surface, const std::vector<Vec3>& face_normals, const PolyMesh& m,
+int fan_against(const internal::FlipJudge& judge, const PolyMesh& m,
                 const std::vector<Vec3>& p, int f, int s, double min_area) {
   const auto fv = m.face(f);
   const int n = static_cast<int>(fv.size());
+  // a sliver (twice its area below 1e-5 of the face's squared mean edge: three corners on a crease
+  // line) counts as against: its orientation is the rounding's, and the file's 9 digits decide it
+  double edges = 0;
+  for (int k = 0; k < n; ++k) edges += (p[fv[(k + 1) % n]] - p[fv[k]]).norm();
+  const double sliver = 1e-5 * (edges / n) * (edges / n);
   int against = 0;
-  for (int k = 1; k + 1 < n; ++k)
-    against += internal::triangle_against_input(p[fv[s]], p[fv[(s + k) % n]], p[fv[(s + k + 1) % n]], surface,
-                                                face_normals, min_area) == 1;
+  for (int k = 1; k + 1 < n; ++k) {
+    const Vec3 &a = p[fv[s]], &b = p[fv[(s + k) % n]], &c = p[fv[(s + k + 1) % n]];
+    against += (b - a).cross(c - a).norm() < sliver || judge.triangle(a, b, c, min_area) == 1;
+  }
   return against;
 }
 
-int best_fan_against(const SurfaceQuery& surface, const std::vector<Vec3>& face_normals, const PolyMesh& m,
+int best_fan_against(const internal::FlipJudge& judge, const PolyMesh& m,
                      const std::vector<Vec3>& p, int f, double min_area) {
-  const int a0 = fan_against(surface, face_normals, m, p, f, 0, min_area);
+  const int a0 = fan_against(judge, m, p, f, 0, min_area);
   if (a0 == 0 || m.face_size(f) != 4) return a0;
-  return std::min(a0, fan_against(surface, face_normals, m, p, f, 1, min_area));
+  return std::min(a0, fan_against(judge, m, p, f, 1, min_area));
 }
 
-std::vector<std::uint8_t> choose_fan_starts(const SurfaceQuery& surface, const std::vector<Vec3>& face_normals,
+std::vector<std::uint8_t> choose_fan_starts(const internal::FlipJudge& judge,
                                             const PolyMesh& m) {
   std::vector<std::uint8_t> start(m.n_faces(), 0);
   const double min_area = internal::degenerate_area(m.positions);
@@ -46,8 +52,8 @@ std::vector<std::uint8_t> choose_fan_starts(const SurfaceQuery& surface, const s
     for (int f = r.begin(); f != r.end(); ++f) {
       if (m.face_size(f) != 4) continue;
       // the fan from corner s: (s, s+1, s+2), (s, s+2, s+3); corner 1 only where corner 0's turns
-      const int a0 = fan_against(surface, face_normals, m, m.positions, f, 0, min_area);
-      if (a0 > 0 && fan_against(surface, face_normals, m, m.positions, f, 1, min_area) < a0) start[f] = 1;
+      const int a0 = fan_against(judge, m, m.positions, f, 0, min_area);
+      if (a0 > 0 && fan_against(judge, m, m.positions, f, 1, min_area) < a0) start[f] = 1;
     }
   });
   // A diagonal that is an edge of the mesh (the two faces of an interior valence-2 vertex share it)
@@ -94,7 +100,7 @@ void apply_fan_starts(PolyMesh& m, const std::vector<std::uint8_t>& start) {
 
 namespace quadparam::hierarchy_detail {
 
-FoldRepair repair_fan_folds(const SurfaceQuery& surface, const std::vector<Vec3>& face_normals, const PolyMesh& m,
+FoldRepair repair_fan_folds(const internal::FlipJudge& judge, const PolyMesh& m,
                             const PolyAdjacency& adj, const std::function<bool(int)>& movable,
                             const std::function<bool(int, int)>& allows, int passes, double max_gap) {
   FoldRepair out;
@@ -102,7 +108,7 @@ FoldRepair repair_fan_folds(const SurfaceQuery& surface, const std::vector<Vec3>
   const int nf = m.n_faces();
   std::vector<int> folded(nf, 0);
   tbb::parallel_for(tbb::blocked_range<int>(0, nf, 512), [&](const tbb::blocked_range<int>& r) {
-    for (int f = r.begin(); f != r.end(); ++f) folded[f] = best_fan_against(surface, face_normals, m, m.positions, f, min_area);
+    for (int f = r.begin(); f != r.end(); ++f) folded[f] = best_fan_against(judge, m, m.positions, f, min_area);
   });
   std::vector<int> movers;
   for (int f = 0; f < nf; ++f)
@@ -128,7 +134,7 @@ FoldRepair repair_fan_folds(const SurfaceQuery& surface, const std::vector<Vec3>
   auto around = [&](int v) {
     int sum = 0;
     for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k)
-      sum += best_fan_against(surface, face_normals, m, p, adj.faces[k], min_area);
+      sum += best_fan_against(judge, m, p, adj.faces[k], min_area);
     return sum;
   };
   // one vertex after another (deterministic): to the input point closest to its neighbours'
@@ -148,7 +154,7 @@ FoldRepair repair_fan_folds(const SurfaceQuery& surface, const std::vector<Vec3>
       for (int k = b; k < e; ++k) mean_edge += (p[adj.neighbours[k]] - old).norm();
       const double max_gap2 = std::pow(max_gap * mean_edge / (e - b), 2);
       for (const Vec3& target : {c, Vec3(0.5 * (old + c))}) {
-        const ClosestPoint q = surface.closest_point_near(target);
+        const ClosestPoint q = judge.query().closest_point_near(target);
         if (!q.found() || !allows(v, q.triangle)) continue;
         p[v] = q.point;
         // the input where v was (on it) stays within max_gap of the faces around v
@@ -181,7 +187,7 @@ FoldRepair repair_fan_folds(const SurfaceQuery& surface, const std::vector<Vec3>
   for (int f = 0; f < nf; ++f) {
     bool near = false;
     for (int v : m.face(f)) near = near || moved[v];
-    left += (near ? best_fan_against(surface, face_normals, m, p, f, min_area) : folded[f]) > 0;
+    left += (near ? best_fan_against(judge, m, p, f, min_area) : folded[f]) > 0;
   }
   out.folded_after = left;
   return out;

@@ -9,6 +9,7 @@
 #include "quadparam/mesh/triangle_mesh.h"
 
 #include "hierarchy/poly_adjacency.h"
+#include "internal/flip_rule.h"
 
 #include <cstdint>
 #include <functional>
@@ -17,9 +18,9 @@
 namespace quadparam::hierarchy_detail {
 
 //! Per face of m: 1 where m's quad f split from corner 1 has fewer fan triangles against the
-//! input (internal::triangle_against_input()) than split from corner 0; 0 otherwise (ties,
-//! polygons other than quads). face_normals: the input's. Deterministic at any thread count.
-std::vector<std::uint8_t> choose_fan_starts(const SurfaceQuery& surface, const std::vector<Vec3>& face_normals,
+//! input (judge) than split from corner 0; 0 otherwise (ties,
+//! polygons other than quads). Deterministic at any thread count.
+std::vector<std::uint8_t> choose_fan_starts(const internal::FlipJudge& judge,
                                             const PolyMesh& m);
 
 //! What repair_fan_folds() found and did.
@@ -32,14 +33,14 @@ struct FoldRepair {
 
 //! The last folds of the finest level as written (§4.2 untangling, judged as the flipped-face count
 //! of §6 judges it): faces of m that have a fan triangle against the input along either diagonal
-//! (internal::triangle_against_input(); the untangling's own rule, at its vertices' input normals,
+//! (judge; the untangling's own rule, at its vertices' input normals,
 //! can pass a quad whose corners straddle a tip or a thin part). Their movable vertices move, one
 //! after another, to the input point closest to their neighbours' centroid, or halfway there,
 //! where that point's triangle is allowed (allows(v, triangle)) and the faces around them then have
 //! fewer such triangles, and the vertex's old place (on the input) lies within max_gap of its mean
 //! edge of the faces around it (a tip or a rim is not cut off); at most `passes` sweeps. m is not
 //! changed. Deterministic.
-FoldRepair repair_fan_folds(const SurfaceQuery& surface, const std::vector<Vec3>& face_normals, const PolyMesh& m,
+FoldRepair repair_fan_folds(const internal::FlipJudge& judge, const PolyMesh& m,
                             const PolyAdjacency& adj, const std::function<bool(int)>& movable,
                             const std::function<bool(int, int)>& allows, int passes, double max_gap);
 

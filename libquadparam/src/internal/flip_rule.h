@@ -1,6 +1,6 @@
 #pragma once
 // The rules for a polygon facing against the input (not installed). faces_against_input() is the
-// hierarchy's working rule (the untangling and the coverage pulls, §4.2); triangle_against_input()
+// hierarchy's working rule (the untangling and the coverage pulls, §4.2); FlipJudge
 // is the rule of the flipped-face count (§6), as an independent count applies it to a polygon
 // mesh as written: each fan triangle (v0, vi, vi+1) against the normal of the input triangle
 // nearest the fan triangle's centroid.
@@ -48,16 +48,56 @@ inline double degenerate_area(std::span<const Vec3> positions) {
   return 1e-14 * extent * extent;
 }
 
-//! Triangle (a, b, c) faces against the input: its normal points against the normal of the input
-//! triangle closest to its centroid. 0: faces along, 1: against, -1: degenerate (twice its area not
-//! above min_area) or no closest point.
-inline int triangle_against_input(const Vec3& a, const Vec3& b, const Vec3& c, const SurfaceQuery& query,
-                                  const std::vector<Vec3>& face_normals, double min_area) {
-  const Vec3 n = (b - a).cross(c - a);
-  if (!(n.norm() > min_area)) return -1;
-  const ClosestPoint cp = query.closest_point_near((a + b + c) / 3.0);
-  if (!cp.found()) return -1;
-  return n.dot(face_normals[cp.triangle]) < 0 ? 1 : 0;
-}
+//! The flipped-face count's judge of a triangle (a, b, c): it faces against the input when its
+//! normal points against the normal of the input triangle closest to its centroid (dot < 0), or
+//! against that of a triangle tied with it, where the closest point lies on an input edge or vertex
+//! (within 1e-5 of it in barycentrics; a count in single precision may pick any of them).
+class FlipJudge {
+public:
+  FlipJudge(const SurfaceQuery& query, const TriangleMesh& mesh, const std::vector<Vec3>& face_normals)
+      : query_(query), mesh_(mesh), face_normals_(face_normals) {
+    offsets_.assign(mesh.positions.size() + 1, 0);
+    for (const auto& t : mesh.triangles)
+      for (int v : t) ++offsets_[v + 1];
+    for (std::size_t v = 0; v < mesh.positions.size(); ++v) offsets_[v + 1] += offsets_[v];
+    around_.resize(offsets_.back());
+    std::vector<int> fill(offsets_.begin(), offsets_.end() - 1);
+    for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+      for (int v : mesh.triangles[t]) around_[fill[v]++] = static_cast<int>(t);
+  }
+
+  //! 0: faces along, 1: against, -1: degenerate (twice its area not above min_area) or no closest
+  //! point.
+  int triangle(const Vec3& a, const Vec3& b, const Vec3& c, double min_area) const {
+    const Vec3 n = (b - a).cross(c - a);
+    if (!(n.norm() > min_area)) return -1;
+    const ClosestPoint cp = query_.closest_point_near((a + b + c) / 3.0);
+    if (!cp.found()) return -1;
+    if (n.dot(face_normals_[cp.triangle]) < 0) return 1;
+    const auto& t = mesh_.triangles[cp.triangle];
+    const double w[3] = {1 - cp.u - cp.v, cp.u, cp.v};
+    constexpr double tie = 1e-5;
+    int support[3], ns = 0;
+    for (int k = 0; k < 3; ++k)
+      if (w[k] > tie) support[ns++] = t[k];
+    if (ns == 3 || ns == 0) return 0;
+    for (int i = offsets_[support[0]]; i < offsets_[support[0] + 1]; ++i) {
+      const int o = around_[i];
+      if (o == cp.triangle) continue;
+      const auto& u = mesh_.triangles[o];
+      if (ns == 2 && u[0] != support[1] && u[1] != support[1] && u[2] != support[1]) continue;
+      if (n.dot(face_normals_[o]) < 0) return 1;
+    }
+    return 0;
+  }
+
+  const SurfaceQuery& query() const { return query_; }
+
+private:
+  const SurfaceQuery& query_;
+  const TriangleMesh& mesh_;
+  const std::vector<Vec3>& face_normals_;
+  std::vector<int> offsets_, around_;
+};
 
 } // namespace quadparam::internal

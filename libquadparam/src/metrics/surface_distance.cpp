@@ -207,6 +207,7 @@ SurfaceDistance measure_surface_distance(const TriangleMesh& input, const Surfac
   if (std::abs(vi) > 0 && is_closed(input) && is_closed(given)) out.volume_ratio = signed_volume(given) / vi;
   if (options.count_flips) {
     const std::vector<Vec3> fn = face_normals(input);
+    const internal::FlipJudge judge(input_query, input, fn);
     const double min_area = internal::degenerate_area(mesh.positions);
     std::vector<std::uint8_t>& flipped = out.flipped;
     flipped.assign(mesh.n_faces(), 0);
@@ -214,8 +215,7 @@ SurfaceDistance measure_surface_distance(const TriangleMesh& input, const Surfac
       for (int f = r.begin(); f != r.end(); ++f) {
         const auto fv = mesh.face(f);
         for (std::size_t i = 1; i + 1 < fv.size() && !flipped[f]; ++i)
-          flipped[f] = internal::triangle_against_input(mesh.positions[fv[0]], mesh.positions[fv[i]],
-                                                        mesh.positions[fv[i + 1]], input_query, fn, min_area) == 1;
+          flipped[f] = judge.triangle(tm.positions[fv[0]], tm.positions[fv[i]], tm.positions[fv[i + 1]], min_area) == 1;
       }
     });
     out.flipped_faces = static_cast<int>(std::count(flipped.begin(), flipped.end(), std::uint8_t{1}));

@@ -40,8 +40,8 @@ struct SurfaceDistanceOptions {
   std::uint64_t seed = 0;
   //! When > 0, the mesh's positions are measured as read back from this many significant digits
   //! (std::to_chars general format, the bytes of printf's %.<digits>g): 9 is how write_obj stores
-  //! them, so that the distances are those of the mesh written to OBJ (the volume ratio and the
-  //! flipped faces use the mesh as given). 0: as given. At most 17.
+  //! them, so that the distances and the flipped faces are those of the mesh written to OBJ (the
+  //! volume ratio uses the mesh as given). 0: as given. At most 17.
   int mesh_digits = 9;
   bool count_flips = true;   //!< compute SurfaceDistance::flipped_faces
   LogCallback log;           //!< may be empty
@@ -67,8 +67,9 @@ struct SurfaceDistance {
   //! closed (no boundary edges) and the input's volume is non-zero.
   double volume_ratio = std::numeric_limits<double>::quiet_NaN();
   //! Faces of which a fan triangle (v0, vi, vi+1) points against the input: its normal against the
-  //! normal of the input triangle closest to its centroid (dot product < 0; triangles of zero area
-  //! not judged), the way a polygon mesh as written is split by its readers; -1 when not counted.
+  //! normal of the input triangle closest to its centroid, or of one tied with it where the closest
+  //! point lies on an input edge or vertex (dot product < 0; triangles of zero area not judged), the
+  //! way a polygon mesh as written is split by its readers; -1 when not counted.
   int flipped_faces = -1;
   //! per face of the mesh: 1 where it is one of flipped_faces (empty when not counted)
   std::vector<std::uint8_t> flipped;
