@@ -14,12 +14,15 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <limits>
 #include <functional>
+#include <limits>
 #include <stdexcept>
 
 namespace quadparam::hierarchy_detail {
 
+namespace {
+
+// Triangles of face f fanned from corner s (positions p) that face against the input as judged.
 int fan_against(const internal::FlipJudge& judge, const PolyMesh& m,
                 const std::vector<Vec3>& p, int f, int s, double min_area) {
   const auto fv = m.face(f);
@@ -43,6 +46,8 @@ int best_fan_against(const internal::FlipJudge& judge, const PolyMesh& m,
   if (a0 == 0 || m.face_size(f) != 4) return a0;
   return std::min(a0, fan_against(judge, m, p, f, 1, min_area));
 }
+
+} // namespace
 
 std::vector<std::uint8_t> choose_fan_starts(const internal::FlipJudge& judge,
                                             const PolyMesh& m) {
@@ -95,10 +100,6 @@ void apply_fan_starts(PolyMesh& m, const std::vector<std::uint8_t>& start) {
     std::rotate(first, first + s, first + n);
   }
 }
-
-} // namespace quadparam::hierarchy_detail
-
-namespace quadparam::hierarchy_detail {
 
 FoldRepair repair_fan_folds(const internal::FlipJudge& judge, const PolyMesh& m,
                             const PolyAdjacency& adj, const std::function<bool(int)>& movable,
