@@ -177,11 +177,8 @@ void Coverage::cover(const LevelConstraints& constraints, PolyMesh& m, const Pol
     for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) {
       const int f = adj.faces[k];
       const auto fv = m.face(f);
-      Vec3 centroid = Vec3::Zero();
-      for (int u : fv) centroid += m.positions[u];
-      const ClosestPoint q0 = input_.query.closest_point_near(centroid / static_cast<double>(fv.size()));
-      if (q0.found() && internal::faces_against_input(fv, m.positions, input_.mesh, input_.vertex_normals,
-                                                      input_.face_normals, q0)) {
+      if (internal::faces_against_input_at_centroid(fv, m.positions, input_.query, input_.mesh, input_.vertex_normals,
+                                                    input_.face_normals)) {
         ++b.flipped;
         if (k - adj.face_offsets[v] < 64) b.flipped_mask |= std::uint64_t{1} << (k - adj.face_offsets[v]);
       }

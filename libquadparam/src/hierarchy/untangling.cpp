@@ -122,12 +122,8 @@ void untangle_patches(const ResamplingContext& ctx, const UntangleOptions& optio
   const SurfaceQuery& surface = ctx.input.query;
   const int nv = m.n_vertices();
   auto against_at_centroid = [&](int f) {
-    const auto fv = m.face(f);
-    Vec3 c = Vec3::Zero();
-    for (int u : fv) c += out[u];
-    const ClosestPoint q = surface.closest_point_near(c / static_cast<double>(fv.size()));
-    return q.found() && internal::faces_against_input(fv, out, ctx.input.mesh, ctx.input.vertex_normals,
-                                                      ctx.input.face_normals, q);
+    return internal::faces_against_input_at_centroid(m.face(f), out, surface, ctx.input.mesh, ctx.input.vertex_normals,
+                                                     ctx.input.face_normals);
   };
   std::vector<int> mark(nv, -1), face_mark(m.n_faces(), -1);
   int stamp = 0;

@@ -48,6 +48,17 @@ inline double degenerate_area(std::span<const Vec3> positions) {
   return 1e-14 * extent * extent;
 }
 
+//! faces_against_input() at the input point closest to polygon fv's centroid (false where none).
+inline bool faces_against_input_at_centroid(std::span<const int> fv, const std::vector<Vec3>& p,
+                                            const SurfaceQuery& query, const TriangleMesh& input,
+                                            const std::vector<Vec3>& vertex_normals,
+                                            const std::vector<Vec3>& face_normals) {
+  Vec3 centroid = Vec3::Zero();
+  for (int u : fv) centroid += p[u];
+  const ClosestPoint c = query.closest_point_near(centroid / static_cast<double>(fv.size()));
+  return c.found() && faces_against_input(fv, p, input, vertex_normals, face_normals, c);
+}
+
 //! The flipped-face count's judge of a triangle (a, b, c): it faces against the input when its
 //! normal points against the normal of the input triangle closest to its centroid (dot < 0), or
 //! against that of a triangle tied with it, where the closest point lies on an input edge or vertex
