@@ -10,6 +10,7 @@
 #include "quadparam/metrics/self_intersection.h"
 #include "quadparam/metrics/surface_distance.h"
 #include "test_common.h"
+#include "level_checks.h"
 #include "test_domains.h"
 
 #include <catch2/catch.hpp>
@@ -25,21 +26,8 @@ using namespace quadparam;
 
 namespace {
 
-TopologySummary summary_of(const PolyMesh& m) {
-  const TriangleMesh t = triangulate(m);
-  return summarize_topology(t, build_topology(t));
-}
-
-// Every level is manifold with the input's genus and boundary loops.
-void check_levels_keep_topology(const Hierarchy& h, const TopologySummary& input) {
-  for (const PolyMesh& level : h.levels) {
-    const TopologySummary s = summary_of(level);
-    CHECK(s.non_manifold_edges == 0);
-    CHECK(s.non_manifold_vertices == 0);
-    CHECK(s.genus == input.genus);
-    CHECK(s.boundary_loops == input.boundary_loops);
-  }
-}
+using qptest::check_levels_keep_topology;
+using qptest::summary_of;
 
 //! Faces whose area is below fill times that of the square with their perimeter (slivers).
 int slivers(const PolyMesh& m, double fill) {

@@ -8,6 +8,7 @@
 #include "quadparam/metrics/surface_distance.h"
 
 #include "test_common.h"
+#include "level_checks.h"
 
 #include <catch2/catch.hpp>
 
@@ -65,14 +66,9 @@ TEST_CASE("the finest level as written: folds moved out, quads split along the d
     REQUIRE_FALSE(h_turn.finest_fan_start.empty());
     CHECK(h_turn.finest().positions == h_off.finest().positions);
     CHECK(as_subdivided(h_turn).face_vertices == h_off.finest().face_vertices);
-    // the written level is a manifold with the input's genus: no triangle twice, no edge of three
-    const TriangleMesh written = triangulate(h_on.finest());
-    const TopologySummary s = summarize_topology(written, build_topology(written));
-    const TopologySummary in = summarize_topology(input, build_topology(input));
-    CHECK(s.non_manifold_edges == 0);
-    CHECK(s.non_manifold_vertices == 0);
-    CHECK(s.genus == in.genus);
-    CHECK(s.boundary_loops == in.boundary_loops);
+    // every level as written (the finest turned) is a manifold with the input's genus: no
+    // triangle twice, no edge of three
+    qptest::check_levels_keep_topology(h_on, summarize_topology(input, build_topology(input)));
     // moved vertices stay on the input; deterministic
     long off_input = 0;
     for (const Vec3& p : h_on.finest().positions) off_input += query.closest_point_near(p).distance > 1e-8 * d_on.bbox_diagonal;
