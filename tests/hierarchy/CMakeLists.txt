@@ -5,7 +5,7 @@ target_include_directories(quadparam_test_domains PUBLIC ${CMAKE_CURRENT_SOURCE_
 target_link_libraries(quadparam_test_domains PUBLIC quadparam PRIVATE OpenMeshCore OpenMeshTools quadparam_opensubdiv)
 quadparam_target_defaults(quadparam_test_domains)
 
-foreach(t subdivision build_hierarchy multires hierarchy_io fit_refinement diagonals)
+foreach(t subdivision build_hierarchy multires hierarchy_io fit_refinement diagonals offset_balance)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${t}.cpp)
     quadparam_add_test(test_hierarchy_${t} ${t}.cpp LIBS quadparam_test_domains PRIVATE_INCLUDES)
   endif()

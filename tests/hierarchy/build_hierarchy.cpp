@@ -73,6 +73,7 @@ TEST_CASE("the finest level of a quad cube over a sphere lies on the sphere", "[
   const Domain domain = qptest::sphere_cube_domain(1.0);
   HierarchyOptions o;
   o.levels = 6;
+  o.finest_offset_passes = 0; // the projection alone (offset_balance.cpp centres the level on the input)
   std::vector<ResamplingLevelStats> stats;
   const Hierarchy h = build_hierarchy(sphere, query, domain, o, &stats);
   REQUIRE(h.n_levels() == 6);
@@ -122,11 +123,13 @@ TEST_CASE("the coverage pass pulls the finest level onto a spike the projection 
   spiky.positions[tip] *= 1.3;
   const SurfaceQuery query(spiky);
   const Domain domain = qptest::sphere_cube_domain(1.0);
-  HierarchyOptions off;
+  HierarchyOptions on;
+  on.finest_offset_passes = 0; // the finest level on the input (no centring)
+  HierarchyOptions off = on;
   off.cover_passes = 0;
   const Hierarchy plain = build_hierarchy(spiky, query, domain, off);
   std::vector<ResamplingLevelStats> stats;
-  const Hierarchy covered = build_hierarchy(spiky, query, domain, {}, &stats);
+  const Hierarchy covered = build_hierarchy(spiky, query, domain, on, &stats);
   auto distance_to = [](const PolyMesh& m, const Vec3& p) {
     const TriangleMesh t = triangulate(m);
     return SurfaceQuery(t).closest_point(p).distance;
@@ -144,7 +147,7 @@ TEST_CASE("the coverage pass pulls the finest level onto a spike the projection 
   CHECK(summary_of(covered.finest()).genus == 0);
   CHECK(summary_of(covered.finest()).non_manifold_edges == 0);
   // and deterministically so
-  const Hierarchy again = build_hierarchy(spiky, query, domain);
+  const Hierarchy again = build_hierarchy(spiky, query, domain, on);
   CHECK(again.finest().positions == covered.finest().positions);
 }
 
@@ -310,10 +313,13 @@ TEST_CASE("patch layout removes the folds the vertex moves leave (holes, springe
     const TriangleMesh input = load_mesh(qptest::shared_data(c.file).string()).mesh;
     const SurfaceQuery query(input);
     const Domain domain = c.domain(input);
-    HierarchyOptions off;
+    // the finest level on the input in both (no centring, offset_balance.cpp)
+    HierarchyOptions on;
+    on.finest_offset_passes = 0;
+    HierarchyOptions off = on;
     off.untangle_patch_rings = 0;
     const Hierarchy h_off = build_hierarchy(input, query, domain, off);
-    const Hierarchy h_on = build_hierarchy(input, query, domain);
+    const Hierarchy h_on = build_hierarchy(input, query, domain, on);
     const SurfaceDistance d_off = measure_surface_distance(input, query, h_off.finest());
     const SurfaceDistance d_on = measure_surface_distance(input, query, h_on.finest());
     // measured (flipped faces as written, each fan triangle against the input): 8 -> 3, 7 -> 2,
@@ -403,6 +409,7 @@ TEST_CASE("partial coverage pulls reach the tips a whole pull cannot (gargoyle)"
   // and normal shooting bounded by two level edges, the finest level the only one covered, as when
   // this was measured: with the defaults the projection and the coarser levels reach most tips
   HierarchyOptions part;
+  part.finest_offset_passes = 0; // the finest level on the input (no centring)
   part.projection_bound = 2.0;
   part.cover_coarse_edges = 0;
   part.cover_edge_angle_deg = 0; // no edge samples: this is about the pulls onto input points
@@ -435,6 +442,7 @@ TEST_CASE("samples on creased input edges keep a coarse polyhedron's volume", "[
   const SurfaceQuery query(input);
   const Domain domain = build_domain(input, query);
   HierarchyOptions on;
+  on.finest_offset_passes = 0; // the edge samples alone: the finest level on the input
   HierarchyOptions off = on;
   off.cover_edge_angle_deg = 0;
   const Hierarchy h_on = build_hierarchy(input, query, domain, on);
@@ -457,6 +465,7 @@ TEST_CASE("samples on creased input edges keep eight.obj's volume", "[hierarchy]
   const SurfaceQuery query(input);
   const Domain domain = build_domain(input, query);
   HierarchyOptions on;
+  on.finest_offset_passes = 0; // the edge samples alone (the centring keeps the volume too)
   HierarchyOptions off = on;
   off.cover_edge_angle_deg = 0;
   const SurfaceDistance d_on = measure_surface_distance(input, query, build_hierarchy(input, query, domain, on).finest());
@@ -479,6 +488,7 @@ TEST_CASE("coverage pulls leave no face collapsed onto a creased input edge (spo
     // which also moves the vertices of slivers (HierarchyOptions::finest_fold_passes; the fill
     // bound alone leaves springer one)
     HierarchyOptions on;
+    on.finest_offset_passes = 0; // the pulls alone: the centring moves sliver corners off their line too
     HierarchyOptions off = on;
     off.cover_min_face_fill = 0;
     off.finest_fold_passes = 0;
@@ -505,6 +515,7 @@ TEST_CASE("kernel untangling removes the folds along curved feature curves (anch
     // the kernel moves alone: the patch layout after them is off in both
     HierarchyOptions on;
     on.untangle_patch_rings = 0;
+    on.finest_offset_passes = 0; // the finest level on the input (no centring)
     HierarchyOptions off = on;
     off.untangle_kernel_passes = 0;
     std::vector<ResamplingLevelStats> st_off, st_on;
@@ -626,11 +637,13 @@ TEST_CASE("coverage on the coarser levels reaches a long protrusion's tip", "[hi
   }
   const SurfaceQuery query(finger);
   const Domain domain = qptest::sphere_cube_domain(1.0);
-  HierarchyOptions finest_only;
+  HierarchyOptions every_level;
+  every_level.finest_offset_passes = 0; // the finest level on the input (no centring)
+  HierarchyOptions finest_only = every_level;
   finest_only.cover_coarse_edges = 0;
   std::vector<ResamplingLevelStats> stats;
   const Hierarchy h_fine = build_hierarchy(finger, query, domain, finest_only);
-  const Hierarchy h_all = build_hierarchy(finger, query, domain, {}, &stats);
+  const Hierarchy h_all = build_hierarchy(finger, query, domain, every_level, &stats);
   const SurfaceDistance d_fine = measure_surface_distance(finger, query, h_fine.finest());
   const SurfaceDistance d_all = measure_surface_distance(finger, query, h_all.finest());
   WARN("finger Hausdorff distance finest-level coverage only " << d_fine.hausdorff << ", every level " << d_all.hausdorff

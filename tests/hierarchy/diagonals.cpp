@@ -38,7 +38,11 @@ TEST_CASE("the finest level as written: folds moved out, quads split along the d
     const TriangleMesh input = load_mesh(qptest::shared_data(file).string()).mesh;
     const SurfaceQuery query(input);
     const Domain domain = build_domain(input, query, DomainOptions{});
-    HierarchyOptions off;
+    // the fold repair and the diagonals alone: the finest level on the input (no centring,
+    // offset_balance.cpp)
+    HierarchyOptions on;
+    on.finest_offset_passes = 0;
+    HierarchyOptions off = on;
     off.finest_fold_passes = 0;
     off.finest_diagonals = false;
     HierarchyOptions turn_only = off;
@@ -46,7 +50,7 @@ TEST_CASE("the finest level as written: folds moved out, quads split along the d
     std::vector<ResamplingLevelStats> st;
     const Hierarchy h_off = build_hierarchy(input, query, domain, off);
     const Hierarchy h_turn = build_hierarchy(input, query, domain, turn_only);
-    const Hierarchy h_on = build_hierarchy(input, query, domain, HierarchyOptions{}, &st);
+    const Hierarchy h_on = build_hierarchy(input, query, domain, on, &st);
     CHECK(h_off.finest_fan_start.empty());
     const int f_off = measure_surface_distance(input, query, h_off.finest()).flipped_faces;
     const int f_turn = measure_surface_distance(input, query, h_turn.finest()).flipped_faces;
@@ -73,7 +77,7 @@ TEST_CASE("the finest level as written: folds moved out, quads split along the d
     long off_input = 0;
     for (const Vec3& p : h_on.finest().positions) off_input += query.closest_point_near(p).distance > 1e-8 * d_on.bbox_diagonal;
     CHECK(off_input == 0);
-    const Hierarchy again = build_hierarchy(input, query, domain);
+    const Hierarchy again = build_hierarchy(input, query, domain, on);
     CHECK(again.finest().positions == h_on.finest().positions);
     CHECK(again.finest().face_vertices == h_on.finest().face_vertices);
   }

@@ -68,8 +68,12 @@ json refinement_block(const quadparam::FittedHierarchy& fitted) {
                       {"rms", f.rms},
                       {"flipped_faces", f.flipped_faces},
                       {"self_intersections", f.self_intersections},
+                      {"volume_ratio", std::isfinite(f.volume_ratio) ? json(f.volume_ratio) : json(nullptr)},
                       {"shape_max", f.shape_max},
-                      {"targets_missed", r.missed}});
+                      {"shape_mean", f.shape_mean},
+                      {"regular_fraction", f.regular_fraction},
+                      {"targets_missed", r.missed},
+                      {"missed", r.missed_figures}});
   }
   return {{"rounds", static_cast<int>(fitted.rounds.size()) - 1}, {"kept", fitted.kept}, {"per_round", rounds}};
 }

@@ -11,6 +11,7 @@
 #include "hierarchy/coverage.h"
 #include "hierarchy/diagonals.h"
 #include "hierarchy/multires_internal.h"
+#include "hierarchy/offset_balance.h"
 #include "hierarchy/poly_adjacency.h"
 #include "hierarchy/projection.h"
 #include "hierarchy/resampling.h"
@@ -233,7 +234,7 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
   // the levels stay the synthesis of levels[0]); then each quad is written from the corner whose
   // diagonal splits it into halves facing the input. The coarser levels are subdivided again by
   // their readers and stay as they are.
-  if (L > 1 && (options_.finest_fold_passes > 0 || options_.finest_diagonals)) {
+  if (L > 1 && (options_.finest_fold_passes > 0 || options_.finest_offset_passes > 0 || options_.finest_diagonals)) {
     const PolyAdjacency& adj = *ops.adjacency.back();
     const internal::FlipJudge judge(input_.query, input_.mesh, input_.face_normals);
     hierarchy_detail::FoldRepair fix;
@@ -244,6 +245,15 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
           [&](int v, int t) { return regions_->allows(adj, v, t); }, options_.finest_fold_passes,
           options_.finest_fold_gap);
       if (!fix.vertices.empty()) hierarchy_detail::move_control_points_with(h, ops, L - 1, fix.vertices, fix.positions);
+    }
+    hierarchy_detail::OffsetBalance centred;
+    if (options_.finest_offset_passes > 0) {
+      centred = hierarchy_detail::balance_offsets(
+          input_.query, input_.face_normals, judge, h.levels.back(), adj,
+          [&](int v) { return !constraints_.fixed[v] && !constraints_.on_curve[v] && !adj.boundary[v]; },
+          options_.finest_offset_passes, options_.finest_offset_step);
+      if (!centred.vertices.empty())
+        hierarchy_detail::move_control_points_with(h, ops, L - 1, centred.vertices, centred.positions);
     }
     std::vector<std::uint8_t> start;
     if (options_.finest_diagonals)
@@ -257,6 +267,10 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
     log_message(options_.log, LogLevel::debug,
                 "hierarchy: finest level as written: " + std::to_string(fix.folded_before) + " faces folded along both diagonals, " +
                     std::to_string(fix.vertices.size()) + " vertices moved, " + std::to_string(fix.folded_after) + " left; " +
+                    std::to_string(centred.vertices.size()) + " vertices centred on the input (largest step " +
+                    std::to_string(centred.max_offset) + " of an edge, " + std::to_string(centred.samples_skipped) + " of " +
+                    std::to_string(centred.samples) + " samples unmeasured, " + std::to_string(centred.undone) +
+                    " put back); " +
                     std::to_string(turned) + " faces turned to their other diagonal, " +
                     std::to_string(std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count()) + " s");
   }

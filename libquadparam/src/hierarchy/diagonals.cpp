@@ -40,14 +40,14 @@ int fan_against(const internal::FlipJudge& judge, const PolyMesh& m,
   return against;
 }
 
+} // namespace
+
 int best_fan_against(const internal::FlipJudge& judge, const PolyMesh& m,
                      const std::vector<Vec3>& p, int f, double min_area) {
   const int a0 = fan_against(judge, m, p, f, 0, min_area);
   if (a0 == 0 || m.face_size(f) != 4) return a0;
   return std::min(a0, fan_against(judge, m, p, f, 1, min_area));
 }
-
-} // namespace
 
 std::vector<std::uint8_t> choose_fan_starts(const internal::FlipJudge& judge,
                                             const PolyMesh& m) {

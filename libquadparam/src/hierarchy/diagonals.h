@@ -23,6 +23,12 @@ namespace quadparam::hierarchy_detail {
 std::vector<std::uint8_t> choose_fan_starts(const internal::FlipJudge& judge,
                                             const PolyMesh& m);
 
+//! Fan triangles of face f (positions p) against the input (judge) along its better diagonal, a
+//! sliver counting as against (as choose_fan_starts() judges them); min_area:
+//! internal::degenerate_area() of the level.
+int best_fan_against(const internal::FlipJudge& judge, const PolyMesh& m, const std::vector<Vec3>& p, int f,
+                     double min_area);
+
 //! What repair_fan_folds() found and did.
 struct FoldRepair {
   std::vector<int> vertices;   //!< the vertices moved, increasing

@@ -214,7 +214,9 @@ FittedHierarchy fit_with_refinement(const TriangleMesh& mesh, const SurfaceQuery
     round.regions_split = regions_split;
     round.feature_angle_deg = feature_angle;
     round.figures = fit_figures(r.domain, r.hierarchy, r.distance, r.self_intersections);
-    round.missed = static_cast<int>(missed_targets(round.figures, n_tri, options.targets).size());
+    for (const MissedTarget& m : missed_targets(round.figures, n_tri, options.targets))
+      round.missed_figures.push_back(m.figure);
+    round.missed = static_cast<int>(round.missed_figures.size());
     round.seconds = seconds_since(t0);
     r.rounds.push_back(round);
     return r;

@@ -4,6 +4,7 @@ set(QP_HIERARCHY_SOURCES
   src/hierarchy/projection.cpp
   src/hierarchy/untangling.cpp
   src/hierarchy/diagonals.cpp
+  src/hierarchy/offset_balance.cpp
   src/hierarchy/coverage.cpp
   src/hierarchy/analysis.cpp
   src/hierarchy/multires.cpp

@@ -156,6 +156,14 @@ struct HierarchyOptions {
   int finest_fold_passes = 4;
   double finest_fold_gap = 0.25;
   bool finest_diagonals = true;
+  //! After the fold repair, before the diagonals: the finest level as a least-squares fit of the
+  //! input, not an interpolation of it (offset_balance.cpp): finest_offset_passes Jacobi steps move
+  //! each free vertex along its normal by minus the mean signed distance to the input under its hat
+  //! function (Simpson's rule per face), at most finest_offset_step of its mean edge per step. Flat
+  //! faces between points of a curved input cut under it (convex) or bridge it (concave); centred,
+  //! the volume ratio, the RMS and the chords' share of the Hausdorff distance come closer. 0: off.
+  int finest_offset_passes = 2;
+  double finest_offset_step = 0.1;
   LogCallback log;                //!< progress and per-level counts (may be empty)
 };
 

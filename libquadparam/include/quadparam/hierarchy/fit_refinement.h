@@ -118,6 +118,7 @@ struct FitRound {
   double feature_angle_deg = 0; //!< the domain's feature angle (DomainOptions::feature_angle_deg)
   FitFigures figures;
   int missed = 0;         //!< targets missed
+  std::vector<std::string> missed_figures; //!< their MissedTarget::figure names, in missed_targets() order
   double seconds = 0;     //!< wall time of the round (not part of determinism)
 };
 
