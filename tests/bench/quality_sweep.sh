@@ -2,7 +2,8 @@
 # Quality sweep: `quadparam convert MODEL -o OUT --formats glb` with default options on every model of
 # the given folders (default: ../shared/data and ../shared/data/corpus), one row per model from its
 # report.json, and a summary line counting the models that meet every target of the quality issue:
-#   finest level: 0 flipped faces, self-intersecting faces <= 0.05 % of its faces, its components,
+#   finest level: 0 flipped faces, self-intersecting faces <= 0.05 % of its faces (not counting those
+#   where the input crosses itself, shown as "+N"), its components,
 #   boundary loops and genus those of the input, no non-manifold edge (the deepest level{k}.obj read
 #   as it is, no repairs);
 #   Hausdorff <= 0.0025 of the diagonal (<= 0.004 under 1,000 input triangles), RMS <= 0.0005,
@@ -123,12 +124,19 @@ def level_topology(path):
     return {"components": comps, "boundary_loops": loops, "genus": (2 * comps - loops - chi) // 2,
             "non_manifold_edges": nonmanifold}
 
+def self_int_cell(h):
+    # self-intersecting faces; "+N" those where the input crosses itself (not counted by the target)
+    n, inh = h.get("self_intersections"), h.get("self_intersections_inherited", 0)
+    if n is None: return "-"
+    return "%d+%d" % (n - inh, inh) if inh else str(n)
+
 def target_misses(r, fin):
     inp, dom, h = r["input"], r["domain"], r["hierarchy"]
     miss = []
     faces_fin = h["faces_per_level"][-1]
     if h["flipped_faces"] > 0: miss.append("flipped")
-    if h.get("self_intersections", 0) > 0.0005 * faces_fin: miss.append("selfint")
+    own = h.get("self_intersections", 0) - h.get("self_intersections_inherited", 0)
+    if own > 0.0005 * faces_fin: miss.append("selfint")
     hd_lim = 0.004 if inp["triangles"] < 1000 else 0.0025
     if h["hausdorff"] > hd_lim: miss.append("hausdorff")
     if h["rms"] > 0.0005: miss.append("rms")
@@ -166,7 +174,7 @@ for model, out, rc, secs, base in rows:
                        "%.3f" % dom["regular_fraction"], "%.3f" % dom["shape_number"]["mean"],
                        "%.4g" % dom["shape_number"]["max"], "%.5f" % h["hausdorff"], "%.5f" % h["rms"],
                        "%.4f" % vol if vol is not None else "-", str(h["flipped_faces"]),
-                       str(h.get("self_intersections", "-")), "%.3f" % a.get("utilization", 0)]
+                       self_int_cell(h), "%.3f" % a.get("utilization", 0)]
         misses = target_misses(r, fin)
         if not misses: quality_ok += 1
         if secs > time_limit: misses.append("time")

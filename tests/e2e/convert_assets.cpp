@@ -239,7 +239,13 @@ json convert(const fs::path& input, const fs::path& out, const std::string& extr
 void check_hierarchy_targets(const json& report, bool distance_targets, int max_flipped) {
   const json& h = report["hierarchy"];
   CHECK(h["flipped_faces"].get<int>() <= max_flipped);
+  const long long crossing = h["self_intersections"].get<long long>();
+  const long long inherited = h["self_intersections_inherited"].get<long long>();
+  CHECK(inherited >= 0);
+  CHECK(inherited <= crossing);
   if (!distance_targets) return;
+  // self-intersecting faces, but where the input crosses itself (avocado: all 483 are)
+  CHECK(static_cast<double>(crossing - inherited) <= 0.0005 * h["faces_per_level"].back().get<double>());
   CHECK(h["hausdorff"].get<double>() <= 0.0025);
   CHECK(h["rms"].get<double>() <= 0.0005);
   if (!h["volume_ratio"].is_null()) CHECK(std::abs(1 - h["volume_ratio"].get<double>()) <= 0.0005);
@@ -683,8 +689,8 @@ TEST_CASE("pipe.obj keeps its own triangles: its split copy's domain has a degen
   }
 
 // The last argument: faces flipped as written at most, as measured (armadillo 1, bunny_original_holes
-// 2, camelhead 5, gargoyle 5: folds at tips, rims and lips; fandisk 1 and anchor_cad 6 at
-// --feature-angle 40, along their curves); the target is 0.
+// 3, camelhead 1, gargoyle 2: folds at tips, rims and lips; anchor_cad 6 at --feature-angle 40,
+// along its curves); the target is 0.
 QP_SCAN_TEST(bunny, "bunny_closed.obj", "", true, 0)
 QP_SCAN_TEST(armadillo, "armadillo.obj", "", true, 1)
 QP_SCAN_TEST(spot, "spot_textured/spot.obj", "", true, 0)
@@ -692,17 +698,17 @@ QP_SCAN_TEST(fertility, "fertility.obj", "", true, 0)
 QP_SCAN_TEST(rocker, "rocker_arm.obj", "", true, 0)
 QP_SCAN_TEST(eight, "eight.obj", "", true, 0)
 QP_SCAN_TEST(pipe, "pipe.obj", "", true, 0)
-QP_SCAN_TEST(bunny_holes, "bunny_original_holes.obj", "", true, 2)
-QP_SCAN_TEST(camelhead, "camelhead.obj", "", true, 5)
+QP_SCAN_TEST(bunny_holes, "bunny_original_holes.obj", "", true, 3)
+QP_SCAN_TEST(camelhead, "camelhead.obj", "", true, 1)
 QP_SCAN_TEST(mountain, "mountain_terrain.obj", "", true, 0)
-QP_SCAN_TEST(fandisk, "fandisk.obj", "--feature-angle 40", true, 1)
+QP_SCAN_TEST(fandisk, "fandisk.obj", "--feature-angle 40", true, 0)
 QP_SCAN_TEST(springer, "springer_chess.obj", "--feature-angle 40", true, 0)
 QP_SCAN_TEST(anchor, "anchor_cad.obj", "--feature-angle 40", true, 6)
 QP_SCAN_TEST(igea, "igea_large.ply", "", true, 0)
-QP_SCAN_TEST(gargoyle, "gargoyle_vcolor.ply", "", false, 5)
-QP_SCAN_TEST(avocado_gltf, "avocado_gltf/Avocado.gltf", "", false, 0)
-QP_SCAN_TEST(avocado_glb, "avocado.glb", "", false, 0)
-QP_SCAN_TEST(banana, "ycb_banana/textured_simple_reoriented.obj", "", false, 0)
+QP_SCAN_TEST(gargoyle, "gargoyle_vcolor.ply", "", false, 2)
+QP_SCAN_TEST(avocado_gltf, "avocado_gltf/Avocado.gltf", "", true, 0)
+QP_SCAN_TEST(avocado_glb, "avocado.glb", "", true, 0)
+QP_SCAN_TEST(banana, "ycb_banana/textured_simple_reoriented.obj", "", true, 0)
 QP_SCAN_TEST(cube, "cube_quads.obj", "", false, 0)
 QP_SCAN_TEST(tube, "tube_open.obj", "", false, 0)
 

@@ -54,6 +54,11 @@ TEST_CASE("missed targets name the figure, its value and the stage", "[hierarchy
   for (const auto& m : misses) names.push_back(m.figure);
   CHECK(names == std::vector<std::string>{"flipped_faces", "self_intersections", "volume_ratio", "shape_max",
                                           "regular_fraction"});
+  // crossings where the input crosses itself are not the fit's: 6 with 2 of them inherited is 4
+  f.self_intersections_inherited = 2;
+  names.clear();
+  for (const auto& m : missed_targets(f, 500)) names.push_back(m.figure);
+  CHECK(names == std::vector<std::string>{"flipped_faces", "volume_ratio", "shape_max", "regular_fraction"});
 }
 
 TEST_CASE("a fit that meets every target is not rebuilt", "[hierarchy]") {
@@ -76,13 +81,15 @@ TEST_CASE("a fit that meets every target is not rebuilt", "[hierarchy]") {
 
 TEST_CASE("the loop splits the regions a fit misses its distance target under", "[hierarchy][shared]") {
   // goathead_horns: the horns' tips lie 0.0035 of the diagonal beyond the finest level fitted to
-  // the default domain
+  // the default domain with its vertices on the input (centred on it, offset_balance.cpp, 0.00248)
   const TriangleMesh input = load_mesh(qptest::shared_data("corpus/goathead_horns.obj").string()).mesh;
   const SurfaceQuery query(input);
   const Domain domain = build_domain(input, query);
   FitRefinementOptions opt;
   opt.max_rounds = 2;
-  const FittedHierarchy fitted = fit_with_refinement(input, query, domain, {}, {}, opt);
+  HierarchyOptions on_input;
+  on_input.finest_offset_passes = 0;
+  const FittedHierarchy fitted = fit_with_refinement(input, query, domain, {}, on_input, opt);
   REQUIRE(fitted.rounds.size() >= 2);
   CHECK(fitted.rounds[0].figures.hausdorff > 0.0025);
   CHECK(fitted.rounds[0].missed > 0);
@@ -100,7 +107,7 @@ TEST_CASE("the loop splits the regions a fit misses its distance target under", 
   CHECK(out.genus == in.genus);
   CHECK(out.boundary_loops == in.boundary_loops);
   // deterministic
-  const FittedHierarchy again = fit_with_refinement(input, query, domain, {}, {}, opt);
+  const FittedHierarchy again = fit_with_refinement(input, query, domain, {}, on_input, opt);
   CHECK(again.kept == fitted.kept);
   CHECK(again.hierarchy.finest().positions == fitted.hierarchy.finest().positions);
 }

@@ -104,3 +104,45 @@ TEST_CASE("self-intersections: coplanar overlaps are not crossings, whatever the
   }
   CHECK(count_self_intersections(tilted).faces == 2);
 }
+
+namespace {
+
+// Two icospheres of radius 1, their centres `gap` apart along x, as one triangle mesh.
+TriangleMesh two_spheres(double gap) {
+  TriangleMesh a = qptest::make_icosphere(3);
+  const TriangleMesh b = qptest::make_icosphere(3);
+  const int n = static_cast<int>(a.positions.size());
+  for (const Vec3& p : b.positions) a.positions.push_back(p + Vec3(gap, 0, 0));
+  for (const auto& t : b.triangles) a.triangles.push_back({t[0] + n, t[1] + n, t[2] + n});
+  return a;
+}
+
+} // namespace
+
+TEST_CASE("self-intersections inherited from an input that crosses itself are told apart", "[metrics]") {
+  const TriangleMesh overlapping = two_spheres(1.0), apart = two_spheres(3.0);
+  const SelfIntersections input_crossing = count_self_intersections(overlapping);
+  REQUIRE(input_crossing.intersecting.size() == overlapping.triangles.size());
+  REQUIRE(input_crossing.faces > 0);
+  CHECK(count_self_intersections(apart).faces == 0);
+  // a fit as faithful as can be (the input itself, as polygons): every crossing is the input's
+  const PolyMesh fit = to_poly(overlapping);
+  const SelfIntersections found = count_self_intersections(fit);
+  CHECK(found.faces == input_crossing.faces);
+  const InheritedIntersections same = inherited_intersections(fit, found, overlapping, input_crossing);
+  CHECK(same.faces == found.faces);
+  CHECK(same.input_triangles == input_crossing.faces);
+  // the same crossing fitted to an input whose spheres lie apart: none is the input's
+  const SelfIntersections apart_crossing = count_self_intersections(apart);
+  const InheritedIntersections none = inherited_intersections(fit, found, apart, apart_crossing);
+  CHECK(none.faces == 0);
+  CHECK(none.input_triangles == 0);
+  // and a crossing far from where the input crosses itself is not excused: the same input moved
+  // two diameters along y (it crosses itself as much, elsewhere)
+  TriangleMesh moved = overlapping;
+  for (Vec3& p : moved.positions) p += Vec3(0, 4, 0);
+  const InheritedIntersections far = inherited_intersections(fit, found, moved, count_self_intersections(moved));
+  CHECK(far.input_triangles == input_crossing.faces);
+  CHECK(far.faces == 0);
+  CHECK_THROWS_AS(inherited_intersections(fit, SelfIntersections{}, overlapping, input_crossing), std::invalid_argument);
+}

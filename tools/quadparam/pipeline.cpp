@@ -739,7 +739,7 @@ int run_pipeline(const RunSettings& settings) {
         throw;
       }
       side.wait(); // rethrows what the side task threw
-      report["hierarchy"] = hierarchy_block(hierarchy, distance, self_intersections);
+      report["hierarchy"] = hierarchy_block(hierarchy, distance, self_intersections, fitted.inherited);
       timings["metrics"] = side_seconds;
     }
   } catch (const InputError& e) {

@@ -39,7 +39,7 @@ json domain_block(const quadparam::Domain& domain) {
 }
 
 json hierarchy_block(const quadparam::Hierarchy& h, const quadparam::SurfaceDistance& d,
-                     const quadparam::SelfIntersections& si) {
+                     const quadparam::SelfIntersections& si, const quadparam::InheritedIntersections& inherited) {
   json j;
   j["levels"] = h.n_levels();
   json faces = json::array();
@@ -51,6 +51,7 @@ json hierarchy_block(const quadparam::Hierarchy& h, const quadparam::SurfaceDist
   j["volume_ratio"] = std::isfinite(d.volume_ratio) ? json(d.volume_ratio) : json(nullptr);
   j["flipped_faces"] = d.flipped_faces;
   j["self_intersections"] = si.faces; // faces of level{L-1} crossing a face they share no vertex with
+  j["self_intersections_inherited"] = inherited.faces; // of them, where the input crosses itself
   j["input_to_finest"] = {{"max", d.input_to_mesh.max}, {"mean", d.input_to_mesh.mean}, {"rms", d.input_to_mesh.rms}};
   j["finest_to_input"] = {{"max", d.mesh_to_input.max}, {"mean", d.mesh_to_input.mean}, {"rms", d.mesh_to_input.rms}};
   return j;
@@ -68,6 +69,7 @@ json refinement_block(const quadparam::FittedHierarchy& fitted) {
                       {"rms", f.rms},
                       {"flipped_faces", f.flipped_faces},
                       {"self_intersections", f.self_intersections},
+                      {"self_intersections_inherited", f.self_intersections_inherited},
                       {"volume_ratio", std::isfinite(f.volume_ratio) ? json(f.volume_ratio) : json(nullptr)},
                       {"shape_max", f.shape_max},
                       {"shape_mean", f.shape_mean},

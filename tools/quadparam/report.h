@@ -20,8 +20,12 @@ namespace qp_tool {
 nlohmann::json domain_block(const quadparam::Domain& domain);
 //! levels, faces_per_level, hausdorff, mean_distance, rms, volume_ratio (null for open inputs),
 //! flipped_faces; distances as fractions of the input's bounding-box diagonal.
+//! self_intersections counts every self-intersecting face of the finest level,
+//! self_intersections_inherited those of them where the input crosses itself (measured when the
+//! count is above its target; the target counts the others).
 nlohmann::json hierarchy_block(const quadparam::Hierarchy& hierarchy, const quadparam::SurfaceDistance& distance,
-                               const quadparam::SelfIntersections& self_intersections);
+                               const quadparam::SelfIntersections& self_intersections,
+                               const quadparam::InheritedIntersections& inherited);
 //! The fit's loop back to the domain: rounds run, the one kept, per round the regions split and the
 //! headline figures (report.json domain.refinements).
 nlohmann::json refinement_block(const quadparam::FittedHierarchy& fitted);

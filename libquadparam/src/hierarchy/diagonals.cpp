@@ -49,6 +49,105 @@ int best_fan_against(const internal::FlipJudge& judge, const PolyMesh& m,
   return std::min(a0, fan_against(judge, m, p, f, 1, min_area));
 }
 
+namespace {
+
+// The input where v was (old, on it) lies within max_gap of v's mean edge of the faces around v.
+bool keeps_input_near(const PolyMesh& m, const PolyAdjacency& adj, const std::vector<Vec3>& p, int v,
+                      const Vec3& old, double max_gap) {
+  const int b = adj.neighbour_offsets[v], e = adj.neighbour_offsets[v + 1];
+  if (e == b) return true;
+  double mean_edge = 0;
+  for (int k = b; k < e; ++k) mean_edge += (p[adj.neighbours[k]] - p[v]).norm();
+  const double max_gap2 = std::pow(max_gap * mean_edge / (e - b), 2);
+  double gap2 = std::numeric_limits<double>::infinity();
+  for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) {
+    const auto fv = m.face(adj.faces[k]);
+    const std::size_t n = fv.size();
+    for (std::size_t i = 1; i + 1 < n; ++i)
+      gap2 = std::min({gap2, internal::point_triangle_d2(old, p[fv[0]], p[fv[i]], p[fv[i + 1]]),
+                       internal::point_triangle_d2(old, p[fv[i]], p[fv[i + 1]], p[fv[(i + 2) % n]])});
+  }
+  return gap2 <= max_gap2;
+}
+
+// Folds that no single vertex move opens (two corners must move together): the free vertices
+// within two rings of each face still folded are relaxed together, a few Jacobi steps of each to
+// the input point closest to its neighbours' centroid; the step with the fewest triangles against
+// the input on the faces around them is kept when it has fewer than before and every vertex's old
+// place stays within max_gap of its faces. Faces in increasing order; the work is bounded by twice
+// the level's vertices (a model folded everywhere is left to the domain).
+void relax_fold_patches(const internal::FlipJudge& judge, const PolyMesh& m, const PolyAdjacency& adj,
+                        const std::function<bool(int)>& movable, const std::function<bool(int, int)>& allows,
+                        double max_gap, double min_area, std::vector<Vec3>& p, std::vector<char>& moved) {
+  constexpr int steps = 6;
+  const int nf = m.n_faces();
+  std::vector<int> left;
+  for (int f = 0; f < nf; ++f)
+    if (best_fan_against(judge, m, p, f, min_area) > 0) left.push_back(f);
+  long long budget = 2LL * m.n_vertices();
+  std::vector<int> mark(m.n_vertices(), -1), face_mark(nf, -1);
+  for (int f0 : left) {
+    if (budget <= 0) break;
+    if (best_fan_against(judge, m, p, f0, min_area) == 0) continue; // opened by a patch before
+    std::vector<int> patch;
+    for (int v : m.face(f0))
+      if (mark[v] != f0) mark[v] = f0, patch.push_back(v);
+    for (int ring = 0; ring < 2; ++ring)
+      for (std::size_t i = 0, n = patch.size(); i < n; ++i)
+        for (int k = adj.neighbour_offsets[patch[i]]; k < adj.neighbour_offsets[patch[i] + 1]; ++k) {
+          const int u = adj.neighbours[k];
+          if (mark[u] != f0) mark[u] = f0, patch.push_back(u);
+        }
+    std::vector<int> faces;
+    for (int v : patch)
+      for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k)
+        if (face_mark[adj.faces[k]] != f0) face_mark[adj.faces[k]] = f0, faces.push_back(adj.faces[k]);
+    patch.erase(std::remove_if(patch.begin(), patch.end(), [&](int v) { return !movable(v); }), patch.end());
+    if (patch.empty()) continue;
+    std::sort(patch.begin(), patch.end());
+    budget -= static_cast<long long>(patch.size()) * steps;
+    const auto against = [&] {
+      int sum = 0;
+      for (int f : faces) sum += best_fan_against(judge, m, p, f, min_area);
+      return sum;
+    };
+    const int before = against();
+    std::vector<Vec3> start(patch.size()), best(patch.size()), next(patch.size());
+    for (std::size_t i = 0; i < patch.size(); ++i) start[i] = p[patch[i]];
+    int best_sum = before;
+    bool improved = false;
+    for (int step = 0; step < steps; ++step) {
+      for (std::size_t i = 0; i < patch.size(); ++i) {
+        const int v = patch[i];
+        const int b = adj.neighbour_offsets[v], e = adj.neighbour_offsets[v + 1];
+        next[i] = p[v];
+        if (e == b) continue;
+        Vec3 c = Vec3::Zero();
+        for (int k = b; k < e; ++k) c += p[adj.neighbours[k]];
+        const ClosestPoint q = judge.query().closest_point_near(c / static_cast<double>(e - b));
+        if (q.found() && allows(v, q.triangle)) next[i] = q.point;
+      }
+      for (std::size_t i = 0; i < patch.size(); ++i) p[patch[i]] = next[i];
+      const int sum = against();
+      if (sum >= best_sum) continue;
+      bool near = true;
+      for (std::size_t i = 0; i < patch.size() && near; ++i)
+        near = keeps_input_near(m, adj, p, patch[i], start[i], max_gap);
+      if (!near) continue;
+      best_sum = sum;
+      improved = true;
+      for (std::size_t i = 0; i < patch.size(); ++i) best[i] = p[patch[i]];
+    }
+    for (std::size_t i = 0; i < patch.size(); ++i) {
+      p[patch[i]] = improved ? best[i] : start[i];
+      if (improved && p[patch[i]] != m.positions[patch[i]]) moved[patch[i]] = 1;
+    }
+  }
+}
+
+} // namespace
+
+
 std::vector<std::uint8_t> choose_fan_starts(const internal::FlipJudge& judge,
                                             const PolyMesh& m) {
   std::vector<std::uint8_t> start(m.n_faces(), 0);
@@ -182,6 +281,7 @@ FoldRepair repair_fan_folds(const internal::FlipJudge& judge, const PolyMesh& m,
     }
     if (!any) break;
   }
+  relax_fold_patches(judge, m, adj, movable, allows, max_gap, min_area, p, moved);
   for (int v = 0; v < m.n_vertices(); ++v)
     if (moved[v]) out.vertices.push_back(v), out.positions.push_back(p[v]);
   int left = 0;

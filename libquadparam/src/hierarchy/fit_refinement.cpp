@@ -36,6 +36,7 @@ bool has_miss(const std::vector<MissedTarget>& misses, const char* figure) {
 std::vector<std::uint8_t> locate_defects(const TriangleMesh& mesh, const SurfaceQuery& surface, const Domain& domain,
                                          const Hierarchy& hierarchy, const SurfaceDistance& distance,
                                          const SelfIntersections& self_intersections,
+                                         const InheritedIntersections& inherited,
                                          const std::vector<MissedTarget>& misses, const FitTargets& targets) {
   const int n_regions = domain.coarse.n_faces();
   std::vector<std::uint8_t> bad(n_regions, 0);
@@ -55,7 +56,9 @@ std::vector<std::uint8_t> locate_defects(const TriangleMesh& mesh, const Surface
   if (has_miss(misses, "self_intersections") &&
       static_cast<int>(self_intersections.intersecting.size()) == n_faces)
     for (int f = 0; f < n_faces; ++f)
-      if (self_intersections.intersecting[f]) face_bad[f] = 1;
+      if (self_intersections.intersecting[f] &&
+          !(f < static_cast<int>(inherited.inherited.size()) && inherited.inherited[f]))
+        face_bad[f] = 1; // not where the input crosses itself: smaller regions cannot mend that
   // far from the input, both ways, beyond 0.9 of the Hausdorff target (the measure's random samples
   // fall between the points tested here; half of it where only RMS or the volume misses)
   const bool far_miss = has_miss(misses, "hausdorff");
@@ -145,7 +148,8 @@ void log_round(const LogCallback& log, const char* what, const FitRound& r) {
 // Ordering of rounds: fewer missed targets, then fewer flipped and self-intersecting faces, then
 // the lower Hausdorff distance.
 auto round_key(const FitRound& r) {
-  return std::make_tuple(r.missed, r.figures.flipped_faces, r.figures.self_intersections, r.figures.hausdorff);
+  return std::make_tuple(r.missed, r.figures.flipped_faces,
+                         r.figures.self_intersections - r.figures.self_intersections_inherited, r.figures.hausdorff);
 }
 
 } // namespace
@@ -183,8 +187,8 @@ std::vector<MissedTarget> missed_targets(const FitFigures& f, long long input_tr
   };
   if (f.flipped_faces > 0) miss("flipped_faces", "hierarchy", f.flipped_faces, 0);
   const double si_limit = t.self_intersection_fraction * static_cast<double>(f.finest_faces);
-  if (static_cast<double>(f.self_intersections) > si_limit)
-    miss("self_intersections", "hierarchy", static_cast<double>(f.self_intersections), si_limit);
+  const long long own = f.self_intersections - f.self_intersections_inherited;
+  if (static_cast<double>(own) > si_limit) miss("self_intersections", "hierarchy", static_cast<double>(own), si_limit);
   const double hd = t.hausdorff_for(input_triangles);
   if (f.hausdorff > hd) miss("hausdorff", "hierarchy", f.hausdorff, hd);
   if (f.rms > t.rms) miss("rms", "hierarchy", f.rms, t.rms);
@@ -201,6 +205,8 @@ FittedHierarchy fit_with_refinement(const TriangleMesh& mesh, const SurfaceQuery
                                     const FitRefinementOptions& options) {
   const auto t_start = std::chrono::steady_clock::now();
   const long long n_tri = static_cast<long long>(mesh.triangles.size());
+  // the input's own crossings, measured once and only when a fit crosses itself beyond its target
+  std::optional<SelfIntersections> input_crossing;
   auto fit = [&](Domain d, int regions_split, double feature_angle) {
     const auto t0 = std::chrono::steady_clock::now();
     FittedHierarchy r;
@@ -214,6 +220,12 @@ FittedHierarchy fit_with_refinement(const TriangleMesh& mesh, const SurfaceQuery
     round.regions_split = regions_split;
     round.feature_angle_deg = feature_angle;
     round.figures = fit_figures(r.domain, r.hierarchy, r.distance, r.self_intersections);
+    if (static_cast<double>(round.figures.self_intersections) >
+        options.targets.self_intersection_fraction * static_cast<double>(round.figures.finest_faces)) {
+      if (!input_crossing) input_crossing = count_self_intersections(mesh);
+      r.inherited = inherited_intersections(r.hierarchy.finest(), r.self_intersections, mesh, *input_crossing);
+      round.figures.self_intersections_inherited = r.inherited.faces;
+    }
     for (const MissedTarget& m : missed_targets(round.figures, n_tri, options.targets))
       round.missed_figures.push_back(m.figure);
     round.missed = static_cast<int>(round.missed_figures.size());
@@ -266,8 +278,8 @@ FittedHierarchy fit_with_refinement(const TriangleMesh& mesh, const SurfaceQuery
     if (options.max_seconds > 0 && seconds_since(t_start) > options.max_seconds) break;
     const Domain& d = current->domain;
     const std::vector<std::uint8_t> bad =
-        locate_defects(mesh, surface, d, current->hierarchy, current->distance, current->self_intersections, misses,
-                       options.targets);
+        locate_defects(mesh, surface, d, current->hierarchy, current->distance, current->self_intersections,
+                       current->inherited, misses, options.targets);
     const int n_bad = static_cast<int>(std::count(bad.begin(), bad.end(), 1));
     if (n_bad == 0 || d.triangle_region.size() != mesh.triangles.size()) {
       log_message(options.log, LogLevel::info, "fit refinement: no region located under the missed targets");

@@ -123,4 +123,46 @@ SelfIntersections count_self_intersections(const PolyMesh& mesh, const SelfInter
   return out;
 }
 
+SelfIntersections count_self_intersections(const TriangleMesh& mesh, const SelfIntersectionOptions& options) {
+  PolyMesh p;
+  p.positions = mesh.positions;
+  p.face_vertices.reserve(3 * mesh.triangles.size());
+  p.face_offsets.reserve(mesh.triangles.size() + 1);
+  for (const auto& t : mesh.triangles) p.add_face({t[0], t[1], t[2]});
+  return count_self_intersections(p, options);
+}
+
+InheritedIntersections inherited_intersections(const PolyMesh& mesh, const SelfIntersections& found,
+                                               const TriangleMesh& input, const SelfIntersections& input_crossing) {
+  if (found.intersecting.size() != static_cast<std::size_t>(mesh.n_faces()))
+    throw std::invalid_argument("inherited_intersections: one entry per face of the mesh expected");
+  if (input_crossing.intersecting.size() != input.triangles.size())
+    throw std::invalid_argument("inherited_intersections: one entry per input triangle expected");
+  InheritedIntersections out;
+  out.inherited.assign(found.intersecting.size(), 0);
+  TriangleMesh crossing;
+  crossing.positions = input.positions;
+  for (std::size_t t = 0; t < input.triangles.size(); ++t)
+    if (input_crossing.intersecting[t]) crossing.triangles.push_back(input.triangles[t]);
+  out.input_triangles = static_cast<long long>(crossing.triangles.size());
+  if (crossing.triangles.empty() || found.faces == 0) return out;
+  const SurfaceQuery query(crossing, SurfaceQuery::Build::fast);
+  for (int f = 0; f < mesh.n_faces(); ++f) {
+    if (!found.intersecting[f]) continue;
+    const auto fv = mesh.face(f);
+    Vec3 c = Vec3::Zero();
+    double longest = 0;
+    for (std::size_t i = 0; i < fv.size(); ++i) {
+      c += mesh.positions[fv[i]];
+      longest = std::max(longest, (mesh.positions[fv[(i + 1) % fv.size()]] - mesh.positions[fv[i]]).norm());
+    }
+    c /= static_cast<double>(fv.size());
+    if (query.closest_point(c, longest).found()) {
+      out.inherited[f] = 1;
+      ++out.faces;
+    }
+  }
+  return out;
+}
+
 } // namespace quadparam

@@ -53,6 +53,9 @@ struct FitFigures {
   double volume_ratio = 0;         //!< NaN when not measured (open input or level)
   int flipped_faces = 0;
   long long self_intersections = 0;
+  //! of them, where the input crosses itself (inherited_intersections(); measured only when the
+  //! count is above its target, else 0): the self-intersection target counts the others
+  long long self_intersections_inherited = 0;
   long long finest_faces = 0;
   int coarse_faces = 0;
   int quads = 0;
@@ -128,6 +131,8 @@ struct FittedHierarchy {
   Hierarchy hierarchy;
   SurfaceDistance distance;
   SelfIntersections self_intersections;
+  //! the self-intersecting faces over the input's own crossings (see FitFigures)
+  InheritedIntersections inherited;
   std::vector<FitRound> rounds; //!< round 0 is the fit of the domain passed in
   int kept = 0;                 //!< the round kept
   //! FitRefinementOptions::auto_features: whether the input was tested (round 0 missed a

@@ -12,6 +12,7 @@
 //! Deterministic: the result depends only on the mesh.
 
 #include "quadparam/mesh/poly_mesh.h"
+#include "quadparam/mesh/triangle_mesh.h"
 
 #include <cstdint>
 #include <vector>
@@ -36,5 +37,25 @@ struct SelfIntersections {
 //! \pre face indices in range.
 //! \throw std::invalid_argument when an index is out of range.
 SelfIntersections count_self_intersections(const PolyMesh& mesh, const SelfIntersectionOptions& options = {});
+
+//! The same count on a triangle mesh (an input): intersecting[t] per triangle.
+SelfIntersections count_self_intersections(const TriangleMesh& mesh, const SelfIntersectionOptions& options = {});
+
+//! Result of inherited_intersections().
+struct InheritedIntersections {
+  long long faces = 0;                  //!< faces counted in `found` that lie where the input crosses itself
+  std::vector<std::uint8_t> inherited;  //!< per polygon of the mesh: 1 for those faces
+  long long input_triangles = 0;        //!< triangles of the input that cross another input triangle
+};
+
+//! The self-intersections a fit inherits from its input: a model whose parts overlap (a fruit's
+//! stone through its skin, a lid through its pot) crosses itself, and so does any faithful fit of
+//! it. A face counted in `found` (count_self_intersections() of mesh) is inherited when an input
+//! triangle that crosses another input triangle (input_crossing: count_self_intersections() of
+//! the input) lies within the face's longest edge of its centroid.
+//! \pre found.intersecting has one entry per face of mesh, input_crossing one per input triangle.
+//! 	hrow std::invalid_argument when a size does not match.
+InheritedIntersections inherited_intersections(const PolyMesh& mesh, const SelfIntersections& found,
+                                               const TriangleMesh& input, const SelfIntersections& input_crossing);
 
 } // namespace quadparam
