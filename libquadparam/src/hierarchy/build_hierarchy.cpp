@@ -251,7 +251,7 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
       centred = hierarchy_detail::balance_offsets(
           input_.query, input_.face_normals, judge, h.levels.back(), adj,
           [&](int v) { return !constraints_.fixed[v] && !constraints_.on_curve[v] && !adj.boundary[v]; },
-          options_.finest_offset_passes, options_.finest_offset_step);
+          options_.finest_offset_passes, options_.finest_offset_step, fix.against);
       if (!centred.vertices.empty())
         hierarchy_detail::move_control_points_with(h, ops, L - 1, centred.vertices, centred.positions);
     }

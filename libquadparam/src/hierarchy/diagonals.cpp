@@ -227,6 +227,7 @@ FoldRepair repair_fan_folds(const internal::FlipJudge& judge, const PolyMesh& m,
   movers.erase(std::unique(movers.begin(), movers.end()), movers.end());
   if (movers.empty()) {
     out.folded_after = out.folded_before;
+    out.against = std::move(folded);
     return out;
   }
   std::vector<Vec3> p = m.positions;
@@ -288,9 +289,11 @@ FoldRepair repair_fan_folds(const internal::FlipJudge& judge, const PolyMesh& m,
   for (int f = 0; f < nf; ++f) {
     bool near = false;
     for (int v : m.face(f)) near = near || moved[v];
-    left += (near ? best_fan_against(judge, m, p, f, min_area) : folded[f]) > 0;
+    if (near) folded[f] = best_fan_against(judge, m, p, f, min_area);
+    left += folded[f] > 0;
   }
   out.folded_after = left;
+  out.against = std::move(folded);
   return out;
 }
 

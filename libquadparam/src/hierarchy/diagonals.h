@@ -35,6 +35,9 @@ struct FoldRepair {
   std::vector<Vec3> positions; //!< their new places (on the input)
   int folded_before = 0;       //!< faces with a triangle against the input whichever diagonal is chosen
   int folded_after = 0;        //!< the same with the moves
+  //! per face: its fan triangles against the input along its better diagonal (best_fan_against())
+  //! with the moves
+  std::vector<int> against;
 };
 
 //! The last folds of the finest level as written (§4.2 untangling, judged as the flipped-face count

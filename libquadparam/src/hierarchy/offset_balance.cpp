@@ -7,7 +7,6 @@
 #include "hierarchy/offset_balance.h"
 
 #include "hierarchy/diagonals.h"
-#include "quadparam/metrics/self_intersection.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -35,23 +34,18 @@ int edge_index(const PolyAdjacency& adj, int a, int b) {
 }
 
 // Puts back the moved vertices (p against m.positions) of every face that the moves fold (more fan
-// triangles against the input) or make cut another face, until no face does; counts them in undone.
-void undo_new_defects(const internal::FlipJudge& judge, const PolyMesh& m, const PolyAdjacency& adj,
-                      std::vector<Vec3>& p, int& undone) {
+// triangles against the input than before[f]), until no face does; counts them in undone.
+void undo_new_folds(const internal::FlipJudge& judge, const PolyMesh& m, const PolyAdjacency& adj,
+                    std::vector<int> before, std::vector<Vec3>& p, int& undone) {
   const int nf = m.n_faces();
   const double min_area = internal::degenerate_area(m.positions);
-  std::vector<int> before(nf, 0);
-  tbb::parallel_for(tbb::blocked_range<int>(0, nf, 512), [&](const tbb::blocked_range<int>& r) {
-    for (int f = r.begin(); f != r.end(); ++f) before[f] = best_fan_against(judge, m, m.positions, f, min_area);
-  });
-  const auto put_back = [&](int f) {
-    for (int v : m.face(f))
-      if (p[v] != m.positions[v]) {
-        p[v] = m.positions[v];
-        ++undone;
-      }
-  };
-  // folds: faces around a vertex put back are judged again, until none folds more than before
+  if (static_cast<int>(before.size()) != nf) {
+    before.assign(nf, 0);
+    tbb::parallel_for(tbb::blocked_range<int>(0, nf, 512), [&](const tbb::blocked_range<int>& r) {
+      for (int f = r.begin(); f != r.end(); ++f) before[f] = best_fan_against(judge, m, m.positions, f, min_area);
+    });
+  }
+  // faces around a vertex put back are judged again, until none folds more than before
   std::vector<char> check(nf, 1);
   for (bool again = true; again;) {
     std::vector<char> worse(nf, 0);
@@ -71,30 +65,14 @@ void undo_new_defects(const internal::FlipJudge& judge, const PolyMesh& m, const
             again = true;
           }
   }
-  // cuts: faces that intersect another after the moves and did not before (the level before is
-  // measured only when one does)
-  PolyMesh moved = m;
-  std::vector<std::uint8_t> cut_before;
-  for (int round = 0; round < 4; ++round) {
-    moved.positions = p;
-    const SelfIntersections cut = count_self_intersections(moved);
-    if (cut.faces == 0) break;
-    if (cut_before.empty()) cut_before = count_self_intersections(m).intersecting;
-    bool any = false;
-    for (int f = 0; f < nf; ++f)
-      if (cut.intersecting[f] && !cut_before[f]) {
-        put_back(f);
-        any = true;
-      }
-    if (!any) break;
-  }
 }
 
 } // namespace
 
 OffsetBalance balance_offsets(const SurfaceQuery& surface, const std::vector<Vec3>& input_face_normals,
                               const internal::FlipJudge& judge, const PolyMesh& m, const PolyAdjacency& adj,
-                              const std::function<bool(int)>& movable, int passes, double max_step) {
+                              const std::function<bool(int)>& movable, int passes, double max_step,
+                              const std::vector<int>& against_before) {
   OffsetBalance out;
   const int nv = m.n_vertices(), nf = m.n_faces();
   if (passes <= 0 || nv == 0) return out;
@@ -195,7 +173,7 @@ OffsetBalance balance_offsets(const SurfaceQuery& surface, const std::vector<Vec
       }
     }
   }
-  undo_new_defects(judge, m, adj, p, out.undone);
+  undo_new_folds(judge, m, adj, against_before, p, out.undone);
   for (int v = 0; v < nv; ++v)
     if (p[v] != m.positions[v]) {
       out.vertices.push_back(v);

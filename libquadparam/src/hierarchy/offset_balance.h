@@ -23,7 +23,7 @@ struct OffsetBalance {
   double max_offset = 0;       //!< largest step a vertex made, in units of its mean edge length
   long long samples = 0;       //!< surface samples measured over all passes
   long long samples_skipped = 0; //!< of them: no input point near, or one facing the other way
-  int undone = 0;               //!< vertices put back: a face of theirs would fold or cut another
+  int undone = 0;               //!< vertices put back: a face of theirs would fold
 };
 
 //! Offsets of m's movable vertices along their normals (`passes` Jacobi steps): per face, the
@@ -32,12 +32,13 @@ struct OffsetBalance {
 //! midpoints and centre are integrated with Simpson's weights (1 : 4 : 16 of the bilinear patch)
 //! against each corner's hat function; a vertex moves by minus their weighted mean, at most
 //! max_step times its mean edge length per pass. Samples that find no such point are left out
-//! (a thin part's other side, a fold). The moves never add a fold or a cut: where a face would
-//! then have more fan triangles against the input (judge, along its better diagonal) or intersect
-//! a face it did not (count_self_intersections()), its vertices are put back, until none does.
+//! (a thin part's other side, a fold). The moves never add a fold: where a face would then have
+//! more fan triangles against the input (judge, along its better diagonal) than against_before[f]
+//! (best_fan_against() of m; empty: measured here), its vertices are put back, until none does.
 //! m is not changed. Deterministic at any thread count.
 OffsetBalance balance_offsets(const SurfaceQuery& surface, const std::vector<Vec3>& input_face_normals,
                               const internal::FlipJudge& judge, const PolyMesh& m, const PolyAdjacency& adj,
-                              const std::function<bool(int)>& movable, int passes, double max_step);
+                              const std::function<bool(int)>& movable, int passes, double max_step,
+                              const std::vector<int>& against_before = {});
 
 } // namespace quadparam::hierarchy_detail
