@@ -410,6 +410,7 @@ TEST_CASE("partial coverage pulls reach the tips a whole pull cannot (gargoyle)"
   // this was measured: with the defaults the projection and the coarser levels reach most tips
   HierarchyOptions part;
   part.finest_offset_passes = 0; // the finest level on the input (no centring)
+  part.finest_fold_patches = false; // the fold repair as when this was measured (vertex by vertex)
   part.projection_bound = 2.0;
   part.cover_coarse_edges = 0;
   part.cover_edge_angle_deg = 0; // no edge samples: this is about the pulls onto input points

@@ -243,7 +243,7 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
           judge, h.levels.back(), adj,
           [&](int v) { return !constraints_.fixed[v] && !constraints_.on_curve[v] && !adj.boundary[v]; },
           [&](int v, int t) { return regions_->allows(adj, v, t); }, options_.finest_fold_passes,
-          options_.finest_fold_gap);
+          options_.finest_fold_gap, options_.finest_fold_patches);
       if (!fix.vertices.empty()) hierarchy_detail::move_control_points_with(h, ops, L - 1, fix.vertices, fix.positions);
     }
     hierarchy_detail::OffsetBalance centred;

@@ -202,7 +202,8 @@ void apply_fan_starts(PolyMesh& m, const std::vector<std::uint8_t>& start) {
 
 FoldRepair repair_fan_folds(const internal::FlipJudge& judge, const PolyMesh& m,
                             const PolyAdjacency& adj, const std::function<bool(int)>& movable,
-                            const std::function<bool(int, int)>& allows, int passes, double max_gap) {
+                            const std::function<bool(int, int)>& allows, int passes, double max_gap,
+                            bool patches) {
   FoldRepair out;
   const double min_area = internal::degenerate_area(m.positions);
   const int nf = m.n_faces();
@@ -282,7 +283,7 @@ FoldRepair repair_fan_folds(const internal::FlipJudge& judge, const PolyMesh& m,
     }
     if (!any) break;
   }
-  relax_fold_patches(judge, m, adj, movable, allows, max_gap, min_area, p, moved);
+  if (patches) relax_fold_patches(judge, m, adj, movable, allows, max_gap, min_area, p, moved);
   for (int v = 0; v < m.n_vertices(); ++v)
     if (moved[v]) out.vertices.push_back(v), out.positions.push_back(p[v]);
   int left = 0;

@@ -47,11 +47,14 @@ struct FoldRepair {
 //! after another, to the input point closest to their neighbours' centroid, or halfway there,
 //! where that point's triangle is allowed (allows(v, triangle)) and the faces around them then have
 //! fewer such triangles, and the vertex's old place (on the input) lies within max_gap of its mean
-//! edge of the faces around it (a tip or a rim is not cut off); at most `passes` sweeps. m is not
-//! changed. Deterministic.
+//! edge of the faces around it (a tip or a rim is not cut off); at most `passes` sweeps. Then, with
+//! `patches`, the free vertices within two rings of each face still folded are relaxed together
+//! (a few Jacobi steps to the input, kept when fewer triangles face against it, within max_gap).
+//! m is not changed. Deterministic.
 FoldRepair repair_fan_folds(const internal::FlipJudge& judge, const PolyMesh& m,
                             const PolyAdjacency& adj, const std::function<bool(int)>& movable,
-                            const std::function<bool(int, int)>& allows, int passes, double max_gap);
+                            const std::function<bool(int, int)>& allows, int passes, double max_gap,
+                            bool patches = true);
 
 //! Rotates each face f of m to start at corner start[f] (start empty: none).
 void apply_fan_starts(PolyMesh& m, const std::vector<std::uint8_t>& start);

@@ -155,6 +155,9 @@ struct HierarchyOptions {
   //! default options, the count as written: see README (quality table).
   int finest_fold_passes = 4;
   double finest_fold_gap = 0.25;
+  //! then the folds no single vertex move opens: the free vertices within two rings of each
+  //! relaxed together (kept when fewer triangles face against the input, within the same gap)
+  bool finest_fold_patches = true;
   bool finest_diagonals = true;
   //! After the fold repair, before the diagonals: the finest level as a least-squares fit of the
   //! input, not an interpolation of it (offset_balance.cpp): finest_offset_passes Jacobi steps move
