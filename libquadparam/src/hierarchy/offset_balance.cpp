@@ -76,8 +76,8 @@ OffsetBalance balance_offsets(const SurfaceQuery& surface, const std::vector<Vec
   OffsetBalance out;
   const int nv = m.n_vertices(), nf = m.n_faces();
   if (passes <= 0 || nv == 0) return out;
-  std::vector<char> free(nv, 0);
-  for (int v = 0; v < nv; ++v) free[v] = movable(v) ? 1 : 0;
+  std::vector<char> is_free(nv, 0);
+  for (int v = 0; v < nv; ++v) is_free[v] = movable(v) ? 1 : 0;
   std::vector<Vec3> p = m.positions;
   const auto query = [&](const Vec3& s, double radius) {
     Sample r;
@@ -109,7 +109,7 @@ OffsetBalance balance_offsets(const SurfaceQuery& surface, const std::vector<Vec
           if (v < u) at_edge[k] = query(0.5 * (p[v] + p[u]), len);
         }
         mean_edge[v] = e > b ? sum / (e - b) : 0.0;
-        at_vertex[v] = free[v] ? query(p[v], longest) : Sample{};
+        at_vertex[v] = is_free[v] ? query(p[v], longest) : Sample{};
       }
     });
     tbb::parallel_for(tbb::blocked_range<int>(0, nf, 1024), [&](const tbb::blocked_range<int>& r) {
@@ -128,7 +128,7 @@ OffsetBalance balance_offsets(const SurfaceQuery& surface, const std::vector<Vec
     tbb::parallel_for(tbb::blocked_range<int>(0, nv, 1024), [&](const tbb::blocked_range<int>& r) {
       for (int v = r.begin(); v != r.end(); ++v) {
         offset[v] = 0;
-        if (!free[v] || normal[v].squaredNorm() == 0) continue;
+        if (!is_free[v] || normal[v].squaredNorm() == 0) continue;
         const Vec3& n = normal[v];
         double num = 0, den = 0, full = 0;
         const auto add = [&](const Sample& s, double w) {
