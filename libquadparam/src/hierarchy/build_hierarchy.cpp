@@ -237,11 +237,11 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
   if (L > 1 && (options_.finest_fold_passes > 0 || options_.finest_offset_passes > 0 || options_.finest_diagonals)) {
     const PolyAdjacency& adj = *ops.adjacency.back();
     const internal::FlipJudge judge(input_.query, input_.mesh, input_.face_normals);
+    const auto free_vertex = [&](int v) { return !constraints_.fixed[v] && !constraints_.on_curve[v] && !adj.boundary[v]; };
     hierarchy_detail::FoldRepair fix;
     if (options_.finest_fold_passes > 0) {
       fix = hierarchy_detail::repair_fan_folds(
-          judge, h.levels.back(), adj,
-          [&](int v) { return !constraints_.fixed[v] && !constraints_.on_curve[v] && !adj.boundary[v]; },
+          judge, h.levels.back(), adj, free_vertex,
           [&](int v, int t) { return regions_->allows(adj, v, t); }, options_.finest_fold_passes,
           options_.finest_fold_gap, options_.finest_fold_patches);
       if (!fix.vertices.empty()) hierarchy_detail::move_control_points_with(h, ops, L - 1, fix.vertices, fix.positions);
@@ -249,9 +249,7 @@ Hierarchy Resampler::run(std::vector<ResamplingLevelStats>* stats) {
     hierarchy_detail::OffsetBalance centred;
     if (options_.finest_offset_passes > 0) {
       centred = hierarchy_detail::balance_offsets(
-          input_.query, input_.face_normals, judge, h.levels.back(), adj,
-          [&](int v) { return !constraints_.fixed[v] && !constraints_.on_curve[v] && !adj.boundary[v]; },
-          options_.finest_offset_passes, options_.finest_offset_step, fix.against);
+          input_.query, input_.face_normals, judge, h.levels.back(), adj, free_vertex, options_.finest_offset_passes, options_.finest_offset_step, fix.against);
       if (!centred.vertices.empty())
         hierarchy_detail::move_control_points_with(h, ops, L - 1, centred.vertices, centred.positions);
     }

@@ -51,6 +51,20 @@ int best_fan_against(const internal::FlipJudge& judge, const PolyMesh& m,
 
 namespace {
 
+// Squared distance from point q to the faces around v (positions p), each split along either
+// diagonal: the gap the fold repair bounds (the input where v was, on it, against the faces moved).
+double gap_to_faces2(const PolyMesh& m, const PolyAdjacency& adj, const std::vector<Vec3>& p, int v, const Vec3& q) {
+  double gap2 = std::numeric_limits<double>::infinity();
+  for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) {
+    const auto fv = m.face(adj.faces[k]);
+    const std::size_t n = fv.size();
+    for (std::size_t i = 1; i + 1 < n; ++i)
+      gap2 = std::min({gap2, internal::point_triangle_d2(q, p[fv[0]], p[fv[i]], p[fv[i + 1]]),
+                       internal::point_triangle_d2(q, p[fv[i]], p[fv[i + 1]], p[fv[(i + 2) % n]])});
+  }
+  return gap2;
+}
+
 // The input where v was (old, on it) lies within max_gap of v's mean edge of the faces around v.
 bool keeps_input_near(const PolyMesh& m, const PolyAdjacency& adj, const std::vector<Vec3>& p, int v,
                       const Vec3& old, double max_gap) {
@@ -58,16 +72,7 @@ bool keeps_input_near(const PolyMesh& m, const PolyAdjacency& adj, const std::ve
   if (e == b) return true;
   double mean_edge = 0;
   for (int k = b; k < e; ++k) mean_edge += (p[adj.neighbours[k]] - p[v]).norm();
-  const double max_gap2 = std::pow(max_gap * mean_edge / (e - b), 2);
-  double gap2 = std::numeric_limits<double>::infinity();
-  for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) {
-    const auto fv = m.face(adj.faces[k]);
-    const std::size_t n = fv.size();
-    for (std::size_t i = 1; i + 1 < n; ++i)
-      gap2 = std::min({gap2, internal::point_triangle_d2(old, p[fv[0]], p[fv[i]], p[fv[i + 1]]),
-                       internal::point_triangle_d2(old, p[fv[i]], p[fv[i + 1]], p[fv[(i + 2) % n]])});
-  }
-  return gap2 <= max_gap2;
+  return gap_to_faces2(m, adj, p, v, old) <= std::pow(max_gap * mean_edge / (e - b), 2);
 }
 
 // Folds that no single vertex move opens (two corners must move together): the free vertices
@@ -75,20 +80,22 @@ bool keeps_input_near(const PolyMesh& m, const PolyAdjacency& adj, const std::ve
 // the input point closest to its neighbours' centroid; the step with the fewest triangles against
 // the input on the faces around them is kept when it has fewer than before and every vertex's old
 // place stays within max_gap of its faces. Faces in increasing order; the work is bounded by twice
-// the level's vertices (a model folded everywhere is left to the domain).
+// the level's vertices (a model folded everywhere is left to the domain). against[f]: face f's
+// triangles against the input at p (best_fan_against()), kept so for the faces moved.
 void relax_fold_patches(const internal::FlipJudge& judge, const PolyMesh& m, const PolyAdjacency& adj,
                         const std::function<bool(int)>& movable, const std::function<bool(int, int)>& allows,
-                        double max_gap, double min_area, std::vector<Vec3>& p, std::vector<char>& moved) {
+                        double max_gap, double min_area, std::vector<Vec3>& p, std::vector<char>& moved,
+                        std::vector<int>& against) {
   constexpr int steps = 6;
   const int nf = m.n_faces();
   std::vector<int> left;
   for (int f = 0; f < nf; ++f)
-    if (best_fan_against(judge, m, p, f, min_area) > 0) left.push_back(f);
+    if (against[f] > 0) left.push_back(f);
   long long budget = 2LL * m.n_vertices();
   std::vector<int> mark(m.n_vertices(), -1), face_mark(nf, -1);
   for (int f0 : left) {
     if (budget <= 0) break;
-    if (best_fan_against(judge, m, p, f0, min_area) == 0) continue; // opened by a patch before
+    if (against[f0] == 0) continue; // opened by a patch before
     std::vector<int> patch;
     for (int v : m.face(f0))
       if (mark[v] != f0) mark[v] = f0, patch.push_back(v);
@@ -106,12 +113,13 @@ void relax_fold_patches(const internal::FlipJudge& judge, const PolyMesh& m, con
     if (patch.empty()) continue;
     std::sort(patch.begin(), patch.end());
     budget -= static_cast<long long>(patch.size()) * steps;
-    const auto against = [&] {
+    const auto against_around = [&] {
       int sum = 0;
       for (int f : faces) sum += best_fan_against(judge, m, p, f, min_area);
       return sum;
     };
-    const int before = against();
+    int before = 0;
+    for (int f : faces) before += against[f];
     std::vector<Vec3> start(patch.size()), best(patch.size()), next(patch.size());
     for (std::size_t i = 0; i < patch.size(); ++i) start[i] = p[patch[i]];
     int best_sum = before;
@@ -128,7 +136,7 @@ void relax_fold_patches(const internal::FlipJudge& judge, const PolyMesh& m, con
         if (q.found() && allows(v, q.triangle)) next[i] = q.point;
       }
       for (std::size_t i = 0; i < patch.size(); ++i) p[patch[i]] = next[i];
-      const int sum = against();
+      const int sum = against_around();
       if (sum >= best_sum) continue;
       bool near = true;
       for (std::size_t i = 0; i < patch.size() && near; ++i)
@@ -142,11 +150,12 @@ void relax_fold_patches(const internal::FlipJudge& judge, const PolyMesh& m, con
       p[patch[i]] = improved ? best[i] : start[i];
       if (improved && p[patch[i]] != m.positions[patch[i]]) moved[patch[i]] = 1;
     }
+    if (improved)
+      for (int f : faces) against[f] = best_fan_against(judge, m, p, f, min_area);
   }
 }
 
 } // namespace
-
 
 std::vector<std::uint8_t> choose_fan_starts(const internal::FlipJudge& judge,
                                             const PolyMesh& m) {
@@ -260,14 +269,7 @@ FoldRepair repair_fan_folds(const internal::FlipJudge& judge, const PolyMesh& m,
         if (!q.found() || !allows(v, q.triangle)) continue;
         p[v] = q.point;
         // the input where v was (on it) stays within max_gap of the faces around v
-        double gap2 = std::numeric_limits<double>::infinity();
-        for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) {
-          const auto fv = m.face(adj.faces[k]);
-          for (std::size_t i = 1; i + 1 < fv.size(); ++i)
-            gap2 = std::min({gap2, internal::point_triangle_d2(old, p[fv[0]], p[fv[i]], p[fv[i + 1]]),
-                             internal::point_triangle_d2(old, p[fv[i]], p[fv[i + 1]], p[fv[(i + 2) % fv.size()]])});
-        }
-        if (gap2 > max_gap2) {
+        if (gap_to_faces2(m, adj, p, v, old) > max_gap2) {
           p[v] = old;
           continue;
         }
@@ -283,17 +285,16 @@ FoldRepair repair_fan_folds(const internal::FlipJudge& judge, const PolyMesh& m,
     }
     if (!any) break;
   }
-  if (patches) relax_fold_patches(judge, m, adj, movable, allows, max_gap, min_area, p, moved);
-  for (int v = 0; v < m.n_vertices(); ++v)
-    if (moved[v]) out.vertices.push_back(v), out.positions.push_back(p[v]);
-  int left = 0;
+  // the faces around the vertices moved judged again: folded[] is the level's count with the moves
   for (int f = 0; f < nf; ++f) {
     bool near = false;
     for (int v : m.face(f)) near = near || moved[v];
     if (near) folded[f] = best_fan_against(judge, m, p, f, min_area);
-    left += folded[f] > 0;
   }
-  out.folded_after = left;
+  if (patches) relax_fold_patches(judge, m, adj, movable, allows, max_gap, min_area, p, moved, folded);
+  for (int v = 0; v < m.n_vertices(); ++v)
+    if (moved[v]) out.vertices.push_back(v), out.positions.push_back(p[v]);
+  out.folded_after = static_cast<int>(std::count_if(folded.begin(), folded.end(), [](int a) { return a > 0; }));
   out.against = std::move(folded);
   return out;
 }

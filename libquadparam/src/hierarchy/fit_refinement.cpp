@@ -152,6 +152,11 @@ auto round_key(const FitRound& r) {
                          r.figures.self_intersections - r.figures.self_intersections_inherited, r.figures.hausdorff);
 }
 
+// Self-intersecting faces the target allows on a fit's finest level.
+double self_intersection_limit(const FitFigures& f, const FitTargets& t) {
+  return t.self_intersection_fraction * static_cast<double>(f.finest_faces);
+}
+
 } // namespace
 
 int automatic_levels(const Domain& domain, int max_levels, long long max_finest_faces) {
@@ -186,7 +191,7 @@ std::vector<MissedTarget> missed_targets(const FitFigures& f, long long input_tr
     out.push_back({figure, stage, value, target});
   };
   if (f.flipped_faces > 0) miss("flipped_faces", "hierarchy", f.flipped_faces, 0);
-  const double si_limit = t.self_intersection_fraction * static_cast<double>(f.finest_faces);
+  const double si_limit = self_intersection_limit(f, t);
   const long long own = f.self_intersections - f.self_intersections_inherited;
   if (static_cast<double>(own) > si_limit) miss("self_intersections", "hierarchy", static_cast<double>(own), si_limit);
   const double hd = t.hausdorff_for(input_triangles);
@@ -220,8 +225,7 @@ FittedHierarchy fit_with_refinement(const TriangleMesh& mesh, const SurfaceQuery
     round.regions_split = regions_split;
     round.feature_angle_deg = feature_angle;
     round.figures = fit_figures(r.domain, r.hierarchy, r.distance, r.self_intersections);
-    if (static_cast<double>(round.figures.self_intersections) >
-        options.targets.self_intersection_fraction * static_cast<double>(round.figures.finest_faces)) {
+    if (static_cast<double>(round.figures.self_intersections) > self_intersection_limit(round.figures, options.targets)) {
       if (!input_crossing) input_crossing = count_self_intersections(mesh);
       r.inherited = inherited_intersections(r.hierarchy.finest(), r.self_intersections, mesh, *input_crossing);
       round.figures.self_intersections_inherited = r.inherited.faces;

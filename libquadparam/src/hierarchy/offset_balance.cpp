@@ -36,15 +36,17 @@ int edge_index(const PolyAdjacency& adj, int a, int b) {
 // Puts back the moved vertices (p against m.positions) of every face that the moves fold (more fan
 // triangles against the input than before[f]), until no face does; counts them in undone.
 void undo_new_folds(const internal::FlipJudge& judge, const PolyMesh& m, const PolyAdjacency& adj,
-                    std::vector<int> before, std::vector<Vec3>& p, int& undone) {
+                    const std::vector<int>& given, std::vector<Vec3>& p, int& undone) {
   const int nf = m.n_faces();
   const double min_area = internal::degenerate_area(m.positions);
-  if (static_cast<int>(before.size()) != nf) {
-    before.assign(nf, 0);
+  std::vector<int> measured;
+  if (static_cast<int>(given.size()) != nf) {
+    measured.assign(nf, 0);
     tbb::parallel_for(tbb::blocked_range<int>(0, nf, 512), [&](const tbb::blocked_range<int>& r) {
-      for (int f = r.begin(); f != r.end(); ++f) before[f] = best_fan_against(judge, m, m.positions, f, min_area);
+      for (int f = r.begin(); f != r.end(); ++f) measured[f] = best_fan_against(judge, m, m.positions, f, min_area);
     });
   }
+  const std::vector<int>& before = measured.empty() ? given : measured;
   // faces around a vertex put back are judged again, until none folds more than before
   std::vector<char> check(nf, 1);
   for (bool again = true; again;) {
